@@ -22,4 +22,5 @@ endif()
 # Dependency order (ARCHITECTURE.md): a library never reaches up this list.
 add_subdirectory(libqp)
 add_subdirectory(libfem)
+add_subdirectory(drivers)
 add_subdirectory(daemon)

@@ -14,16 +14,13 @@ target_link_libraries(softgrasp_fem
   PRIVATE SuiteSparse::CHOLMOD yaml-cpp fmt::fmt softgrasp_warnings)
 
 if(SOFTGRASP_BUILD_TESTS)
-  file(GLOB libfem_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
+  file(GLOB libfem_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*.cpp)
   softgrasp_add_tests(NAME libfem_tests LABELS libfem SOURCES ${libfem_tests}
                       LIBS softgrasp::fem fmt::fmt)
-  target_include_directories(libfem_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  target_compile_definitions(libfem_tests PRIVATE
-    SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(SOFTGRASP_BUILD_BENCHMARKS)
-  file(GLOB libfem_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  file(GLOB libfem_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   if(libfem_benches)
     add_executable(libfem_bench ${libfem_benches})
     target_link_libraries(libfem_bench PRIVATE softgrasp::fem benchmark::benchmark_main

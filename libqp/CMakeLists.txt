@@ -13,16 +13,13 @@ target_link_libraries(softgrasp_qp
   PRIVATE softgrasp_warnings)
 
 if(SOFTGRASP_BUILD_TESTS)
-  file(GLOB libqp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*_test.cpp)
+  file(GLOB libqp_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*.cpp)
   softgrasp_add_tests(NAME libqp_tests LABELS libqp SOURCES ${libqp_tests}
                       LIBS softgrasp::qp fmt::fmt)
-  target_include_directories(libqp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
-  target_compile_definitions(libqp_tests PRIVATE
-    SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 if(SOFTGRASP_BUILD_BENCHMARKS)
-  file(GLOB libqp_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  file(GLOB libqp_benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
   if(libqp_benches)
     add_executable(libqp_bench ${libqp_benches})
     target_link_libraries(libqp_bench PRIVATE softgrasp::qp benchmark::benchmark_main fmt::fmt softgrasp_warnings)

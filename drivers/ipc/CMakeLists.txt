@@ -1,0 +1,1 @@
+# drivers/ipc: the driver <-> daemon shared-memory contract (issue 5).
