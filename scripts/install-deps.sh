@@ -27,18 +27,17 @@ done
 
 if [[ ${#missing[@]} -eq 0 ]]; then
   echo "install-deps: all ${#packages[@]} packages present"
-  exit 0
+else
+  echo "install-deps: installing ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-
-echo "install-deps: installing ${missing[*]}"
-export DEBIAN_FRONTEND=noninteractive
-apt-get update -qq
-apt-get install -y -qq --no-install-recommends "${missing[@]}"
 
 # CHOLMOD's supernodal factorisation runs ~4x faster on OpenBLAS than on the
 # reference BLAS; select the serial OpenBLAS so one control loop uses one core.
 for alt in libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu; do
   cand=$(update-alternatives --list "$alt" 2>/dev/null | grep openblas-serial | head -n1 || true)
-  [[ -n "$cand" ]] && update-alternatives --set "$alt" "$cand" >/dev/null
+  if [[ -n "$cand" ]]; then update-alternatives --set "$alt" "$cand" >/dev/null; fi
 done
 echo "install-deps: done"
