@@ -39,6 +39,9 @@ struct MaterialParams {
   [[nodiscard]] double bulk_modulus() const { return young_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
 };
 
+/// Throws InputError unless E > 0, −1 < ν < 0.5 and density > 0 (all finite).
+void validate_material(const MaterialParams& material);
+
 /// "linear", "corotational", "neohookean".
 [[nodiscard]] std::string_view to_string(MaterialModel model);
 /// Parses the names above; returns false for anything else.

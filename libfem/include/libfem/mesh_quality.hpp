@@ -15,9 +15,10 @@ struct MeshQuality {
   /// a regular tetrahedron has 70.53° everywhere.
   double min_dihedral_deg = 0.0;
   double max_dihedral_deg = 0.0;
-  /// Aspect ratio: longest edge over the height-based inradius measure,
-  /// normalised so a regular tetrahedron has 1 (the radius ratio
-  /// R / (3 r), R circumradius, r inradius). Worst (largest) and mean.
+  /// Aspect ratio: the radius ratio R / (3 r) (R circumradius, r inradius),
+  /// normalised so a regular tetrahedron has 1 and larger is worse (each
+  /// tetrahedron of a cube's 6-tet Kuhn subdivision has (1+√2)/√3 ≈ 1.394;
+  /// slivers go to infinity). Worst (largest) and mean over tetrahedra.
   double max_aspect_ratio = 0.0;
   double mean_aspect_ratio = 0.0;
 };

@@ -18,6 +18,8 @@ struct SurfaceMesh {
   std::vector<std::array<Index, 3>> triangles;
   /// Unit outward normal of each triangle (rest configuration).
   Eigen::Matrix3Xd triangle_normals;
+  /// Area of each triangle (rest configuration, m^2).
+  Eigen::VectorXd triangle_areas;
   /// Area-weighted unit outward normal of each surface node, aligned with
   /// `nodes`.
   Eigen::Matrix3Xd node_normals;
@@ -25,9 +27,17 @@ struct SurfaceMesh {
   std::vector<Index> nodes;
 };
 
-/// Extracts the boundary surface. Throws MeshError (naming mesh.source and
-/// the edge's node tags) if the surface is not a closed 2-manifold.
+/// Extracts the boundary surface. Triangles come in a deterministic order
+/// (by their sorted node indices). Throws MeshError (naming mesh.source and
+/// the node tags of the offending edge or node) if the surface is not a
+/// closed 2-manifold; a mesh that passed validate_mesh() never throws.
 [[nodiscard]] SurfaceMesh extract_surface(const TetMesh& mesh);
+
+/// V − E + F of the surface: 2 per closed component of genus 0.
+[[nodiscard]] int surface_euler_characteristic(const SurfaceMesh& surface);
+
+/// Total area of the surface at rest (m^2).
+[[nodiscard]] double surface_area(const SurfaceMesh& surface);
 
 /// A point on a surface triangle, in barycentric coordinates (sum to 1).
 struct SurfacePoint {
@@ -36,17 +46,25 @@ struct SurfacePoint {
   Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();
 };
 
-/// The point of the surface (positions `x`, 3 × num_nodes) closest to `p`.
+/// The point of the surface (positions `x`, 3 × num_nodes) closest to `p`:
+/// exact point-triangle distance, brute force over the triangles (O(#tri),
+/// allocation-free). Ties go to the lowest triangle index. Requires a
+/// non-empty surface and `x` with a column for every surface node.
 [[nodiscard]] SurfacePoint closest_surface_point(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x,
                                                  const Eigen::Vector3d& p);
 
-/// The surface node (internal index) closest to `p` at positions `x`.
+/// The surface node (internal index) closest to `p` at positions `x`; ties go
+/// to the lowest index. Same requirements as closest_surface_point.
 [[nodiscard]] Index closest_surface_node(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x,
                                          const Eigen::Vector3d& p);
 
 /// `count` points chosen from `pool` (internal node indices) by farthest-point
 /// sampling on positions `x`, starting from the pool point farthest from the
-/// pool's centroid. Deterministic. Requires 0 < count <= pool.size().
+/// pool's centroid; each further point maximises the distance to the points
+/// already chosen (ties: the earliest in `pool`). Deterministic; returns the
+/// points in the order chosen, without repeats if `pool` has none.
+/// Requires 0 < count <= pool.size() and pool indices < x.cols() (checked:
+/// a violation is a caller bug and aborts; validate user input first).
 [[nodiscard]] std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x, std::span<const Index> pool,
                                                          int count);
 

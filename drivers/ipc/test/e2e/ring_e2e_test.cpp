@@ -1,0 +1,103 @@
+// A ring across processes: lossless when the producer retries, and when it
+// drops instead, every loss is accounted for by the drop counter.
+#include <gtest/gtest.h>
+#include <time.h>
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "e2e_support.hpp"
+#include "ipc/ring_channel.hpp"
+#include "ipc_test_support.hpp"
+
+namespace softgrasp::ipc {
+namespace {
+
+using namespace std::chrono_literals;
+using testing::ChildProcess;
+using testing::parse_fields;
+using testing::peer;
+using testing::ScopedSegmentName;
+using testing::StressMessage;
+
+constexpr std::int64_t kCount = 200'000;
+
+struct Drained {
+  std::uint64_t received = 0, corrupt = 0, out_of_order = 0, gaps = 0, last = 0;
+};
+
+// Pops until the producer is gone and the ring is empty (or 8 s).
+// `slow` sleeps now and then so a flat-out producer overflows the ring.
+Drained drain(RingReader<StressMessage>& reader, bool slow) {
+  Drained d;
+  StressMessage m;
+  std::uint64_t next = 1;
+  const std::int64_t end = monotonic_now_ns() + 8'000'000'000;
+  while (monotonic_now_ns() < end) {
+    const ReadInfo r = reader.pop(m);
+    if (r.updated) {
+      ++d.received;
+      d.corrupt += m.intact() ? 0 : 1;
+      if (m.counter < next) ++d.out_of_order;
+      d.gaps += m.counter - next;  // drop-newest: skipped counters were refused
+      next = m.counter + 1;
+      d.last = m.counter;
+      if (slow && d.received % 64 == 0) {
+        const timespec ts{0, 200'000};
+        nanosleep(&ts, nullptr);
+      }
+    } else if (r.status == Status::kStale) {
+      break;  // producer exited and everything it queued has been read
+    }
+  }
+  return d;
+}
+
+TEST(E2eRing, RetryingProducerLosesNothing) {
+  ScopedSegmentName name("ringretry");
+  ReaderOptions o(name);
+  o.stale_after_ns = 50'000'000;
+  RingReader<StressMessage> reader(o);
+  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity", "64",
+                            "--on-full", "retry", "--duration-ms", "5000"}));
+  ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
+  const Drained d = drain(reader, false);
+  const auto done = writer.wait_for_line("done", 5s);
+  ASSERT_TRUE(done.has_value());
+  auto f = parse_fields(*done);
+  std::printf("[ ring retry ] sent=%lld refused(retried)=%lld received=%llu\n", static_cast<long long>(f["sent"]),
+              static_cast<long long>(f["refused"]), static_cast<unsigned long long>(d.received));
+  EXPECT_EQ(f["sent"], kCount);
+  EXPECT_EQ(d.received, static_cast<std::uint64_t>(kCount));
+  EXPECT_EQ(d.corrupt, 0u);
+  EXPECT_EQ(d.out_of_order, 0u);
+  EXPECT_EQ(d.gaps, 0u);
+}
+
+TEST(E2eRing, DroppingProducerAccountsForEveryLoss) {
+  ScopedSegmentName name("ringdrop");
+  ReaderOptions o(name);
+  o.stale_after_ns = 50'000'000;
+  RingReader<StressMessage> reader(o);
+  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity", "16",
+                            "--on-full", "drop", "--duration-ms", "5000"}));
+  ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
+  const Drained d = drain(reader, true);
+  const auto done = writer.wait_for_line("done", 5s);
+  ASSERT_TRUE(done.has_value());
+  auto f = parse_fields(*done);
+  std::printf("[ ring drop ] sent=%lld dropped=%lld received=%llu\n", static_cast<long long>(f["sent"]),
+              static_cast<long long>(f["dropped"]), static_cast<unsigned long long>(d.received));
+  EXPECT_EQ(f["sent"], kCount);
+  EXPECT_GT(f["dropped"], 0) << "the slow consumer should have overflowed the ring";
+  EXPECT_EQ(reader.dropped(), static_cast<std::uint64_t>(f["dropped"]));
+  EXPECT_EQ(d.received + static_cast<std::uint64_t>(f["dropped"]), static_cast<std::uint64_t>(kCount));
+  // Each refused message is a hole in the received counters (or after the last one).
+  EXPECT_EQ(d.gaps + (static_cast<std::uint64_t>(kCount) - d.last), static_cast<std::uint64_t>(f["dropped"]));
+  EXPECT_EQ(d.corrupt, 0u);
+  EXPECT_EQ(d.out_of_order, 0u);
+}
+
+}  // namespace
+}  // namespace softgrasp::ipc

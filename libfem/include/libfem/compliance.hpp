@@ -1,0 +1,122 @@
+#pragma once
+// Constraint-space compliance and the deformation Jacobian (paper eqs. 4–9).
+//
+// A point set maps positions to 3 coordinates per point: δ_p = Σ_k w_k x_{n_k}
+// (one weight for a node, three barycentric weights for a point on a surface
+// triangle); stacked, δ = H x with H of 3·n_points rows. With K(x) the
+// tangent stiffness over the free DOFs (constrained nodes eliminated) and H
+// restricted to the free DOFs:
+//   W_ij = H_i K⁻¹ H_jᵀ          (i, j ∈ {f, g}: features, grasps)
+//   J    = W_fg W_gg⁻¹            (3 n_f × 3 n_g), Δδ_f = J Δδ_g   (8)
+//   x_{k+1} = x_k + K⁻¹ H_gᵀ Δλ_g                                  (9)
+// One factorisation of K, then 3·n_g solves K X = H_gᵀ (one multi-column
+// cholmod_solve2); W_gg = H_g X, W_fg = H_f X; W_gg⁻¹ by a Cholesky
+// factorisation held in preallocated storage; X is kept for (9).
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+#include <array>
+#include <span>
+#include <vector>
+
+#include "libfem/fem_model.hpp"
+#include "libfem/fem_step.hpp"
+#include "libfem/fem_workspace.hpp"
+#include "libfem/surface.hpp"
+
+namespace softgrasp::fem {
+
+/// One row-triple of H: δ = Σ_k weights[k] · x_{nodes[k]} over the entries
+/// with nodes[k] ≥ 0.
+struct ConstraintPoint {
+  std::array<Index, 3> nodes{-1, -1, -1};
+  std::array<double, 3> weights{0.0, 0.0, 0.0};
+
+  /// The point at a node (weight 1).
+  [[nodiscard]] static ConstraintPoint at_node(Index node) { return {{node, -1, -1}, {1.0, 0.0, 0.0}}; }
+  /// A barycentric point on a surface triangle.
+  [[nodiscard]] static ConstraintPoint on_surface(const SurfacePoint& p) {
+    return {{p.nodes[0], p.nodes[1], p.nodes[2]}, {p.barycentric[0], p.barycentric[1], p.barycentric[2]}};
+  }
+  /// Its position at nodal positions x (m).
+  [[nodiscard]] Eigen::Vector3d position(const Eigen::Matrix3Xd& x) const {
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < 3; ++k) {
+      if (nodes[k] >= 0) p += weights[k] * x.col(nodes[k]);
+    }
+    return p;
+  }
+};
+
+class Compliance {
+ public:
+  /// Sets up H_f, H_g and every buffer for `model`, and sizes the solver
+  /// workspace of `ws` for 3·n_g right-hand sides (ws must hold a valid
+  /// factorisation, as a fresh Workspace does). Throws InputError if a point
+  /// refers to a node out of range, has no node with a non-zero finite
+  /// weight, if there are no grasp points, or if a grasp point has weight on
+  /// a constrained node (a grasp point must be able to move).
+  Compliance(const Model& model, Workspace& ws, std::vector<ConstraintPoint> features,
+             std::vector<ConstraintPoint> grasps);
+
+  /// From the factorisation held by ws: X = K⁻¹ H_gᵀ, W_gg, W_fg, W_gg⁻¹,
+  /// J. Allocation-free. kFactorizationFailed if ws has no valid
+  /// factorisation; kComplianceNotPositiveDefinite if W_gg is not SPD.
+  [[nodiscard]] StepStatus compute(const Model& model, Workspace& ws) noexcept;
+
+  /// Eq. 9 with the X of the last compute(): x ← x + K⁻¹ H_gᵀ Δλ_g.
+  /// `delta_lambda` has 3·n_g entries (N), else kInvalidArgument.
+  /// Allocation-free.
+  [[nodiscard]] StepStatus apply_force_increment(const Model& model, Workspace& ws,
+                             const Eigen::Ref<const Eigen::VectorXd>& delta_lambda) noexcept;
+  /// Position control of the grasp points: Δλ_g = W_gg⁻¹ Δδ_g (Δδ_g in m,
+  /// 3·n_g entries), then eq. 9. The grasp points then move by Δδ_g and the
+  /// features by J Δδ_g (to first order). Allocation-free.
+  [[nodiscard]] StepStatus apply_grasp_displacement(const Model& model, Workspace& ws,
+                                const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept;
+
+  [[nodiscard]] int num_features() const { return static_cast<int>(features_.size()); }
+  [[nodiscard]] int num_grasps() const { return static_cast<int>(grasps_.size()); }
+  [[nodiscard]] const std::vector<ConstraintPoint>& features() const { return features_; }
+  [[nodiscard]] const std::vector<ConstraintPoint>& grasps() const { return grasps_; }
+
+  /// W_fg (m/N), 3 n_f × 3 n_g.
+  [[nodiscard]] const Eigen::MatrixXd& w_fg() const { return w_fg_; }
+  /// W_gg (m/N), 3 n_g × 3 n_g, symmetric positive definite.
+  [[nodiscard]] const Eigen::MatrixXd& w_gg() const { return w_gg_; }
+  /// W_gg⁻¹ (N/m).
+  [[nodiscard]] const Eigen::MatrixXd& w_gg_inverse() const { return w_gg_inv_; }
+  /// J = W_fg W_gg⁻¹ (dimensionless), 3 n_f × 3 n_g.
+  [[nodiscard]] const Eigen::MatrixXd& jacobian() const { return jacobian_; }
+  /// X = K⁻¹ H_gᵀ (m/N), num_dofs × 3 n_g, DOF order of the model.
+  [[nodiscard]] const Eigen::MatrixXd& grasp_response() const { return response_; }
+  /// Δλ of the last apply_* call (N).
+  [[nodiscard]] const Eigen::VectorXd& last_force_increment() const { return delta_lambda_; }
+
+  /// δ for a point set at the current positions (3 per point, m). Allocation-free.
+  void feature_positions(const Workspace& ws, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+  void grasp_positions(const Workspace& ws, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
+
+ private:
+  const Model* model_;
+  std::vector<ConstraintPoint> features_;
+  std::vector<ConstraintPoint> grasps_;
+  Eigen::MatrixXd rhs_;       // H_gᵀ over the free DOFs
+  Eigen::MatrixXd response_;  // X
+  Eigen::MatrixXd w_fg_;
+  Eigen::MatrixXd w_gg_;
+  Eigen::MatrixXd w_gg_inv_;
+  Eigen::MatrixXd jacobian_;
+  Eigen::LLT<Eigen::MatrixXd> llt_;
+  Eigen::VectorXd delta_lambda_;
+  Eigen::VectorXd delta_x_;
+};
+
+/// The control-step kernel run by the loop thread each tick: assemble at the
+/// current positions (element rotations, K values, f_int) → numeric
+/// refactorisation → W_fg, W_gg (3·n_g solves) → J. Allocation-free after
+/// setup; returns the first failing stage's status.
+[[nodiscard]] StepStatus control_step(const Model& model, Workspace& ws, Compliance& compliance) noexcept;
+
+}  // namespace softgrasp::fem
