@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <map>
@@ -152,18 +153,23 @@ void expect_end(LineScanner& s, std::string_view section, std::string_view after
   }
 }
 
-double coordinate(const LineScanner& s, std::size_t i, Tag tag) {
-  const auto value = detail::parse_real(s.tokens()[i]);
+// The coordinates x, y, z of node `tag` from tokens first..first+2.
+Eigen::Vector3d coordinates(const LineScanner& s, std::size_t first, Tag tag) {
   static constexpr std::array<char, 3> kAxis{'x', 'y', 'z'};
-  if (!value) {
-    s.fail(fmt::format("node {}: expected the {} coordinate (a number), found {}", tag, kAxis[i % 3],
-                       detail::quote_token(s.tokens()[i])));
+  Eigen::Vector3d x;
+  for (std::size_t k = 0; k < 3; ++k) {
+    const std::string_view token = s.tokens()[first + k];
+    const auto value = detail::parse_real(token);
+    if (!value) {
+      s.fail(fmt::format("node {}: expected the {} coordinate (a number), found {}", tag, kAxis[k],
+                         detail::quote_token(token)));
+    }
+    if (!std::isfinite(*value)) {
+      s.fail(fmt::format("node {}: the {} coordinate is not finite ({})", tag, kAxis[k], detail::quote_token(token)));
+    }
+    x(static_cast<Eigen::Index>(k)) = *value;
   }
-  if (!std::isfinite(*value)) {
-    s.fail(fmt::format("node {}: the {} coordinate is not finite ({})", tag, kAxis[i % 3],
-                       detail::quote_token(s.tokens()[i])));
-  }
-  return *value;
+  return x;
 }
 
 void parse_format(LineScanner& s, GmshFile& file) {
@@ -260,8 +266,7 @@ void parse_nodes(LineScanner& s, GmshFile& file) {
       next_entry(s, "$Nodes", "nodes", n, i);
       s.expect_size(4, "node tag, x, y, z");
       const Tag tag = s.integer(0, "node tag");
-      file.nodes.push_back({tag, {coordinate(s, 1, tag), coordinate(s, 2, tag), coordinate(s, 3, tag)},
-                            s.line_number()});
+      file.nodes.push_back({tag, coordinates(s, 1, tag), s.line_number()});
     }
     expect_end(s, "$Nodes", fmt::format("the {} nodes", n));
     return;
@@ -298,8 +303,7 @@ void parse_nodes(LineScanner& s, GmshFile& file) {
       const Tag tag = tags[static_cast<std::size_t>(i)];
       s.expect_size(values, parametric != 0 ? "x, y, z and the parametric coordinates" : "x, y, z");
       for (std::size_t k = 3; k < values; ++k) static_cast<void>(s.real(k, "parametric coordinate"));
-      file.nodes.push_back({tag, {coordinate(s, 0, tag), coordinate(s, 1, tag), coordinate(s, 2, tag)},
-                            s.line_number()});
+      file.nodes.push_back({tag, coordinates(s, 0, tag), s.line_number()});
     }
     read += n;
   }

@@ -25,7 +25,7 @@
 //                                the free-end nodes; linear or Neo-Hookean.
 //   liver_pull_case(...)         liver (1,330 tets), Neo-Hookean NLGEOM, a
 //                                patch of surface nodes pulled by forces
-//                                (large deformation, ~20 mm).
+//                                (large deformation, ~32 mm).
 //   liver_lift_case(...)         liver, Neo-Hookean NLGEOM, a patch of surface
 //                                nodes moved by a prescribed displacement (a
 //                                position-controlled grasp).
@@ -36,9 +36,12 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <system_error>
+#include <utility>
 #include <vector>
 
 #include "libfem/calculix.hpp"
@@ -67,12 +70,41 @@ inline fs::path scene_file(std::string_view name) {
   return fs::path(SOFTGRASP_SOURCE_DIR) / "config" / "scenes" / std::string(name);
 }
 
-/// A fresh directory for one CalculiX job, unique per process and `name`
-/// (ctest runs tests in parallel processes). Left in place for inspection;
-/// it lives under the system temp directory.
+/// Removes a scratch directory at exit if every test passed (kept for
+/// inspection after a failure, or always with SOFTGRASP_KEEP_TEST_FILES=1).
+class ScratchRoot {
+ public:
+  explicit ScratchRoot(fs::path path) : path_(std::move(path)) {
+    fs::remove_all(path_);
+    fs::create_directories(path_);
+  }
+  ~ScratchRoot() {
+    const char* keep = std::getenv("SOFTGRASP_KEEP_TEST_FILES");
+    const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
+    if ((keep == nullptr || *keep == '\0' || *keep == '0') && unit != nullptr && !unit->Failed()) {
+      std::error_code ignored;
+      fs::remove_all(path_, ignored);
+    }
+  }
+  ScratchRoot(const ScratchRoot&) = delete;
+  ScratchRoot& operator=(const ScratchRoot&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+/// This process's scratch directory for CalculiX jobs:
+/// $TMPDIR/softgrasp-ccx-PID (ctest runs tests in parallel processes).
+inline const fs::path& calculix_scratch_root() {
+  static const ScratchRoot root(fs::temp_directory_path() / ("softgrasp-ccx-" + std::to_string(::getpid())));
+  return root.path();
+}
+
+/// A fresh, empty directory for one CalculiX job, `name` under
+/// calculix_scratch_root().
 inline fs::path calculix_job_dir(std::string_view name) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("softgrasp-ccx-" + std::to_string(::getpid())) / std::string(name);
+  const fs::path dir = calculix_scratch_root() / std::string(name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
@@ -157,9 +189,10 @@ inline ReferenceCase beam_tip_load_case(MaterialModel model, const Eigen::Vector
 
 /// liver.yaml with the Neo-Hookean law (E = 100 kPa, ν = 0.3), NLGEOM: the
 /// free surface nodes within `radius` of the node farthest from the fixed
-/// patch share `total_force` (N). The default, 10 N along +z over a 15 mm
-/// patch, lifts the left lobe by ~25 mm (large deformation).
-inline ReferenceCase liver_pull_case(const Eigen::Vector3d& total_force = Eigen::Vector3d(0.0, 0.0, 10.0),
+/// patch share `total_force` (N), a dead load (fixed direction). The
+/// default, 3 N along +z shared by the 6 nodes within 15 mm, lifts the tip of
+/// the left lobe by ~32 mm (ccx: 6 increments, 0.4 s).
+inline ReferenceCase liver_pull_case(const Eigen::Vector3d& total_force = Eigen::Vector3d(0.0, 0.0, 3.0),
                                      double radius = 0.015) {
   ReferenceCase rc{"liver_pull", load_scene(scene_file("liver.yaml")), {}, {}};
   rc.ccx = base_case(rc.scene);
@@ -174,9 +207,10 @@ inline ReferenceCase liver_pull_case(const Eigen::Vector3d& total_force = Eigen:
 
 /// liver.yaml with the Neo-Hookean law, NLGEOM: the free surface nodes within
 /// `radius` of the node farthest from the fixed patch are moved by
-/// `displacement` (m), as a position-controlled grasp would.
+/// `displacement` (m), as a position-controlled grasp would. The default
+/// moves 8 nodes by 30 mm along +z (ccx: 6 increments, 0.3 s).
 inline ReferenceCase liver_lift_case(const Eigen::Vector3d& displacement = Eigen::Vector3d(0.0, 0.0, 0.03),
-                                     double radius = 0.01) {
+                                     double radius = 0.02) {
   ReferenceCase rc{"liver_lift", load_scene(scene_file("liver.yaml")), {}, {}};
   rc.ccx = base_case(rc.scene);
   rc.ccx.material.model = MaterialModel::kNeoHookean;

@@ -214,7 +214,7 @@ TEST(CalculixFrd, RejectsMissingTruncatedAndMalformedFiles) {
               HasSubstr("truncated nodal record"));
   EXPECT_THAT(message(std::string(kFrdHeader) + disp_block(1.0, " -1         1 0.00000E+00 0.0000xE+00 0.00000E+00\n") +
                       " 9999\n"),
-              AllOf(HasSubstr("bad.frd:"), HasSubstr("bad value '0.0000xE+00' in columns 26-37")));
+              AllOf(HasSubstr("bad.frd:"), HasSubstr("bad value ' 0.0000xE+00' in columns 26-37")));
   EXPECT_THAT(message(std::string("    1C\n") + std::string("\0\1\2", 3) + "\n"), HasSubstr("binary data"));
   try {
     (void)read_calculix_frd(dir / "absent.frd");
@@ -268,13 +268,22 @@ TEST(CalculixRun, FailingExecutableReportsItsOutput) {
 
 TEST(CalculixRun, CcxErrorsAreReported) {
   SOFTGRASP_REQUIRE_CALCULIX();
+  // A deck whose *BOUNDARY names a node set that does not exist: ccx prints
+  // "*ERROR reading *BOUNDARY: node set NOPE" and exits with status 201.
+  const TetMesh m = small_box();
   const fs::path dir = test::calculix_job_dir("run_ccx_error");
-  write_text(dir / "job.inp", "*NODE, NSET=NALL\n1, 0, 0, 0\n*ELEMENT, TYPE=C3D4, ELSET=EALL\n1, 1, 2, 3, 4\n");
+  write_calculix_deck(dir / "job.inp", m, small_case(m));
+  std::string deck = slurp(dir / "job.inp");
+  const std::size_t at = deck.find("NFIXED, 1, 3");
+  ASSERT_NE(at, std::string::npos);
+  deck.replace(at, 6, "NOPE");
+  write_text(dir / "job.inp", deck);
   try {
     (void)run_calculix(dir, "job");
     FAIL() << "ccx accepted a broken deck";
   } catch (const CalculixError& e) {
-    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr("'ccx -i job'"), HasSubstr("last lines of"), HasSubstr("ERROR")));
+    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr("'ccx -i job' in " + dir.string()), HasSubstr("exited with status"),
+                                             HasSubstr("last lines of"), HasSubstr("node set NOPE")));
   }
 }
 
@@ -367,6 +376,20 @@ TEST(CalculixBeam, NeoHookeanLargeDeflectionConverges) {
   EXPECT_GT(std::abs(t.uy), 0.9 * std::abs(tl.uy));
 }
 
+TEST(CalculixBeam, NeoHookeanAtSmallStrainIsLinearElasticity) {
+  SOFTGRASP_REQUIRE_CALCULIX();
+  // Checks the deck's constants: with C10 = mu/2 and D1 = 2/kappa the
+  // Neo-Hookean law linearises to the same E, nu. A wrong factor would show
+  // here as a different stiffness.
+  const Eigen::Vector3d tiny(0.0, -2.5e-8, 0.0);  // tip ~1e-7 m = 1e-6 L
+  const test::ReferenceCase nh = test::beam_tip_load_case(MaterialModel::kNeoHookean, tiny, "beam.yaml");
+  const test::ReferenceCase lin = test::beam_tip_load_case(MaterialModel::kLinear, tiny, "beam.yaml");
+  const CalculixSolution a = solve_with_calculix(test::calculix_job_dir("beam_small_nh"), "beam", nh.scene.mesh, nh.ccx);
+  const CalculixSolution b =
+      solve_with_calculix(test::calculix_job_dir("beam_small_lin"), "beam", lin.scene.mesh, lin.ccx);
+  EXPECT_LT(relative_max_difference(a.displacement, b.displacement), 1e-4);
+}
+
 TEST(CalculixLiver, PaperSection51LinearCaseRuns) {
   SOFTGRASP_REQUIRE_CALCULIX();
   const test::ReferenceCase rc = test::paper_s51_case();
@@ -408,7 +431,8 @@ TEST(CalculixLiver, NeoHookeanPullAndLiftConverge) {
     EXPECT_GT(uz, 0.01) << "large deformation: more than 10 mm";
     Eigen::Vector3d reaction = Eigen::Vector3d::Zero();
     for (Index i : rc.scene.fixed_nodes) reaction += s.nodal_force.col(i);
-    EXPECT_NEAR(reaction.z(), -10.0, 1e-2);
+    EXPECT_NEAR(reaction.z(), -rc.ccx.nodal_forces.begin()->second.z() * static_cast<double>(rc.loaded_nodes.size()),
+                1e-3);
   }
   {
     const test::ReferenceCase rc = test::liver_lift_case();

@@ -57,7 +57,10 @@ TEST(FemElement, PolarRotationIsExactAndProper) {
   EXPECT_LT((R - Eigen::Matrix3d::Identity()).norm(), 1e-12);
 }
 
+// Every law.
 class FemElementLaw : public ::testing::TestWithParam<MaterialModel> {};
+// The large-deformation laws (linear elasticity is not rotation invariant).
+class FemNonlinearLaw : public ::testing::TestWithParam<MaterialModel> {};
 
 // Internal forces of one element; for Neo-Hookean also the energy.
 Matrix34d element_force(MaterialModel law, const TetRestData& rest, const Matrix34d& x, Matrix12d* K = nullptr,
@@ -76,8 +79,7 @@ Matrix34d element_force(MaterialModel law, const TetRestData& rest, const Matrix
   return f;
 }
 
-TEST_P(FemElementLaw, ZeroForceUnderLargeRigidMotion) {
-  if (GetParam() == MaterialModel::kLinear) GTEST_SKIP() << "linear elasticity is not rotation invariant";
+TEST_P(FemNonlinearLaw, ZeroForceUnderLargeRigidMotion) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 20; ++trial) {
     const Matrix34d X = test::random_tet(rng, 0.01);
@@ -94,8 +96,7 @@ TEST_P(FemElementLaw, ZeroForceUnderLargeRigidMotion) {
   }
 }
 
-TEST_P(FemElementLaw, RotatingTheDeformedElementRotatesItsForces) {
-  if (GetParam() == MaterialModel::kLinear) GTEST_SKIP() << "linear elasticity is not rotation invariant";
+TEST_P(FemNonlinearLaw, RotatingTheDeformedElementRotatesItsForces) {
   std::mt19937 rng(4);
   const Matrix34d X = test::random_tet(rng, 0.01);
   const TetRestData rest = compute_rest_data(X);
@@ -108,8 +109,7 @@ TEST_P(FemElementLaw, RotatingTheDeformedElementRotatesItsForces) {
   EXPECT_LT((fq - Q * f).norm(), 1e-10 * f.norm());
 }
 
-TEST_P(FemElementLaw, ForceIsTheEnergyGradient) {
-  if (GetParam() == MaterialModel::kLinear) GTEST_SKIP() << "no energy kernel for the linear law (K0 is checked below)";
+TEST_P(FemNonlinearLaw, ForceIsTheEnergyGradient) {
   std::mt19937 rng(5);
   const Matrix34d X = test::random_tet(rng, 0.01);
   const TetRestData rest = compute_rest_data(X);
@@ -186,10 +186,13 @@ TEST_P(FemElementLaw, TangentVersusFiniteDifferences) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Laws, FemElementLaw,
+INSTANTIATE_TEST_SUITE_P(Fem, FemElementLaw,
                          ::testing::Values(MaterialModel::kLinear, MaterialModel::kCorotational,
                                            MaterialModel::kNeoHookean),
-                         [](const auto& info) { return std::string(to_string(info.param)); });
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+INSTANTIATE_TEST_SUITE_P(Fem, FemNonlinearLaw,
+                         ::testing::Values(MaterialModel::kCorotational, MaterialModel::kNeoHookean),
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
 
 TEST(FemElement, NeoHookeanMatchesTheAbaqusForm) {
   // W = C10 (Ī1 − 3) + (J − 1)² / D1 evaluated by hand for one F.

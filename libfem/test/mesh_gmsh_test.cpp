@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <string>
@@ -79,7 +81,15 @@ TEST(MeshGmsh, GeometryPointOutsideTheTetsIsDroppedWhenInNoGroup) {
   EXPECT_EQ(mesh.num_tets(), with_groups.num_tets());
   EXPECT_FALSE(mesh.node_index(1).has_value());
   EXPECT_TRUE(mesh.node_groups.empty());
-  for (Index i = 0; i < mesh.num_nodes(); ++i) EXPECT_GT(mesh.nodes.col(i).norm(), 1e-6);
+  // The same node positions as the mesh with groups (which gmsh wrote
+  // without the centre point).
+  const auto sorted_points = [](const TetMesh& m) {
+    std::vector<std::array<double, 3>> p;
+    for (Index i = 0; i < m.num_nodes(); ++i) p.push_back({m.nodes(0, i), m.nodes(1, i), m.nodes(2, i)});
+    std::sort(p.begin(), p.end());
+    return p;
+  };
+  EXPECT_EQ(sorted_points(mesh), sorted_points(with_groups));
   EXPECT_NEAR(compute_quality(mesh).volume, compute_quality(with_groups).volume, 1e-12);
 }
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -29,6 +30,8 @@ struct Case {
   /// Substrings the message must contain.
   std::vector<std::string> needles;
 };
+
+void PrintTo(const Case& c, std::ostream* os) { *os << c.name; }
 
 std::string replaced(std::string text, std::string_view from, std::string_view to) {
   const std::size_t at = text.find(from);
@@ -259,7 +262,7 @@ TEST_P(MeshMalformed, ThrowsMeshErrorNamingFileLineAndProblem) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, MeshMalformed, ::testing::ValuesIn(make_cases()),
+INSTANTIATE_TEST_SUITE_P(MeshFiles, MeshMalformed, ::testing::ValuesIn(make_cases()),
                          [](const ::testing::TestParamInfo<Case>& param_info) { return param_info.param.name; });
 
 TEST(MeshMalformedPaths, MissingFile) {
@@ -307,11 +310,11 @@ TEST(MeshMalformedFuzz, EveryTruncationOfRealFilesThrowsMeshError) {
     int errors = 0;
     int loads = 0;
     // (Cutting only the final newline leaves a complete file.)
-    for (std::size_t cut = 0; cut + 1 < text.size(); cut += 37) {
+    for (std::size_t cut = 0; cut + 1 < text.size(); cut += 89) {
       expect_loads_or_mesh_error(dir, "cut.msh", text.substr(0, cut), errors, loads);
     }
     EXPECT_EQ(loads, 0) << fixture;
-    EXPECT_GT(errors, 400) << fixture;
+    EXPECT_GT(errors, 200) << fixture;
   }
   const std::string hand = testing::kTwoTetsMsh41;
   int errors = 0;

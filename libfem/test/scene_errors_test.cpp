@@ -26,15 +26,12 @@ namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-/// A scratch directory for scene files, one per test process.
+/// A scratch directory for scene files, one per test process (removed at
+/// exit when every test passed).
 fs::path scratch() {
-  static const fs::path dir = [] {
-    const fs::path d = fs::temp_directory_path() / ("softgrasp-scene-test-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  static const test::ScratchRoot root(fs::temp_directory_path() /
+                                      ("softgrasp-scene-test-" + std::to_string(::getpid())));
+  return root.path();
 }
 
 fs::path write_file(const std::string& name, std::string_view text) {
@@ -222,7 +219,7 @@ TEST(SceneErrors, FewerFeaturesThanCandidates) {
 TEST(SceneErrors, AutoCountBeyondThePool) {
   Parts p;
   p.candidates = "candidates: {auto: 100000}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("expected N in [1, 321]"),
+  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("expected N in [1, 308]"),
                                         HasSubstr("surface nodes that are not fixed"), HasSubstr("got 100000")));
   p.candidates = "candidates: {auto: 0}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("got 0")));

@@ -125,7 +125,7 @@ bool ActiveSetSolver::check_bounds(Field field, const char* what, const Eigen::R
     }
     if (l == kInf || u == -kInf || l > u) {
       auto& buf = field_msg_[static_cast<std::size_t>(field)];
-      std::snprintf(buf.data(), buf.size(), "%s bounds of row %lld are empty (lower %g > upper %g)", what,
+      std::snprintf(buf.data(), buf.size(), "%s bounds of row %lld are empty (lower %g, upper %g)", what,
                     static_cast<long long>(i), l, u);
       field_ok_[static_cast<std::size_t>(field)] = false;
       return false;

@@ -69,9 +69,11 @@ TEST(E2eCrashRestart, KilledProducersAreDetectedAndRestartedOnesPickedUp) {
 
   {
     SCOPED_TRACE("deliberate mid-write kill");
-    ChildProcess writer(peer({"write-latest", "--name", name, "--duration-ms", "4000", "--stall-after", "20000"}));
+    ChildProcess writer(peer({"write-latest", "--name", name, "--duration-ms", "4000", "--stall-after", "200000"}));
     ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
     ++generation;
+    ReadInfo first = poll_until(reader, verified, 3s, [&](const ReadInfo& i) { return fresh_of(i, generation); });
+    ASSERT_TRUE(fresh_of(first, generation)) << to_string(first.status);
     const auto stalled = writer.wait_for_line("stalled", 10s);
     ASSERT_TRUE(stalled.has_value());
     const auto last_complete = static_cast<std::uint64_t>(parse_fields(*stalled)["seq"]);
