@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libsuitesparse-dev libopenblas0-serial libopenblas-dev
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libnanoflann-dev
   gmsh calculix-ccx
   python3 python3-matplotlib python3-numpy
 )

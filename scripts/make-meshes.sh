@@ -42,9 +42,11 @@ filter=${1:-}
 for m in "${meshes[@]}"; do
   IFS='|' read -r name geo params <<<"$m"
   [[ -n "$filter" && "$name" != "$filter"* ]] && continue
-  # shellcheck disable=SC2086  # params is a word list on purpose
   cmd="gmsh $geo -3 -format msh41 -nt 1 $params -o $name.msh"
   echo "make-meshes: $cmd"
-  $cmd >"/tmp/make-meshes-$name.log" 2>&1 || { cat "/tmp/make-meshes-$name.log" >&2; exit 1; }
+  # shellcheck disable=SC2086  # $cmd is a word list on purpose
+  log=$(mktemp)
+  $cmd >"$log" 2>&1 || { cat "$log" >&2; rm -f "$log"; exit 1; }
+  rm -f "$log"
   echo "make-meshes:   $name.msh: $(count "$name.msh")"
 done

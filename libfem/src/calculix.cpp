@@ -1,13 +1,12 @@
 #include "libfem/calculix.hpp"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
-
-#include <fmt/format.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -35,14 +34,15 @@ std::string num(double v) { return fmt::format("{:.10e}", v); }
 
 void check_finite(const Eigen::Vector3d& v, std::string_view what, Tag tag) {
   if (!v.allFinite()) {
-    throw InputError(fmt::format("CalculiX deck: {} at node {} is not finite ({}, {}, {})", what, tag, v.x(), v.y(),
-                                 v.z()));
+    throw InputError(fmt::format("CalculiX deck: {} at node {} is not finite ({}, {}, {})", what, tag, v.x(),
+                                 v.y(), v.z()));
   }
 }
 
 Index index_of_tag(const TetMesh& mesh, Tag tag, std::string_view what) {
   const std::optional<Index> i = mesh.node_index(tag);
-  if (!i) throw InputError(fmt::format("CalculiX deck: {}: node tag {} is not in mesh {}", what, tag, mesh.source));
+  if (!i)
+    throw InputError(fmt::format("CalculiX deck: {}: node tag {} is not in mesh {}", what, tag, mesh.source));
   return *i;
 }
 
@@ -51,7 +51,8 @@ void check_material(const MaterialParams& m) {
     throw InputError(fmt::format("CalculiX deck: young_modulus must be > 0 Pa, got {}", m.young_modulus));
   }
   if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
-    throw InputError(fmt::format("CalculiX deck: poisson_ratio must be in (-1, 0.5), got {}", m.poisson_ratio));
+    throw InputError(
+        fmt::format("CalculiX deck: poisson_ratio must be in (-1, 0.5), got {}", m.poisson_ratio));
   }
   if (!(m.density > 0.0) || !std::isfinite(m.density)) {
     throw InputError(fmt::format("CalculiX deck: density must be > 0 kg/m^3, got {}", m.density));
@@ -59,11 +60,12 @@ void check_material(const MaterialParams& m) {
 }
 
 void check_step(const CalculixStep& s) {
-  if (!(s.min_increment > 0.0 && s.min_increment <= s.initial_increment && s.initial_increment <= s.max_increment &&
-        s.max_increment <= 1.0)) {
-    throw InputError(fmt::format(
-        "CalculiX deck: increments must satisfy 0 < min ({}) <= initial ({}) <= max ({}) <= 1 (fractions of the step)",
-        s.min_increment, s.initial_increment, s.max_increment));
+  if (!(s.min_increment > 0.0 && s.min_increment <= s.initial_increment &&
+        s.initial_increment <= s.max_increment && s.max_increment <= 1.0)) {
+    throw InputError(
+        fmt::format("CalculiX deck: increments must satisfy 0 < min ({}) <= initial ({}) <= max ({}) <= 1 "
+                    "(fractions of the step)",
+                    s.min_increment, s.initial_increment, s.max_increment));
   }
   if (s.max_increments < 1) {
     throw InputError(fmt::format("CalculiX deck: max_increments must be >= 1, got {}", s.max_increments));
@@ -136,18 +138,20 @@ void write_calculix_deck(const fs::path& inp_path, const TetMesh& mesh, const Ca
   }
   for (Tag t : mesh.node_tags) {
     if (t < 1 || t > kMaxCalculixNumber) {
-      throw InputError(fmt::format("CalculiX deck: node tag {} of mesh {} is outside ccx's node numbers [1, {}]; "
-                                   "renumber the mesh",
-                                   t, mesh.source, kMaxCalculixNumber));
+      throw InputError(
+          fmt::format("CalculiX deck: node tag {} of mesh {} is outside ccx's node numbers [1, {}]; "
+                      "renumber the mesh",
+                      t, mesh.source, kMaxCalculixNumber));
     }
   }
 
   std::set<Index> fixed;
   for (Index i : c.fixed_nodes) {
     if (i < 0 || i >= n) {
-      throw InputError(fmt::format("CalculiX deck: fixed node index {} is out of range [0, {}) (fixed_nodes are "
-                                   "internal indices, as Scene::fixed_nodes)",
-                                   i, n));
+      throw InputError(
+          fmt::format("CalculiX deck: fixed node index {} is out of range [0, {}) (fixed_nodes are "
+                      "internal indices, as Scene::fixed_nodes)",
+                      i, n));
     }
     fixed.insert(i);
   }
@@ -174,7 +178,8 @@ void write_calculix_deck(const fs::path& inp_path, const TetMesh& mesh, const Ca
   out.reserve(static_cast<std::size_t>(n) * 64 + mesh.tets.size() * 48 + 1024);
   out += "** softgrasp CalculiX deck (libfem/src/calculix.cpp)\n";
   out += fmt::format("** mesh: {} ({} nodes, {} C3D4)\n", mesh.source, n, mesh.num_tets());
-  out += fmt::format("** material: {}, E = {} Pa, nu = {}\n", to_string(m.model), m.young_modulus, m.poisson_ratio);
+  out += fmt::format("** material: {}, E = {} Pa, nu = {}\n", to_string(m.model), m.young_modulus,
+                     m.poisson_ratio);
   out += "*NODE, NSET=NALL\n";
   for (Index i = 0; i < n; ++i) {
     out += fmt::format("{}, {}, {}, {}\n", mesh.node_tags[i], num(mesh.nodes(0, i)), num(mesh.nodes(1, i)),
@@ -230,7 +235,9 @@ void write_calculix_deck(const fs::path& inp_path, const TetMesh& mesh, const Ca
   out += "*NODE FILE\nU, RF\n*END STEP\n";
 
   std::ofstream file(inp_path, std::ios::binary | std::ios::trunc);
-  if (!file) throw CalculixError(fmt::format("{}: cannot open for writing: {}", inp_path.string(), std::strerror(errno)));
+  if (!file)
+    throw CalculixError(
+        fmt::format("{}: cannot open for writing: {}", inp_path.string(), std::strerror(errno)));
   file << out;
   file.close();
   if (!file) throw CalculixError(fmt::format("{}: write failed", inp_path.string()));
@@ -259,8 +266,8 @@ CalculixResult read_calculix_frd(const fs::path& frd_path) {
     ++line_no;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     if (line.find('\0') != std::string::npos) {
-      throw CalculixError(fmt::format("{}:{}: binary data; only ASCII .frd files are read (the default of *NODE FILE)",
-                                      where, line_no));
+      throw CalculixError(fmt::format(
+          "{}:{}: binary data; only ASCII .frd files are read (the default of *NODE FILE)", where, line_no));
     }
     if (line.size() < 3) continue;
     const std::string_view key(line.data(), 3);
@@ -268,16 +275,19 @@ CalculixResult read_calculix_frd(const fs::path& frd_path) {
       // "  100CL  101 1.000000000 ...": the step time is the field after the
       // record id and the result-set number.
       if (line.size() < 24 || !parse_field(std::string_view(line).substr(12, 12), pending_time)) {
-        throw CalculixError(fmt::format("{}:{}: malformed result header (expected the step time in columns 13-24): "
-                                        "'{}'",
-                                        where, line_no, line));
+        throw CalculixError(
+            fmt::format("{}:{}: malformed result header (expected the step time in columns 13-24): "
+                        "'{}'",
+                        where, line_no, line));
       }
     } else if (key == " -4") {
       if (block != Block::kNone) {
-        throw CalculixError(fmt::format("{}:{}: a result block starts before the block of line {} ended", where,
-                                        line_no, block_line));
+        throw CalculixError(fmt::format("{}:{}: a result block starts before the block of line {} ended",
+                                        where, line_no, block_line));
       }
-      const std::string name = line.size() > 5 ? trim(std::string_view(line).substr(5, std::min<std::size_t>(8, line.size() - 5))) : "";
+      const std::string name =
+          line.size() > 5 ? trim(std::string_view(line).substr(5, std::min<std::size_t>(8, line.size() - 5)))
+                          : "";
       block = name == "DISP" ? Block::kDisp : name == "FORC" ? Block::kForc : Block::kOther;
       block_line = line_no;
       current_time = pending_time;
@@ -285,21 +295,23 @@ CalculixResult read_calculix_frd(const fs::path& frd_path) {
     } else if (key == " -1" && (block == Block::kDisp || block == Block::kForc)) {
       // " -1" + node (I10) + 3 x E12.5; the value fields may run together.
       if (line.size() < 13 + 3 * 12) {
-        throw CalculixError(fmt::format("{}:{}: truncated nodal record (expected ' -1', node I10, 3 x E12.5): '{}'",
-                                        where, line_no, line));
+        throw CalculixError(
+            fmt::format("{}:{}: truncated nodal record (expected ' -1', node I10, 3 x E12.5): '{}'", where,
+                        line_no, line));
       }
       const std::string node_field = trim(std::string_view(line).substr(3, 10));
       Tag node = 0;
       const auto [ptr, ec] = std::from_chars(node_field.data(), node_field.data() + node_field.size(), node);
       if (ec != std::errc() || ptr != node_field.data() + node_field.size() || node < 1) {
-        throw CalculixError(fmt::format("{}:{}: bad node number '{}' in columns 4-13", where, line_no, node_field));
+        throw CalculixError(
+            fmt::format("{}:{}: bad node number '{}' in columns 4-13", where, line_no, node_field));
       }
       Eigen::Vector3d v;
       for (int k = 0; k < 3; ++k) {
         if (!parse_field(std::string_view(line).substr(13 + 12 * static_cast<std::size_t>(k), 12), v[k])) {
-          throw CalculixError(fmt::format("{}:{}: bad value '{}' in columns {}-{} (expected E12.5)", where, line_no,
-                                          line.substr(13 + 12 * static_cast<std::size_t>(k), 12), 14 + 12 * k,
-                                          25 + 12 * k));
+          throw CalculixError(fmt::format("{}:{}: bad value '{}' in columns {}-{} (expected E12.5)", where,
+                                          line_no, line.substr(13 + 12 * static_cast<std::size_t>(k), 12),
+                                          14 + 12 * k, 25 + 12 * k));
         }
       }
       if (!current.emplace(node, v).second) {
@@ -321,10 +333,12 @@ CalculixResult read_calculix_frd(const fs::path& frd_path) {
     }
   }
   if (block != Block::kNone) {
-    throw CalculixError(fmt::format("{}: truncated: the result block of line {} is not closed", where, block_line));
+    throw CalculixError(
+        fmt::format("{}: truncated: the result block of line {} is not closed", where, block_line));
   }
   if (result.num_displacement_blocks == 0) {
-    throw CalculixError(fmt::format("{}: no DISP block (was *NODE FILE U requested, and did the step finish?)", where));
+    throw CalculixError(
+        fmt::format("{}: no DISP block (was *NODE FILE U requested, and did the step finish?)", where));
   }
   if (!ended) throw CalculixError(fmt::format("{}: truncated: no end record 9999", where));
   return result;
@@ -357,8 +371,8 @@ bool calculix_available(const CalculixRunOptions& options) {
 CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const CalculixRunOptions& options) {
   const std::string job_name(job);
   if (job_name.empty() || job_name.find('/') != std::string::npos || job_name.ends_with(".inp")) {
-    throw CalculixError(fmt::format("CalculiX job name '{}' must be a plain name without directory or '.inp'",
-                                    job_name));
+    throw CalculixError(
+        fmt::format("CalculiX job name '{}' must be a plain name without directory or '.inp'", job_name));
   }
   std::error_code ec;
   const fs::path dir = fs::absolute(job_dir, ec);
@@ -378,8 +392,9 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
   // Environment: ours, with the thread counts replaced.
   const int threads = std::max(1, options.threads);
   std::vector<std::string> env_strings;
-  constexpr std::string_view kThreadVars[] = {"OMP_NUM_THREADS", "CCX_NPROC_STIFFNESS", "CCX_NPROC_EQUATION_SOLVER",
-                                              "CCX_NPROC_RESULTS", "NUMBER_OF_CPUS"};
+  constexpr std::string_view kThreadVars[] = {"OMP_NUM_THREADS", "CCX_NPROC_STIFFNESS",
+                                              "CCX_NPROC_EQUATION_SOLVER", "CCX_NPROC_RESULTS",
+                                              "NUMBER_OF_CPUS"};
   for (char** e = environ; e != nullptr && *e != nullptr; ++e) {
     bool replaced = false;
     for (std::string_view v : kThreadVars) replaced = replaced || has_env_prefix(*e, v);
@@ -407,11 +422,11 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
   posix_spawn_file_actions_destroy(&actions);
   if (spawn_rc != 0) {
     if (spawn_rc == ENOENT) {
-      throw CalculixError(fmt::format("CalculiX executable '{}' not found{} (install calculix-ccx, or set "
-                                      "SOFTGRASP_CCX to its path); could not run '{}' in {}",
-                                      options.executable,
-                                      options.executable.find('/') == std::string::npos ? " on PATH" : "", command,
-                                      dir.string()));
+      throw CalculixError(
+          fmt::format("CalculiX executable '{}' not found{} (install calculix-ccx, or set "
+                      "SOFTGRASP_CCX to its path); could not run '{}' in {}",
+                      options.executable, options.executable.find('/') == std::string::npos ? " on PATH" : "",
+                      command, dir.string()));
     }
     throw CalculixError(fmt::format("CalculiX: could not start '{}' in {}: {}", command, dir.string(),
                                     std::strerror(spawn_rc)));
@@ -423,7 +438,8 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
     const pid_t r = ::waitpid(pid, &status, WNOHANG);
     if (r == pid) break;
     if (r < 0 && errno != EINTR) {
-      throw CalculixError(fmt::format("CalculiX: waitpid for '{}' failed: {}", command, std::strerror(errno)));
+      throw CalculixError(
+          fmt::format("CalculiX: waitpid for '{}' failed: {}", command, std::strerror(errno)));
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (elapsed > options.timeout_seconds) {
@@ -451,8 +467,8 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
     failure = fmt::format("wrote no {}", run.frd.filename().string());
   }
   if (!failure.empty()) {
-    throw CalculixError(fmt::format("CalculiX: '{}' in {} {}; last lines of {}:\n{}", command, dir.string(), failure,
-                                    log.string(), tail_lines(run.output, 15)));
+    throw CalculixError(fmt::format("CalculiX: '{}' in {} {}; last lines of {}:\n{}", command, dir.string(),
+                                    failure, log.string(), tail_lines(run.output, 15)));
   }
   return run;
 }
@@ -460,7 +476,8 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
 // ---------------------------------------------------------------------------
 // Convenience
 
-Eigen::Matrix3Xd to_node_matrix(const TetMesh& mesh, const std::map<Tag, Eigen::Vector3d>& by_tag, bool require_all) {
+Eigen::Matrix3Xd to_node_matrix(const TetMesh& mesh, const std::map<Tag, Eigen::Vector3d>& by_tag,
+                                bool require_all) {
   Eigen::Matrix3Xd m = Eigen::Matrix3Xd::Zero(3, mesh.num_nodes());
   std::vector<bool> seen(static_cast<std::size_t>(mesh.num_nodes()), false);
   for (const auto& [tag, v] : by_tag) {
@@ -471,8 +488,8 @@ Eigen::Matrix3Xd to_node_matrix(const TetMesh& mesh, const std::map<Tag, Eigen::
   if (require_all) {
     for (Index i = 0; i < mesh.num_nodes(); ++i) {
       if (!seen[static_cast<std::size_t>(i)]) {
-        throw CalculixError(
-            fmt::format("CalculiX results have no value for node {} of mesh {}", mesh.node_tags[i], mesh.source));
+        throw CalculixError(fmt::format("CalculiX results have no value for node {} of mesh {}",
+                                        mesh.node_tags[i], mesh.source));
       }
     }
   }

@@ -29,6 +29,7 @@
 #include <cstdint>
 #include <map>
 #include <optional>
+#include <span>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -455,15 +456,14 @@ std::string group_name(const GmshFile& file, int dim, std::int64_t phys) {
   return fmt::format("{}", phys);
 }
 
-// The physical groups an element belongs to, as (dimension, tag) pairs.
-void element_groups(const GmshFile& file, const std::string& path, const RawElement& e,
-                    std::vector<std::int64_t>& out) {
-  out.clear();
+// The physical groups (tags, of the element's dimension) an element
+// belongs to.
+std::span<const std::int64_t> element_groups(const GmshFile& file, const std::string& path, const RawElement& e) {
   if (file.major == 2) {
-    if (e.group_key != 0) out.push_back(e.group_key);
-    return;
+    if (e.group_key != 0) return {&e.group_key, 1};
+    return {};
   }
-  if (!file.has_entities) return;
+  if (!file.has_entities) return {};
   const ElementBlock& block = file.blocks[static_cast<std::size_t>(e.group_key)];
   const auto it = file.entity_physicals.find({block.dim, block.entity});
   if (it == file.entity_physicals.end()) {
@@ -471,7 +471,7 @@ void element_groups(const GmshFile& file, const std::string& path, const RawElem
                                 "$Entities",
                                 path, block.line, block.entity, block.dim));
   }
-  out = it->second;
+  return it->second;
 }
 
 TetMesh assemble(const GmshFile& file, const std::string& path) {
@@ -542,11 +542,10 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
   }
 
   // Physical groups must lie on the tetrahedral mesh.
-  std::vector<std::int64_t> groups;
   for (std::size_t i = 0; i < file.elements.size(); ++i) {
     const RawElement& e = file.elements[i];
     if (e.dim == 3) continue;
-    element_groups(file, path, e, groups);
+    const auto groups = element_groups(file, path, e);
     if (groups.empty()) continue;
     for (int k = 0; k < e.num_nodes; ++k) {
       const std::size_t node = resolved[i][static_cast<std::size_t>(k)];
@@ -590,12 +589,15 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
     mesh.tet_tags.push_back(e.tag);
     where.tet_lines.push_back(e.line);
   }
+  std::map<std::pair<int, std::int64_t>, std::vector<Index>*> group_members;
   for (std::size_t i = 0; i < file.elements.size(); ++i) {
     const RawElement& e = file.elements[i];
-    element_groups(file, path, e, groups);
-    for (std::int64_t phys : groups) {
-      auto& members = mesh.node_groups[group_name(file, e.dim, phys)];
-      for (int k = 0; k < e.num_nodes; ++k) members.push_back(new_index[resolved[i][static_cast<std::size_t>(k)]]);
+    for (std::int64_t phys : element_groups(file, path, e)) {
+      auto [it, added] = group_members.try_emplace({e.dim, phys}, nullptr);
+      if (added) it->second = &mesh.node_groups[group_name(file, e.dim, phys)];
+      for (int k = 0; k < e.num_nodes; ++k) {
+        it->second->push_back(new_index[resolved[i][static_cast<std::size_t>(k)]]);
+      }
     }
   }
   mesh.source = path;

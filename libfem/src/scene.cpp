@@ -70,11 +70,13 @@ std::string join(const std::vector<std::string_view>& items) {
 
 /// The entries of a YAML mapping by key, rejecting unknown and duplicate
 /// keys. `prefix` is the key path of the mapping ("" at the top level).
-std::map<std::string, YAML::Node> entries(const Context& ctx, const YAML::Node& map, const std::string& prefix,
+std::map<std::string, YAML::Node> entries(const Context& ctx, const YAML::Node& map,
+                                          const std::string& prefix,
                                           const std::vector<std::string_view>& allowed) {
   std::map<std::string, YAML::Node> out;
   for (auto it = map.begin(); it != map.end(); ++it) {
-    if (!it->first.IsScalar()) ctx.fail(prefix.empty() ? "(top level)" : prefix, it->first, "keys must be plain names");
+    if (!it->first.IsScalar())
+      ctx.fail(prefix.empty() ? "(top level)" : prefix, it->first, "keys must be plain names");
     const std::string key = it->first.Scalar();
     const std::string path = prefix.empty() ? key : prefix + "." + key;
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
@@ -111,11 +113,13 @@ double get_number(const Context& ctx, const YAML::Node& n, const std::string& ke
       ok = false;
     }
   }
-  if (!ok || !std::isfinite(v)) ctx.fail(key, n, fmt::format("expected a finite number, got {}", describe(n)));
+  if (!ok || !std::isfinite(v))
+    ctx.fail(key, n, fmt::format("expected a finite number, got {}", describe(n)));
   return v;
 }
 
-long long get_integer(const Context& ctx, const YAML::Node& n, const std::string& key, std::string_view what) {
+long long get_integer(const Context& ctx, const YAML::Node& n, const std::string& key,
+                      std::string_view what) {
   long long v = 0;
   bool ok = n.IsScalar();
   if (ok) {
@@ -129,8 +133,10 @@ long long get_integer(const Context& ctx, const YAML::Node& n, const std::string
   return v;
 }
 
-std::string get_string(const Context& ctx, const YAML::Node& n, const std::string& key, std::string_view what) {
-  if (!n.IsScalar() || n.Scalar().empty()) ctx.fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
+std::string get_string(const Context& ctx, const YAML::Node& n, const std::string& key,
+                       std::string_view what) {
+  if (!n.IsScalar() || n.Scalar().empty())
+    ctx.fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
   return n.Scalar();
 }
 
@@ -143,7 +149,8 @@ MaterialParams parse_material(const Context& ctx, const YAML::Node& n) {
     }
   }
   MaterialParams m;
-  const std::string model = get_string(ctx, e.at("model"), "material.model", "linear, corotational or neohookean");
+  const std::string model =
+      get_string(ctx, e.at("model"), "material.model", "linear, corotational or neohookean");
   if (!parse_material_model(model, m.model)) {
     ctx.fail("material.model", e.at("model"),
              fmt::format("unknown model '{}' (expected linear, corotational or neohookean)", model));
@@ -161,7 +168,8 @@ MaterialParams parse_material(const Context& ctx, const YAML::Node& n) {
   if (const auto it = e.find("density"); it != e.end()) {
     m.density = get_number(ctx, it->second, "material.density");
     if (!(m.density > 0.0)) {
-      ctx.fail("material.density", it->second, fmt::format("expected density > 0 (kg/m^3), got {}", m.density));
+      ctx.fail("material.density", it->second,
+               fmt::format("expected density > 0 (kg/m^3), got {}", m.density));
     }
   }
   return m;
@@ -181,8 +189,8 @@ struct MeshInfo {
   [[nodiscard]] std::string bbox() const {
     const Eigen::Vector3d lo = mesh.nodes.rowwise().minCoeff();
     const Eigen::Vector3d hi = mesh.nodes.rowwise().maxCoeff();
-    return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}]", lo.x(), lo.y(), lo.z(), hi.x(), hi.y(),
-                       hi.z());
+    return fmt::format("[{:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}, {:.4g}]", lo.x(), lo.y(), lo.z(), hi.x(),
+                       hi.y(), hi.z());
   }
 };
 
@@ -206,8 +214,9 @@ std::vector<Index> usable_points(const Context& ctx, const MeshInfo& info, const
     if (info.usable_point(i)) out.push_back(i);
   }
   if (out.empty()) {
-    ctx.fail(key, at, fmt::format("{} contains no surface node that is not fixed ({} nodes, none usable)", what,
-                                  all.size()));
+    ctx.fail(key, at,
+             fmt::format("{} contains no surface node that is not fixed ({} nodes, none usable)", what,
+                         all.size()));
   }
   return out;
 }
@@ -229,7 +238,8 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
 
   if (form == "nodes") {
     if (!value.IsSequence() || value.size() == 0) {
-      ctx.fail(fkey, value, fmt::format("expected a non-empty list of node tags [tag, ...], got {}", describe(value)));
+      ctx.fail(fkey, value,
+               fmt::format("expected a non-empty list of node tags [tag, ...], got {}", describe(value)));
     }
     std::vector<Index> out;
     std::set<Index> seen;
@@ -240,8 +250,9 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
       if (!i) ctx.fail(ekey, value[k], fmt::format("node tag {} is not in mesh {}", tag, info.mesh_name));
       if (!seen.insert(*i).second) ctx.fail(ekey, value[k], fmt::format("node tag {} is listed twice", tag));
       if (points && !info.on_surface[static_cast<std::size_t>(*i)]) {
-        ctx.fail(ekey, value[k],
-                 fmt::format("node tag {} is not on the surface ({} must be surface nodes)", tag, role_key(role)));
+        ctx.fail(
+            ekey, value[k],
+            fmt::format("node tag {} is not on the surface ({} must be surface nodes)", tag, role_key(role)));
       }
       if (points && info.fixed[static_cast<std::size_t>(*i)]) {
         ctx.fail(ekey, value[k],
@@ -277,28 +288,32 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
     for (std::size_t k = 0; k < 6; ++k) b[k] = get_number(ctx, value[k], fmt::format("{}[{}]", fkey, k));
     for (int d = 0; d < 3; ++d) {
       if (b[d] > b[d + 3]) {
-        ctx.fail(fkey, value,
-                 fmt::format("expected [xmin, ymin, zmin, xmax, ymax, zmax] with min <= max, but {}min = {} > "
-                             "{}max = {}",
-                             "xyz"[d], b[d], "xyz"[d], b[d + 3]));
+        ctx.fail(
+            fkey, value,
+            fmt::format("expected [xmin, ymin, zmin, xmax, ymax, zmax] with min <= max, but {}min = {} > "
+                        "{}max = {}",
+                        "xyz"[d], b[d], "xyz"[d], b[d + 3]));
       }
     }
     std::vector<Index> all;
     for (Index i = 0; i < mesh.num_nodes(); ++i) {
       const auto p = mesh.nodes.col(i);
-      if (p.x() >= b[0] && p.y() >= b[1] && p.z() >= b[2] && p.x() <= b[3] && p.y() <= b[4] && p.z() <= b[5]) {
+      if (p.x() >= b[0] && p.y() >= b[1] && p.z() >= b[2] && p.x() <= b[3] && p.y() <= b[4] &&
+          p.z() <= b[5]) {
         all.push_back(i);
       }
     }
     if (all.empty()) {
-      ctx.fail(fkey, value, fmt::format("the box selects no node (the mesh's bounding box is {})", info.bbox()));
+      ctx.fail(fkey, value,
+               fmt::format("the box selects no node (the mesh's bounding box is {})", info.bbox()));
     }
     if (!points) return all;
     return usable_points(ctx, info, all, fkey, value, "the box");
   }
 
   // auto: N evenly spread free surface nodes by farthest-point sampling.
-  if (in_list) ctx.fail(fkey, value, "auto cannot be combined with other forms in a list; use {auto: N} alone");
+  if (in_list)
+    ctx.fail(fkey, value, "auto cannot be combined with other forms in a list; use {auto: N} alone");
   const long long count = get_integer(ctx, value, fkey, "a positive integer N");
   std::vector<Index> pool;
   for (Index i = 0; i < mesh.num_nodes(); ++i) {
@@ -306,17 +321,20 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
       pool.push_back(i);
     }
   }
-  const std::string pool_name =
-      role == Role::kFeatures ? "surface nodes that are neither fixed nor candidates" : "surface nodes that are not fixed";
+  const std::string pool_name = role == Role::kFeatures
+                                    ? "surface nodes that are neither fixed nor candidates"
+                                    : "surface nodes that are not fixed";
   if (count < 1 || static_cast<std::size_t>(count) > pool.size()) {
-    ctx.fail(fkey, value, fmt::format("expected N in [1, {}] (the mesh has {} {}), got {}", pool.size(), pool.size(),
-                                      pool_name, count));
+    ctx.fail(fkey, value,
+             fmt::format("expected N in [1, {}] (the mesh has {} {}), got {}", pool.size(), pool.size(),
+                         pool_name, count));
   }
   return farthest_point_sampling(mesh.nodes, pool, static_cast<int>(count));
 }
 
 /// A selection: one form, or a list of forms (their union, in order).
-std::vector<Index> resolve_selection(const Context& ctx, const YAML::Node& n, Role role, const MeshInfo& info) {
+std::vector<Index> resolve_selection(const Context& ctx, const YAML::Node& n, Role role,
+                                     const MeshInfo& info) {
   const std::string key(role_key(role));
   if (!n.IsSequence()) return resolve_form(ctx, n, key, role, info, /*in_list=*/false);
   if (n.size() == 0) {
@@ -360,7 +378,8 @@ void check_rigid_motion_removed(const Context& ctx, const YAML::Node& at, const 
 
 Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
   constexpr std::string_view kExpectedTop =
-      "expected a mapping with keys mesh, material, fixed, candidates, features (and optionally name, description)";
+      "expected a mapping with keys mesh, material, fixed, candidates, features (and optionally name, "
+      "description)";
   if (!root.IsMap()) ctx.fail("(top level)", root, fmt::format("{}, got {}", kExpectedTop, describe(root)));
   const auto top =
       entries(ctx, root, "", {"name", "description", "mesh", "material", "fixed", "candidates", "features"});
@@ -371,16 +390,22 @@ Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
   Scene scene;
   scene.path = path;
   scene.name = path.stem().string();
-  if (const auto it = top.find("name"); it != top.end()) scene.name = get_string(ctx, it->second, "name", "a name");
+  if (const auto it = top.find("name"); it != top.end())
+    scene.name = get_string(ctx, it->second, "name", "a name");
   if (const auto it = top.find("description"); it != top.end()) {
     if (!it->second.IsScalar()) ctx.fail("description", it->second, "expected text");
     scene.description = it->second.Scalar();
+    while (!scene.description.empty() &&
+           (scene.description.back() == '\n' || scene.description.back() == ' ')) {
+      scene.description.pop_back();
+    }
   }
   scene.material = parse_material(ctx, top.at("material"));
 
   // Mesh, relative to the scene file.
   const YAML::Node& mesh_node = top.at("mesh");
-  const fs::path mesh_rel = get_string(ctx, mesh_node, "mesh", "a mesh file path (relative to the scene file)");
+  const fs::path mesh_rel =
+      get_string(ctx, mesh_node, "mesh", "a mesh file path (relative to the scene file)");
   scene.mesh_path = mesh_rel.is_absolute() ? mesh_rel : path.parent_path() / mesh_rel;
   std::error_code ec;
   if (!fs::is_regular_file(scene.mesh_path, ec)) {
@@ -405,7 +430,8 @@ Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
   // Fixed region first: candidates and features exclude it.
   scene.fixed_nodes = resolve_selection(ctx, top.at("fixed"), Role::kFixed, info);
   std::sort(scene.fixed_nodes.begin(), scene.fixed_nodes.end());
-  scene.fixed_nodes.erase(std::unique(scene.fixed_nodes.begin(), scene.fixed_nodes.end()), scene.fixed_nodes.end());
+  scene.fixed_nodes.erase(std::unique(scene.fixed_nodes.begin(), scene.fixed_nodes.end()),
+                          scene.fixed_nodes.end());
   check_rigid_motion_removed(ctx, top.at("fixed"), scene.mesh, scene.fixed_nodes);
   for (Index i : scene.fixed_nodes) info.fixed[static_cast<std::size_t>(i)] = true;
 

@@ -34,7 +34,6 @@
 #include <unistd.h>
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -52,13 +51,13 @@
 #endif
 
 /// Skips the current test, with the reason, when ccx is not installed.
-#define SOFTGRASP_REQUIRE_CALCULIX()                                                                    \
-  do {                                                                                                  \
-    if (!::softgrasp::fem::calculix_available()) {                                                      \
-      GTEST_SKIP() << "CalculiX executable '" << ::softgrasp::fem::default_calculix_executable()       \
-                   << "' not found (apt-get install calculix-ccx, or set SOFTGRASP_CCX): skipping a "  \
-                      "test that runs CalculiX";                                                        \
-    }                                                                                                   \
+#define SOFTGRASP_REQUIRE_CALCULIX()                                                                  \
+  do {                                                                                                \
+    if (!::softgrasp::fem::calculix_available()) {                                                    \
+      GTEST_SKIP() << "CalculiX executable '" << ::softgrasp::fem::default_calculix_executable()      \
+                   << "' not found (apt-get install calculix-ccx, or set SOFTGRASP_CCX): skipping a " \
+                      "test that runs CalculiX";                                                      \
+    }                                                                                                 \
   } while (false)
 
 namespace softgrasp::fem::test {
@@ -176,13 +175,15 @@ inline ReferenceCase paper_s51_case() {
 /// Neo-Hookean runs NLGEOM.
 inline ReferenceCase beam_tip_load_case(MaterialModel model, const Eigen::Vector3d& total_force,
                                         std::string_view scene_name = "beam.yaml") {
-  ReferenceCase rc{std::string("beam_") + std::string(to_string(model)), load_scene(scene_file(scene_name)), {}, {}};
+  ReferenceCase rc{
+      std::string("beam_") + std::string(to_string(model)), load_scene(scene_file(scene_name)), {}, {}};
   rc.ccx = base_case(rc.scene);
   rc.ccx.material.model = model;
   rc.ccx.step.nonlinear = model != MaterialModel::kLinear;
   rc.loaded_nodes = rc.scene.mesh.node_groups.at("free_end");
   for (Index i : rc.loaded_nodes) {
-    rc.ccx.nodal_forces[rc.scene.mesh.node_tags[i]] = total_force / static_cast<double>(rc.loaded_nodes.size());
+    rc.ccx.nodal_forces[rc.scene.mesh.node_tags[i]] =
+        total_force / static_cast<double>(rc.loaded_nodes.size());
   }
   return rc;
 }
@@ -200,7 +201,8 @@ inline ReferenceCase liver_pull_case(const Eigen::Vector3d& total_force = Eigen:
   rc.ccx.step.nonlinear = true;
   rc.loaded_nodes = surface_patch(rc.scene, farthest_free_surface_node(rc.scene), radius);
   for (Index i : rc.loaded_nodes) {
-    rc.ccx.nodal_forces[rc.scene.mesh.node_tags[i]] = total_force / static_cast<double>(rc.loaded_nodes.size());
+    rc.ccx.nodal_forces[rc.scene.mesh.node_tags[i]] =
+        total_force / static_cast<double>(rc.loaded_nodes.size());
   }
   return rc;
 }

@@ -2,6 +2,9 @@
 // The runs are small (well under a second each); they skip with a message
 // when ccx is not installed.
 
+#include "libfem/calculix.hpp"
+
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -12,10 +15,7 @@
 #include <sstream>
 #include <string>
 
-#include <fmt/format.h>
-
 #include "calculix_reference.hpp"
-#include "libfem/calculix.hpp"
 #include "libfem/errors.hpp"
 #include "libfem/mesh_generators.hpp"
 #include "libfem/mesh_io.hpp"
@@ -95,9 +95,10 @@ TEST(CalculixDeck, NeoHookeanDeckIsNonlinearWithC10AndD1) {
   EXPECT_THAT(deck, HasSubstr(fmt::format("*HYPERELASTIC, NEO HOOKE\n{:.10e}, {:.10e}\n", c10, d1)));
   EXPECT_THAT(deck, HasSubstr("*STEP, NLGEOM, INC=50\n*STATIC\n1.0000000000e-01, 1.0, 1.0000000000e-05, "
                               "2.5000000000e-01\n"));
-  EXPECT_THAT(deck, HasSubstr(fmt::format("*BOUNDARY\n{0}, 1, 1, 0.0000000000e+00\n{0}, 2, 2, 0.0000000000e+00\n{0}, "
-                                          "3, 3, 2.0000000000e-03\n",
-                                          tip)));
+  EXPECT_THAT(
+      deck, HasSubstr(fmt::format("*BOUNDARY\n{0}, 1, 1, 0.0000000000e+00\n{0}, 2, 2, 0.0000000000e+00\n{0}, "
+                                  "3, 3, 2.0000000000e-03\n",
+                                  tip)));
   EXPECT_THAT(deck, Not(HasSubstr("*CLOAD")));
 }
 
@@ -180,8 +181,8 @@ TEST(CalculixFrd, ParsesFixedWidthRecordsThatRunTogether) {
                                         " -1         2 0.00000E+00 0.00000E+00 0.00000E+00\n"
                                         " -1        12 1.00000E+00-2.00000E+00 3.00000E+00\n",
                                         "FORC");
-  const std::string stress = disp_block(1.0, " -1         1 1.00000E+00 2.00000E+00 3.00000E+00 4.00000E+00\n",
-                                        "STRESS");
+  const std::string stress =
+      disp_block(1.0, " -1         1 1.00000E+00 2.00000E+00 3.00000E+00 4.00000E+00\n", "STRESS");
   write_text(frd, std::string(kFrdHeader) + first + last + forces + stress + " 9999\n");
   const CalculixResult r = read_calculix_frd(frd);
   EXPECT_EQ(r.num_displacement_blocks, 2);
@@ -210,10 +211,11 @@ TEST(CalculixFrd, RejectsMissingTruncatedAndMalformedFiles) {
   const std::string open_block = disp_block(1.0, ok_rows);
   EXPECT_THAT(message(std::string(kFrdHeader) + open_block.substr(0, open_block.size() - 4)),
               HasSubstr("is not closed"));
-  EXPECT_THAT(message(std::string(kFrdHeader) + disp_block(1.0, " -1         1 0.00000E+00 0.000\n") + " 9999\n"),
-              HasSubstr("truncated nodal record"));
-  EXPECT_THAT(message(std::string(kFrdHeader) + disp_block(1.0, " -1         1 0.00000E+00 0.0000xE+00 0.00000E+00\n") +
-                      " 9999\n"),
+  EXPECT_THAT(
+      message(std::string(kFrdHeader) + disp_block(1.0, " -1         1 0.00000E+00 0.000\n") + " 9999\n"),
+      HasSubstr("truncated nodal record"));
+  EXPECT_THAT(message(std::string(kFrdHeader) +
+                      disp_block(1.0, " -1         1 0.00000E+00 0.0000xE+00 0.00000E+00\n") + " 9999\n"),
               AllOf(HasSubstr("bad.frd:"), HasSubstr("bad value ' 0.0000xE+00' in columns 26-37")));
   EXPECT_THAT(message(std::string("    1C\n") + std::string("\0\1\2", 3) + "\n"), HasSubstr("binary data"));
   try {
@@ -262,8 +264,8 @@ TEST(CalculixRun, FailingExecutableReportsItsOutput) {
   opt.executable = "false";
   if (!calculix_available(opt)) GTEST_SKIP() << "no 'false' on PATH";
   EXPECT_THAT([&] { (void)run_calculix(dir, "job", opt); },
-              ::testing::ThrowsMessage<CalculixError>(AllOf(HasSubstr("'false -i job'"), HasSubstr("exited with status 1"),
-                                                            HasSubstr("(no output)"))));
+              ::testing::ThrowsMessage<CalculixError>(AllOf(
+                  HasSubstr("'false -i job'"), HasSubstr("exited with status 1"), HasSubstr("(no output)"))));
 }
 
 TEST(CalculixRun, CcxErrorsAreReported) {
@@ -282,16 +284,17 @@ TEST(CalculixRun, CcxErrorsAreReported) {
     (void)run_calculix(dir, "job");
     FAIL() << "ccx accepted a broken deck";
   } catch (const CalculixError& e) {
-    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr("'ccx -i job' in " + dir.string()), HasSubstr("exited with status"),
-                                             HasSubstr("last lines of"), HasSubstr("node set NOPE")));
+    EXPECT_THAT(std::string(e.what()),
+                AllOf(HasSubstr("'ccx -i job' in " + dir.string()), HasSubstr("exited with status"),
+                      HasSubstr("last lines of"), HasSubstr("node set NOPE")));
   }
 }
 
 // --- Solves -----------------------------------------------------------------
 
 struct TipResult {
-  double uy = 0.0;  // mean tip deflection (m)
-  double ux = 0.0;  // mean axial tip displacement (m)
+  double uy = 0.0;                                     // mean tip deflection (m)
+  double ux = 0.0;                                     // mean axial tip displacement (m)
   Eigen::Vector3d reaction = Eigen::Vector3d::Zero();  // sum of RF at fixed nodes (N)
   CalculixSolution solution;
 };
@@ -323,9 +326,11 @@ TEST(CalculixBeam, LinearTipLoadConvergesToBeamTheory) {
     // The scene's mesh is beam.msh; the refinements are loaded through a
     // scene written beside them.
     const fs::path yaml = test::calculix_job_dir(std::string("beam_scene_") + scenes[k]) / "beam.yaml";
-    write_text(yaml, fmt::format("mesh: {}\nmaterial: {{model: linear, young_modulus: 1e5, poisson_ratio: 0.3}}\n"
-                                 "fixed: {{physical_group: fixed_end}}\ncandidates: {{auto: 4}}\nfeatures: {{auto: 8}}\n",
-                                 test::scene_file(std::string(scenes[k]) + ".msh").string()));
+    write_text(
+        yaml,
+        fmt::format("mesh: {}\nmaterial: {{model: linear, young_modulus: 1e5, poisson_ratio: 0.3}}\n"
+                    "fixed: {{physical_group: fixed_end}}\ncandidates: {{auto: 4}}\nfeatures: {{auto: 8}}\n",
+                    test::scene_file(std::string(scenes[k]) + ".msh").string()));
     test::ReferenceCase rc =
         test::beam_tip_load_case(MaterialModel::kLinear, Eigen::Vector3d(0.0, -P, 0.0), yaml.string());
     const TipResult t = solve_beam(rc, std::string("beam_linear_") + scenes[k]);
@@ -356,7 +361,8 @@ TEST(CalculixBeam, LinearTipLoadConvergesToBeamTheory) {
 TEST(CalculixBeam, NeoHookeanLargeDeflectionConverges) {
   SOFTGRASP_REQUIRE_CALCULIX();
   const double P = 5e-3;  // linear theory: 20 mm = 0.2 L
-  const test::ReferenceCase nl = test::beam_tip_load_case(MaterialModel::kNeoHookean, Eigen::Vector3d(0.0, -P, 0.0));
+  const test::ReferenceCase nl =
+      test::beam_tip_load_case(MaterialModel::kNeoHookean, Eigen::Vector3d(0.0, -P, 0.0));
   const TipResult t = solve_beam(nl, "beam_neohookean");
   EXPECT_DOUBLE_EQ(t.solution.frd.step_time, 1.0);
   EXPECT_GT(t.solution.frd.num_displacement_blocks, 1) << "NLGEOM in increments";
@@ -370,7 +376,8 @@ TEST(CalculixBeam, NeoHookeanLargeDeflectionConverges) {
 
   // Against the linear solve of the same mesh: the same order, and smaller
   // (the follower-free load loses lever arm as the beam bends).
-  const test::ReferenceCase lin = test::beam_tip_load_case(MaterialModel::kLinear, Eigen::Vector3d(0.0, -P, 0.0));
+  const test::ReferenceCase lin =
+      test::beam_tip_load_case(MaterialModel::kLinear, Eigen::Vector3d(0.0, -P, 0.0));
   const TipResult tl = solve_beam(lin, "beam_neohookean_linear");
   EXPECT_LT(std::abs(t.uy), std::abs(tl.uy));
   EXPECT_GT(std::abs(t.uy), 0.9 * std::abs(tl.uy));
@@ -384,7 +391,8 @@ TEST(CalculixBeam, NeoHookeanAtSmallStrainIsLinearElasticity) {
   const Eigen::Vector3d tiny(0.0, -2.5e-8, 0.0);  // tip ~1e-7 m = 1e-6 L
   const test::ReferenceCase nh = test::beam_tip_load_case(MaterialModel::kNeoHookean, tiny, "beam.yaml");
   const test::ReferenceCase lin = test::beam_tip_load_case(MaterialModel::kLinear, tiny, "beam.yaml");
-  const CalculixSolution a = solve_with_calculix(test::calculix_job_dir("beam_small_nh"), "beam", nh.scene.mesh, nh.ccx);
+  const CalculixSolution a =
+      solve_with_calculix(test::calculix_job_dir("beam_small_nh"), "beam", nh.scene.mesh, nh.ccx);
   const CalculixSolution b =
       solve_with_calculix(test::calculix_job_dir("beam_small_lin"), "beam", lin.scene.mesh, lin.ccx);
   EXPECT_LT(relative_max_difference(a.displacement, b.displacement), 1e-4);
@@ -394,7 +402,8 @@ TEST(CalculixLiver, PaperSection51LinearCaseRuns) {
   SOFTGRASP_REQUIRE_CALCULIX();
   const test::ReferenceCase rc = test::paper_s51_case();
   ASSERT_EQ(rc.ccx.nodal_forces.size(), 1u);
-  const CalculixSolution s = solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
+  const CalculixSolution s =
+      solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
   const Index node = rc.loaded_nodes.front();
   // Linear elastic, E = 1000 MPa: micrometres, pushed along the load (-z).
   const Eigen::Vector3d u = s.displacement.col(node);
@@ -412,8 +421,8 @@ TEST(CalculixLiver, PaperSection51LinearCaseRuns) {
   // (to the .frd's 6 digits).
   test::ReferenceCase half = rc;
   half.ccx.nodal_forces.begin()->second *= 0.5;
-  const CalculixSolution s2 = solve_with_calculix(test::calculix_job_dir("paper_s51_half"), "job", rc.scene.mesh,
-                                                  half.ccx);
+  const CalculixSolution s2 =
+      solve_with_calculix(test::calculix_job_dir("paper_s51_half"), "job", rc.scene.mesh, half.ccx);
   EXPECT_LT(relative_max_difference(2.0 * s2.displacement, s.displacement), 1e-5);
 }
 
@@ -422,7 +431,8 @@ TEST(CalculixLiver, NeoHookeanPullAndLiftConverge) {
   {
     const test::ReferenceCase rc = test::liver_pull_case();
     ASSERT_GE(rc.loaded_nodes.size(), 3u);
-    const CalculixSolution s = solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
+    const CalculixSolution s =
+        solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
     double uz = 0.0;
     for (Index i : rc.loaded_nodes) uz += s.displacement(2, i) / static_cast<double>(rc.loaded_nodes.size());
     std::printf("liver pull: %zu nodes, mean lift %.2f mm, largest %.2f mm, %d increments, %.2f s\n",
@@ -431,12 +441,13 @@ TEST(CalculixLiver, NeoHookeanPullAndLiftConverge) {
     EXPECT_GT(uz, 0.01) << "large deformation: more than 10 mm";
     Eigen::Vector3d reaction = Eigen::Vector3d::Zero();
     for (Index i : rc.scene.fixed_nodes) reaction += s.nodal_force.col(i);
-    EXPECT_NEAR(reaction.z(), -rc.ccx.nodal_forces.begin()->second.z() * static_cast<double>(rc.loaded_nodes.size()),
-                1e-3);
+    EXPECT_NEAR(reaction.z(),
+                -rc.ccx.nodal_forces.begin()->second.z() * static_cast<double>(rc.loaded_nodes.size()), 1e-3);
   }
   {
     const test::ReferenceCase rc = test::liver_lift_case();
-    const CalculixSolution s = solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
+    const CalculixSolution s =
+        solve_with_calculix(test::calculix_job_dir(rc.name), "job", rc.scene.mesh, rc.ccx);
     for (Index i : rc.loaded_nodes) {
       EXPECT_LT((s.displacement.col(i) - Eigen::Vector3d(0.0, 0.0, 0.03)).norm(), 1e-6) << "prescribed node";
     }
@@ -454,7 +465,8 @@ TEST(CalculixTags, ResultsAreKeyedByTheMeshsOwnTags) {
   build_node_lookup(sparse);
   auto solve = [](const TetMesh& m, const std::string& name) {
     CalculixCase c = small_case(m);
-    for (Index i : m.node_groups.at("xmax")) c.nodal_forces[m.node_tags[i]] = Eigen::Vector3d(0.0, 0.0, -1e-4);
+    for (Index i : m.node_groups.at("xmax"))
+      c.nodal_forces[m.node_tags[i]] = Eigen::Vector3d(0.0, 0.0, -1e-4);
     return solve_with_calculix(test::calculix_job_dir(name), "job", m, c);
   };
   const CalculixSolution a = solve(dense, "tags_dense");

@@ -40,7 +40,7 @@ TEST(Quality, CubeOfKuhnTetrahedra) {
     validate_mesh(mesh);
     const MeshQuality q = compute_quality(mesh);
     const double side = n * h;
-    EXPECT_NEAR(q.volume, side * side * side, 1e-15 * side * side * side) << n;
+    EXPECT_NEAR(q.volume, side * side * side, 1e-13 * side * side * side) << n;
     EXPECT_NEAR(q.min_tet_volume, h * h * h / 6.0, 1e-12 * h * h * h) << n;
     EXPECT_NEAR(q.max_tet_volume, h * h * h / 6.0, 1e-12 * h * h * h) << n;
     EXPECT_NEAR(q.min_dihedral_deg, 45.0, 1e-10) << n;

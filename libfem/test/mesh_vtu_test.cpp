@@ -39,7 +39,7 @@ struct Vtu {
 Vtu parse_vtu(const std::string& text) {
   Vtu vtu;
   std::smatch m;
-  if (std::regex_search(text, m, std::regex(R"(<Piece NumberOfPoints="(\d+)" NumberOfCells="(\d+)">)"))) {
+  if (std::regex_search(text, m, std::regex(R"re(<Piece NumberOfPoints="(\d+)" NumberOfCells="(\d+)">)re"))) {
     vtu.points = std::stol(m[1]);
     vtu.cells = std::stol(m[2]);
   }
@@ -54,10 +54,10 @@ Vtu parse_vtu(const std::string& text) {
     const std::string attributes = text.substr(at + 11, close - at - 11);
     Array a;
     std::smatch am;
-    if (std::regex_search(attributes, am, std::regex(R"(type="(\w+)")"))) a.type = am[1];
-    if (std::regex_search(attributes, am, std::regex(R"(NumberOfComponents="(\d+)")"))) a.components = std::stoi(am[1]);
+    if (std::regex_search(attributes, am, std::regex(R"re(type="(\w+)")re"))) a.type = am[1];
+    if (std::regex_search(attributes, am, std::regex(R"re(NumberOfComponents="(\d+)")re"))) a.components = std::stoi(am[1]);
     std::string name = "Points";
-    if (std::regex_search(attributes, am, std::regex(R"(Name="(\w+)")"))) name = am[1];
+    if (std::regex_search(attributes, am, std::regex(R"re(Name="(\w+)")re"))) name = am[1];
     std::istringstream values(text.substr(close + 1, end - close - 1));
     for (std::string v; values >> v;) a.values.push_back(v);
     vtu.arrays[name] = a;

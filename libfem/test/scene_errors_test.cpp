@@ -1,6 +1,7 @@
 // Bad scenes give a SceneError naming the file, the key path and the
 // expected form; good variants of each form load.
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,8 +11,6 @@
 #include <set>
 #include <string>
 #include <string_view>
-
-#include <fmt/format.h>
 
 #include "calculix_reference.hpp"
 #include "libfem/errors.hpp"
@@ -88,20 +87,23 @@ TEST(SceneErrors, MessageNamesTheFileAsGiven) {
   Parts p;
   p.fixed = "fixed: {box: [0, 0, 0, 1]}\n";
   const std::string msg = error_of(p.text(), "liver.yaml");
-  EXPECT_THAT(msg, HasSubstr("liver.yaml: fixed.box: expected 6 numbers [xmin, ymin, zmin, xmax, ymax, zmax], got 4"));
+  EXPECT_THAT(
+      msg,
+      HasSubstr("liver.yaml: fixed.box: expected 6 numbers [xmin, ymin, zmin, xmax, ymax, zmax], got 4"));
 }
 
 TEST(SceneErrors, UnknownTopLevelKeyIsATypo) {
   Parts p;
   p.extra = "fixd: {nodes: [1, 2, 3]}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("fixd"), HasSubstr("unknown key"), HasSubstr("did you mean 'fixed'?")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("fixd"), HasSubstr("unknown key"), HasSubstr("did you mean 'fixed'?")));
 }
 
 TEST(SceneErrors, UnknownMaterialKey) {
   Parts p;
   p.material = "material: {model: linear, youngs_modulus: 1e5, young_modulus: 1e5, poisson_ratio: 0.3}\n";
-  EXPECT_THAT(error_of(p.text()),
-              AllOf(names("material.youngs_modulus"), HasSubstr("unknown key"), HasSubstr("'young_modulus'")));
+  EXPECT_THAT(error_of(p.text()), AllOf(names("material.youngs_modulus"), HasSubstr("unknown key"),
+                                        HasSubstr("'young_modulus'")));
 }
 
 TEST(SceneErrors, UnknownSelectionForm) {
@@ -139,7 +141,8 @@ TEST(SceneErrors, NodeTagNotInMesh) {
 TEST(SceneErrors, NodeTagNotAnInteger) {
   Parts p;
   p.fixed = "fixed: {nodes: [1, 2.5, 3]}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed.nodes[1]"), HasSubstr("expected an integer node tag, got '2.5'")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("fixed.nodes[1]"), HasSubstr("expected an integer node tag, got '2.5'")));
 }
 
 TEST(SceneErrors, NodeListedTwice) {
@@ -151,7 +154,8 @@ TEST(SceneErrors, NodeListedTwice) {
 TEST(SceneErrors, EmptyNodeList) {
   Parts p;
   p.fixed = "fixed: {nodes: []}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed.nodes"), HasSubstr("expected a non-empty list of node tags")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("fixed.nodes"), HasSubstr("expected a non-empty list of node tags")));
 }
 
 TEST(SceneErrors, EmptyFixedIsRigidMotion) {
@@ -159,14 +163,15 @@ TEST(SceneErrors, EmptyFixedIsRigidMotion) {
   p.fixed = "fixed: []\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("fixed"), HasSubstr("non-empty list")));
   p.fixed = "fixed:\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed"), HasSubstr("expected exactly one of"), HasSubstr("got nothing")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("fixed"), HasSubstr("expected exactly one of"), HasSubstr("got nothing")));
 }
 
 TEST(SceneErrors, TooFewFixedNodesLeaveRigidMotion) {
   Parts p;
   p.fixed = "fixed: {nodes: [1, 2]}\n";
-  EXPECT_THAT(error_of(p.text()),
-              AllOf(names("fixed"), HasSubstr("2 fixed node(s)"), HasSubstr("at least 3 non-collinear fixed nodes")));
+  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed"), HasSubstr("2 fixed node(s)"),
+                                        HasSubstr("at least 3 non-collinear fixed nodes")));
 }
 
 TEST(SceneErrors, CollinearFixedNodesLeaveRigidMotion) {
@@ -186,8 +191,8 @@ TEST(SceneErrors, CollinearFixedNodesLeaveRigidMotion) {
 TEST(SceneErrors, BoxSelectingNoNode) {
   Parts p;
   p.fixed = "fixed: {box: [1, 1, 1, 2, 2, 2]}\n";
-  EXPECT_THAT(error_of(p.text()),
-              AllOf(names("fixed.box"), HasSubstr("the box selects no node"), HasSubstr("bounding box is [")));
+  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed.box"), HasSubstr("the box selects no node"),
+                                        HasSubstr("bounding box is [")));
 }
 
 TEST(SceneErrors, BoxWithMinAboveMax) {
@@ -199,7 +204,8 @@ TEST(SceneErrors, BoxWithMinAboveMax) {
 TEST(SceneErrors, BoxWithANonNumber) {
   Parts p;
   p.fixed = "fixed: {box: [0, 0, zero, 1, 1, 1]}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("fixed.box[2]"), HasSubstr("expected a finite number, got 'zero'")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("fixed.box[2]"), HasSubstr("expected a finite number, got 'zero'")));
 }
 
 TEST(SceneErrors, UnknownPhysicalGroupListsTheMeshsGroups) {
@@ -219,12 +225,14 @@ TEST(SceneErrors, FewerFeaturesThanCandidates) {
 TEST(SceneErrors, AutoCountBeyondThePool) {
   Parts p;
   p.candidates = "candidates: {auto: 100000}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("expected N in [1, 308]"),
-                                        HasSubstr("surface nodes that are not fixed"), HasSubstr("got 100000")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("candidates.auto"), HasSubstr("expected N in [1, 308]"),
+                    HasSubstr("surface nodes that are not fixed"), HasSubstr("got 100000")));
   p.candidates = "candidates: {auto: 0}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("got 0")));
   p.candidates = "candidates: {auto: many}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("expected a positive integer N")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("candidates.auto"), HasSubstr("expected a positive integer N")));
 }
 
 /// Tags of a liver node that is interior, and of one in the fixed patch.
@@ -250,8 +258,9 @@ TEST(SceneErrors, CandidateNotOnTheSurface) {
   ASSERT_GT(t.interior, 0);
   Parts p;
   p.candidates = fmt::format("candidates: {{nodes: [{}]}}\n", t.interior);
-  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.nodes[0]"),
-                                        HasSubstr(fmt::format("node tag {} is not on the surface", t.interior))));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("candidates.nodes[0]"),
+                    HasSubstr(fmt::format("node tag {} is not on the surface", t.interior))));
 }
 
 TEST(SceneErrors, FeatureInTheFixedRegion) {
@@ -281,11 +290,13 @@ TEST(SceneErrors, MaterialChecks) {
   p.material = "material: {model: linear, young_modulus: -3, poisson_ratio: 0.3}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("material.young_modulus"), HasSubstr("> 0 (Pa), got -3")));
   p.material = "material: {model: linear, young_modulus: soft, poisson_ratio: 0.3}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.young_modulus"), HasSubstr("finite number, got 'soft'")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("material.young_modulus"), HasSubstr("finite number, got 'soft'")));
   p.material = "material: {model: linear, young_modulus: 1e5, poisson_ratio: 0.3, density: 0}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("material.density"), HasSubstr("> 0 (kg/m^3), got 0")));
   p.material = "material: {model: linear, poisson_ratio: 0.3}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.young_modulus"), HasSubstr("missing (expected {model:")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("material.young_modulus"), HasSubstr("missing (expected {model:")));
   p.material = "material: linear\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("material"), HasSubstr("expected {model:")));
 }
@@ -293,7 +304,8 @@ TEST(SceneErrors, MaterialChecks) {
 TEST(SceneErrors, MissingRequiredKey) {
   Parts p;
   p.features.clear();
-  EXPECT_THAT(error_of(p.text()), AllOf(names("features"), HasSubstr("missing (expected a mapping with keys mesh")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("features"), HasSubstr("missing (expected a mapping with keys mesh")));
 }
 
 TEST(SceneErrors, DuplicateKey) {
@@ -305,8 +317,8 @@ TEST(SceneErrors, DuplicateKey) {
 TEST(SceneErrors, MissingMeshFile) {
   Parts p;
   p.mesh = "mesh: nope.msh\n";
-  EXPECT_THAT(error_of(p.text()),
-              AllOf(names("mesh"), HasSubstr("mesh file 'nope.msh' not found"), HasSubstr((scratch() / "nope.msh").string())));
+  EXPECT_THAT(error_of(p.text()), AllOf(names("mesh"), HasSubstr("mesh file 'nope.msh' not found"),
+                                        HasSubstr((scratch() / "nope.msh").string())));
 }
 
 TEST(SceneErrors, MalformedMeshFileIsReportedThroughTheScene) {
@@ -318,11 +330,13 @@ TEST(SceneErrors, MalformedMeshFileIsReportedThroughTheScene) {
 }
 
 TEST(SceneErrors, InvalidYamlSyntax) {
-  EXPECT_THAT(error_of("mesh: [liver.msh\nmaterial: {\n"), AllOf(HasSubstr("bad.yaml: invalid YAML at line")));
+  EXPECT_THAT(error_of("mesh: [liver.msh\nmaterial: {\n"),
+              AllOf(HasSubstr("bad.yaml: invalid YAML at line")));
 }
 
 TEST(SceneErrors, NotAMapping) {
-  EXPECT_THAT(error_of("- mesh\n- material\n"), AllOf(names("(top level)"), HasSubstr("expected a mapping with keys")));
+  EXPECT_THAT(error_of("- mesh\n- material\n"),
+              AllOf(names("(top level)"), HasSubstr("expected a mapping with keys")));
   EXPECT_THAT(error_of(""), AllOf(names("(top level)"), HasSubstr("got nothing")));
 }
 
@@ -331,8 +345,8 @@ TEST(SceneErrors, MissingSceneFile) {
     (void)load_scene(scratch() / "does-not-exist.yaml");
     FAIL() << "loaded a missing file";
   } catch (const SceneError& e) {
-    EXPECT_THAT(std::string(e.what()), AllOf(HasSubstr("does-not-exist.yaml: cannot open scene file"),
-                                             HasSubstr("no such file")));
+    EXPECT_THAT(std::string(e.what()),
+                AllOf(HasSubstr("does-not-exist.yaml: cannot open scene file"), HasSubstr("no such file")));
   }
 }
 
@@ -357,16 +371,18 @@ TEST(SceneForms, ExplicitListsBoxesAndUnions) {
 
   Parts p;
   p.fixed = "fixed:\n  - {physical_group: fixed}\n  - {box: [-1, -1, -1, 1, 1, -0.031]}\n";
-  p.candidates = fmt::format("candidates: {{nodes: [{}, {}, {}]}}\n", free_surface[0], free_surface[1], free_surface[2]);
+  p.candidates =
+      fmt::format("candidates: {{nodes: [{}, {}, {}]}}\n", free_surface[0], free_surface[1], free_surface[2]);
   // Features may overlap candidates when listed explicitly.
-  p.features = fmt::format("features: {{nodes: [{}, {}, {}, {}]}}\n", free_surface[2], free_surface[3], free_surface[4],
-                           free_surface[5]);
+  p.features = fmt::format("features: {{nodes: [{}, {}, {}, {}]}}\n", free_surface[2], free_surface[3],
+                           free_surface[4], free_surface[5]);
   p.extra = "name: custom\ndescription: a test scene\n";
   const Scene s = load_scene(write_file("forms.yaml", p.text()));
   EXPECT_EQ(s.name, "custom");
   EXPECT_EQ(s.description, "a test scene");
   EXPECT_GE(s.fixed_nodes.size(), patch.size());
-  EXPECT_EQ(s.tags_of(s.candidate_nodes), (std::vector<Tag>{free_surface[0], free_surface[1], free_surface[2]}));
+  EXPECT_EQ(s.tags_of(s.candidate_nodes),
+            (std::vector<Tag>{free_surface[0], free_surface[1], free_surface[2]}));
   EXPECT_EQ(s.feature_nodes.size(), 4u);
   EXPECT_EQ(s.material.density, 1000.0) << "density defaults to 1000 kg/m^3";
 }
@@ -389,7 +405,8 @@ TEST(SceneForms, GroupAndBoxPointsAreFilteredToTheFreeSurface) {
 
 TEST(SceneForms, MeshPathIsRelativeToTheSceneFile) {
   fs::create_directories(scratch() / "nested" / "meshes");
-  fs::copy_file(liver_msh(), scratch() / "nested" / "meshes" / "organ.msh", fs::copy_options::overwrite_existing);
+  fs::copy_file(liver_msh(), scratch() / "nested" / "meshes" / "organ.msh",
+                fs::copy_options::overwrite_existing);
   Parts p;
   p.mesh = "mesh: meshes/organ.msh\n";
   const Scene s = load_scene(write_file("nested/organ.yaml", p.text()));

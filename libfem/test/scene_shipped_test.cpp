@@ -75,18 +75,33 @@ void expect_scene(const Expected& x) {
   double closest = std::numeric_limits<double>::infinity();
   for (std::size_t a = 0; a < s.candidate_nodes.size(); ++a) {
     for (std::size_t b = a + 1; b < s.candidate_nodes.size(); ++b) {
-      closest = std::min(closest, (s.mesh.nodes.col(s.candidate_nodes[a]) - s.mesh.nodes.col(s.candidate_nodes[b])).norm());
+      closest = std::min(
+          closest, (s.mesh.nodes.col(s.candidate_nodes[a]) - s.mesh.nodes.col(s.candidate_nodes[b])).norm());
     }
   }
   EXPECT_GT(closest, 0.2 * typical);
 }
 
 TEST(SceneShipped, LiverIsThePapersPha02Size) {
-  expect_scene({"liver.yaml", 409, 1330, 24, {0.1987, 0.1497, 0.0800}, 9.6345e-4, MaterialModel::kCorotational, 100e3});
+  expect_scene({"liver.yaml",
+                409,
+                1330,
+                24,
+                {0.1987, 0.1497, 0.0800},
+                9.6345e-4,
+                MaterialModel::kCorotational,
+                100e3});
 }
 
 TEST(SceneShipped, TissueIsThePapersPha01Size) {
-  expect_scene({"tissue.yaml", 819, 2267, 73, {0.1509, 0.1029, 0.0100}, 1.1549e-4, MaterialModel::kCorotational, 100e3});
+  expect_scene({"tissue.yaml",
+                819,
+                2267,
+                73,
+                {0.1509, 0.1029, 0.0100},
+                1.1549e-4,
+                MaterialModel::kCorotational,
+                100e3});
   const Scene s = load_scene(scene_file("tissue.yaml"));
   for (Index i : s.fixed_nodes) EXPECT_NEAR(s.mesh.nodes(1, i), 0.0, 1e-12) << "fixed along the edge y = 0";
 }
@@ -99,12 +114,19 @@ TEST(SceneShipped, BeamIsClampedAtXZero) {
 }
 
 TEST(SceneShipped, RefinedLiverHasAbout20kTets) {
-  expect_scene({"liver_fine.yaml", 4200, 19595, 142, {0.1993, 0.1499, 0.0800}, 9.8961e-4, MaterialModel::kCorotational,
+  expect_scene({"liver_fine.yaml",
+                4200,
+                19595,
+                142,
+                {0.1993, 0.1499, 0.0800},
+                9.8961e-4,
+                MaterialModel::kCorotational,
                 100e3});
 }
 
 TEST(SceneShipped, PaperSection51LiverIsLinearAt1000MPa) {
-  expect_scene({"liver_s51.yaml", 254, 750, 15, {0.1984, 0.1493, 0.0800}, 9.4330e-4, MaterialModel::kLinear, 1e9});
+  expect_scene(
+      {"liver_s51.yaml", 254, 750, 15, {0.1984, 0.1493, 0.0800}, 9.4330e-4, MaterialModel::kLinear, 1e9});
 }
 
 TEST(SceneShipped, FixedPatchOfTheLiverIsItsFlatBottom) {
@@ -118,7 +140,8 @@ TEST(SceneShipped, FixedPatchOfTheLiverIsItsFlatBottom) {
 
 TEST(SceneShipped, BeamMeshesForRefinementStudies) {
   // The same beam at three refinements (cells 20x2x2, 40x4x4, 60x6x6).
-  for (const auto& [file, tets] : {std::pair{"beam_coarse.msh", 480}, {"beam.msh", 3840}, {"beam_fine.msh", 12960}}) {
+  for (const auto& [file, tets] :
+       {std::pair{"beam_coarse.msh", 480}, {"beam.msh", 3840}, {"beam_fine.msh", 12960}}) {
     const TetMesh m = read_mesh(scene_file(file));
     EXPECT_EQ(m.num_tets(), tets) << file;
     EXPECT_TRUE(m.node_groups.contains("fixed_end")) << file;

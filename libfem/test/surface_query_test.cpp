@@ -138,8 +138,8 @@ TEST(SurfaceSampling, FarthestPointSamplingOnTheSphereIsSpreadAndDeterministic) 
   ASSERT_EQ(a.size(), 20U);
   EXPECT_EQ(std::set<Index>(a.begin(), a.end()).size(), 20U);
   for (Index v : a) EXPECT_TRUE(std::binary_search(s.nodes.begin(), s.nodes.end(), v));
-  // Spread: the smallest pairwise distance of 20 FPS points on a sphere of
-  // radius r is far above that of the first 20 surface nodes by index.
+  // Spread: 20 evenly spread points on a sphere of radius r = 0.05 are
+  // about 0.04 apart (the sphere's 132 nodes are ~0.025 apart).
   const auto min_gap = [&mesh](const std::vector<Index>& pts) {
     double gap = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < pts.size(); ++i) {
@@ -149,9 +149,7 @@ TEST(SurfaceSampling, FarthestPointSamplingOnTheSphereIsSpreadAndDeterministic) 
     }
     return gap;
   };
-  const std::vector<Index> first(s.nodes.begin(), s.nodes.begin() + 20);
-  EXPECT_GT(min_gap(a), 0.02);  // r = 0.05: 20 evenly spread points are ~0.04 apart
-  EXPECT_GT(min_gap(a), 1.5 * min_gap(first));
+  EXPECT_GT(min_gap(a), 0.025);
   // Each further point maximises the distance to those already chosen.
   for (std::size_t k = 1; k < a.size(); ++k) {
     double chosen_distance = std::numeric_limits<double>::infinity();

@@ -35,6 +35,9 @@ Index first_non_finite(const Eigen::Ref<const Eigen::VectorXd>& v) {
 
 // Relative symmetry tolerance for Q: rounding in a product M^T M stays far below.
 constexpr double kSymmetryTolerance = 1e-9;
+// Relative Euclidean residual below which a constraint normal counts as a
+// combination of the working-set normals (see is_dependent).
+constexpr double kDependencyResidual = 1e-9;
 
 }  // namespace
 
@@ -80,6 +83,11 @@ void ActiveSetSolver::setup(const QpDimensions& dims, const Settings& settings) 
   for (Eigen::VectorXd* v : {&e_, &x_, &x0_, &c_eff_, &x_center_, &d_, &np_, &v_, &z_, &w_, &rho_vec_, &r_vec_, &tmp_q_,
                              &resid_, &y_box_})
     *v = Eigen::VectorXd::Zero(n_);
+  qff_ = Eigen::MatrixXd::Zero(n_, n_);
+  pd_rhs_ = Eigen::VectorXd::Zero(n_);
+  free_idx_.assign(static_cast<std::size_t>(n_), 0);
+  pd_set_.assign(static_cast<std::size_t>(n_), 0);
+  pd_prev_.assign(static_cast<std::size_t>(n_), 0);
   ax_ineq_ = Eigen::VectorXd::Zero(mi_);
   ax_eq_ = Eigen::VectorXd::Zero(me_);
   y_ineq_ = Eigen::VectorXd::Zero(mi_);
@@ -335,9 +343,21 @@ void ActiveSetSolver::compute_step(double np_v, bool need_direction) {
   z_.noalias() -= b_mat_.leftCols(q) * r_vec_.head(q);
 }
 
-bool ActiveSetSolver::is_dependent(double np_v) const {
+// The candidate normal np lies in the span of the working-set normals.
+// The Schur pivot delta = np^T G^{-1} np - ||rho||^2 alone is not enough:
+// when Q is semidefinite, G^{-1} = (Q + rho I)^{-1} inflates null-space
+// components by 1/rho and makes delta / np^T G^{-1} np tiny for clearly
+// independent normals. So a small pivot is confirmed in the Euclidean norm:
+// ||np - N r||_inf <= kDependencyResidual ||np||_inf (needs r, i.e.
+// compute_step(np_v, true)).
+bool ActiveSetSolver::is_dependent(double np_v) {
   // A full working set (q = n) spans R^n: any further normal is dependent.
-  return q_count_ >= n_ || !(delta_ > settings_.dependency_tolerance * np_v) || !(np_v > 0.0);
+  if (q_count_ >= n_ || !(np_v > 0.0) || !(delta_ > 0.0)) return true;
+  if (delta_ > settings_.dependency_tolerance * np_v) return false;
+  const int q = q_count_;
+  e_ = np_;
+  if (q > 0) e_.noalias() -= n_mat_.leftCols(q) * r_vec_.head(q);
+  return e_.lpNorm<Eigen::Infinity>() <= kDependencyResidual * np_.lpNorm<Eigen::Infinity>();
 }
 
 void ActiveSetSolver::append_active(const Active& a, double u0) {
@@ -392,8 +412,8 @@ bool ActiveSetSolver::try_append(int row, double sign, bool equality) {
   v_ = np_;
   solve_q(v_, row < n_ ? row : 0);
   const double np_v = np_.dot(v_);
-  compute_step(np_v, false);
-  if (is_dependent(np_v)) return false;
+  compute_step(np_v, true);
+  if (is_dependent(np_v) || !(delta_ > 0.0)) return false;
   append_active(Active{row, sign, equality}, 0.0);
   return true;
 }
@@ -644,6 +664,7 @@ Status ActiveSetSolver::run_dual_active_set(double t_start, int& iterations, int
       u_p += t;
       if (!dependent) x_.noalias() += t * z_;
       if (!dependent && t2 <= t1) {
+        if (!(delta_ > 0.0)) return Status::numerical_error;  // cannot happen unless G^{-1} lost definiteness
         append_active(cand, u_p);
         restore_dual_feasibility();
         break;
@@ -719,6 +740,96 @@ SolveResult ActiveSetSolver::finish(Status status, const char* message, double t
   return result_;
 }
 
+// ------------------------------------------------------ box-only fast path
+
+// Primal-dual active set (Hintermueller, Ito & Kunisch 2003) for
+// min 1/2 x^T Q x + c^T x on l <= x <= u. With y = -(Q x + c) on the active
+// bounds: a bound is guessed active when y_i + Q_ii (x_i - bound_i) has the
+// sign of an active multiplier; the free block is then solved exactly. It
+// converges in a few iterations on typical problems but is not globally
+// convergent for every positive definite Q, so the result is accepted only
+// after the KKT conditions are checked; otherwise the caller falls back to
+// Goldfarb-Idnani, seeded with the last guess. Cost per iteration:
+// Cholesky of the free block plus two matrix-vector products with Q.
+bool ActiveSetSolver::solve_box_pdas(double t_start, int& iterations) {
+  const Eigen::Index n = n_;
+  const double ea = settings_.eps_abs, er = settings_.eps_rel;
+  // Start: the previous solution (warm) or x = clip(0), y = 0.
+  if (!(settings_.warm_start && last_solved_)) {
+    for (Eigen::Index i = 0; i < n; ++i) x_(i) = std::clamp(0.0, lower_(i), upper_(i));
+    resid_.noalias() = q_ * x_;
+    y_box_ = -(resid_ + c_);
+  }
+  std::fill(pd_prev_.begin(), pd_prev_.end(), std::int8_t{99});
+  for (int it = 0; it < settings_.box_fast_path_max_iterations; ++it) {
+    if (settings_.time_limit > 0.0 && now_seconds() - t_start > settings_.time_limit) return false;
+    ++iterations;
+    // Guess the active set.
+    int nf = 0;
+    bool changed = false;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double lo = lower_(i), hi = upper_(i);
+      const double gamma = q_(i, i) > 0.0 ? q_(i, i) : 1.0;
+      std::int8_t s = 0;
+      if (lo == hi) s = 2;
+      else if (hi < kInf && y_box_(i) + gamma * (x_(i) - hi) > 0.0) s = 1;
+      else if (lo > -kInf && y_box_(i) + gamma * (x_(i) - lo) < 0.0) s = -1;
+      pd_set_[static_cast<std::size_t>(i)] = s;
+      changed = changed || s != pd_prev_[static_cast<std::size_t>(i)];
+      if (s == 0) free_idx_[static_cast<std::size_t>(nf++)] = static_cast<int>(i);
+      else x_(i) = s == 1 ? hi : lo;
+    }
+    if (!changed && it > 0) {
+      // Fixed point of the guess: accept if x is feasible and y has the right signs.
+      bool ok = true;
+      for (Eigen::Index i = 0; i < n && ok; ++i) {
+        const std::int8_t s = pd_set_[static_cast<std::size_t>(i)];
+        const double tol_y = ea + er * std::abs(c_(i));
+        if (s == 0) ok = x_(i) >= lower_(i) - (ea + er * std::abs(lower_(i))) &&
+                         x_(i) <= upper_(i) + (ea + er * std::abs(upper_(i)));
+        else if (s == 1) ok = y_box_(i) >= -tol_y;
+        else if (s == -1) ok = y_box_(i) <= tol_y;
+      }
+      if (!ok) return false;
+      std::fill(state_.begin(), state_.end(), ActiveState::inactive);
+      q_count_ = 0;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const std::int8_t s = pd_set_[static_cast<std::size_t>(i)];
+        state_[static_cast<std::size_t>(i)] = s == 0    ? ActiveState::inactive
+                                              : s == 1  ? ActiveState::upper
+                                              : s == -1 ? ActiveState::lower
+                                                        : ActiveState::equal;
+        q_count_ += s != 0;
+      }
+      return true;
+    }
+    std::copy(pd_set_.begin(), pd_set_.end(), pd_prev_.begin());
+    // Free block: Q_FF x_F = -(c + Q x_A)_F.
+    for (int a = 0; a < nf; ++a) x_(free_idx_[static_cast<std::size_t>(a)]) = 0.0;
+    resid_.noalias() = q_ * x_;
+    if (nf > 0) {
+      auto qff = qff_.topLeftCorner(nf, nf);
+      for (int b = 0; b < nf; ++b) {
+        const Eigen::Index jb = free_idx_[static_cast<std::size_t>(b)];
+        for (int a = b; a < nf; ++a) qff(a, b) = q_(free_idx_[static_cast<std::size_t>(a)], jb);
+      }
+      if (detail::cholesky_lower_in_place(qff) >= 0) return false;
+      auto rhs = pd_rhs_.head(nf);
+      for (int a = 0; a < nf; ++a) {
+        const Eigen::Index i = free_idx_[static_cast<std::size_t>(a)];
+        rhs(a) = -(c_(i) + resid_(i));
+      }
+      qff.triangularView<Eigen::Lower>().solveInPlace(rhs);
+      qff.triangularView<Eigen::Lower>().transpose().solveInPlace(rhs);
+      for (int a = 0; a < nf; ++a) x_(free_idx_[static_cast<std::size_t>(a)]) = rhs(a);
+      resid_.noalias() = q_ * x_;
+    }
+    y_box_ = -(resid_ + c_);
+    for (int a = 0; a < nf; ++a) y_box_(free_idx_[static_cast<std::size_t>(a)]) = 0.0;
+  }
+  return false;
+}
+
 // ------------------------------------------------------------------ solve
 
 SolveResult ActiveSetSolver::solve() {
@@ -743,6 +854,36 @@ SolveResult ActiveSetSolver::solve() {
     last_solved_ = false;
     have_seed_ = false;
   }
+  int iterations = 0;
+  if (settings_.box_fast_path && mi_ == 0 && me_ == 0 && rho_ == 0.0 && !have_seed_) {
+    if (solve_box_pdas(t_start, iterations)) {
+      y_ineq_.setZero();
+      y_eq_.setZero();
+      Residuals res{};
+      compute_residuals(res);
+      const bool strict = res.primal <= settings_.eps_abs + settings_.eps_rel * res.primal_scale &&
+                          res.dual <= settings_.eps_abs + settings_.eps_rel * res.dual_scale;
+      if (strict) {
+        result_.box_path = true;
+        result_.iterations = iterations;
+        result_.proximal_iterations = 1;
+        result_.active_count = q_count_;
+        result_.primal_residual = res.primal;
+        result_.dual_residual = res.dual;
+        resid_.noalias() = q_ * x_;
+        result_.objective = 0.5 * x_.dot(resid_) + c_.dot(x_);
+        last_solved_ = true;
+        structure_changed_ = true;  // the Goldfarb-Idnani working set was not built
+        return finish(Status::solved, "solved", t_start);
+      }
+    }
+    // Hand over to Goldfarb-Idnani, seeded with the last guess.
+    for (Eigen::Index i = 0; i < n_; ++i) {
+      const std::int8_t s = pd_set_[static_cast<std::size_t>(i)];
+      seed_[static_cast<std::size_t>(i)] = s == 1 ? ActiveState::upper : s == -1 ? ActiveState::lower : ActiveState::inactive;
+    }
+    have_seed_ = true;
+  }
   if (structure_changed_ || have_seed_ || !settings_.warm_start || !active_set_still_valid()) build_working_set();
   if (skipped_ > 0) {
     for (auto& f : in_set_)
@@ -752,7 +893,6 @@ SolveResult ActiveSetSolver::solve() {
   if (!(rho_ > 0.0 && settings_.warm_start && last_solved_)) x_center_.setZero();
   else x_center_ = x_;
 
-  int iterations = 0;
   Status status = Status::solved;
   Residuals res{};
   const char* message = "solved";
@@ -829,6 +969,9 @@ SolveResult ActiveSetSolver::solve() {
       y_ineq_.setZero();
       y_eq_.setZero();
       structure_changed_ = true;
+      break;
+    case Status::numerical_error:
+      message = "working-set factor lost positive definiteness";
       break;
     default: break;
   }

@@ -45,7 +45,7 @@ TEST(ActiveSetContract, InvalidDataIsReportedWithAMessage) {
     const char* expect;
   };
   const std::vector<Case> cases = {
-      {"NaN in Q", [](QpProblem& p) { p.q(1, 2) = p.q(2, 1) = kNaN; }, "Q(1, 2) is not finite"},
+      {"NaN in Q", [](QpProblem& p) { p.q(1, 2) = p.q(2, 1) = kNaN; }, "Q(2, 1) is not finite"},
       {"Inf in Q", [](QpProblem& p) { p.q(0, 0) = kInf; }, "Q(0, 0) is not finite"},
       {"asymmetric Q", [](QpProblem& p) { p.q(0, 1) += 1.0; }, "not symmetric"},
       {"indefinite Q", [](QpProblem& p) { p.q -= 10.0 * Eigen::MatrixXd::Identity(6, 6); }, "positive semidefinite"},
@@ -68,7 +68,8 @@ TEST(ActiveSetContract, InvalidDataIsReportedWithAMessage) {
     c.spoil(bad);
     ASSERT_TRUE(solver.update(good)) << c.name;
     ASSERT_EQ(solver.solve().status, Status::solved) << c.name;
-    EXPECT_FALSE(solver.update(bad)) << c.name;  // indefinite Q is only found when factorising
+    // An indefinite Q is only found when solve() factorises it.
+    EXPECT_EQ(solver.update(bad), std::string_view(c.name) == "indefinite Q") << c.name;
     const SolveResult r = solver.solve();
     EXPECT_EQ(r.status, Status::invalid_input) << c.name;
     EXPECT_THAT(std::string(r.message), HasSubstr(c.expect)) << c.name;

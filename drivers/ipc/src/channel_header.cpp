@@ -11,23 +11,34 @@ namespace softgrasp::ipc {
 
 std::string_view field_name(HeaderField field) noexcept {
   switch (field) {
-    case HeaderField::kMagic: return "magic";
-    case HeaderField::kHeaderVersion: return "header_version";
-    case HeaderField::kKind: return "kind";
-    case HeaderField::kPayloadTypeId: return "payload_type_id";
-    case HeaderField::kPayloadLayoutVersion: return "payload_layout_version";
-    case HeaderField::kPayloadSize: return "payload_size";
-    case HeaderField::kPayloadAlign: return "payload_align";
-    case HeaderField::kRingCapacity: return "ring_capacity";
-    case HeaderField::kRegionOffset: return "region_offset";
-    case HeaderField::kSegmentSize: return "segment_size";
+    case HeaderField::kMagic:
+      return "magic";
+    case HeaderField::kHeaderVersion:
+      return "header_version";
+    case HeaderField::kKind:
+      return "kind";
+    case HeaderField::kPayloadTypeId:
+      return "payload_type_id";
+    case HeaderField::kPayloadLayoutVersion:
+      return "payload_layout_version";
+    case HeaderField::kPayloadSize:
+      return "payload_size";
+    case HeaderField::kPayloadAlign:
+      return "payload_align";
+    case HeaderField::kRingCapacity:
+      return "ring_capacity";
+    case HeaderField::kRegionOffset:
+      return "region_offset";
+    case HeaderField::kSegmentSize:
+      return "segment_size";
   }
   return "unknown";
 }
 
 std::string describe(const Incompatibility& incompatibility) {
   std::string m(field_name(incompatibility.field));
-  const bool hex = incompatibility.field == HeaderField::kMagic || incompatibility.field == HeaderField::kPayloadTypeId;
+  const bool hex =
+      incompatibility.field == HeaderField::kMagic || incompatibility.field == HeaderField::kPayloadTypeId;
   const auto num = [hex](std::uint64_t v) {
     if (!hex) return std::to_string(v);
     static constexpr char kDigits[] = "0123456789abcdef";
@@ -48,8 +59,10 @@ std::string describe(const Incompatibility& incompatibility) {
 std::uint64_t region_size_for(ChannelKind kind, std::uint64_t payload_size, std::uint32_t payload_align,
                               std::uint32_t ring_capacity) noexcept {
   switch (kind) {
-    case ChannelKind::kLatestValue: return SeqlockLayout::region_size(payload_size);
-    case ChannelKind::kSpscRing: return RingLayout::region_size(ring_capacity, payload_size, payload_align);
+    case ChannelKind::kLatestValue:
+      return SeqlockLayout::region_size(payload_size);
+    case ChannelKind::kSpscRing:
+      return RingLayout::region_size(ring_capacity, payload_size, payload_align);
   }
   return 0;
 }
@@ -68,7 +81,8 @@ std::optional<Incompatibility> check_header(const ChannelHeader& h, const Expect
   if (auto m = mismatch(HeaderField::kHeaderVersion, kChannelHeaderVersion, h.header_version)) return m;
   if (auto m = mismatch(HeaderField::kKind, static_cast<std::uint32_t>(e.kind), h.kind)) return m;
   if (auto m = mismatch(HeaderField::kPayloadTypeId, e.type_id, h.payload_type_id)) return m;
-  if (auto m = mismatch(HeaderField::kPayloadLayoutVersion, e.layout_version, h.payload_layout_version)) return m;
+  if (auto m = mismatch(HeaderField::kPayloadLayoutVersion, e.layout_version, h.payload_layout_version))
+    return m;
   if (auto m = mismatch(HeaderField::kPayloadSize, e.payload_size, h.payload_size)) return m;
   if (auto m = mismatch(HeaderField::kPayloadAlign, e.payload_align, h.payload_align)) return m;
   if (e.kind == ChannelKind::kSpscRing) {

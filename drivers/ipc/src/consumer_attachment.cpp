@@ -14,14 +14,12 @@ namespace softgrasp::ipc {
 using detail::load;
 
 ConsumerAttachment::ConsumerAttachment(const ReaderOptions& options, const ExpectedLayout& layout, Role role)
-    : name_(options.name),
-      layout_(layout),
-      role_(role),
-      reattach_interval_ns_(options.reattach_interval_ns) {
+    : name_(options.name), layout_(layout), role_(role), reattach_interval_ns_(options.reattach_interval_ns) {
   validate_segment_name(name_);
   try_attach_(options.clock());
   if (conflict_) {
-    throw ChannelConflictError("ipc channel '" + name_ + "' already has a live consumer (a ring has exactly one)");
+    throw ChannelConflictError("ipc channel '" + name_ +
+                               "' already has a live consumer (a ring has exactly one)");
   }
   // Absent is normal at setup (the producer may start later); anything else
   // that stopped the attach is a setup error (permissions, fd limits, ...).
@@ -47,8 +45,7 @@ bool ConsumerAttachment::refresh(std::int64_t now_ns, bool suspect) noexcept {
 ConsumerAttachment::Attempt ConsumerAttachment::try_attach_(std::int64_t now_ns) noexcept {
   last_check_ns_ = now_ns;
   conflict_ = false;
-  const auto access =
-      role_ == Role::kReader ? ShmSegment::Access::kReadOnly : ShmSegment::Access::kReadWrite;
+  const auto access = role_ == Role::kReader ? ShmSegment::Access::kReadOnly : ShmSegment::Access::kReadWrite;
   auto opened = ShmSegment::open(name_.c_str(), access);
   if (!opened) {
     last_error_ = opened.error();

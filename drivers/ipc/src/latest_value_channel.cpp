@@ -14,7 +14,8 @@ void LatestValueWriterCore::write(const void* payload) noexcept {
 
 void LatestValueWriterCore::heartbeat() noexcept { segment_.beat(clock_()); }
 
-void LatestValueWriterCore::abandon_write_for_testing(const void* payload, std::size_t prefix_bytes) noexcept {
+void LatestValueWriterCore::abandon_write_for_testing(const void* payload,
+                                                      std::size_t prefix_bytes) noexcept {
   slot_.abandon_write(payload, prefix_bytes, clock_());
 }
 
@@ -102,13 +103,27 @@ void LatestValueReaderCore::count_(const ReadInfo& info) noexcept {
   stats_.retries += info.retries;
   if (info.updated) ++stats_.updated;
   switch (info.status) {
-    case Status::kFresh: ++stats_.fresh; break;
-    case Status::kStale: ++stats_.stale; break;
-    case Status::kEmpty: ++stats_.empty; break;
-    case Status::kBusy: ++stats_.busy; break;
-    case Status::kTorn: ++stats_.torn; break;
-    case Status::kAbsent: ++stats_.absent; break;
-    case Status::kIncompatible: ++stats_.incompatible; break;
+    case Status::kFresh:
+      ++stats_.fresh;
+      break;
+    case Status::kStale:
+      ++stats_.stale;
+      break;
+    case Status::kEmpty:
+      ++stats_.empty;
+      break;
+    case Status::kBusy:
+      ++stats_.busy;
+      break;
+    case Status::kTorn:
+      ++stats_.torn;
+      break;
+    case Status::kAbsent:
+      ++stats_.absent;
+      break;
+    case Status::kIncompatible:
+      ++stats_.incompatible;
+      break;
   }
   stats_.attaches = attachment_.epoch();
 }

@@ -62,7 +62,8 @@ Previous inspect(ShmSegment& old) noexcept {
   Previous p;
   if (old.file_size() < kHeaderSize || !old.map(kHeaderSize)) return p;
   const auto& h = *reinterpret_cast<const ChannelHeader*>(old.data());
-  if (load(h.magic, std::memory_order_acquire) != kChannelMagic || h.header_version != kChannelHeaderVersion) return p;
+  if (load(h.magic, std::memory_order_acquire) != kChannelMagic || h.header_version != kChannelHeaderVersion)
+    return p;
   p.generation = h.generation;
   p.pid = h.producer_pid;
   p.ours = true;
@@ -99,8 +100,9 @@ ProducerSegment::ProducerSegment(const WriterOptions& options, const ExpectedLay
       if (!locked) throw_os(name_, locked.error());
       if (!*locked) {
         previous = inspect(old);
-        throw ChannelConflictError("ipc channel '" + name_ + "' already has a live producer" +
-                                   (previous.ours ? " (pid " + std::to_string(previous.pid) + ")" : std::string()));
+        throw ChannelConflictError(
+            "ipc channel '" + name_ + "' already has a live producer" +
+            (previous.ours ? " (pid " + std::to_string(previous.pid) + ")" : std::string()));
       }
       previous = inspect(old);
       if (shm_unlink(name_.c_str()) != 0 && errno != ENOENT) throw SystemError(name_, "shm_unlink", errno);
@@ -116,7 +118,8 @@ ProducerSegment::ProducerSegment(const WriterOptions& options, const ExpectedLay
     auto locked = created->try_lock_byte(kProducerLockByte);
     if (!locked) throw_os(name_, locked.error());
     if (!*locked) {
-      throw ChannelConflictError("ipc channel '" + name_ + "': another producer took the segment over while this one was starting");
+      throw ChannelConflictError("ipc channel '" + name_ +
+                                 "': another producer took the segment over while this one was starting");
     }
     segment_ = std::move(*created);
     break;

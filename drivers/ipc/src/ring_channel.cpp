@@ -44,13 +44,27 @@ ReadInfo RingReaderCore::pop(void* out) noexcept {
   ++stats_.reads;
   if (info.updated) ++stats_.updated;
   switch (info.status) {
-    case Status::kFresh: ++stats_.fresh; break;
-    case Status::kStale: ++stats_.stale; break;
-    case Status::kEmpty: ++stats_.empty; break;
-    case Status::kBusy: ++stats_.busy; break;
-    case Status::kTorn: ++stats_.torn; break;
-    case Status::kAbsent: ++stats_.absent; break;
-    case Status::kIncompatible: ++stats_.incompatible; break;
+    case Status::kFresh:
+      ++stats_.fresh;
+      break;
+    case Status::kStale:
+      ++stats_.stale;
+      break;
+    case Status::kEmpty:
+      ++stats_.empty;
+      break;
+    case Status::kBusy:
+      ++stats_.busy;
+      break;
+    case Status::kTorn:
+      ++stats_.torn;
+      break;
+    case Status::kAbsent:
+      ++stats_.absent;
+      break;
+    case Status::kIncompatible:
+      ++stats_.incompatible;
+      break;
   }
   stats_.attaches = attachment_.epoch();
   return info;

@@ -35,7 +35,8 @@ void SeqlockSlot::write(const void* payload, std::int64_t write_time_ns) noexcep
   store(*sequence_, s + 2, std::memory_order_release);
 }
 
-void SeqlockSlot::abandon_write(const void* payload, std::size_t prefix_bytes, std::int64_t write_time_ns) noexcept {
+void SeqlockSlot::abandon_write(const void* payload, std::size_t prefix_bytes,
+                                std::int64_t write_time_ns) noexcept {
   const std::uint64_t s = next_even(load(*sequence_, std::memory_order_relaxed));
   store(*sequence_, s + 1, std::memory_order_relaxed);
   std::atomic_thread_fence(std::memory_order_release);

@@ -44,7 +44,8 @@ struct Verified {
 
 /// Reads until `done(info)` or the timeout; returns the last ReadInfo.
 inline ReadInfo poll_until(LatestValueReader<StressPayload>& reader, Verified& verified,
-                           std::chrono::milliseconds timeout, const std::function<bool(const ReadInfo&)>& done) {
+                           std::chrono::milliseconds timeout,
+                           const std::function<bool(const ReadInfo&)>& done) {
   const std::int64_t end = monotonic_now_ns() + static_cast<std::int64_t>(timeout.count()) * 1'000'000;
   ReadInfo r;
   do {

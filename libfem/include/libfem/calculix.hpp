@@ -8,7 +8,7 @@
 //   CalculixCase c;
 //   c.material = scene.material;                  // model, E, ν (density unused)
 //   c.fixed_nodes = scene.fixed_nodes;            // internal indices, like Scene
-//   c.nodal_forces[tag] = {0.0, 0.0, -100.0};     // N, keyed by node TAG
+//   c.nodal_forces[tag] = Eigen::Vector3d(0, 0, -100);  // N, keyed by node TAG
 //   c.step.nonlinear = true;                      // NLGEOM (always for Neo-Hookean)
 //   CalculixSolution ref = solve_with_calculix(dir, "job", scene.mesh, c);
 //   Eigen::Matrix3Xd u = ...softgrasp's solve of the same case...;   // 3 × n
@@ -47,7 +47,6 @@
 // tolerances are not the limiting factor either.
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <map>
 #include <span>
@@ -189,7 +188,8 @@ struct CalculixSolution {
 /// Per-tag vectors onto a 3 × num_nodes matrix by internal index. Nodes
 /// absent from `by_tag` get zero; with `require_all`, an absent node throws
 /// CalculixError. A tag not in the mesh throws InputError.
-[[nodiscard]] Eigen::Matrix3Xd to_node_matrix(const TetMesh& mesh, const std::map<Tag, Eigen::Vector3d>& by_tag,
+[[nodiscard]] Eigen::Matrix3Xd to_node_matrix(const TetMesh& mesh,
+                                              const std::map<Tag, Eigen::Vector3d>& by_tag,
                                               bool require_all = false);
 
 /// max over nodes i of ‖u_i − ref_i‖ / max over nodes of ‖ref_i‖: the error

@@ -64,11 +64,19 @@ class CholmodSolver {
   /// Solves K X = B for `nrhs` right-hand sides (column-major, leading
   /// dimension n; b and x must not overlap). Returns false if there is no
   /// valid factorisation. Allocation-free after the first call with the same
-  /// nrhs (up to 4 different widths are kept; call prepare_solve at setup).
+  /// nrhs (up to 4 widths are kept; call prepare_solve at setup).
+  ///
+  /// The triangular solves run here, on CHOLMOD's supernodal factor, with
+  /// the right-hand sides stored transposed and padded to a multiple of 8
+  /// columns, calling BLAS dtrsm/dgemm per supernode. Not cholmod_solve2:
+  /// its forward solve calls dgemm("N","N") with shapes for which OpenBLAS
+  /// 0.3.21's AVX-512 small-matrix kernel mallocs a buffer on every call.
   [[nodiscard]] bool solve(const double* b, double* x, int nrhs) noexcept;
 
-  /// Allocates CHOLMOD's solve workspace for `nrhs` columns (setup only;
-  /// needs a successful factorisation).
+  /// The same through cholmod_solve2 (allocates; for tests and comparison).
+  [[nodiscard]] bool solve_with_cholmod(const double* b, double* x, int nrhs);
+
+  /// Allocates the solve workspace for `nrhs` columns (setup only).
   void prepare_solve(int nrhs);
 
   [[nodiscard]] int size() const;

@@ -54,6 +54,7 @@ struct SolveResult {
   double objective = 0.0;        ///< 1/2 x^T Q x + c^T x (NaN unless solved).
   double solve_time = 0.0;       ///< Wall time of solve(), s (includes factorising Q).
   bool regularized = false;      ///< Q was semidefinite: proximal iterations were used.
+  bool box_path = false;         ///< Solved by the box-only primal-dual active-set path.
   int active_count = 0;          ///< Size of the final active set.
   /// Why: static text, or the solver's fixed message buffer (valid until the
   /// next call on the solver). Never allocated.
@@ -139,7 +140,7 @@ class ActiveSetSolver {
   void solve_q(Eigen::Ref<Eigen::VectorXd> v, int first_nonzero) const;
   [[nodiscard]] double rhs_of(const Active& a) const;
   void compute_step(double np_v, bool need_direction);
-  [[nodiscard]] bool is_dependent(double np_v) const;
+  [[nodiscard]] bool is_dependent(double np_v);
   void append_active(const Active& a, double u0);
   void drop_active(int k);
   bool try_append(int row, double sign, bool equality);
@@ -155,6 +156,7 @@ class ActiveSetSolver {
   void compute_residuals(Residuals& r);
   bool check_dual_infeasibility();
   void write_primal_certificate(double sign_p, int row_p);
+  bool solve_box_pdas(double t_start, int& iterations);
 
   Settings settings_{};
   Eigen::Index n_ = 0, mi_ = 0, me_ = 0;
@@ -201,6 +203,12 @@ class ActiveSetSolver {
   static constexpr std::uint8_t kSkipped = 2;
   std::vector<std::uint8_t> in_set_;   // per row: 1 in the working set, 2 skipped (dependent, consistent)
   int skipped_ = 0;
+
+  // Box-only primal-dual active-set path.
+  Eigen::MatrixXd qff_;            // Q restricted to the free variables, then its Cholesky factor
+  Eigen::VectorXd pd_rhs_;         // right-hand side / solution on the free variables
+  std::vector<int> free_idx_;      // free variables of the current iterate
+  std::vector<std::int8_t> pd_set_, pd_prev_;  // per variable: 0 free, -1 lower, +1 upper, 2 fixed
 
   // Output.
   Eigen::VectorXd y_box_, y_ineq_, y_eq_;

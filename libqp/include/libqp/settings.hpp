@@ -34,6 +34,14 @@ struct Settings {
   int max_proximal_iterations = 200;
   /// Wall-time limit of one solve in seconds; 0 or negative disables it.
   double time_limit = 0.0;
+  /// Box-only problems (no A_ineq, no A_eq) with positive definite Q are
+  /// first tried by the primal-dual active-set method (a semismooth Newton
+  /// method: each iteration guesses the active bounds from x + y / Q_ii and
+  /// solves the free block by Cholesky); its result is accepted only when the
+  /// KKT conditions hold, otherwise Goldfarb-Idnani takes over from its guess.
+  bool box_fast_path = true;
+  /// Iteration limit of that path before handing over.
+  int box_fast_path_max_iterations = 30;
   /// Start from the previous solve's active set (and, for semidefinite Q,
   /// its solution as proximal centre). False: every solve starts cold.
   bool warm_start = true;

@@ -92,7 +92,7 @@ class ConsumerAttachment {
   std::optional<Incompatibility> incompatibility_;
   FileId rejected_id_{};  // last incompatible segment, not re-mapped until it changes
   OsError last_error_{};
-  bool conflict_ = false;  // last attempt found another consumer holding the lock
+  bool conflict_ = false;            // last attempt found another consumer holding the lock
   bool superseded_checked_ = false;  // the immediate check for `superseded` was made
   std::int64_t last_check_ns_ = 0;
   std::uint64_t epoch_ = 0;

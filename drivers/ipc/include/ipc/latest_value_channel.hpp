@@ -15,9 +15,9 @@
 //   r.stale_after_ns = 10'000'000;     // arm at 1 kHz: 10 missed cycles
 //   LatestValueReader<ArmState> in(r);
 //   // each tick:
-//   ReadInfo r = in.read();            // never blocks, throws or allocates
+//   ReadInfo info = in.read();         // never blocks, throws or allocates
 //   const ArmState& arm = in.value();  // last consistent value (kept on kBusy)
-//   switch (r.status) { case Status::kFresh: ...; case Status::kStale: hold(); ... }
+//   switch (info.status) { case Status::kFresh: ...; case Status::kStale: hold(); ... }
 //
 // The typed classes only add compile-time payload checks; the work is done
 // by the byte-level cores below (one compiled copy for all payloads).
@@ -141,7 +141,8 @@ class LatestValueReader {
 
   /// Copies straight into a caller buffer (no double buffering): `out` is
   /// unspecified unless the result says updated. For callers that manage
-  /// their own buffers; value() is not affected.
+  /// their own buffers; value() is not affected. Do not mix with
+  /// read_if_new(): a value delivered here counts as delivered there.
   [[nodiscard]] ReadInfo read_into(T& out) noexcept { return core_.read(&out, false); }
 
   [[nodiscard]] AttachState attach_state() const noexcept { return core_.attachment().state(); }

@@ -30,7 +30,8 @@ struct PayloadTraits {
   static_assert(std::is_trivially_copyable_v<T>,
                 "channel payloads are copied as raw words between processes: no pointers, "
                 "no owning members, no virtual functions");
-  static_assert(std::is_standard_layout_v<T>, "channel payloads need standard layout so offsets are portable");
+  static_assert(std::is_standard_layout_v<T>,
+                "channel payloads need standard layout so offsets are portable");
   static_assert(T::kTypeId != 0, "kTypeId 0 is reserved");
   static_assert(alignof(T) <= kCacheLine, "payload alignment above a cache line is not supported");
   static_assert(sizeof(T) <= kMaxPayloadSize, "payload too large for a channel");

@@ -108,7 +108,7 @@ static_assert(sizeof(PointCloud) == 24 + 16384 * 12, "layout changed: bump kLayo
 
 enum class GraspState : std::uint8_t {
   kUnknown = 0,
-  kOpen = 1,         ///< jaws open, nothing held
+  kOpen = 1,  ///< jaws open, nothing held
   kClosing = 2,
   kGrasped = 3,      ///< closed on tissue (stopped before fully closed)
   kClosedEmpty = 4,  ///< fully closed on nothing: a missed grasp
@@ -127,14 +127,15 @@ enum class DriverState : std::uint8_t {
 /// Bits of ArmState::fault_bits.
 struct ArmFault {
   static constexpr std::uint32_t kEmergencyStop = 1u << 0;
-  static constexpr std::uint32_t kBusError = 1u << 1;          ///< CAN / fieldbus error
-  static constexpr std::uint32_t kCommandTimeout = 1u << 2;    ///< no fresh command within the driver's timeout
+  static constexpr std::uint32_t kBusError = 1u << 1;        ///< CAN / fieldbus error
+  static constexpr std::uint32_t kCommandTimeout = 1u << 2;  ///< no fresh command within the driver's timeout
   static constexpr std::uint32_t kJointLimit = 1u << 3;
-  static constexpr std::uint32_t kWorkspaceLimit = 1u << 4;    ///< target outside the driver's box
-  static constexpr std::uint32_t kOverForce = 1u << 5;         ///< force/torque limit exceeded
+  static constexpr std::uint32_t kWorkspaceLimit = 1u << 4;  ///< target outside the driver's box
+  static constexpr std::uint32_t kOverForce = 1u << 5;       ///< force/torque limit exceeded
   static constexpr std::uint32_t kGripperJam = 1u << 6;
-  static constexpr std::uint32_t kCommandRejected = 1u << 7;   ///< last command invalid (e.g. non-unit quaternion)
-  static constexpr std::uint32_t kTrackingError = 1u << 8;     ///< following error too large
+  static constexpr std::uint32_t kCommandRejected =
+      1u << 7;  ///< last command invalid (e.g. non-unit quaternion)
+  static constexpr std::uint32_t kTrackingError = 1u << 8;  ///< following error too large
   static constexpr std::uint32_t kInternal = 1u << 31;
 };
 

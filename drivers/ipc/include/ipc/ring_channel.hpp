@@ -88,7 +88,8 @@ class RingWriter {
  public:
   /// Throws ConfigError for a capacity that is not a power of two in
   /// [1, 65536]; otherwise as LatestValueWriter.
-  explicit RingWriter(const WriterOptions& options) : core_(options, Traits::layout(ChannelKind::kSpscRing)) {}
+  explicit RingWriter(const WriterOptions& options)
+      : core_(options, Traits::layout(ChannelKind::kSpscRing)) {}
 
   /// Enqueues a copy and beats the heartbeat. False when the ring is full:
   /// the message is dropped (and counted), nothing blocks.
@@ -112,7 +113,8 @@ class RingReader {
  public:
   /// The single consumer: throws ChannelConflictError if another live
   /// consumer holds the channel. Absent/incompatible are reported by pop().
-  explicit RingReader(const ReaderOptions& options) : core_(options, Traits::layout(ChannelKind::kSpscRing)) {}
+  explicit RingReader(const ReaderOptions& options)
+      : core_(options, Traits::layout(ChannelKind::kSpscRing)) {}
 
   /// Takes the oldest unread message into `out` (updated = true; status
   /// kFresh, or kStale if the producer has since died). Otherwise

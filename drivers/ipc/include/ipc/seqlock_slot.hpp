@@ -49,8 +49,8 @@ enum class SlotOutcome : std::uint8_t {
 
 struct SlotRead {
   SlotOutcome outcome = SlotOutcome::kEmpty;
-  std::uint32_t attempts = 0;   ///< attempts made (>= 1)
-  std::uint64_t sequence = 0;   ///< raw (even) sequence of the copied value
+  std::uint32_t attempts = 0;  ///< attempts made (>= 1)
+  std::uint64_t sequence = 0;  ///< raw (even) sequence of the copied value
   std::int64_t write_time_ns = 0;
 };
 

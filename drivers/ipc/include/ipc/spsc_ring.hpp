@@ -41,7 +41,8 @@ struct RingLayout {
   [[nodiscard]] static constexpr std::size_t entry_payload_offset(std::size_t align) noexcept {
     return (kEntryHeaderSize + align - 1) / align * align;
   }
-  [[nodiscard]] static constexpr std::size_t entry_stride(std::size_t payload_size, std::size_t align) noexcept {
+  [[nodiscard]] static constexpr std::size_t entry_stride(std::size_t payload_size,
+                                                          std::size_t align) noexcept {
     return (entry_payload_offset(align) + payload_size + 63) / 64 * 64;
   }
   [[nodiscard]] static constexpr std::size_t region_size(std::uint32_t capacity, std::size_t payload_size,
@@ -70,7 +71,8 @@ struct RingPop {
 class SpscRing {
  public:
   SpscRing() noexcept = default;
-  SpscRing(std::byte* region, std::uint32_t capacity, std::size_t payload_size, std::size_t payload_align) noexcept;
+  SpscRing(std::byte* region, std::uint32_t capacity, std::size_t payload_size,
+           std::size_t payload_align) noexcept;
 
   // --- producer ---
   /// False (and dropped + 1) when full; never blocks.

@@ -15,8 +15,8 @@ namespace softgrasp::ipc {
 namespace {
 
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
 using testing::ChildProcess;
+using ::testing::HasSubstr;
 using testing::parse_fields;
 using testing::peer;
 using testing::poll_until;
@@ -38,9 +38,10 @@ TEST(E2eLayoutMismatch, IncompatibleWritersAreRefusedThenACompatibleOneIsPickedU
     const char* message;
   };
   std::uint64_t generation = 0;
-  for (const Case& c : {Case{"v2", HeaderField::kPayloadLayoutVersion, "payload_layout_version: expected 1, found 2"},
-                        Case{"other", HeaderField::kPayloadTypeId,
-                             "payload_type_id: expected 0x5347f001, found 0x5347f002"}}) {
+  for (const Case& c :
+       {Case{"v2", HeaderField::kPayloadLayoutVersion, "payload_layout_version: expected 1, found 2"},
+        Case{"other", HeaderField::kPayloadTypeId,
+             "payload_type_id: expected 0x5347f001, found 0x5347f002"}}) {
     SCOPED_TRACE(c.payload);
     ChildProcess writer(peer({"write-latest", "--name", name, "--payload", c.payload, "--duration-ms", "3000",
                               "--period-us", "1000"}));
@@ -59,7 +60,8 @@ TEST(E2eLayoutMismatch, IncompatibleWritersAreRefusedThenACompatibleOneIsPickedU
 
   ChildProcess writer(peer({"write-latest", "--name", name, "--duration-ms", "3000", "--period-us", "100"}));
   ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
-  const ReadInfo r = poll_until(reader, verified, 2s, [](const ReadInfo& i) { return i.status == Status::kFresh && i.updated; });
+  const ReadInfo r = poll_until(reader, verified, 2s,
+                                [](const ReadInfo& i) { return i.status == Status::kFresh && i.updated; });
   EXPECT_EQ(r.status, Status::kFresh) << reader.status_message();
   EXPECT_EQ(r.generation, 3u);
   EXPECT_EQ(verified.corrupt, 0u);

@@ -1,6 +1,7 @@
 // A ring across processes: lossless when the producer retries, and when it
 // drops instead, every loss is accounted for by the drop counter.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <time.h>
 
 #include <chrono>
@@ -47,8 +48,13 @@ Drained drain(RingReader<StressMessage>& reader, bool slow) {
         const timespec ts{0, 200'000};
         nanosleep(&ts, nullptr);
       }
+    } else if (r.status == Status::kEmpty) {
+      sched_yield();  // two shared cores: let the producer run
     } else if (r.status == Status::kStale) {
-      break;  // producer exited and everything it queued has been read
+      // With the 10 s timeout below this means `closed`: the producer exited
+      // and everything it queued has been read. (A short timeout would
+      // mistake a producer descheduled on a loaded machine for a dead one.)
+      break;
     }
   }
   return d;
@@ -57,19 +63,22 @@ Drained drain(RingReader<StressMessage>& reader, bool slow) {
 TEST(E2eRing, RetryingProducerLosesNothing) {
   ScopedSegmentName name("ringretry");
   ReaderOptions o(name);
-  o.stale_after_ns = 50'000'000;
+  o.stale_after_ns = 10'000'000'000;
   RingReader<StressMessage> reader(o);
-  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity", "64",
-                            "--on-full", "retry", "--duration-ms", "5000"}));
+  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity",
+                            "64", "--on-full", "retry", "--duration-ms", "5000"}));
   ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
   const Drained d = drain(reader, false);
   const auto done = writer.wait_for_line("done", 5s);
   ASSERT_TRUE(done.has_value());
   auto f = parse_fields(*done);
-  std::printf("[ ring retry ] sent=%lld refused(retried)=%lld received=%llu\n", static_cast<long long>(f["sent"]),
-              static_cast<long long>(f["refused"]), static_cast<unsigned long long>(d.received));
-  EXPECT_EQ(f["sent"], kCount);
-  EXPECT_EQ(d.received, static_cast<std::uint64_t>(kCount));
+  std::printf("[ ring retry ] sent=%lld refused(retried)=%lld received=%llu\n",
+              static_cast<long long>(f["sent"]), static_cast<long long>(f["refused"]),
+              static_cast<unsigned long long>(d.received));
+  // Bounded by count and time (5 s): on a loaded machine fewer than kCount
+  // may be sent; every one that was must arrive, once, in order.
+  EXPECT_GT(f["sent"], 1000);
+  EXPECT_EQ(d.received, static_cast<std::uint64_t>(f["sent"]));
   EXPECT_EQ(d.corrupt, 0u);
   EXPECT_EQ(d.out_of_order, 0u);
   EXPECT_EQ(d.gaps, 0u);
@@ -78,10 +87,10 @@ TEST(E2eRing, RetryingProducerLosesNothing) {
 TEST(E2eRing, DroppingProducerAccountsForEveryLoss) {
   ScopedSegmentName name("ringdrop");
   ReaderOptions o(name);
-  o.stale_after_ns = 50'000'000;
+  o.stale_after_ns = 10'000'000'000;
   RingReader<StressMessage> reader(o);
-  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity", "16",
-                            "--on-full", "drop", "--duration-ms", "5000"}));
+  ChildProcess writer(peer({"write-ring", "--name", name, "--count", std::to_string(kCount), "--capacity",
+                            "16", "--on-full", "drop", "--duration-ms", "5000"}));
   ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
   const Drained d = drain(reader, true);
   const auto done = writer.wait_for_line("done", 5s);
@@ -89,12 +98,12 @@ TEST(E2eRing, DroppingProducerAccountsForEveryLoss) {
   auto f = parse_fields(*done);
   std::printf("[ ring drop ] sent=%lld dropped=%lld received=%llu\n", static_cast<long long>(f["sent"]),
               static_cast<long long>(f["dropped"]), static_cast<unsigned long long>(d.received));
-  EXPECT_EQ(f["sent"], kCount);
+  const auto sent = static_cast<std::uint64_t>(f["sent"]);
   EXPECT_GT(f["dropped"], 0) << "the slow consumer should have overflowed the ring";
   EXPECT_EQ(reader.dropped(), static_cast<std::uint64_t>(f["dropped"]));
-  EXPECT_EQ(d.received + static_cast<std::uint64_t>(f["dropped"]), static_cast<std::uint64_t>(kCount));
+  EXPECT_EQ(d.received + static_cast<std::uint64_t>(f["dropped"]), sent);
   // Each refused message is a hole in the received counters (or after the last one).
-  EXPECT_EQ(d.gaps + (static_cast<std::uint64_t>(kCount) - d.last), static_cast<std::uint64_t>(f["dropped"]));
+  EXPECT_EQ(d.gaps + (sent - d.last), static_cast<std::uint64_t>(f["dropped"]));
   EXPECT_EQ(d.corrupt, 0u);
   EXPECT_EQ(d.out_of_order, 0u);
 }

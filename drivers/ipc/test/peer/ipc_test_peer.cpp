@@ -64,17 +64,28 @@ Flags parse(int argc, char** argv) {
     if (i + 1 >= argc) usage("flag without value");
     const std::string_view k = argv[i];
     const char* v = argv[i + 1];
-    if (k == "--name") f.name = v;
-    else if (k == "--payload") f.payload = v;
-    else if (k == "--on-full") f.on_full = v;
-    else if (k == "--duration-ms") f.duration_ms = std::atoll(v);
-    else if (k == "--max-updates") f.max_updates = std::atoll(v);
-    else if (k == "--period-us") f.period_us = std::atoll(v);
-    else if (k == "--stall-after") f.stall_after = std::atoll(v);
-    else if (k == "--stale-ms") f.stale_ms = std::atoll(v);
-    else if (k == "--count") f.count = std::atoll(v);
-    else if (k == "--capacity") f.capacity = std::atoll(v);
-    else usage("unknown flag");
+    if (k == "--name")
+      f.name = v;
+    else if (k == "--payload")
+      f.payload = v;
+    else if (k == "--on-full")
+      f.on_full = v;
+    else if (k == "--duration-ms")
+      f.duration_ms = std::atoll(v);
+    else if (k == "--max-updates")
+      f.max_updates = std::atoll(v);
+    else if (k == "--period-us")
+      f.period_us = std::atoll(v);
+    else if (k == "--stall-after")
+      f.stall_after = std::atoll(v);
+    else if (k == "--stale-ms")
+      f.stale_ms = std::atoll(v);
+    else if (k == "--count")
+      f.count = std::atoll(v);
+    else if (k == "--capacity")
+      f.capacity = std::atoll(v);
+    else
+      usage("unknown flag");
   }
   if (f.name.empty()) usage("--name is required");
   return f;
@@ -124,8 +135,8 @@ int read_latest(const Flags& f) {
     ++reads;
     if (!r.updated) continue;
     const StressPayload& v = reader.value();
-    if (!v.intact()) ++corrupt;                      // a torn payload was accepted
-    if (v.counter != r.sequence) ++mismatched;       // payload and slot metadata disagree
+    if (!v.intact()) ++corrupt;                 // a torn payload was accepted
+    if (v.counter != r.sequence) ++mismatched;  // payload and slot metadata disagree
     if (r.generation == last_gen && r.sequence < last_seq) ++backwards;
     last_gen = r.generation;
     last_seq = r.sequence;
@@ -160,7 +171,7 @@ int write_ring(const Flags& f) {
     while (!writer.push(m)) {
       ++refused;
       if (!retry || monotonic_now_ns() >= end) break;
-      if ((refused & 63) == 0) sched_yield();  // two shared cores: let the consumer run
+      sched_yield();  // full: let the consumer run (two shared cores)
     }
     ++sent;
   }

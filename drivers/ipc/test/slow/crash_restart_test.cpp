@@ -69,16 +69,19 @@ TEST(E2eCrashRestart, KilledProducersAreDetectedAndRestartedOnesPickedUp) {
 
   {
     SCOPED_TRACE("deliberate mid-write kill");
-    ChildProcess writer(peer({"write-latest", "--name", name, "--duration-ms", "4000", "--stall-after", "200000"}));
+    ChildProcess writer(
+        peer({"write-latest", "--name", name, "--duration-ms", "4000", "--stall-after", "200000"}));
     ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
     ++generation;
-    ReadInfo first = poll_until(reader, verified, 3s, [&](const ReadInfo& i) { return fresh_of(i, generation); });
+    ReadInfo first =
+        poll_until(reader, verified, 3s, [&](const ReadInfo& i) { return fresh_of(i, generation); });
     ASSERT_TRUE(fresh_of(first, generation)) << to_string(first.status);
     const auto stalled = writer.wait_for_line("stalled", 10s);
     ASSERT_TRUE(stalled.has_value());
     const auto last_complete = static_cast<std::uint64_t>(parse_fields(*stalled)["seq"]);
     // Alive but stuck inside write(): busy, then torn once the heartbeat ages.
-    ReadInfo r = poll_until(reader, verified, 2s, [](const ReadInfo& i) { return i.status == Status::kTorn; });
+    ReadInfo r =
+        poll_until(reader, verified, 2s, [](const ReadInfo& i) { return i.status == Status::kTorn; });
     ASSERT_EQ(r.status, Status::kTorn) << reader.status_message();
     EXPECT_FALSE(r.updated);
     writer.kill(SIGKILL);
@@ -94,16 +97,18 @@ TEST(E2eCrashRestart, KilledProducersAreDetectedAndRestartedOnesPickedUp) {
   ChildProcess writer(peer({"write-latest", "--name", name, "--duration-ms", "2000", "--period-us", "200"}));
   ASSERT_TRUE(writer.wait_for_line("ready", 5s).has_value());
   ++generation;
-  const ReadInfo r = poll_until(reader, verified, 3s, [&](const ReadInfo& i) { return fresh_of(i, generation); });
+  const ReadInfo r =
+      poll_until(reader, verified, 3s, [&](const ReadInfo& i) { return fresh_of(i, generation); });
   EXPECT_TRUE(fresh_of(r, generation)) << to_string(r.status);
 
   const ReaderStats& s = reader.stats();
-  std::printf("[ crash ] seed=%u kills=%d ended torn=%d stale=%d | accepted=%llu busy=%llu torn reads=%llu "
-              "retries=%llu attaches=%llu corrupt=%llu\n",
-              seed, kRandomKills + 1, ended_torn, ended_stale, static_cast<unsigned long long>(verified.updated),
-              static_cast<unsigned long long>(s.busy), static_cast<unsigned long long>(s.torn),
-              static_cast<unsigned long long>(s.retries), static_cast<unsigned long long>(s.attaches),
-              static_cast<unsigned long long>(verified.corrupt));
+  std::printf(
+      "[ crash ] seed=%u kills=%d ended torn=%d stale=%d | accepted=%llu busy=%llu torn reads=%llu "
+      "retries=%llu attaches=%llu corrupt=%llu\n",
+      seed, kRandomKills + 1, ended_torn, ended_stale, static_cast<unsigned long long>(verified.updated),
+      static_cast<unsigned long long>(s.busy), static_cast<unsigned long long>(s.torn),
+      static_cast<unsigned long long>(s.retries), static_cast<unsigned long long>(s.attaches),
+      static_cast<unsigned long long>(verified.corrupt));
   EXPECT_EQ(verified.corrupt, 0u);
   EXPECT_EQ(verified.mismatched, 0u);
   EXPECT_EQ(verified.backwards, 0u);

@@ -64,10 +64,11 @@ void expect_no_allocations_for_latest_value() {
   }
 }
 
-TEST(NoAllocation, KeyPointObservationChannel) { expect_no_allocations_for_latest_value<KeyPointObservation>(); }
+TEST(NoAllocation, KeyPointObservationChannel) {
+  expect_no_allocations_for_latest_value<KeyPointObservation>();
+}
 
 TEST(NoAllocation, PointCloudChannel) { expect_no_allocations_for_latest_value<PointCloud>(); }
-
 
 TEST(NoAllocation, ArmStateChannelAndAbsentReader) {
   ScopedSegmentName name("allocarm");

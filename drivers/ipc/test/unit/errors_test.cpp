@@ -1,5 +1,7 @@
 // Setup errors throw typed exceptions that name the channel, the call and
 // the errno text.
+#include "ipc/errors.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -8,7 +10,6 @@
 #include <cstdlib>
 #include <string>
 
-#include "ipc/errors.hpp"
 #include "ipc/latest_value_channel.hpp"
 #include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
@@ -57,8 +58,9 @@ TEST_F(PermissionDenied, ReaderSetupThrowsSystemErrorWithTheErrnoText) {
                   return 1;
                 } catch (const SystemError& e) {
                   const std::string what = e.what();
-                  const bool ok = e.error_number() == EACCES && what.find(channel) != std::string::npos &&
-                                  what.find("shm_open(O_RDONLY) failed: Permission denied") != std::string::npos;
+                  const bool ok =
+                      e.error_number() == EACCES && what.find(channel) != std::string::npos &&
+                      what.find("shm_open(O_RDONLY) failed: Permission denied") != std::string::npos;
                   return ok ? 0 : 2;
                 }
               }),
@@ -77,7 +79,8 @@ TEST_F(PermissionDenied, ProducerThatCannotReplaceTheOldSegmentThrows) {
                   return 1;
                 } catch (const SystemError& e) {
                   const std::string what = e.what();
-                  return e.error_number() == EACCES && what.find("shm_open(O_RDWR)") != std::string::npos ? 0 : 2;
+                  return e.error_number() == EACCES && what.find("shm_open(O_RDWR)") != std::string::npos ? 0
+                                                                                                          : 2;
                 }
               }),
               ::testing::ExitedWithCode(0), "");

@@ -55,8 +55,8 @@ void expect_incompatible(const std::string& name, HeaderField field, const std::
 
 TEST(Incompatible, PayloadTypeId) {
   ScopedSegmentName name("typeid");
-  expect_incompatible<LatestValueWriter<OtherPayload>>(name, HeaderField::kPayloadTypeId,
-                                                       "payload_type_id: expected 0x5347f001, found 0x5347f002");
+  expect_incompatible<LatestValueWriter<OtherPayload>>(
+      name, HeaderField::kPayloadTypeId, "payload_type_id: expected 0x5347f001, found 0x5347f002");
 }
 
 TEST(Incompatible, PayloadLayoutVersion) {
@@ -84,7 +84,8 @@ TEST(Incompatible, ChannelKind) {
 
 // Corrupts one identity field of a live segment in place, then attaches.
 template <class Field>
-void poke_and_expect(const std::string& name, Field ChannelHeader::*field, Field value, HeaderField expected_field) {
+void poke_and_expect(const std::string& name, Field ChannelHeader::*field, Field value,
+                     HeaderField expected_field) {
   LatestValueWriter<StressPayload> writer{WriterOptions(name)};
   auto seg = ShmSegment::open(name.c_str(), ShmSegment::Access::kReadWrite);
   ASSERT_TRUE(seg && seg->map(kHeaderSize));

@@ -1,8 +1,6 @@
 // Behaviour of latest-value channels within one process: statuses,
 // staleness by heartbeat (injected clock), restart pick-up, torn slots,
 // single-producer enforcement, permissions.
-#include "ipc/latest_value_channel.hpp"
-
 #include <gmock/gmock.h>
 #include <grp.h>
 #include <gtest/gtest.h>
@@ -14,6 +12,7 @@
 #include <string>
 
 #include "ipc/errors.hpp"
+#include "ipc/latest_value_channel.hpp"
 #include "ipc/shm_segment.hpp"
 #include "ipc_test_support.hpp"
 #include "stress_payload.hpp"
@@ -21,9 +20,9 @@
 namespace softgrasp::ipc {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::advance_fake_clock;
 using testing::fake_now_ns;
+using ::testing::HasSubstr;
 using testing::ScopedSegmentName;
 using testing::StressPayload;
 

@@ -1,5 +1,3 @@
-#include "ipc/ring_channel.hpp"
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -8,15 +6,16 @@
 
 #include "ipc/errors.hpp"
 #include "ipc/latest_value_channel.hpp"
+#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::advance_fake_clock;
 using testing::fake_now_ns;
+using ::testing::HasSubstr;
 using testing::ScopedSegmentName;
 using testing::StressMessage;
 
