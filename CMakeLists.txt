@@ -7,11 +7,11 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
-include(SoftgraspCompilerSettings)
-include(SoftgraspDependencies)
-
 option(SOFTGRASP_BUILD_TESTS "Build the unit and integration tests" ON)
 option(SOFTGRASP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+include(SoftgraspCompilerSettings)
+include(SoftgraspDependencies)
 
 if(SOFTGRASP_BUILD_TESTS)
   enable_testing()

@@ -18,23 +18,39 @@ if(SOFTGRASP_SANITIZE)
   add_link_options(-fsanitize=${SOFTGRASP_SANITIZE})
 endif()
 
-# softgrasp_add_tests(NAME name LABELS l1 [l2 ...] SOURCES ... LIBS ...)
-# One test executable per library; each TEST() becomes its own ctest entry.
+# softgrasp_add_tests(NAME name LABELS l1 [l2 ...] SOURCES ... LIBS ...
+#                     [TIMEOUT seconds] [RUN_SERIAL])
+# One test executable; each TEST() becomes its own ctest entry carrying every
+# label given. RUN_SERIAL for timing-sensitive or machine-filling tests.
 function(softgrasp_add_tests)
-  cmake_parse_arguments(T "" "NAME;TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
-  if(NOT T_TIMEOUT)
-    set(T_TIMEOUT 600)
-  endif()
+  cmake_parse_arguments(T "RUN_SERIAL" "NAME;TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
   if(NOT T_SOURCES)
     return()
+  endif()
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 600)
   endif()
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} softgrasp_test_support GTest::gmock_main softgrasp_warnings)
   # Tests find shipped data (scenes, meshes) relative to the source tree.
   target_include_directories(${T_NAME} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/test)
   target_compile_definitions(${T_NAME} PRIVATE SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(serial "")
+  if(T_RUN_SERIAL)
+    set(serial RUN_SERIAL TRUE)
+  endif()
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
-    PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
+    PROPERTIES TIMEOUT ${T_TIMEOUT} ${serial}
     DISCOVERY_TIMEOUT 60)
+  # gtest_discover_tests (CMake 3.25) flattens a list-valued property, so
+  # "LABELS a;b" would arrive as LABELS=a plus a property named b. Label the
+  # discovered tests from an include file that ctest reads after them.
+  string(JOIN ";" labels ${T_LABELS})
+  set(relabel "${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake")
+  file(WRITE ${relabel}
+    "foreach(t IN LISTS ${T_NAME}_TESTS)\n"
+    "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"${labels}\")\n"
+    "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${relabel})
 endfunction()

@@ -36,10 +36,10 @@ if(SOFTGRASP_BUILD_TESTS)
 
   # Multi-process tests: the peer program is located via IPC_TEST_PEER.
   file(GLOB ipc_e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/e2e/*.cpp)
-  softgrasp_add_tests(NAME ipc_e2e_tests LABELS ipc TIMEOUT 120
+  softgrasp_add_tests(NAME ipc_e2e_tests LABELS ipc e2e TIMEOUT 120
                       SOURCES ${ipc_e2e_tests} LIBS softgrasp::ipc)
   file(GLOB ipc_slow_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/slow/*.cpp)
-  softgrasp_add_tests(NAME ipc_slow_tests LABELS ipc TIMEOUT 180
+  softgrasp_add_tests(NAME ipc_slow_tests LABELS ipc e2e slow TIMEOUT 180 RUN_SERIAL
                       SOURCES ${ipc_slow_tests} LIBS softgrasp::ipc)
   foreach(t ipc_e2e_tests ipc_slow_tests)
     if(TARGET ${t})
@@ -48,20 +48,6 @@ if(SOFTGRASP_BUILD_TESTS)
     endif()
   endforeach()
 
-  # Labels "ipc e2e" (about a second each) and "ipc e2e slow" (a few seconds,
-  # bounded by time and count). gtest_discover_tests in CMake 3.25 cannot
-  # pass a list-valued property (softgrasp_add_tests' "LABELS a b" arrives as
-  # LABELS=a, b=...), so an include file that ctest reads after the
-  # discovered tests re-labels them from the <target>_TESTS list.
-  set(ipc_relabel "${CMAKE_CURRENT_BINARY_DIR}/ipc_relabel_tests.cmake")
-  file(WRITE ${ipc_relabel}
-    "foreach(t IN LISTS ipc_e2e_tests_TESTS)\n"
-    "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"ipc;e2e\")\n"
-    "endforeach()\n"
-    "foreach(t IN LISTS ipc_slow_tests_TESTS)\n"
-    "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"ipc;e2e;slow\")\n"
-    "endforeach()\n")
-  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${ipc_relabel})
 endif()
 
 if(SOFTGRASP_BUILD_BENCHMARKS)

@@ -130,10 +130,39 @@ void make_single_threaded() {
   if (auto* f = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) f(0);
 }
 
+// BLAS entry points, resolved from the process (CHOLMOD links libblas, so
+// its dgemm_/dtrsm_ are loaded; softgrasp_fem does not link BLAS itself).
+using DgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const double*, const double*,
+                         const int*, const double*, const int*, const double*, double*, const int*, std::size_t,
+                         std::size_t);
+using DtrsmFn = void (*)(const char*, const char*, const char*, const char*, const int*, const int*, const double*,
+                         const double*, const int*, double*, const int*, std::size_t, std::size_t, std::size_t,
+                         std::size_t);
+
+struct Blas {
+  DgemmFn dgemm = nullptr;
+  DtrsmFn dtrsm = nullptr;
+};
+
+const Blas& blas() {
+  static const Blas b = [] {
+    Blas r;
+    r.dgemm = reinterpret_cast<DgemmFn>(dlsym(RTLD_DEFAULT, "dgemm_"));
+    r.dtrsm = reinterpret_cast<DtrsmFn>(dlsym(RTLD_DEFAULT, "dtrsm_"));
+    return r;
+  }();
+  return b;
+}
+
+constexpr int kPad = 8;
+
+int padded(int nrhs) { return (nrhs + kPad - 1) / kPad * kPad; }
+
 struct RhsSlot {
   int nrhs = 0;
-  cholmod_dense* Y = nullptr;
-  cholmod_dense* E = nullptr;
+  int ld = 0;                 // padded width: leading dimension of the transposed RHS
+  std::vector<double> yt;     // ld × n: row j of the RHS block is column j here
+  std::vector<double> e;      // ld × max off-diagonal rows of a supernode
 };
 
 cholmod_dense dense_view(int n, int ncol, const double* data) {
@@ -169,11 +198,8 @@ struct CholmodSolver::Impl {
   Impl() = default;
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
+  int max_below = 0;  // largest number of off-diagonal rows of a supernode
   ~Impl() {
-    for (RhsSlot& s : slots) {
-      cholmod_free_dense(&s.Y, &common);
-      cholmod_free_dense(&s.E, &common);
-    }
     cholmod_free_factor(&L, &common);
     cholmod_finish(&common);
   }
@@ -230,6 +256,17 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   s.lnz = c->lnz;
   A.xtype = CHOLMOD_REAL;
   s.failed_column = n;
+  const int* perm = static_cast<const int*>(s.L->Perm);
+  for (int k = 0; k < n; ++k) SOFTGRASP_FEM_INVARIANT(perm[k] == k);  // natural ordering was requested
+  const int* pi = static_cast<const int*>(s.L->pi);
+  const int* super = static_cast<const int*>(s.L->super);
+  for (std::size_t k = 0; k < s.L->nsuper; ++k) {
+    const int below = (pi[k + 1] - pi[k]) - (super[k + 1] - super[k]);
+    s.max_below = std::max(s.max_below, below);
+  }
+  if (blas().dgemm == nullptr || blas().dtrsm == nullptr) {
+    throw InputError("CholmodSolver: BLAS dgemm_/dtrsm_ not found in the process (CHOLMOD's BLAS)");
+  }
 }
 
 CholmodSolver::~CholmodSolver() = default;
@@ -289,27 +326,111 @@ bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
   if (!s.factorized || nrhs <= 0 || b == nullptr || x == nullptr) return false;
   RhsSlot* slot = s.find_slot(nrhs);
   if (slot == nullptr) {
+    // First use of this width: allocate (setup; prepare_solve does this).
     slot = s.find_slot(0);
     if (slot == nullptr) {
       slot = &s.slots[static_cast<std::size_t>(s.next_evict)];
       s.next_evict = (s.next_evict + 1) % static_cast<int>(s.slots.size());
     }
-    cholmod_free_dense(&slot->Y, &s.common);
-    cholmod_free_dense(&slot->E, &s.common);
-    slot->nrhs = nrhs;
+    try {
+      slot->ld = padded(nrhs);
+      slot->yt.assign(static_cast<std::size_t>(slot->ld) * static_cast<std::size_t>(s.n), 0.0);
+      slot->e.assign(static_cast<std::size_t>(slot->ld) * static_cast<std::size_t>(std::max(1, s.max_below)), 0.0);
+      slot->nrhs = nrhs;
+    } catch (...) {
+      slot->nrhs = 0;
+      return false;
+    }
   }
+  const int n = s.n;
+  const int ld = slot->ld;
+  double* yt = slot->yt.data();
+  double* e = slot->e.data();
+  // Yᵀ ← Bᵀ (padding columns stay zero).
+  for (int j = 0; j < n; ++j) {
+    double* row = yt + static_cast<std::size_t>(j) * static_cast<std::size_t>(ld);
+    for (int r = 0; r < nrhs; ++r) row[r] = b[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
+  }
+  const cholmod_factor* L = s.L;
+  const int* super = static_cast<const int*>(L->super);
+  const int* pi = static_cast<const int*>(L->pi);
+  const int* px = static_cast<const int*>(L->px);
+  const int* Ls = static_cast<const int*>(L->s);
+  const double* Lx = static_cast<const double*>(L->x);
+  const int nsuper = static_cast<int>(L->nsuper);
+  const Blas& f = blas();
+  const double one = 1.0;
+  const double zero = 0.0;
+  const double minus_one = -1.0;
+  // Forward: L Y = B, i.e. Yᵀ Lᵀ = Bᵀ, supernode by supernode.
+  for (int k = 0; k < nsuper; ++k) {
+    const int k1 = super[k];
+    const int nscol = super[k + 1] - k1;
+    const int nsrow = pi[k + 1] - pi[k];
+    const int nbelow = nsrow - nscol;
+    const double* Lk = Lx + px[k];
+    double* y1 = yt + static_cast<std::size_t>(k1) * static_cast<std::size_t>(ld);
+    // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
+    f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, Lk, &nsrow, y1, &ld, 1, 1, 1, 1);
+    if (nbelow > 0) {
+      // E ← Y1ᵀ L21ᵀ (ld × nbelow), then Y2ᵀ −= E scattered to the rows of L21.
+      f.dgemm("N", "T", &ld, &nbelow, &nscol, &one, y1, &ld, Lk + nscol, &nsrow, &zero, e, &ld, 1, 1);
+      const int* rows = Ls + pi[k] + nscol;
+      for (int i = 0; i < nbelow; ++i) {
+        double* dst = yt + static_cast<std::size_t>(rows[i]) * static_cast<std::size_t>(ld);
+        const double* src = e + static_cast<std::size_t>(i) * static_cast<std::size_t>(ld);
+        for (int r = 0; r < ld; ++r) dst[r] -= src[r];
+      }
+    }
+  }
+  // Backward: Lᵀ X = Y, i.e. Xᵀ L = Yᵀ, in reverse supernode order.
+  for (int k = nsuper - 1; k >= 0; --k) {
+    const int k1 = super[k];
+    const int nscol = super[k + 1] - k1;
+    const int nsrow = pi[k + 1] - pi[k];
+    const int nbelow = nsrow - nscol;
+    const double* Lk = Lx + px[k];
+    double* x1 = yt + static_cast<std::size_t>(k1) * static_cast<std::size_t>(ld);
+    if (nbelow > 0) {
+      const int* rows = Ls + pi[k] + nscol;
+      for (int i = 0; i < nbelow; ++i) {
+        const double* src = yt + static_cast<std::size_t>(rows[i]) * static_cast<std::size_t>(ld);
+        std::memcpy(e + static_cast<std::size_t>(i) * static_cast<std::size_t>(ld), src,
+                    sizeof(double) * static_cast<std::size_t>(ld));
+      }
+      // X1ᵀ −= X2ᵀ L21 (dgemm "N","N" with M = ld, a multiple of 8).
+      f.dgemm("N", "N", &ld, &nscol, &nbelow, &minus_one, e, &ld, Lk + nscol, &nsrow, &one, x1, &ld, 1, 1);
+    }
+    // X1ᵀ ← X1ᵀ L11⁻¹
+    f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, Lk, &nsrow, x1, &ld, 1, 1, 1, 1);
+  }
+  for (int r = 0; r < nrhs; ++r) {
+    double* col = x + static_cast<std::size_t>(r) * static_cast<std::size_t>(n);
+    for (int j = 0; j < n; ++j) col[j] = yt[static_cast<std::size_t>(j) * static_cast<std::size_t>(ld) + static_cast<std::size_t>(r)];
+  }
+  return true;
+}
+
+bool CholmodSolver::solve_with_cholmod(const double* b, double* x, int nrhs) {
+  Impl& s = *impl_;
+  if (!s.factorized || nrhs <= 0 || b == nullptr || x == nullptr) return false;
   cholmod_dense B = dense_view(s.n, nrhs, b);
-  cholmod_dense X = dense_view(s.n, nrhs, x);
-  cholmod_dense* Xp = &X;
-  // X matches what cholmod_solve2 asks for (n × nrhs, d = n, real double),
-  // so CHOLMOD writes into it instead of reallocating.
-  const int ok = cholmod_solve2(CHOLMOD_A, s.L, &B, nullptr, &Xp, nullptr, &slot->Y, &slot->E, &s.common);
-  SOFTGRASP_FEM_INVARIANT(Xp == &X);
+  cholmod_dense* X = nullptr;
+  cholmod_dense* Y = nullptr;
+  cholmod_dense* E = nullptr;
+  const int ok = cholmod_solve2(CHOLMOD_A, s.L, &B, nullptr, &X, nullptr, &Y, &E, &s.common);
+  if (ok && X != nullptr) {
+    std::memcpy(x, X->x, sizeof(double) * static_cast<std::size_t>(s.n) * static_cast<std::size_t>(nrhs));
+  }
+  cholmod_free_dense(&X, &s.common);
+  cholmod_free_dense(&Y, &s.common);
+  cholmod_free_dense(&E, &s.common);
   return ok != 0;
 }
 
 void CholmodSolver::prepare_solve(int nrhs) {
   if (!impl_->factorized) throw InputError("CholmodSolver::prepare_solve: no valid factorisation yet");
+  // A first solve also lets OpenBLAS set up its buffers.
   std::vector<double> b(static_cast<std::size_t>(impl_->n) * static_cast<std::size_t>(nrhs), 0.0);
   std::vector<double> x(b.size(), 0.0);
   if (!solve(b.data(), x.data(), nrhs)) throw InputError("CholmodSolver::prepare_solve: solve failed");

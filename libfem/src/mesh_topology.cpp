@@ -96,6 +96,14 @@ std::int8_t permutation_parity(Index a, Index b, Index c) {
 }  // namespace
 
 BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& locate) {
+  for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
+    for (Index v : mesh.tets[t]) {
+      if (v < 0 || v >= mesh.nodes.cols()) {
+        throw MeshError(fmt::format("{} references node index {}, outside 0..{}",
+                                    locate.tet_at(static_cast<Index>(t)), v, mesh.nodes.cols() - 1));
+      }
+    }
+  }
   std::vector<FaceRecord> faces;
   faces.reserve(mesh.tets.size() * 4);
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {

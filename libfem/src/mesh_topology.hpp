@@ -53,7 +53,7 @@ struct BoundaryTriangles {
 /// Computes the boundary and checks it: every face in at most two
 /// tetrahedra, on opposite sides; every boundary edge in exactly two
 /// boundary triangles with opposite directions; one fan of triangles around
-/// every boundary node. Requires node indices in range. Throws MeshError.
+/// every boundary node (and node indices in range). Throws MeshError.
 [[nodiscard]] BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& locate);
 
 }  // namespace softgrasp::fem::detail

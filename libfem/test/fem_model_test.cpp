@@ -154,6 +154,15 @@ TEST(FemCholmod, FactorisationSolvesLikeADenseCholesky) {
     const Eigen::MatrixXd X_ref = K.llt().solve(B);
     EXPECT_LT((X - X_ref).norm(), 1e-9 * X_ref.norm()) << static_cast<int>(ordering);
     EXPECT_LT((K * X - B).norm(), 1e-9 * B.norm());
+    // The same as CHOLMOD's own solve, and for widths 1..9 (padding to 8).
+    Eigen::MatrixXd X_cholmod = Eigen::MatrixXd::Zero(model.num_dofs(), nrhs);
+    ASSERT_TRUE(ws.solver().solve_with_cholmod(B.data(), X_cholmod.data(), nrhs));
+    EXPECT_LT((X - X_cholmod).norm(), 1e-12 * X.norm());
+    for (int w : {1, 8, 9}) {
+      Eigen::MatrixXd Xw = Eigen::MatrixXd::Zero(model.num_dofs(), w);
+      ASSERT_TRUE(ws.solver().solve(B.leftCols(std::min(w, nrhs)).eval().data(), Xw.data(), std::min(w, nrhs)));
+      EXPECT_LT((Xw.leftCols(std::min(w, nrhs)) - X.leftCols(std::min(w, nrhs))).norm(), 1e-12 * X.norm());
+    }
     EXPECT_GE(ws.solver().nnz_l(), model.nnz());
     EXPECT_EQ(ws.solver().arena_fallbacks(), 0u);
   }

@@ -67,6 +67,9 @@ TEST(MeshGmsh, Msh22AndMsh41GiveIdenticalMeshes) {
 TEST(MeshGmsh, ReadMeshDispatchesOnExtension) {
   const TetMesh a = read_mesh(data_path("sphere_msh41.msh"));
   EXPECT_EQ(a.num_nodes(), 132);
+  TempDir dir;
+  const auto upper = dir.write("SPHERE.MSH", testing::read_file(data_path("sphere_msh22.msh")));
+  EXPECT_EQ(read_mesh(upper).num_tets(), a.num_tets());
 }
 
 // gmsh 4.8 without physical groups saves the arcs' centre point (node 1 at

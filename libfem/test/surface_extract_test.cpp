@@ -129,5 +129,12 @@ TEST(SurfaceExtract, NonManifoldMeshThrows) {
                   HasSubstr("edge.msh: non-manifold surface: the boundary edge between node 1 and node 2")));
 }
 
+TEST(SurfaceExtract, OutOfRangeNodeIndexThrowsInsteadOfCrashing) {
+  TetMesh mesh = testing::kuhn_cube(1);
+  mesh.tets[3][1] = 42;
+  EXPECT_THAT([&] { static_cast<void>(extract_surface(mesh)); },
+              ::testing::ThrowsMessage<MeshError>(HasSubstr("element 4 references node index 42, outside 0..7")));
+}
+
 }  // namespace
 }  // namespace softgrasp::fem

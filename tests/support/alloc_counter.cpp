@@ -13,9 +13,10 @@ namespace {
 thread_local std::size_t g_thread_allocations = 0;
 }  // namespace
 
-// AddressSanitizer interposes malloc itself; under it only operator new is
-// counted (the zero-allocation tests still catch C++ allocations there).
-#if !defined(__SANITIZE_ADDRESS__)
+// AddressSanitizer and ThreadSanitizer interpose malloc themselves; under
+// them only operator new is counted (the zero-allocation tests still catch
+// C++ allocations there).
+#if !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
 extern "C" {
 void* __libc_malloc(std::size_t);
 void* __libc_calloc(std::size_t, std::size_t);

@@ -8,7 +8,7 @@
 // Code that builds a TetMesh itself (a box-mesh generator, a test) fills
 // `nodes`, `tets` and optionally the tags and groups, then calls
 // validate_mesh() once; that orients the tetrahedra, runs every load-time
-// check (mesh_checks.hpp lists them) and builds the tag lookup behind
+// check (listed at validate_mesh below) and builds the tag lookup behind
 // node_index():
 //
 //   TetMesh mesh;
