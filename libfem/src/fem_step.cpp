@@ -1,6 +1,7 @@
 #include "libfem/fem_step.hpp"
 
 #include <algorithm>
+#include <limits>
 
 namespace softgrasp::fem {
 namespace {
@@ -37,7 +38,7 @@ inline void scatter_element(const Model& model, Index t, const Matrix12d& Ke, do
 }
 
 template <MaterialModel kLaw>
-StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness) {
+StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness, CorotationalTangent tangent) {
   const TetMesh& mesh = model.mesh();
   const Eigen::Matrix3Xd& x = ws.positions();
   Eigen::Matrix3Xd& f = ws.internal_forces();
@@ -52,29 +53,34 @@ StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness) 
   Matrix12d Ke;
   Matrix12d* K = with_stiffness ? &Ke : nullptr;
   int num_inverted = 0;
+  double energy = 0.0;
   const Index num_tets = model.num_tets();
   for (Index t = 0; t < num_tets; ++t) {
     const auto& tet = mesh.tets[static_cast<std::size_t>(t)];
     const TetRestData& rest = model.rest(t);
     gather_element(x, tet, xe);
+    double e = 0.0;
     if constexpr (kLaw == MaterialModel::kLinear) {
       if (inverted(xe)) ++num_inverted;
-      linear_element(rest, xe, lame, fe, K);
+      linear_element(rest, xe, lame, fe, K, &e);
     } else if constexpr (kLaw == MaterialModel::kCorotational) {
       if (inverted(xe)) ++num_inverted;
       Eigen::Matrix3d R;
-      corotational_element(rest, xe, lame, R, fe, K);
+      corotational_element(rest, xe, lame, R, fe, K, &e, tangent);
       if (with_stiffness) rotations[static_cast<std::size_t>(t)] = R;
     } else {
-      if (!neo_hookean_element(rest, xe, nh, nullptr, fe, K)) {
+      if (!neo_hookean_element(rest, xe, nh, &e, fe, K)) {
         ws.set_num_inverted(1);
+        ws.set_strain_energy(std::numeric_limits<double>::infinity());
         return StepStatus::kInvertedElement;
       }
     }
+    energy += e;
     for (int a = 0; a < 4; ++a) f.col(tet[static_cast<std::size_t>(a)]) += fe.col(a);
     if (with_stiffness) scatter_element(model, t, Ke, values.data());
   }
   ws.set_num_inverted(num_inverted);
+  ws.set_strain_energy(energy);
   return StepStatus::kOk;
 }
 
@@ -102,15 +108,15 @@ std::string_view to_string(StepStatus status) {
   return "unknown";
 }
 
-StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness) noexcept {
+StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness, CorotationalTangent tangent) noexcept {
   if (&ws.model() != &model) return StepStatus::kWrongModel;
   switch (model.material().model) {
     case MaterialModel::kLinear:
-      return assemble_law<MaterialModel::kLinear>(model, ws, with_stiffness);
+      return assemble_law<MaterialModel::kLinear>(model, ws, with_stiffness, tangent);
     case MaterialModel::kCorotational:
-      return assemble_law<MaterialModel::kCorotational>(model, ws, with_stiffness);
+      return assemble_law<MaterialModel::kCorotational>(model, ws, with_stiffness, tangent);
     case MaterialModel::kNeoHookean:
-      return assemble_law<MaterialModel::kNeoHookean>(model, ws, with_stiffness);
+      return assemble_law<MaterialModel::kNeoHookean>(model, ws, with_stiffness, tangent);
   }
   return StepStatus::kFactorizationFailed;
 }

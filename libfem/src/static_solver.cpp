@@ -45,6 +45,14 @@ bool StaticSolver::trial_valid(StepStatus s, const Workspace& ws, const StaticSe
   return settings.allow_inverted_elements || ws.num_inverted() == 0;
 }
 
+double StaticSolver::potential(const Model& model, const Workspace& ws) const {
+  double work = 0.0;
+  for (Index node : model.free_nodes()) {
+    work += target_forces_.col(node).dot(ws.positions().col(node) - model.mesh().nodes.col(node));
+  }
+  return ws.strain_energy() - work;
+}
+
 double StaticSolver::residual(const Model& model, const Workspace& ws, double& reference) {
   const std::vector<Index>& free_nodes = model.free_nodes();
   double f_ext2 = 0.0;
@@ -61,7 +69,8 @@ double StaticSolver::residual(const Model& model, const Workspace& ws, double& r
 
 StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& ws, const StaticSettings& settings) {
   NewtonOutcome out;
-  StepStatus s = assemble(model, ws, true);
+  const CorotationalTangent tangent = settings.corotational_tangent;
+  StepStatus s = assemble(model, ws, true, tangent);
   if (!trial_valid(s, ws, settings)) {
     out.status = StaticStatus::kInvertedElement;
     return out;
@@ -96,6 +105,12 @@ StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& 
       return out;
     }
     s = factorize(model, ws);
+    if (s == StepStatus::kNotPositiveDefinite && model.material().model == MaterialModel::kCorotational &&
+        tangent == CorotationalTangent::kConsistent) {
+      // Indefinite energy Hessian: take this step with SOFA's SPD tangent.
+      s = assemble(model, ws, true, CorotationalTangent::kSofa);
+      if (s == StepStatus::kOk) s = factorize(model, ws);
+    }
     if (s == StepStatus::kNotPositiveDefinite) {
       out.status = StaticStatus::kNotPositiveDefinite;
       return out;
@@ -106,24 +121,34 @@ StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& 
     }
     iterate_ = ws.positions();
     const bool residual_already_ok = rnorm <= tol;
+    const double pi0 = potential(model, ws);
+    const double slope = r_.dot(dx_);  // −dΠ/dα at α = 0 (> 0 for SPD K)
+    const double pi_roundoff = 1e-12 * (std::abs(ws.strain_energy()) + std::abs(pi0 - ws.strain_energy())) + 1e-300;
     double alpha = 1.0;
     bool accepted = false;
     bool any_valid = false;
     for (int ls = 0; ls <= std::max(0, settings.max_line_search); ++ls) {
       ws.positions() = iterate_;
       scatter_add_free(model, dx_, alpha, ws.positions());
-      s = assemble(model, ws, true);
+      s = assemble(model, ws, true, tangent);
       if (trial_valid(s, ws, settings)) {
         any_valid = true;
         double ref_new = 0.0;
         const double rn = residual(model, ws, ref_new);
-        if (!settings.line_search || residual_already_ok || rn <= (1.0 - 1e-4 * alpha) * rnorm) {
+        bool ok = residual_already_ok || settings.line_search == LineSearch::kNone;
+        if (!ok && settings.line_search == LineSearch::kEnergy) {
+          const double dpi = potential(model, ws) - pi0;
+          ok = dpi <= -1e-4 * alpha * slope || (std::abs(dpi) <= pi_roundoff && rn < rnorm);
+        } else if (!ok) {
+          ok = rn <= (1.0 - 1e-4 * alpha) * rnorm;
+        }
+        if (ok) {
           rnorm = rn;
           reference = ref_new;
           accepted = true;
           break;
         }
-      } else if (!settings.line_search) {
+      } else if (settings.line_search == LineSearch::kNone) {
         break;
       }
       alpha *= 0.5;

@@ -64,14 +64,14 @@ class FemNonlinearLaw : public ::testing::TestWithParam<MaterialModel> {};
 
 // Internal forces of one element; for Neo-Hookean also the energy.
 Matrix34d element_force(MaterialModel law, const TetRestData& rest, const Matrix34d& x, Matrix12d* K = nullptr,
-                        double* energy = nullptr) {
+                        double* energy = nullptr, CorotationalTangent tangent = CorotationalTangent::kSofa) {
   const MaterialParams m = material(law);
   Matrix34d f;
   if (law == MaterialModel::kLinear) {
     linear_element(rest, x, lame_parameters(m), f, K);
   } else if (law == MaterialModel::kCorotational) {
     Eigen::Matrix3d R;
-    corotational_element(rest, x, lame_parameters(m), R, f, K);
+    corotational_element(rest, x, lame_parameters(m), R, f, K, nullptr, tangent);
     if (energy != nullptr) *energy = corotational_energy(rest, x, lame_parameters(m));
   } else {
     EXPECT_TRUE(neo_hookean_element(rest, x, neo_hookean_constants(m), energy, f, K));
@@ -178,9 +178,16 @@ TEST_P(FemElementLaw, TangentVersusFiniteDifferences) {
   const double rel = (fd - K).norm() / K.norm();
   if (GetParam() == MaterialModel::kCorotational) {
     // SOFA's tangent R K0 Rᵀ omits ∂R/∂x: close to, but not equal to, the
-    // exact derivative at finite strain.
-    EXPECT_GT(rel, 1e-6);
+    // exact derivative at finite strain ...
+    EXPECT_GT(rel, 1e-3);
     EXPECT_LT(rel, 0.5);
+    // ... which the consistent tangent is (and symmetric: f is an energy gradient).
+    Matrix12d Kc;
+    element_force(GetParam(), rest, x, &Kc, nullptr, CorotationalTangent::kConsistent);
+    EXPECT_LT((fd - Kc).norm() / Kc.norm(), 1e-6) << "Kc =\n" << Kc << "\nfd =\n" << fd;
+    EXPECT_LT((Kc - Kc.transpose()).norm(), 1e-10 * Kc.norm());
+    std::printf("  corotational tangent vs finite differences: SOFA %.3e, consistent %.3e (relative)\n", rel,
+                (fd - Kc).norm() / Kc.norm());
   } else {
     EXPECT_LT(rel, 1e-6) << "K =\n" << K << "\nfd =\n" << fd;
   }

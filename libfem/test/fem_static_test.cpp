@@ -209,8 +209,9 @@ TEST(FemStatic, TheThreeLawsAgreeAtSmallStrain) {
 class FemLargeDeformation : public ::testing::TestWithParam<MaterialModel> {};
 
 TEST_P(FemLargeDeformation, LoadSteppingConvergesAndReports) {
-  // Tip load giving a deflection of ~35 % of the length.
-  const Cantilever c = make_cantilever(2, 0.1, 0.01, 2.5);
+  // Tip load P L² / EI ≈ 1.5 for this mesh's bending stiffness: a deflection
+  // of ~40 % of the length (elastica).
+  const Cantilever c = make_cantilever(2, 0.1, 0.01, 0.25);
   StaticSettings s;
   s.load_steps = 5;
   const StaticResult r = solve_static(c.mesh, material(GetParam(), 1e6), c.clamped, c.loads, s);
@@ -228,9 +229,20 @@ TEST_P(FemLargeDeformation, LoadSteppingConvergesAndReports) {
   std::printf("  %s: tip deflection %.4f m, %zu steps, %d iterations, %d cuts, |r|/ref %.2e\n",
               std::string(to_string(GetParam())).c_str(), d, r.steps.size(), r.total_iterations, r.step_cuts,
               r.relative_residual);
-  if (GetParam() == MaterialModel::kNeoHookean) {
-    // Consistent tangent: quadratic convergence, few iterations per step.
-    for (const LoadStepReport& st : r.steps) EXPECT_LE(st.iterations, 8);
+  // Consistent tangents (Neo-Hookean; corotational in the static solver):
+  // quadratic convergence, few iterations per step.
+  for (const LoadStepReport& st : r.steps) EXPECT_LE(st.iterations, 8);
+  if (GetParam() == MaterialModel::kCorotational) {
+    // With SOFA's tangent Newton converges only linearly: many more iterations.
+    StaticSettings sofa = s;
+    sofa.corotational_tangent = CorotationalTangent::kSofa;
+    sofa.max_iterations = 200;
+    const StaticResult rs = solve_static(c.mesh, material(GetParam(), 1e6), c.clamped, c.loads, sofa);
+    ASSERT_TRUE(rs.converged()) << rs.message;
+    EXPECT_GT(rs.total_iterations, 2 * r.total_iterations);
+    EXPECT_LT((rs.displacement - r.displacement).cwiseAbs().maxCoeff(), 1e-6 * d);
+    std::printf("  corotational with SOFA's tangent: %d iterations (consistent: %d)\n", rs.total_iterations,
+                r.total_iterations);
   }
 }
 

@@ -155,12 +155,19 @@ bool ActiveSetSolver::update_q(const Eigen::Ref<const Eigen::MatrixXd>& q) {
   if (!is_setup_) return false;
   if (q.rows() != n_ || q.cols() != n_)
     return fail(Field::q, "Q must be n x n = %lld x %lld", static_cast<long long>(n_), static_cast<long long>(n_));
-  if (auto [i, j] = first_non_finite(q); i >= 0) return fail(Field::q, "Q(%lld, %lld) is not finite", i, j);
-  const double scale = q.cwiseAbs().maxCoeff();
-  for (Index j = 0; j < n_; ++j)
-    for (Index i = j + 1; i < n_; ++i)
-      if (std::abs(q(i, j) - q(j, i)) > kSymmetryTolerance * scale)
+  // One pass over the lower triangle: finiteness and symmetry, the latter
+  // relative to sqrt(|Q_ii Q_jj|) (which bounds |Q_ij| for a PSD matrix).
+  for (Index j = 0; j < n_; ++j) {
+    const double djj = std::abs(q(j, j));
+    if (!std::isfinite(q(j, j))) return fail(Field::q, "Q(%lld, %lld) is not finite", j, j);
+    for (Index i = j + 1; i < n_; ++i) {
+      const double a = q(i, j), b = q(j, i);
+      if (!std::isfinite(a)) return fail(Field::q, "Q(%lld, %lld) is not finite", i, j);
+      if (!std::isfinite(b)) return fail(Field::q, "Q(%lld, %lld) is not finite", j, i);
+      if (std::abs(a - b) > kSymmetryTolerance * (std::sqrt(djj * std::abs(q(i, i))) + std::abs(a) + std::abs(b)))
         return fail(Field::q, "Q is not symmetric: Q(%lld, %lld) != Q(j, i)", i, j);
+    }
+  }
   q_ = q;
   factor_valid_ = false;
   structure_changed_ = true;
@@ -666,7 +673,9 @@ Status ActiveSetSolver::run_dual_active_set(double t_start, int& iterations, int
       if (!dependent && t2 <= t1) {
         if (!(delta_ > 0.0)) return Status::numerical_error;  // cannot happen unless G^{-1} lost definiteness
         append_active(cand, u_p);
-        restore_dual_feasibility();
+        // x and u were updated by the step itself; recompute them from the
+        // factors only if rounding made a multiplier negative.
+        if (most_negative_multiplier() >= 0) restore_dual_feasibility();
         break;
       }
       drop_active(k);
@@ -754,11 +763,13 @@ SolveResult ActiveSetSolver::finish(Status status, const char* message, double t
 bool ActiveSetSolver::solve_box_pdas(double t_start, int& iterations) {
   const Eigen::Index n = n_;
   const double ea = settings_.eps_abs, er = settings_.eps_rel;
-  // Start: the previous solution (warm) or x = clip(0), y = 0.
+  // Start: the previous solution (warm), or the unconstrained minimiser
+  // -Q^{-1} c with y = 0 (cold; the factor of Q exists already), so the first
+  // guess is "the bounds the unconstrained minimiser violates".
   if (!(settings_.warm_start && last_solved_)) {
-    for (Eigen::Index i = 0; i < n; ++i) x_(i) = std::clamp(0.0, lower_(i), upper_(i));
-    resid_.noalias() = q_ * x_;
-    y_box_ = -(resid_ + c_);
+    x_ = -c_;
+    solve_q(x_, 0);
+    y_box_.setZero();
   }
   std::fill(pd_prev_.begin(), pd_prev_.end(), std::int8_t{99});
   for (int it = 0; it < settings_.box_fast_path_max_iterations; ++it) {

@@ -10,7 +10,7 @@ namespace {
 // Eigen's stack-allocation limit, so no product below spills to the heap.
 constexpr Eigen::Index kTile = 64;
 constexpr Eigen::Index kDepth = 128;
-constexpr Eigen::Index kCholBlock = 48;
+constexpr Eigen::Index kCholBlock = 96;  // unblocked (gemv-based) below this size: small gemms cost more than they save
 
 // c -= a * b^T over the tiles of c (a: rows x k, b: cols x k); when lower_only,
 // only tiles intersecting the lower triangle of c (c square) are touched.

@@ -202,10 +202,11 @@ TEST(ActiveSetContract, UpdatesAndSolvesDoNotAllocate) {
     testing::Rng rng(static_cast<std::uint64_t>(n));
     auto g = testing::generate(testing::Family::feasible_pd, n, 0, 0, rng);
     ActiveSetSolver solver(g.problem.dimensions());
+    const Eigen::VectorXd c2 = g.problem.c * 1.01;
     softgrasp_test::AllocationCounter counter;
     solver.update(g.problem);
     const SolveResult r1 = solver.solve();
-    solver.update_c(g.problem.c * 1.01);
+    solver.update_c(c2);
     const SolveResult r2 = solver.solve();
     EXPECT_EQ(counter.allocations(), 0u) << n;
     EXPECT_EQ(r1.status, Status::solved);

@@ -99,10 +99,10 @@ void KdTree::within_radius(const Eigen::Vector3d& query, double radius, std::vec
   for (const auto& [i, d2] : hits) out.push_back({static_cast<Eigen::Index>(i), d2});
 }
 
-Eigen::Matrix3Xd estimate_normals(const KdTree& tree, int k) {
+LocalPlanes fit_local_planes(const KdTree& tree, int k) {
   SOFTGRASP_FEM_INVARIANT(k >= 3 && tree.size() >= 3);
   const auto& pts = tree.points();
-  Eigen::Matrix3Xd normals(3, pts.cols());
+  LocalPlanes out{Eigen::Matrix3Xd(3, pts.cols()), Eigen::Matrix3Xd(3, pts.cols())};
   std::vector<KdTree::Neighbor> nn(static_cast<std::size_t>(k));
   for (Eigen::Index i = 0; i < pts.cols(); ++i) {
     const std::size_t found = tree.nearest_k(pts.col(i), nn);
@@ -116,9 +116,12 @@ Eigen::Matrix3Xd estimate_normals(const KdTree& tree, int k) {
     }
     // Eigenvalues come sorted ascending: column 0 is the normal direction.
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov);
-    normals.col(i) = eig.eigenvectors().col(0).normalized();
+    out.centroids.col(i) = mean;
+    out.normals.col(i) = eig.eigenvectors().col(0).normalized();
   }
-  return normals;
+  return out;
 }
+
+Eigen::Matrix3Xd estimate_normals(const KdTree& tree, int k) { return fit_local_planes(tree, k).normals; }
 
 }  // namespace softgrasp::planner

@@ -111,11 +111,15 @@ struct NeoHookeanConstants {
 
 /// Small-strain linear elasticity: ε = sym(F) − I, f_a = V σ g_a; the tangent
 /// K0 is constant (K0_ab = V (λ g_a g_bᵀ + μ g_b g_aᵀ + μ (g_a·g_b) I)).
-/// `f` gets one column per node (N); `K` (optional) the 12×12 tangent.
+/// `f` gets one column per node (N); `K` (optional) the 12×12 tangent;
+/// `energy` (optional) V (μ ε:ε + λ/2 tr(ε)²) (J).
 inline void linear_element(const TetRestData& rest, const Matrix34d& x, const LameParameters& p, Matrix34d& f,
-                           Matrix12d* K) {
+                           Matrix12d* K, double* energy = nullptr) {
   const Eigen::Matrix3d F = deformation_gradient(rest, x);
   const Eigen::Matrix3d strain = 0.5 * (F + F.transpose()) - Eigen::Matrix3d::Identity();
+  if (energy != nullptr) {
+    *energy = rest.volume * (p.mu * strain.squaredNorm() + 0.5 * p.lambda * strain.trace() * strain.trace());
+  }
   f.noalias() = (rest.volume * linear_stress(strain, p)) * rest.grad;
   if (K != nullptr) {
     for (int a = 0; a < 4; ++a) {
@@ -132,19 +136,38 @@ inline void linear_element(const TetRestData& rest, const Matrix34d& x, const La
   }
 }
 
+/// Which tangent the corotational element returns.
+enum class CorotationalTangent {
+  /// SOFA's R K0 Rᵀ: symmetric positive semi-definite, exact at rest and for
+  /// rigid motions, without the ∂R/∂x term. The controller's model (W, J).
+  kSofa,
+  /// The exact Jacobian of f (the energy Hessian): R K0 Rᵀ plus the ∂R/∂x
+  /// term (docs/fem.md). Symmetric, may be indefinite; used by the static
+  /// solver for quadratic Newton convergence.
+  kConsistent,
+};
+
 /// Corotational linear elasticity (SOFA's large-displacement tetrahedron):
 /// R = polar_rotation(F); ε = sym(Rᵀ F) − I; f_a = V R σ(ε) g_a, which equals
-/// R K0 (Rᵀ x − X) block-wise. Tangent K_ab = R K0_ab Rᵀ
+/// R K0 (Rᵀ x − X) block-wise. Tangent (kSofa) K_ab = R K0_ab Rᵀ
 /// = V (λ r_a r_bᵀ + μ r_b r_aᵀ + μ (g_a·g_b) I), r_a = R g_a, i.e. without the
-/// ∂R/∂x term (see docs/fem.md). Writes R to `rotation`.
+/// ∂R/∂x term (see docs/fem.md); kConsistent adds it. Writes R to
+/// `rotation`; `energy` (optional) gets V (μ ε:ε + λ/2 tr(ε)²) (J), of which f
+/// is the exact gradient (the polar R makes the ∂R/∂x contribution to f vanish).
 inline void corotational_element(const TetRestData& rest, const Matrix34d& x, const LameParameters& p,
-                                 Eigen::Matrix3d& rotation, Matrix34d& f, Matrix12d* K) {
+                                 Eigen::Matrix3d& rotation, Matrix34d& f, Matrix12d* K, double* energy = nullptr,
+                                 CorotationalTangent tangent = CorotationalTangent::kSofa) {
   const Eigen::Matrix3d F = deformation_gradient(rest, x);
   const Eigen::Matrix3d R = polar_rotation(F);
   rotation = R;
   const Eigen::Matrix3d RtF = R.transpose() * F;
-  const Eigen::Matrix3d strain = 0.5 * (RtF + RtF.transpose()) - Eigen::Matrix3d::Identity();
-  f.noalias() = (rest.volume * (R * linear_stress(strain, p))) * rest.grad;
+  const Eigen::Matrix3d U = 0.5 * (RtF + RtF.transpose());
+  const Eigen::Matrix3d strain = U - Eigen::Matrix3d::Identity();
+  if (energy != nullptr) {
+    *energy = rest.volume * (p.mu * strain.squaredNorm() + 0.5 * p.lambda * strain.trace() * strain.trace());
+  }
+  const Eigen::Matrix3d sigma = linear_stress(strain, p);
+  f.noalias() = (rest.volume * (R * sigma)) * rest.grad;
   if (K != nullptr) {
     const Matrix34d r = R * rest.grad;
     for (int a = 0; a < 4; ++a) {
@@ -156,6 +179,28 @@ inline void corotational_element(const TetRestData& rest, const Matrix34d& x, co
                            p.mu * rest.grad.col(a).dot(rest.grad.col(b)) * Eigen::Matrix3d::Identity());
         K->block<3, 3>(3 * a, 3 * b) = block;
         if (b != a) K->block<3, 3>(3 * b, 3 * a) = block.transpose();
+      }
+    }
+    if (tangent == CorotationalTangent::kConsistent) {
+      // dR = R W, W = [ω]×, with (tr U I − U) ω = axial(Rᵀ dF − dFᵀ R); for
+      // dF = e_k g_bᵀ the axial vector is g_b × (Rᵀ e_k). The force changes
+      // by V R (W σ − μ (W U − U W)) g_a on top of R K0 Rᵀ.
+      const Eigen::Matrix3d A = U.trace() * Eigen::Matrix3d::Identity() - U;
+      const Eigen::Matrix3d A_inv = A.inverse();
+      Matrix34d sg;  // σ g_a
+      Matrix34d ug;  // U g_a
+      sg.noalias() = sigma * rest.grad;
+      ug.noalias() = U * rest.grad;
+      for (int b = 0; b < 4; ++b) {
+        for (int k = 0; k < 3; ++k) {
+          const Eigen::Vector3d w = A_inv * rest.grad.col(b).cross(R.row(k).transpose());
+          for (int a = 0; a < 4; ++a) {
+            const Eigen::Vector3d ga = rest.grad.col(a);
+            const Eigen::Vector3d d =
+                w.cross(sg.col(a)) - p.mu * (w.cross(ug.col(a)) - U * w.cross(ga));
+            K->block<3, 1>(3 * a, 3 * b + k) += rest.volume * (R * d);
+          }
+        }
       }
     }
   }

@@ -32,13 +32,16 @@ enum class StepStatus {
 
 [[nodiscard]] std::string_view to_string(StepStatus status);
 
-/// Evaluates the internal forces at ws.positions() and, if `with_stiffness`,
+/// Evaluates the internal forces and the strain energy at ws.positions() and, if `with_stiffness`,
 /// refills the stiffness values (and, for the corotational law, the element
 /// rotations) through the model's scatter map. Linear and corotational
 /// elements with det F ≤ 0 are counted in ws.num_inverted() (the polar
 /// decomposition removes the reflection, so they still have a rotation);
-/// a Neo-Hookean one stops the assembly with kInvertedElement.
-[[nodiscard]] StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness = true) noexcept;
+/// a Neo-Hookean one stops the assembly with kInvertedElement. `tangent`
+/// selects the corotational tangent (SOFA's, the default, or the consistent
+/// one); it does not affect the other laws.
+[[nodiscard]] StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness = true,
+                                  CorotationalTangent tangent = CorotationalTangent::kSofa) noexcept;
 
 /// Numeric factorisation of the stiffness values last assembled.
 [[nodiscard]] StepStatus factorize(const Model& model, Workspace& ws) noexcept;

@@ -55,6 +55,10 @@ class Workspace {
   [[nodiscard]] const std::vector<Eigen::Matrix3d>& rotations() const { return rotations_; }
   [[nodiscard]] std::vector<Eigen::Matrix3d>& rotations() { return rotations_; }
 
+  /// Strain energy Σ_e V_e W_e at the last assemble() (J).
+  [[nodiscard]] double strain_energy() const { return strain_energy_; }
+  void set_strain_energy(double e) { strain_energy_ = e; }
+
   /// Tetrahedra with det F ≤ 0 at the last assemble().
   [[nodiscard]] int num_inverted() const { return num_inverted_; }
   void set_num_inverted(int n) { num_inverted_ = n; }
@@ -72,6 +76,7 @@ class Workspace {
   std::vector<double> stiffness_values_;
   std::vector<Eigen::Matrix3d> rotations_;
   int num_inverted_ = 0;
+  double strain_energy_ = 0.0;
   CholmodSolver solver_;
   Eigen::VectorXd dof_scratch_;
 };

@@ -6,7 +6,8 @@
 // Failures are reported as a status, never as an exception (setup errors in
 // solve_static() do throw InputError).
 //
-// Convergence of a load step: ‖r‖ ≤ residual_tolerance · max(‖f_ext‖,
+// The line search accepts a step by the total potential energy by default
+// (LineSearch). Convergence of a load step: ‖r‖ ≤ residual_tolerance · max(‖f_ext‖,
 // ‖reactions‖) (or below the round-off floor 1e-12 · E·h², h the mean edge
 // length) and the last Newton correction ‖Δx‖ ≤ displacement_tolerance · ‖u‖
 // (or ‖r‖ already 1000× below its tolerance, as after the one exact step of
@@ -45,6 +46,19 @@ struct Loads {
   std::vector<NodalDisplacement> displacements;
 };
 
+/// Acceptance test of a trial step x + α Δx.
+enum class LineSearch {
+  /// Always the full Newton step (unless it inverts an element).
+  kNone,
+  /// Armijo on the total potential Π = E_int − f_ext·u, whose gradient is
+  /// −r: Π(α) ≤ Π(0) − 10⁻⁴ α rᵀΔx (Δx is a descent direction, K being SPD).
+  /// The default: in bending the residual norm of a good Newton step often
+  /// grows (e.g. ×100 on the first step of a cantilever) while Π falls.
+  kEnergy,
+  /// Armijo on the residual norm: ‖r(α)‖ ≤ (1 − 10⁻⁴ α) ‖r(0)‖.
+  kResidualNorm,
+};
+
 struct StaticSettings {
   /// Initial number of equal load increments (≥ 1).
   int load_steps = 1;
@@ -56,9 +70,14 @@ struct StaticSettings {
   double residual_tolerance = 1e-8;
   /// Relative displacement-increment tolerance.
   double displacement_tolerance = 1e-8;
-  /// Backtracking on ‖r‖ (Armijo, α halved up to max_line_search times).
-  bool line_search = true;
-  int max_line_search = 8;
+  /// Backtracking along the Newton direction (α halved up to
+  /// max_line_search times); see LineSearch.
+  LineSearch line_search = LineSearch::kEnergy;
+  int max_line_search = 10;
+  /// Tangent of the corotational law in Newton's method. The consistent
+  /// one converges quadratically; where it is not positive definite the
+  /// iteration falls back to SOFA's (always SPD with the constraints).
+  CorotationalTangent corotational_tangent = CorotationalTangent::kConsistent;
   /// Accept det F ≤ 0 in linear/corotational elements (never for
   /// Neo-Hookean). By default an inverted element fails the trial, which the
   /// line search and then step cutting handle.
@@ -134,6 +153,7 @@ class StaticSolver {
   };
   NewtonOutcome newton(const Model& model, Workspace& ws, const StaticSettings& settings);
   double residual(const Model& model, const Workspace& ws, double& reference);
+  [[nodiscard]] double potential(const Model& model, const Workspace& ws) const;
   [[nodiscard]] bool trial_valid(StepStatus s, const Workspace& ws, const StaticSettings& settings) const;
 
   const Model* model_;

@@ -20,6 +20,19 @@
 // direction d (Q d = 0, c^T d < 0, d in the recession cone), which is
 // checked and returned as the dual-infeasibility certificate.
 //
+// Box-only fast path: with no general rows and positive definite Q, a
+// primal-dual active-set (semismooth Newton) iteration on the free block is
+// tried first (Settings::box_fast_path); its result is accepted only if the
+// KKT residuals meet the tolerances, else Goldfarb-Idnani takes over from
+// its last guess. That path needs no working-set factors, which is why it
+// is several times faster on box-constrained problems.
+//
+// Accuracy: the working set's x and u are recomputed from the factors and
+// polished by one step of iterative refinement before optimality is
+// accepted; a constraint that is a combination of working-set normals and is
+// consistent with them to tolerance is skipped rather than reported as
+// infeasible (redundant equalities, duplicated rows).
+//
 // Real-time contract: setup() allocates everything for the dimensions;
 // update_*() and solve() never allocate and never throw. Bad data is
 // reported by Status::invalid_input with a message.
@@ -47,7 +60,8 @@ enum class ActiveState : std::uint8_t { inactive, lower, upper, equal };
 
 struct SolveResult {
   Status status = Status::invalid_input;
-  int iterations = 0;            ///< Active-set changes (adds, drops, partial steps).
+  int iterations = 0;            ///< Active-set changes (adds, drops, partial steps), or
+                                 ///< primal-dual iterations on the box fast path.
   int proximal_iterations = 0;   ///< Outer iterations (1 when Q is positive definite).
   double primal_residual = 0.0;  ///< Max constraint violation (inf-norm).
   double dual_residual = 0.0;    ///< ||Q x + c + C^T y||_inf.

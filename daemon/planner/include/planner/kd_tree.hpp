@@ -55,6 +55,17 @@ class KdTree {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Local planes by PCA over the `k` nearest points of each point (itself
+/// included): the neighbourhood centroid (a denoised position on the
+/// surface) and the unit normal, the eigenvector of the smallest eigenvalue
+/// of the neighbourhood covariance (unoriented). Requires k ≥ 3 and at least
+/// 3 points; both 3 × size().
+struct LocalPlanes {
+  Eigen::Matrix3Xd centroids;
+  Eigen::Matrix3Xd normals;
+};
+[[nodiscard]] LocalPlanes fit_local_planes(const KdTree& tree, int k);
+
 /// Unit normals by PCA: for each point, the eigenvector of the smallest
 /// eigenvalue of the covariance of its `k` nearest points (itself included).
 /// Unoriented (the sign is arbitrary; point-to-plane ICP does not need it).

@@ -1,0 +1,251 @@
+// Benchmarks of the FEM core on one core: assembly (corotational update),
+// numeric factorisation (CHOLMOD supernodal, with its flop count), the 3·n_g
+// compliance solves, W/J, and the whole control-step kernel, on the shipped
+// scenes and on box meshes of increasing size. Figures: docs/bench/libfem.md.
+//
+//   build/h-core/libfem/libfem_bench --benchmark_counters_tabular=true
+//
+// Counters: dofs, tets, nnz_L, supernodes, flops (per iteration; reported
+// as a rate = achieved FLOP/s).
+
+#include <benchmark/benchmark.h>
+
+#include <cholmod.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "libfem/compliance.hpp"
+#include "libfem/fem_step.hpp"
+#include "libfem/mesh_generators.hpp"
+#include "libfem/mesh_io.hpp"
+#include "libfem/surface.hpp"
+
+namespace softgrasp::fem {
+namespace {
+
+constexpr int kCandidates = 20;
+constexpr int kFeatures = 75;
+
+struct CaseSpec {
+  std::string name;
+  std::string mesh_file;  // relative to config/scenes, or empty for a box
+  std::string fixed_group;
+  int nx = 0, ny = 0, nz = 0;
+  Ordering ordering = Ordering::kAuto;
+};
+
+struct Fixture {
+  std::unique_ptr<Model> model;
+  std::unique_ptr<Workspace> ws;
+  std::unique_ptr<Compliance> compliance;
+};
+
+TetMesh load_mesh(const CaseSpec& spec, std::vector<Index>& fixed) {
+  if (spec.mesh_file.empty()) {
+    const double h = 0.01;
+    TetMesh mesh = make_box_mesh(spec.nx, spec.ny, spec.nz, h * spec.nx, h * spec.ny, h * spec.nz);
+    fixed = mesh.node_groups.at("zmin");
+    return mesh;
+  }
+  TetMesh mesh = read_mesh(std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config" / "scenes" / spec.mesh_file);
+  fixed = mesh.node_groups.at(spec.fixed_group);
+  return mesh;
+}
+
+Fixture& fixture(const CaseSpec& spec) {
+  static std::map<std::string, Fixture> cache;
+  const std::string key = spec.name + "/" + std::to_string(static_cast<int>(spec.ordering));
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  std::vector<Index> fixed;
+  TetMesh mesh = load_mesh(spec, fixed);
+  MaterialParams material;  // corotational, E = 100 kPa, ν = 0.3 (the scenes')
+  Fixture f;
+  f.model = std::make_unique<Model>(std::move(mesh), material, fixed, ModelOptions{spec.ordering});
+  const Model& model = *f.model;
+  f.ws = std::make_unique<Workspace>(model);
+  // Candidates and features: farthest-point samples of the free surface nodes.
+  const SurfaceMesh surface = extract_surface(model.mesh());
+  std::vector<Index> pool;
+  for (Index n : surface.nodes) {
+    if (!model.is_constrained(n)) pool.push_back(n);
+  }
+  const std::vector<Index> cand = farthest_point_sampling(model.mesh().nodes, pool, kCandidates);
+  std::vector<Index> rest_pool;
+  for (Index n : pool) {
+    if (std::find(cand.begin(), cand.end(), n) == cand.end()) rest_pool.push_back(n);
+  }
+  const std::vector<Index> feat = farthest_point_sampling(model.mesh().nodes, rest_pool, kFeatures);
+  std::vector<ConstraintPoint> grasps;
+  std::vector<ConstraintPoint> features;
+  for (Index n : cand) grasps.push_back(ConstraintPoint::at_node(n));
+  for (Index n : feat) features.push_back(ConstraintPoint::at_node(n));
+  f.compliance = std::make_unique<Compliance>(model, *f.ws, features, grasps);
+  // A deformed state: lift the first candidate by 5 × 4 mm through eq. 9.
+  Eigen::VectorXd dd = Eigen::VectorXd::Zero(3 * kCandidates);
+  dd[2] = 4e-3;
+  for (int k = 0; k < 5; ++k) {
+    if (control_step(model, *f.ws, *f.compliance) != StepStatus::kOk) std::abort();
+    (void)f.compliance->apply_grasp_displacement(model, *f.ws, dd);
+  }
+  if (control_step(model, *f.ws, *f.compliance) != StepStatus::kOk) std::abort();
+  return cache.emplace(key, std::move(f)).first->second;
+}
+
+void set_common_counters(benchmark::State& state, const Fixture& f) {
+  state.counters["dofs"] = f.model->num_dofs();
+  state.counters["tets"] = f.model->num_tets();
+  state.counters["nnz_L"] = f.ws->solver().nnz_l();
+  state.counters["supernodes"] = f.ws->solver().num_supernodes();
+}
+
+void bm_assembly(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(assemble(*f.model, *f.ws, true));
+    benchmark::ClobberMemory();
+  }
+  set_common_counters(state, f);
+}
+
+void bm_factorize(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  (void)assemble(*f.model, *f.ws, true);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(factorize(*f.model, *f.ws));
+  }
+  set_common_counters(state, f);
+  state.counters["flops"] = benchmark::Counter(f.ws->solver().factor_flops(), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// The 3·n_g solves alone (into the compliance's own buffers' shapes).
+void bm_solves(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  (void)assemble(*f.model, *f.ws, true);
+  (void)factorize(*f.model, *f.ws);
+  const int n = f.model->num_dofs();
+  const int nrhs = 3 * kCandidates;
+  Eigen::MatrixXd B = f.compliance->grasp_response();  // any n × 60 block
+  B.setRandom();
+  Eigen::MatrixXd X(n, nrhs);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.ws->solver().solve(B.data(), X.data(), nrhs));
+    benchmark::ClobberMemory();
+  }
+  set_common_counters(state, f);
+  // Forward + backward: 2 flops per entry of L per right-hand side, each way
+  // (64 columns after padding to a multiple of 8).
+  state.counters["flops"] = benchmark::Counter(4.0 * f.ws->solver().nnz_l() * 64.0,
+                                               benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void bm_compliance(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  (void)assemble(*f.model, *f.ws, true);
+  (void)factorize(*f.model, *f.ws);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.compliance->compute(*f.model, *f.ws));
+    benchmark::ClobberMemory();
+  }
+  set_common_counters(state, f);
+}
+
+void bm_control_step(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(control_step(*f.model, *f.ws, *f.compliance));
+    benchmark::ClobberMemory();
+  }
+  set_common_counters(state, f);
+  state.counters["flops"] =
+      benchmark::Counter(f.ws->solver().factor_flops() + 4.0 * f.ws->solver().nnz_l() * 64.0,
+                         benchmark::Counter::kIsIterationInvariantRate);
+}
+
+// CHOLMOD's simplicial LLᵀ on the same matrix (cholmod_factorize; allocates),
+// to compare with the supernodal path used by the kernel.
+void bm_factorize_simplicial(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  (void)assemble(*f.model, *f.ws, true);
+  const Model& m = *f.model;
+  cholmod_common c;
+  cholmod_start(&c);
+  c.nmethods = 1;
+  c.method[0].ordering = CHOLMOD_NATURAL;
+  c.postorder = 0;
+  c.supernodal = CHOLMOD_SIMPLICIAL;
+  c.final_ll = 1;
+  cholmod_sparse A{};
+  A.nrow = A.ncol = static_cast<std::size_t>(m.num_dofs());
+  A.nzmax = static_cast<std::size_t>(m.nnz());
+  A.p = const_cast<int*>(m.col_ptr().data());
+  A.i = const_cast<int*>(m.row_idx().data());
+  A.x = const_cast<double*>(f.ws->stiffness_values().data());
+  A.stype = -1;
+  A.itype = CHOLMOD_INT;
+  A.xtype = CHOLMOD_REAL;
+  A.dtype = CHOLMOD_DOUBLE;
+  A.sorted = 1;
+  A.packed = 1;
+  cholmod_factor* L = cholmod_analyze(&A, &c);
+  const double fl = c.fl;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cholmod_factorize(&A, L, &c));
+  }
+  set_common_counters(state, f);
+  state.counters["flops"] = benchmark::Counter(fl, benchmark::Counter::kIsIterationInvariantRate);
+  cholmod_free_factor(&L, &c);
+  cholmod_finish(&c);
+}
+
+const std::vector<CaseSpec>& cases() {
+  static const std::vector<CaseSpec> list = {
+      {"liver_1330", "liver.msh", "fixed"},
+      {"tissue_2267", "tissue.msh", "fixed_edge"},
+      {"liver_19595", "liver_fine.msh", "fixed"},
+      {"box_1350", "", "", 9, 5, 5},
+      {"box_5040", "", "", 14, 10, 6},
+      {"box_20280", "", "", 20, 13, 13},
+      {"box_48552", "", "", 28, 17, 17},
+  };
+  return list;
+}
+
+int register_all() {
+  auto reg = [](const std::string& name, void (*fn)(benchmark::State&, const CaseSpec&), const CaseSpec& spec) {
+    benchmark::RegisterBenchmark(name.c_str(), [fn, spec](benchmark::State& st) { fn(st, spec); })
+        ->Unit(benchmark::kMicrosecond)
+        ->Repetitions(5)
+        ->ReportAggregatesOnly(true)
+        ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+  };
+  for (const CaseSpec& c : cases()) {
+    reg("assembly/" + c.name, bm_assembly, c);
+    reg("factorize/" + c.name, bm_factorize, c);
+    reg("solves_3ng/" + c.name, bm_solves, c);
+    reg("compliance_W_J/" + c.name, bm_compliance, c);
+    reg("control_step/" + c.name, bm_control_step, c);
+  }
+  for (const CaseSpec& c : cases()) {
+    reg("factorize_simplicial/" + c.name, bm_factorize_simplicial, c);
+    for (Ordering o : {Ordering::kAmd, Ordering::kMetis}) {
+      CaseSpec s = c;
+      s.ordering = o;
+      reg(std::string("factorize_") + (o == Ordering::kAmd ? "amd/" : "metis/") + c.name, bm_factorize, s);
+    }
+  }
+  std::printf("OpenBLAS: %s (parallel build: %d); CHOLMOD and OpenBLAS limited to the calling thread\n",
+              openblas_config(), openblas_parallel_build());
+  return 0;
+}
+
+const int registered = register_all();
+
+}  // namespace
+}  // namespace softgrasp::fem
