@@ -131,8 +131,7 @@ void bm_solves(benchmark::State& state, const CaseSpec& spec) {
   (void)factorize(*f.model, *f.ws);
   const int n = f.model->num_dofs();
   const int nrhs = 3 * kCandidates;
-  Eigen::MatrixXd B = f.compliance->grasp_response();  // any n × 60 block
-  B.setRandom();
+  Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, nrhs);
   Eigen::MatrixXd X(n, nrhs);
   for (auto _ : state) {
     benchmark::DoNotOptimize(f.ws->solver().solve(B.data(), X.data(), nrhs));

@@ -6,12 +6,14 @@
 #include <array>
 #include <cstdlib>
 #include <cstring>
+#include <cstdio>
 #include <mutex>
 #include <vector>
 
 #include <cholmod.h>
 #include <fmt/format.h>
 
+#include "dense_blas.hpp"
 #include "libfem/errors.hpp"
 
 namespace softgrasp::fem {
@@ -130,39 +132,13 @@ void make_single_threaded() {
   if (auto* f = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) f(0);
 }
 
-// BLAS entry points, resolved from the process (CHOLMOD links libblas, so
-// its dgemm_/dtrsm_ are loaded; softgrasp_fem does not link BLAS itself).
-using DgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const double*, const double*,
-                         const int*, const double*, const int*, const double*, double*, const int*, std::size_t,
-                         std::size_t);
-using DtrsmFn = void (*)(const char*, const char*, const char*, const char*, const int*, const int*, const double*,
-                         const double*, const int*, double*, const int*, std::size_t, std::size_t, std::size_t,
-                         std::size_t);
-
-struct Blas {
-  DgemmFn dgemm = nullptr;
-  DtrsmFn dtrsm = nullptr;
-};
-
-const Blas& blas() {
-  static const Blas b = [] {
-    Blas r;
-    r.dgemm = reinterpret_cast<DgemmFn>(dlsym(RTLD_DEFAULT, "dgemm_"));
-    r.dtrsm = reinterpret_cast<DtrsmFn>(dlsym(RTLD_DEFAULT, "dtrsm_"));
-    return r;
-  }();
-  return b;
-}
-
-constexpr int kPad = 8;
-
-int padded(int nrhs) { return (nrhs + kPad - 1) / kPad * kPad; }
+using detail::blas;
+using detail::Blas;
 
 struct RhsSlot {
   int nrhs = 0;
-  int ld = 0;                 // padded width: leading dimension of the transposed RHS
-  std::vector<double> yt;     // ld × n: row j of the RHS block is column j here
-  std::vector<double> e;      // ld × max off-diagonal rows of a supernode
+  int ld = 0;              // padded width
+  std::vector<double> yt;  // ld × n
 };
 
 cholmod_dense dense_view(int n, int ncol, const double* data) {
@@ -178,6 +154,8 @@ cholmod_dense dense_view(int n, int ncol, const double* data) {
   return d;
 }
 
+constexpr int kEmpty = -1;
+
 }  // namespace
 
 struct CholmodSolver::Impl {
@@ -185,38 +163,229 @@ struct CholmodSolver::Impl {
   cholmod_factor* L = nullptr;
   cholmod_sparse A{};
   int n = 0;
-  int warm_calls = 0;
+  NumericFactorization numeric = NumericFactorization::kSoftgrasp;
+  int cholmod_calls = 0;
   bool factorized = false;
   double flops = 0.0;
   double lnz = 0.0;
   int failed_column = 0;
-  Arena arena;
-  std::vector<std::byte> arena_storage;
+  // Supernodal structure (views into L).
+  int nsuper = 0;
+  const int* super = nullptr;
+  const int* pi = nullptr;
+  const int* px = nullptr;
+  const int* ls = nullptr;
+  double* lx = nullptr;
+  int max_below = 0;
+  // Numeric factorisation workspace.
+  std::vector<int> super_map;  // column -> supernode
+  std::vector<int> map;        // row -> local row in the current supernode
+  std::vector<int> head;       // supernode -> first descendant waiting to update it
+  std::vector<int> next;       // descendant linked list
+  std::vector<int> lpos;       // descendant -> offset of its next row to apply
+  std::vector<double> c;       // dense update buffer
+  // Solve workspace.
+  std::vector<double> e;       // ld × max_below
   std::array<RhsSlot, 4> slots{};
   int next_evict = 0;
+  // kCholmod arena.
+  Arena arena;
+  std::vector<std::byte> arena_storage;
 
   Impl() = default;
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
-  int max_below = 0;  // largest number of off-diagonal rows of a supernode
   ~Impl() {
     cholmod_free_factor(&L, &common);
     cholmod_finish(&common);
   }
 
   RhsSlot* find_slot(int nrhs) {
-    for (RhsSlot& s : slots) {
-      if (s.nrhs == nrhs) return &s;
+    for (RhsSlot& r : slots) {
+      if (r.nrhs == nrhs) return &r;
     }
     return nullptr;
   }
+
+  FactorStatus numeric_softgrasp(const double* ax) noexcept;
+  FactorStatus numeric_cholmod(double* ax) noexcept;
+  bool solve_in_place(double* yt, int ld) noexcept;
 };
+
+// Left-looking supernodal Cholesky on CHOLMOD's symbolic factor. For each
+// supernode s (columns k1..k2−1, rows ls[pi[s]..pi[s+1]), values lx + px[s]
+// as a column-major nsrow × nscol block): assemble A's columns, subtract the
+// updates L_d L_dᵀ of every descendant d with rows in k1..k2−1 (linked in
+// head[s] as they become ready), then L11 = chol(block), L21 = A21 L11⁻ᵀ.
+FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
+  const Blas& f = blas();
+  const int* ap = static_cast<const int*>(A.p);
+  const int* ai = static_cast<const int*>(A.i);
+  std::fill(head.begin(), head.end(), kEmpty);
+  const double one = 1.0;
+  const double zero = 0.0;
+  for (int s = 0; s < nsuper; ++s) {
+    const int k1 = super[s];
+    const int k2 = super[s + 1];
+    const int nscol = k2 - k1;
+    const int psi = pi[s];
+    const int nsrow = pi[s + 1] - psi;
+    double* block = lx + px[s];
+    for (int k = 0; k < nsrow; ++k) map[static_cast<std::size_t>(ls[psi + k])] = k;
+    std::fill(block, block + static_cast<std::size_t>(nsrow) * static_cast<std::size_t>(nscol), 0.0);
+    for (int j = k1; j < k2; ++j) {
+      double* col = block + static_cast<std::size_t>(j - k1) * static_cast<std::size_t>(nsrow);
+      for (int p = ap[j]; p < ap[j + 1]; ++p) col[map[static_cast<std::size_t>(ai[p])]] += ax[p];
+    }
+    // Updates from descendants.
+    int d = head[static_cast<std::size_t>(s)];
+    head[static_cast<std::size_t>(s)] = kEmpty;
+    while (d != kEmpty) {
+      const int dnext = next[static_cast<std::size_t>(d)];
+      const int pdi = pi[d];
+      const int pdend = pi[d + 1];
+      const int ndrow = pdend - pdi;
+      const int ndcol = super[d + 1] - super[d];
+      const int pdi1 = pdi + lpos[static_cast<std::size_t>(d)];
+      int pdi2 = pdi1;
+      while (pdi2 < pdend && ls[pdi2] < k2) ++pdi2;
+      const int ndrow1 = pdi2 - pdi1;   // rows of d inside k1..k2−1
+      const int ndrow2 = pdend - pdi1;  // rows of d from there on
+      const int ndrow3 = ndrow2 - ndrow1;
+      const double* ld1 = lx + px[d] + (pdi1 - pdi);  // L_d(rows pdi1.., :)
+      double* cbuf = c.data();
+      // C (ndrow2 × ndrow1) = L_d(pdi1:pdend, :) L_d(pdi1:pdi2, :)ᵀ, lower part.
+      f.dsyrk("L", "N", &ndrow1, &ndcol, &one, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
+      if (ndrow3 > 0) {
+        f.dgemm("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld1 + ndrow1, &ndrow, ld1, &ndrow, &zero, cbuf + ndrow1,
+                &ndrow2, 1, 1);
+      }
+      for (int j = 0; j < ndrow1; ++j) {
+        double* col = block + static_cast<std::size_t>(ls[pdi1 + j] - k1) * static_cast<std::size_t>(nsrow);
+        const double* cj = cbuf + static_cast<std::size_t>(j) * static_cast<std::size_t>(ndrow2);
+        for (int i = j; i < ndrow2; ++i) col[map[static_cast<std::size_t>(ls[pdi1 + i])]] -= cj[i];
+      }
+      // d next updates the supernode of its first row past k2.
+      lpos[static_cast<std::size_t>(d)] = pdi2 - pdi;
+      if (pdi2 < pdend) {
+        const int s2 = super_map[static_cast<std::size_t>(ls[pdi2])];
+        next[static_cast<std::size_t>(d)] = head[static_cast<std::size_t>(s2)];
+        head[static_cast<std::size_t>(s2)] = d;
+      }
+      d = dnext;
+    }
+    int info = 0;
+    f.dpotrf("L", &nscol, block, &nsrow, &info, 1);
+    if (info != 0) {
+      failed_column = info > 0 ? k1 + info - 1 : k1;
+      return info > 0 ? FactorStatus::kNotPositiveDefinite : FactorStatus::kFailed;
+    }
+    const int nbelow = nsrow - nscol;
+    if (nbelow > 0) {
+      f.dtrsm("R", "L", "T", "N", &nbelow, &nscol, &one, block, &nsrow, block + nscol, &nsrow, 1, 1, 1, 1);
+      lpos[static_cast<std::size_t>(s)] = nscol;
+      const int s2 = super_map[static_cast<std::size_t>(ls[psi + nscol])];
+      next[static_cast<std::size_t>(s)] = head[static_cast<std::size_t>(s2)];
+      head[static_cast<std::size_t>(s2)] = s;
+    }
+  }
+  return FactorStatus::kOk;
+}
+
+FactorStatus CholmodSolver::Impl::numeric_cholmod(double* ax) noexcept {
+  A.x = ax;
+  double beta[2] = {0.0, 0.0};
+  int ok = 0;
+  if (cholmod_calls == 0) {
+    // Measures what a steady-state call allocates, then reserves it.
+    t_recording = true;
+    t_recorded_bytes = 0;
+    ok = cholmod_super_numeric(&A, nullptr, beta, L, &common);
+    t_recording = false;
+    try {
+      arena_storage.resize(2 * t_recorded_bytes + 4096 + kAlign);
+    } catch (...) {
+      return FactorStatus::kFailed;
+    }
+    const auto addr = reinterpret_cast<std::uintptr_t>(arena_storage.data());
+    const std::size_t shift = (kAlign - addr % kAlign) % kAlign;
+    arena.begin = arena_storage.data() + shift;
+    arena.capacity = arena_storage.size() - shift;
+    ++cholmod_calls;
+  } else {
+    ArenaScope scope(arena);
+    ok = cholmod_super_numeric(&A, nullptr, beta, L, &common);
+  }
+  if (!ok) return FactorStatus::kFailed;
+  if (common.status == CHOLMOD_NOT_POSDEF) {
+    failed_column = static_cast<int>(L->minor);
+    return FactorStatus::kNotPositiveDefinite;
+  }
+  return common.status < CHOLMOD_OK ? FactorStatus::kFailed : FactorStatus::kOk;
+}
+
+// Yᵀ (ld × n, in place) ← (L Lᵀ)⁻¹ applied to each of its ld rows.
+bool CholmodSolver::Impl::solve_in_place(double* yt, int ld) noexcept {
+  if (!factorized || ld <= 0 || ld % 8 != 0 ||
+      static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, max_below)) > e.size()) {
+    return false;
+  }
+  const Blas& f = blas();
+  const double one = 1.0;
+  const double zero = 0.0;
+  const double minus_one = -1.0;
+  double* ebuf = e.data();
+  const auto stride = static_cast<std::size_t>(ld);
+  // Forward: L Y = B, i.e. Yᵀ Lᵀ = Bᵀ.
+  for (int k = 0; k < nsuper; ++k) {
+    const int k1 = super[k];
+    const int nscol = super[k + 1] - k1;
+    const int nsrow = pi[k + 1] - pi[k];
+    const int nbelow = nsrow - nscol;
+    const double* lk = lx + px[k];
+    double* y1 = yt + static_cast<std::size_t>(k1) * stride;
+    f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, lk, &nsrow, y1, &ld, 1, 1, 1, 1);  // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
+    if (nbelow > 0) {
+      f.dgemm("N", "T", &ld, &nbelow, &nscol, &one, y1, &ld, lk + nscol, &nsrow, &zero, ebuf, &ld, 1, 1);
+      const int* rows = ls + pi[k] + nscol;
+      for (int i = 0; i < nbelow; ++i) {
+        double* dst = yt + static_cast<std::size_t>(rows[i]) * stride;
+        const double* src = ebuf + static_cast<std::size_t>(i) * stride;
+        for (int r = 0; r < ld; ++r) dst[r] -= src[r];
+      }
+    }
+  }
+  // Backward: Lᵀ X = Y, i.e. Xᵀ L = Yᵀ.
+  for (int k = nsuper - 1; k >= 0; --k) {
+    const int k1 = super[k];
+    const int nscol = super[k + 1] - k1;
+    const int nsrow = pi[k + 1] - pi[k];
+    const int nbelow = nsrow - nscol;
+    const double* lk = lx + px[k];
+    double* x1 = yt + static_cast<std::size_t>(k1) * stride;
+    if (nbelow > 0) {
+      const int* rows = ls + pi[k] + nscol;
+      for (int i = 0; i < nbelow; ++i) {
+        std::memcpy(ebuf + static_cast<std::size_t>(i) * stride, yt + static_cast<std::size_t>(rows[i]) * stride,
+                    sizeof(double) * stride);
+      }
+      // X1ᵀ −= X2ᵀ L21 ("N","N" with M = ld, a multiple of 8: no small-kernel malloc).
+      f.dgemm("N", "N", &ld, &nscol, &nbelow, &minus_one, ebuf, &ld, lk + nscol, &nsrow, &one, x1, &ld, 1, 1);
+    }
+    f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, lk, &nsrow, x1, &ld, 1, 1, 1, 1);  // X1ᵀ ← X1ᵀ L11⁻¹
+  }
+  return true;
+}
 
 CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<const int> row_idx,
                              const CholmodOptions& options)
     : impl_(std::make_unique<Impl>()) {
   install_hooks();
   if (options.single_threaded) make_single_threaded();
+  const Blas& f = blas();
+  if (!f.complete()) {
+    throw InputError("CholmodSolver: BLAS/LAPACK (dgemm_, dtrsm_, dsyrk_, dpotrf_, dpotrs_) not found in the process");
+  }
   if (n <= 0 || col_ptr.size() != static_cast<std::size_t>(n) + 1 ||
       static_cast<std::size_t>(col_ptr.back()) != row_idx.size()) {
     throw InputError(fmt::format("CholmodSolver: inconsistent CSC pattern (n = {}, {} column pointers, {} rows)", n,
@@ -224,6 +393,7 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   }
   Impl& s = *impl_;
   s.n = n;
+  s.numeric = options.numeric;
   cholmod_common* c = &s.common;
   cholmod_start(c);
   c->print = 0;
@@ -233,6 +403,9 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   c->postorder = 0;
   c->supernodal = CHOLMOD_SUPERNODAL;
   c->final_ll = 1;
+  if (const char* e = std::getenv("SG_RELAX")) {  // TEMPORARY experiment
+    std::sscanf(e, "%zu,%zu,%zu,%lf,%lf,%lf", &c->nrelax[0], &c->nrelax[1], &c->nrelax[2], &c->zrelax[0], &c->zrelax[1], &c->zrelax[2]);
+  }
 
   cholmod_sparse& A = s.A;
   A.nrow = A.ncol = static_cast<std::size_t>(n);
@@ -258,15 +431,27 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   s.failed_column = n;
   const int* perm = static_cast<const int*>(s.L->Perm);
   for (int k = 0; k < n; ++k) SOFTGRASP_FEM_INVARIANT(perm[k] == k);  // natural ordering was requested
-  const int* pi = static_cast<const int*>(s.L->pi);
-  const int* super = static_cast<const int*>(s.L->super);
-  for (std::size_t k = 0; k < s.L->nsuper; ++k) {
-    const int below = (pi[k + 1] - pi[k]) - (super[k + 1] - super[k]);
-    s.max_below = std::max(s.max_below, below);
+  // Numeric storage for L (supernodal LLᵀ).
+  if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, s.L, c) || s.L->x == nullptr) {
+    throw InputError(fmt::format("CholmodSolver: cannot allocate the factor (CHOLMOD status {})", c->status));
   }
-  if (blas().dgemm == nullptr || blas().dtrsm == nullptr) {
-    throw InputError("CholmodSolver: BLAS dgemm_/dtrsm_ not found in the process (CHOLMOD's BLAS)");
+  s.nsuper = static_cast<int>(s.L->nsuper);
+  s.super = static_cast<const int*>(s.L->super);
+  s.pi = static_cast<const int*>(s.L->pi);
+  s.px = static_cast<const int*>(s.L->px);
+  s.ls = static_cast<const int*>(s.L->s);
+  s.lx = static_cast<double*>(s.L->x);
+  s.super_map.assign(static_cast<std::size_t>(n), 0);
+  for (int k = 0; k < s.nsuper; ++k) {
+    for (int j = s.super[k]; j < s.super[k + 1]; ++j) s.super_map[static_cast<std::size_t>(j)] = k;
+    s.max_below = std::max(s.max_below, (s.pi[k + 1] - s.pi[k]) - (s.super[k + 1] - s.super[k]));
   }
+  s.map.assign(static_cast<std::size_t>(n), 0);
+  s.head.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
+  s.next.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
+  s.lpos.assign(static_cast<std::size_t>(s.nsuper), 0);
+  s.c.assign(std::max<std::size_t>(s.L->maxcsize, 1), 0.0);
+  s.e.assign(static_cast<std::size_t>(8) * static_cast<std::size_t>(std::max(1, s.max_below)), 0.0);
 }
 
 CholmodSolver::~CholmodSolver() = default;
@@ -275,140 +460,65 @@ CholmodSolver& CholmodSolver::operator=(CholmodSolver&&) noexcept = default;
 
 FactorStatus CholmodSolver::factorize(std::span<const double> values) noexcept {
   Impl& s = *impl_;
+  s.factorized = false;
   if (values.size() != s.A.nzmax) return FactorStatus::kFailed;
-  s.A.x = const_cast<double*>(values.data());
-  double beta[2] = {0.0, 0.0};
-  int ok = 0;
-  if (s.warm_calls == 0) {
-    // Converts L to numeric (allocates L->x) and sizes CHOLMOD's workspace.
-    ok = cholmod_super_numeric(&s.A, nullptr, beta, s.L, &s.common);
-    ++s.warm_calls;
-  } else if (s.warm_calls == 1) {
-    // Measures what a steady-state call allocates, then reserves it.
-    t_recording = true;
-    t_recorded_bytes = 0;
-    ok = cholmod_super_numeric(&s.A, nullptr, beta, s.L, &s.common);
-    t_recording = false;
-    try {
-      s.arena_storage.resize(2 * t_recorded_bytes + 4096 + kAlign);
-    } catch (...) {
-      return FactorStatus::kFailed;
-    }
-    auto addr = reinterpret_cast<std::uintptr_t>(s.arena_storage.data());
-    const std::size_t shift = (kAlign - addr % kAlign) % kAlign;
-    s.arena.begin = s.arena_storage.data() + shift;
-    s.arena.capacity = s.arena_storage.size() - shift;
-    ++s.warm_calls;
-  } else {
-    ArenaScope scope(s.arena);
-    ok = cholmod_super_numeric(&s.A, nullptr, beta, s.L, &s.common);
+  const FactorStatus status = s.numeric == NumericFactorization::kSoftgrasp
+                                  ? s.numeric_softgrasp(values.data())
+                                  : s.numeric_cholmod(const_cast<double*>(values.data()));
+  if (status == FactorStatus::kOk) {
+    s.factorized = true;
+    s.failed_column = s.n;
   }
-  if (!ok) {
-    s.factorized = false;
-    return FactorStatus::kFailed;
-  }
-  if (s.common.status == CHOLMOD_NOT_POSDEF) {
-    s.factorized = false;
-    s.failed_column = static_cast<int>(s.L->minor);
-    return FactorStatus::kNotPositiveDefinite;
-  }
-  if (s.common.status < CHOLMOD_OK) {
-    s.factorized = false;
-    return FactorStatus::kFailed;
-  }
-  s.factorized = true;
-  s.failed_column = s.n;
-  return FactorStatus::kOk;
+  return status;
 }
+
+bool CholmodSolver::solve_transposed(double* bt, int ld) noexcept { return impl_->solve_in_place(bt, ld); }
 
 bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
   Impl& s = *impl_;
   if (!s.factorized || nrhs <= 0 || b == nullptr || x == nullptr) return false;
   RhsSlot* slot = s.find_slot(nrhs);
   if (slot == nullptr) {
-    // First use of this width: allocate (setup; prepare_solve does this).
-    slot = s.find_slot(0);
-    if (slot == nullptr) {
-      slot = &s.slots[static_cast<std::size_t>(s.next_evict)];
-      s.next_evict = (s.next_evict + 1) % static_cast<int>(s.slots.size());
-    }
     try {
-      slot->ld = padded(nrhs);
-      slot->yt.assign(static_cast<std::size_t>(slot->ld) * static_cast<std::size_t>(s.n), 0.0);
-      slot->e.assign(static_cast<std::size_t>(slot->ld) * static_cast<std::size_t>(std::max(1, s.max_below)), 0.0);
-      slot->nrhs = nrhs;
+      prepare_solve(nrhs);
     } catch (...) {
-      slot->nrhs = 0;
       return false;
     }
+    slot = s.find_slot(nrhs);
+    if (slot == nullptr) return false;
   }
   const int n = s.n;
-  const int ld = slot->ld;
+  const auto ld = static_cast<std::size_t>(slot->ld);
   double* yt = slot->yt.data();
-  double* e = slot->e.data();
-  // Yᵀ ← Bᵀ (padding columns stay zero).
   for (int j = 0; j < n; ++j) {
-    double* row = yt + static_cast<std::size_t>(j) * static_cast<std::size_t>(ld);
-    for (int r = 0; r < nrhs; ++r) row[r] = b[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
-  }
-  const cholmod_factor* L = s.L;
-  const int* super = static_cast<const int*>(L->super);
-  const int* pi = static_cast<const int*>(L->pi);
-  const int* px = static_cast<const int*>(L->px);
-  const int* Ls = static_cast<const int*>(L->s);
-  const double* Lx = static_cast<const double*>(L->x);
-  const int nsuper = static_cast<int>(L->nsuper);
-  const Blas& f = blas();
-  const double one = 1.0;
-  const double zero = 0.0;
-  const double minus_one = -1.0;
-  // Forward: L Y = B, i.e. Yᵀ Lᵀ = Bᵀ, supernode by supernode.
-  for (int k = 0; k < nsuper; ++k) {
-    const int k1 = super[k];
-    const int nscol = super[k + 1] - k1;
-    const int nsrow = pi[k + 1] - pi[k];
-    const int nbelow = nsrow - nscol;
-    const double* Lk = Lx + px[k];
-    double* y1 = yt + static_cast<std::size_t>(k1) * static_cast<std::size_t>(ld);
-    // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
-    f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, Lk, &nsrow, y1, &ld, 1, 1, 1, 1);
-    if (nbelow > 0) {
-      // E ← Y1ᵀ L21ᵀ (ld × nbelow), then Y2ᵀ −= E scattered to the rows of L21.
-      f.dgemm("N", "T", &ld, &nbelow, &nscol, &one, y1, &ld, Lk + nscol, &nsrow, &zero, e, &ld, 1, 1);
-      const int* rows = Ls + pi[k] + nscol;
-      for (int i = 0; i < nbelow; ++i) {
-        double* dst = yt + static_cast<std::size_t>(rows[i]) * static_cast<std::size_t>(ld);
-        const double* src = e + static_cast<std::size_t>(i) * static_cast<std::size_t>(ld);
-        for (int r = 0; r < ld; ++r) dst[r] -= src[r];
-      }
+    double* row = yt + static_cast<std::size_t>(j) * ld;
+    for (int r = 0; r < nrhs; ++r) {
+      row[r] = b[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
     }
   }
-  // Backward: Lᵀ X = Y, i.e. Xᵀ L = Yᵀ, in reverse supernode order.
-  for (int k = nsuper - 1; k >= 0; --k) {
-    const int k1 = super[k];
-    const int nscol = super[k + 1] - k1;
-    const int nsrow = pi[k + 1] - pi[k];
-    const int nbelow = nsrow - nscol;
-    const double* Lk = Lx + px[k];
-    double* x1 = yt + static_cast<std::size_t>(k1) * static_cast<std::size_t>(ld);
-    if (nbelow > 0) {
-      const int* rows = Ls + pi[k] + nscol;
-      for (int i = 0; i < nbelow; ++i) {
-        const double* src = yt + static_cast<std::size_t>(rows[i]) * static_cast<std::size_t>(ld);
-        std::memcpy(e + static_cast<std::size_t>(i) * static_cast<std::size_t>(ld), src,
-                    sizeof(double) * static_cast<std::size_t>(ld));
-      }
-      // X1ᵀ −= X2ᵀ L21 (dgemm "N","N" with M = ld, a multiple of 8).
-      f.dgemm("N", "N", &ld, &nscol, &nbelow, &minus_one, e, &ld, Lk + nscol, &nsrow, &one, x1, &ld, 1, 1);
-    }
-    // X1ᵀ ← X1ᵀ L11⁻¹
-    f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, Lk, &nsrow, x1, &ld, 1, 1, 1, 1);
-  }
+  if (!s.solve_in_place(yt, slot->ld)) return false;
   for (int r = 0; r < nrhs; ++r) {
     double* col = x + static_cast<std::size_t>(r) * static_cast<std::size_t>(n);
-    for (int j = 0; j < n; ++j) col[j] = yt[static_cast<std::size_t>(j) * static_cast<std::size_t>(ld) + static_cast<std::size_t>(r)];
+    for (int j = 0; j < n; ++j) col[j] = yt[static_cast<std::size_t>(j) * ld + static_cast<std::size_t>(r)];
   }
   return true;
+}
+
+void CholmodSolver::prepare_solve(int nrhs) {
+  Impl& s = *impl_;
+  if (nrhs <= 0) throw InputError("CholmodSolver::prepare_solve: nrhs must be positive");
+  const int ld = padded_rhs_count(nrhs);
+  const std::size_t e_needed = static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, s.max_below));
+  if (s.e.size() < e_needed) s.e.assign(e_needed, 0.0);
+  if (s.find_slot(nrhs) != nullptr) return;
+  RhsSlot* slot = s.find_slot(0);
+  if (slot == nullptr) {
+    slot = &s.slots[static_cast<std::size_t>(s.next_evict)];
+    s.next_evict = (s.next_evict + 1) % static_cast<int>(s.slots.size());
+  }
+  slot->ld = ld;
+  slot->yt.assign(static_cast<std::size_t>(ld) * static_cast<std::size_t>(s.n), 0.0);
+  slot->nrhs = nrhs;
 }
 
 bool CholmodSolver::solve_with_cholmod(const double* b, double* x, int nrhs) {
@@ -428,21 +538,16 @@ bool CholmodSolver::solve_with_cholmod(const double* b, double* x, int nrhs) {
   return ok != 0;
 }
 
-void CholmodSolver::prepare_solve(int nrhs) {
-  if (!impl_->factorized) throw InputError("CholmodSolver::prepare_solve: no valid factorisation yet");
-  // A first solve also lets OpenBLAS set up its buffers.
-  std::vector<double> b(static_cast<std::size_t>(impl_->n) * static_cast<std::size_t>(nrhs), 0.0);
-  std::vector<double> x(b.size(), 0.0);
-  if (!solve(b.data(), x.data(), nrhs)) throw InputError("CholmodSolver::prepare_solve: solve failed");
-}
-
 int CholmodSolver::size() const { return impl_->n; }
 bool CholmodSolver::is_factorized() const { return impl_->factorized; }
 double CholmodSolver::factor_flops() const { return impl_->flops; }
 double CholmodSolver::nnz_l() const { return impl_->lnz; }
-int CholmodSolver::num_supernodes() const { return static_cast<int>(impl_->L->nsuper); }
+int CholmodSolver::num_supernodes() const { return impl_->nsuper; }
 int CholmodSolver::failed_column() const { return impl_->failed_column; }
 std::size_t CholmodSolver::arena_fallbacks() const { return impl_->arena.fallbacks; }
+std::span<const double> CholmodSolver::factor_values() const {
+  return {impl_->lx, impl_->L->xsize};
+}
 
 int openblas_parallel_build() {
   using GetInt = int (*)();

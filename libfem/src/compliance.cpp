@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include "dense_blas.hpp"
 #include "libfem/errors.hpp"
 
 namespace softgrasp::fem {
@@ -41,17 +42,21 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
   }
 }
 
-// rows 3p..3p+2 of out = H_p applied to the DOF-order columns of X.
-void gather_rows(const Model& model, const std::vector<ConstraintPoint>& points, const Eigen::MatrixXd& X,
+// Rows 3p..3p+2 of out = H_p X, from Xᵀ (column j = row j of X).
+void gather_rows(const Model& model, const std::vector<ConstraintPoint>& points, const Eigen::MatrixXd& xt,
                  Eigen::MatrixXd& out) {
   out.setZero();
+  const Eigen::Index m = out.cols();
   for (std::size_t p = 0; p < points.size(); ++p) {
     for (std::size_t k = 0; k < 3; ++k) {
       const Index node = points[p].nodes[k];
       if (node < 0 || points[p].weights[k] == 0.0) continue;
       const int dof = model.dof(node);
       if (dof < 0) continue;  // constrained: δ does not move with the DOFs
-      out.middleRows<3>(static_cast<Eigen::Index>(3 * p)) += points[p].weights[k] * X.middleRows<3>(dof);
+      for (int d = 0; d < 3; ++d) {
+        out.row(static_cast<Eigen::Index>(3 * p) + d) +=
+            points[p].weights[k] * xt.col(dof + d).head(m).transpose();
+      }
     }
   }
 }
@@ -75,55 +80,76 @@ Compliance::Compliance(const Model& model, Workspace& ws, std::vector<Constraint
   const Eigen::Index n = model.num_dofs();
   const Eigen::Index ng = 3 * static_cast<Eigen::Index>(grasps_.size());
   const Eigen::Index nf = 3 * static_cast<Eigen::Index>(features_.size());
-  rhs_ = Eigen::MatrixXd::Zero(n, ng);
   for (std::size_t p = 0; p < grasps_.size(); ++p) {
     for (std::size_t k = 0; k < 3; ++k) {
       const Index node = grasps_[p].nodes[k];
       if (node < 0 || grasps_[p].weights[k] == 0.0) continue;
-      const int dof = model.dof(node);
-      for (int d = 0; d < 3; ++d) rhs_(dof + d, static_cast<Eigen::Index>(3 * p) + d) += grasps_[p].weights[k];
+      for (int d = 0; d < 3; ++d) {
+        rhs_entries_.push_back({static_cast<int>(3 * p) + d, model.dof(node) + d, grasps_[p].weights[k]});
+      }
     }
   }
-  response_ = Eigen::MatrixXd::Zero(n, ng);
+  response_t_ = Eigen::MatrixXd::Zero(padded_rhs_count(static_cast<int>(ng)), n);
   w_fg_ = Eigen::MatrixXd::Zero(nf, ng);
   w_gg_ = Eigen::MatrixXd::Zero(ng, ng);
-  w_gg_inv_ = Eigen::MatrixXd::Zero(ng, ng);
+  w_gg_chol_ = Eigen::MatrixXd::Zero(ng, ng);
   jacobian_ = Eigen::MatrixXd::Zero(nf, ng);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(static_cast<Eigen::Index>(ng));
-  llt_.compute(Eigen::MatrixXd::Identity(ng, ng));
   delta_lambda_ = Eigen::VectorXd::Zero(ng);
   delta_x_ = Eigen::VectorXd::Zero(n);
+  if (!detail::blas().complete()) throw InputError("Compliance: BLAS/LAPACK not found in the process");
   ws.solver().prepare_solve(static_cast<int>(ng));
 }
 
 StepStatus Compliance::compute(const Model& model, Workspace& ws) noexcept {
+  valid_ = false;
   if (&model != model_ || &ws.model() != model_) return StepStatus::kWrongModel;
   if (!ws.solver().is_factorized()) return StepStatus::kFactorizationFailed;
-  if (!ws.solver().solve(rhs_.data(), response_.data(), static_cast<int>(rhs_.cols()))) {
+  // Bᵀ = H_g (padded rows stay zero), solved in place into Xᵀ.
+  response_t_.setZero();
+  for (const RhsEntry& e : rhs_entries_) response_t_(e.row, e.dof) += e.weight;
+  if (!ws.solver().solve_transposed(response_t_.data(), static_cast<int>(response_t_.rows()))) {
     return StepStatus::kSolveFailed;
   }
-  gather_rows(model, grasps_, response_, w_gg_);
-  gather_rows(model, features_, response_, w_fg_);
-  llt_.compute(w_gg_);
-  if (llt_.info() != Eigen::Success) return StepStatus::kComplianceNotPositiveDefinite;
-  w_gg_inv_.setIdentity();
-  llt_.solveInPlace(w_gg_inv_);
-  // J = W_fg W_gg⁻¹, in row blocks so that Eigen's GEMM blocking buffers stay
-  // small enough for the stack whatever the number of features.
-  constexpr Eigen::Index kRows = 48;
-  for (Eigen::Index r = 0; r < jacobian_.rows(); r += kRows) {
-    const Eigen::Index m = std::min(kRows, jacobian_.rows() - r);
-    jacobian_.middleRows(r, m).noalias() = w_fg_.middleRows(r, m) * w_gg_inv_;
+  gather_rows(model, grasps_, response_t_, w_gg_);
+  gather_rows(model, features_, response_t_, w_fg_);
+  // W_gg = C Cᵀ; J = W_fg C⁻ᵀ C⁻¹.
+  const detail::Blas& f = detail::blas();
+  const int m = static_cast<int>(w_gg_.rows());
+  w_gg_chol_ = w_gg_;
+  int info = 0;
+  f.dpotrf("L", &m, w_gg_chol_.data(), &m, &info, 1);
+  if (info != 0) return StepStatus::kComplianceNotPositiveDefinite;
+  jacobian_ = w_fg_;
+  const int rows = static_cast<int>(jacobian_.rows());
+  if (rows > 0) {
+    const double one = 1.0;
+    f.dtrsm("R", "L", "T", "N", &rows, &m, &one, w_gg_chol_.data(), &m, jacobian_.data(), &rows, 1, 1, 1, 1);
+    f.dtrsm("R", "L", "N", "N", &rows, &m, &one, w_gg_chol_.data(), &m, jacobian_.data(), &rows, 1, 1, 1, 1);
   }
+  valid_ = true;
   return StepStatus::kOk;
+}
+
+StepStatus Compliance::solve_grasp_compliance(const Eigen::Ref<const Eigen::VectorXd>& b,
+                                              Eigen::Ref<Eigen::VectorXd> x) const noexcept {
+  if (!valid_) return StepStatus::kFactorizationFailed;
+  if (b.size() != w_gg_.rows() || x.size() != w_gg_.rows()) return StepStatus::kInvalidArgument;
+  x = b;
+  const int m = static_cast<int>(w_gg_.rows());
+  const int one_col = 1;
+  const int ldx = static_cast<int>(x.size());
+  int info = 0;
+  detail::blas().dpotrs("L", &m, &one_col, w_gg_chol_.data(), &m, x.data(), &ldx, &info, 1);
+  return info == 0 ? StepStatus::kOk : StepStatus::kSolveFailed;
 }
 
 StepStatus Compliance::apply_force_increment(const Model& model, Workspace& ws,
                                              const Eigen::Ref<const Eigen::VectorXd>& delta_lambda) noexcept {
   if (&model != model_ || &ws.model() != model_) return StepStatus::kWrongModel;
   if (delta_lambda.size() != delta_lambda_.size()) return StepStatus::kInvalidArgument;
+  if (!valid_) return StepStatus::kFactorizationFailed;
   delta_lambda_ = delta_lambda;
-  delta_x_.noalias() = response_ * delta_lambda_;
+  delta_x_.noalias() = response_t_.topRows(delta_lambda_.size()).transpose() * delta_lambda_;
   scatter_add_free(model, delta_x_, 1.0, ws.positions());
   return StepStatus::kOk;
 }
@@ -132,8 +158,9 @@ StepStatus Compliance::apply_grasp_displacement(const Model& model, Workspace& w
                                                 const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept {
   if (&model != model_ || &ws.model() != model_) return StepStatus::kWrongModel;
   if (delta_grasp.size() != delta_lambda_.size()) return StepStatus::kInvalidArgument;
-  delta_lambda_.noalias() = w_gg_inv_ * delta_grasp;
-  delta_x_.noalias() = response_ * delta_lambda_;
+  const StepStatus s = solve_grasp_compliance(delta_grasp, delta_lambda_);
+  if (s != StepStatus::kOk) return s;
+  delta_x_.noalias() = response_t_.topRows(delta_lambda_.size()).transpose() * delta_lambda_;
   scatter_add_free(model, delta_x_, 1.0, ws.positions());
   return StepStatus::kOk;
 }

@@ -56,7 +56,12 @@ TEST(FemCompliance, WIsSymmetricAndWggPositiveDefinite) {
   EXPECT_LT((Wgg - Wgg.transpose()).norm(), 1e-12 * Wgg.norm());
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Wgg);
   EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
-  EXPECT_LT((c.w_gg_inverse() * Wgg - Eigen::MatrixXd::Identity(Wgg.rows(), Wgg.cols())).norm(), 1e-9);
+  const Eigen::MatrixXd C = c.w_gg_cholesky().triangularView<Eigen::Lower>();
+  EXPECT_LT((C * C.transpose() - Wgg).norm(), 1e-12 * Wgg.norm());
+  Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(Wgg.rows(), -1.0, 2.0);
+  Eigen::VectorXd x(Wgg.rows());
+  ASSERT_EQ(c.solve_grasp_compliance(b, x), StepStatus::kOk);
+  EXPECT_LT((Wgg * x - b).norm(), 1e-10 * b.norm());
   // Swapping the roles of the sets gives W_gf = W_fgᵀ.
   Compliance swapped(model, ws, box.points(box.grasp_nodes), box.points(box.feature_nodes));
   ASSERT_EQ(swapped.compute(model, ws), StepStatus::kOk);

@@ -146,7 +146,7 @@ TEST(FemCholmod, FactorisationSolvesLikeADenseCholesky) {
     const Eigen::MatrixXd K = dense_from_csc(model, ws.stiffness_values());
     std::mt19937 rng(11);
     std::normal_distribution<double> g(0.0, 1.0);
-    const int nrhs = 7;
+    const int nrhs = 11;
     Eigen::MatrixXd B(model.num_dofs(), nrhs);
     for (Eigen::Index i = 0; i < B.size(); ++i) B.data()[i] = g(rng);
     Eigen::MatrixXd X = Eigen::MatrixXd::Zero(model.num_dofs(), nrhs);
@@ -160,12 +160,42 @@ TEST(FemCholmod, FactorisationSolvesLikeADenseCholesky) {
     EXPECT_LT((X - X_cholmod).norm(), 1e-12 * X.norm());
     for (int w : {1, 8, 9}) {
       Eigen::MatrixXd Xw = Eigen::MatrixXd::Zero(model.num_dofs(), w);
-      ASSERT_TRUE(ws.solver().solve(B.leftCols(std::min(w, nrhs)).eval().data(), Xw.data(), std::min(w, nrhs)));
-      EXPECT_LT((Xw.leftCols(std::min(w, nrhs)) - X.leftCols(std::min(w, nrhs))).norm(), 1e-12 * X.norm());
+      const Eigen::MatrixXd Bw = B.leftCols(w);
+      ASSERT_TRUE(ws.solver().solve(Bw.data(), Xw.data(), w));
+      EXPECT_LT((Xw - X.leftCols(w)).norm(), 1e-12 * X.norm()) << w;
     }
     EXPECT_GE(ws.solver().nnz_l(), model.nnz());
     EXPECT_EQ(ws.solver().arena_fallbacks(), 0u);
   }
+}
+
+// The factorisation written here and cholmod_super_numeric give the same
+// factor on the same symbolic structure.
+TEST(FemCholmod, OwnNumericFactorisationEqualsCholmods) {
+  const TetMesh mesh = make_box_mesh(6, 5, 4, 0.06, 0.05, 0.04);
+  const Model model(mesh, material(MaterialModel::kNeoHookean), mesh.node_groups.at("zmin"));
+  Workspace own(model);
+  Workspace reference(model, {true, NumericFactorization::kCholmod});
+  for (Workspace* ws : {&own, &reference}) {
+    for (Index i = 0; i < mesh.num_nodes(); ++i) {
+      const Eigen::Vector3d X = mesh.nodes.col(i);
+      if (!model.is_constrained(i)) ws->positions().col(i) += Eigen::Vector3d(0.1 * X.z(), -0.05 * X.z(), 0.2 * X.x() * X.z() / 0.06);
+    }
+    ASSERT_EQ(assemble(model, *ws), StepStatus::kOk);
+    ASSERT_EQ(factorize(model, *ws), StepStatus::kOk);
+  }
+  const auto a = own.solver().factor_values();
+  const auto b = reference.solver().factor_values();
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(own.solver().num_supernodes(), 10);
+  double diff = 0.0;
+  double scale = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    diff = std::max(diff, std::abs(a[k] - b[k]));
+    scale = std::max(scale, std::abs(b[k]));
+  }
+  EXPECT_LT(diff, 1e-12 * scale);
+  EXPECT_EQ(reference.solver().arena_fallbacks(), 0u);
 }
 
 TEST(FemCholmod, ReportsAnIndefiniteMatrix) {

@@ -298,8 +298,8 @@ struct GroupSelector::Impl {
       extend(step, best_g);
     }
     double current = best_value;
-    // Best-improvement swaps.
-    for (int sweep = 0; sweep < s.max_swap_sweeps; ++sweep) {
+    // Best-improvement swaps (for k = 1 the greedy step already was exhaustive).
+    for (int sweep = 0; k > 1 && sweep < s.max_swap_sweeps; ++sweep) {
       int swap_pos = -1, swap_g = -1;
       double swap_value = current * (1.0 - 1e-12) - 1e-300;
       for (int pos = 0; pos < k; ++pos) {

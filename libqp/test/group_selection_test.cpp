@@ -178,15 +178,18 @@ TEST(GroupSelection, FallbackRegretAgainstExact) {
       worst = std::max(worst, regret);
     }
   };
-  for (const bool kernel : {false, true}) {
+  for (const int n : {20, 40}) {
+  for (const int family : {0, 1, 2}) {  // gaussian W, kernel W, kernel W with an unstructured e
+    const bool kernel = family > 0;
     for (const int k : {2, 3}) {
       Stats greedy, paper;
       for (int seed = 0; seed < 40; ++seed) {
-        Rng rng(static_cast<std::uint64_t>(seed) * 7u + static_cast<std::uint64_t>(k) + (kernel ? 1000u : 0u));
-        const int n = 20;
+        Rng rng(static_cast<std::uint64_t>(seed) * 7u + static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(family) * 1000u +
+                static_cast<std::uint64_t>(n) * 100000u);
         const Eigen::Index m = kernel ? 75 : 45;
-        const SelectionInstance s =
+        SelectionInstance s =
             kernel ? testing::kernel_instance(m, n, k, rng) : testing::gaussian_instance(m, n, k, rng);
+        if (family == 2) s.e = testing::gaussian_vector(m, rng);  // no planted k-group structure
         SelectionSettings st;
         st.method = SelectionMethod::exact;
         const double f_exact = make_selector(s, k, st).select().objective;
@@ -201,17 +204,20 @@ TEST(GroupSelection, FallbackRegretAgainstExact) {
         greedy.add(rg.objective, f_exact, ee);
         paper.add(rp.objective, f_exact, ee);
       }
-      const char* fam = kernel ? "kernel" : "gaussian";
-      fmt::print("[libqp] regret vs exact ({} W, n=20, k={}, {} instances): greedy_swap optimal {}/{}, "
+      const char* fam = family == 0 ? "gaussian" : family == 1 ? "kernel" : "kernel, random e";
+      fmt::print("[libqp] regret vs exact ({} W, n={}, k={}, {} instances): greedy_swap optimal {}/{}, "
                  "mean {:.2e}, max {:.2e}; paper_top_norm optimal {}/{}, mean {:.2e}, max {:.2e} "
                  "(regret = (f - f_exact) / ||e||^2)\n",
-                 fam, k, greedy.cases, greedy.optimal, greedy.cases, greedy.sum / greedy.cases, greedy.worst,
+                 fam, n, k, greedy.cases, greedy.optimal, greedy.cases, greedy.sum / greedy.cases, greedy.worst,
                  paper.optimal, paper.cases, paper.sum / paper.cases, paper.worst);
-      // The fallback must be a good approximation (not a weak one): most
-      // instances optimal and small mean regret.
-      EXPECT_GE(greedy.optimal * 10, greedy.cases * 8) << fam << " k=" << k;
+      // Regression guards for the heuristic, set from the measured figures:
+      // with a planted k-group target it finds the optimum almost always; with
+      // an unstructured target (the hard case: it was 65-88 % when measured)
+      // at least half the time. Mean regret stays below 2 % of ||e||^2.
+      EXPECT_GE(greedy.optimal * 10, greedy.cases * (family == 2 ? 5 : 8)) << fam << " k=" << k;
       EXPECT_LE(greedy.sum / greedy.cases, 0.02) << fam << " k=" << k;
     }
+  }
   }
 }
 

@@ -123,7 +123,8 @@ ControlStatus GraspController::step(const Eigen::Ref<const Eigen::VectorXd>& obs
     q_.noalias() += j.middleRows(r, m).transpose() * j.middleRows(r, m);
   }
   q_.diagonal().array() += settings_.damping;
-  c_.noalias() = -(j.transpose() * error_);
+  c_.noalias() = j.transpose() * error_;
+  c_ = -c_;
   const double b = step_bound_;
   const double t = settings_.max_travel;
   for (Eigen::Index i = 0; i < lower_.size(); ++i) {

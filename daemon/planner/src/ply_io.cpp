@@ -243,7 +243,7 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
   auto need = [&](std::size_t n, const PlyElement& element, std::size_t i) {
     if (bytes.size() - pos < n) {
       fail(source, "binary data",
-           fmt::format("ends inside '{}' {} of {} (truncated? {} bytes after the header)", element.name, i,
+           fmt::format("ends inside {} {} of {} (truncated? {} bytes after the header)", element.name, i,
                        element.count, bytes.size() - header.data_offset));
     }
   };

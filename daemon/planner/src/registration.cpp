@@ -108,7 +108,10 @@ void evaluate(const fem::Model& model, const Setup& s, const RegistrationOptions
     sum += d;
     worst = std::max(worst, d);
     const Eigen::Vector3d normal = planes.normals.col(nn.index);
-    const double gap = normal.dot(planes.centroids.col(nn.index) - x.col(n));
+    // The plane through the nearest cloud point itself, not through its
+    // neighbourhood centroid: that centroid lies inside a convex feature
+    // (MLS shrinkage) and would pull a tip of the organ in.
+    const double gap = normal.dot(cloud.points().col(nn.index) - x.col(n));
     plane_sum += std::abs(gap);
     if (model.is_constrained(n) || o.mesh_to_cloud_weight == 0.0 || nn.squared_distance > limit2) continue;
     const double kn = s.k * o.mesh_to_cloud_weight * s.node_area[n];

@@ -44,7 +44,7 @@ ClosedLoopOptions quick_options() {
 
 TEST(ClosedLoopConvergence, CorrectGraspReachesSmallErrorAndFarCandidateEndsHigher) {
   const fem::Scene& scene = selection_liver();
-  const int forced = 4;
+  const int forced = 9;  // ~1 cm at the loaded node
   const SyntheticTarget t = forced_target({{forced, kLift}});
   const std::vector<fem::Index> right{scene.candidate_nodes[forced]};
   const int far = farthest_from(scene, forced);
@@ -92,8 +92,8 @@ TEST(ClosedLoopConvergence, TwoArmsReachATwoForceTarget) {
 
 TEST(ClosedLoopStopping, StepLimitAndStallAreReported) {
   const fem::Scene& scene = selection_liver();
-  const SyntheticTarget t = forced_target({{4, kLift}});
-  const std::vector<fem::Index> right{scene.candidate_nodes[4]};
+  const SyntheticTarget t = forced_target({{0, kLift}});  // 2.2 cm: several 5 mm steps
+  const std::vector<fem::Index> right{scene.candidate_nodes[0]};
   ClosedLoopOptions o;
   o.max_steps = 2;
   const ClosedLoopResult r = simulate_closed_loop(scene, t.target, right, o);
@@ -106,7 +106,7 @@ TEST(ClosedLoopStopping, StepLimitAndStallAreReported) {
   s.max_steps = 60;
   s.window = 3;
   s.tolerance = 0.05;
-  const std::vector<fem::Index> far{scene.candidate_nodes[static_cast<std::size_t>(farthest_from(scene, 4))]};
+  const std::vector<fem::Index> far{scene.candidate_nodes[static_cast<std::size_t>(farthest_from(scene, 0))]};
   const ClosedLoopResult w = simulate_closed_loop(scene, t.target, far, s);
   EXPECT_EQ(w.stop, LoopStop::kStalled) << w.message;
   EXPECT_LT(w.steps, 60);
@@ -138,11 +138,11 @@ TEST(ClosedLoopAllocation, ControllerStepAllocatesNothingAfterSetup) {
 
 TEST(ClosedLoopAllocation, TravelBoundIsRespected) {
   const fem::Scene& scene = selection_liver();
-  const SyntheticTarget t = forced_target({{4, kLift}});
+  const SyntheticTarget t = forced_target({{0, kLift}});
   ClosedLoopOptions o;
   o.max_steps = 30;
-  o.controller.max_travel = 0.005;  // m
-  const ClosedLoopResult r = simulate_closed_loop(scene, t.target, std::vector<fem::Index>{scene.candidate_nodes[4]}, o);
+  o.controller.max_travel = 0.005;  // m, a quarter of the 2.2 cm needed
+  const ClosedLoopResult r = simulate_closed_loop(scene, t.target, std::vector<fem::Index>{scene.candidate_nodes[0]}, o);
   EXPECT_LE(r.grasp_travel.cwiseAbs().maxCoeff(), 0.005 * (1.0 + 1e-9));
   EXPECT_GT(r.terminal_error, 0.01 * r.initial_error);  // the bound keeps it from the target
 }

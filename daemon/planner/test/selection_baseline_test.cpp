@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <limits>
 
 #include "planner/candidate_compliance.hpp"
@@ -77,7 +78,9 @@ TEST(SelectionDistance, SingleArmTakesTheLargestNearestFeatureDisplacement) {
   SelectionOptions exact;
   const GraspPlan ex = plan_grasps(scene, t, exact);
   for (const RankedGrasp& r : ex.ranking) {
-    if (r.candidates == plan.chosen.candidates) EXPECT_NEAR(r.predicted_error, plan.chosen.predicted_error, 1e-15);
+    if (r.candidates == plan.chosen.candidates) {
+      EXPECT_NEAR(r.predicted_error, plan.chosen.predicted_error, 1e-15);
+    }
   }
 }
 
@@ -110,10 +113,15 @@ TEST(SelectionDistance, RegisteredTargetsUseTheNodeDisplacement) {
     const fem::Index n = scene.candidate_nodes[static_cast<std::size_t>(c)];
     EXPECT_DOUBLE_EQ(disp[static_cast<std::size_t>(c)], (s.deformed.col(n) - scene.mesh.nodes.col(n)).norm());
   }
-  // The loaded node moves most: the baseline is right on a single pull.
+  // The choice is the candidate that moves most — which here is not the
+  // loaded one (7, 5 mm) but the tip of the left lobe (18) it levers up:
+  // the baseline's blind spot (the paper's §5.2 point).
+  const int argmax = static_cast<int>(std::max_element(disp.begin(), disp.end()) - disp.begin());
   SelectionOptions o;
   o.method = GraspMethod::kDistance;
-  EXPECT_EQ(plan_grasps(scene, s.target, o).chosen.candidates, std::vector<int>{7});
+  EXPECT_EQ(plan_grasps(scene, s.target, o).chosen.candidates, std::vector<int>{argmax});
+  SelectionOptions exact;
+  EXPECT_EQ(plan_grasps(scene, s.target, exact).chosen.candidates, std::vector<int>{7});
 }
 
 TEST(SelectionErrors, BadInputsAreClearErrors) {

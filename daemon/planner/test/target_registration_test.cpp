@@ -1,73 +1,171 @@
+// Deformable registration of the liver onto clouds made by forward FEM.
+//
+// Tolerance, stated: over the scene's 75 feature nodes, the error of the
+// recovered displacement δ_f^r is below 10 % of the largest feature
+// displacement for a noise-free cloud (measured ≈ 5 %) and below 15 % with
+// 1 mm Gaussian noise (measured ≈ 5–10 %); RMS below 3 % / 5 %.
+
 #include <gtest/gtest.h>
 
-#include <chrono>
-#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "libfem/fem_model.hpp"
 #include "planner/registration.hpp"
-#include "planner/surface_locator.hpp"
+#include "planner/target_error.hpp"
 #include "target_test_support.hpp"
 
 namespace softgrasp::planner {
 namespace {
 
-TEST(RegistrationLiver, Explore) {
+struct FeatureError {
+  double max_truth = 0.0;  // largest true feature displacement (m)
+  double max_error = 0.0;  // largest error of the recovered displacement (m)
+  double rms_error = 0.0;
+};
+
+FeatureError feature_error(const Eigen::Matrix3Xd& truth, const Eigen::Matrix3Xd& registered,
+                           const Eigen::Matrix3Xd& current) {
   const fem::Scene& scene = test::liver_scene();
-  const Eigen::Matrix3Xd& truth = test::liver_lifted();
-  const Eigen::Matrix3Xd cloud = test::surface_cloud(truth, 3000, 7);
-  const fem::Model model(scene.mesh, scene.material, scene.fixed_nodes);
-  for (double beta : {3.0, 10.0, 30.0, 100.0}) {
-    RegistrationOptions o;
-    o.spring_stiffness = beta;
-    const auto t0 = std::chrono::steady_clock::now();
-    const RegistrationResult r = register_deformable(model, scene.surface, scene.mesh.nodes, cloud, o);
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    double max_true = 0, max_err = 0, rms = 0;
-    for (const fem::Index n : scene.feature_nodes) {
-      const Eigen::Vector3d dt = truth.col(n) - scene.mesh.nodes.col(n);
-      const Eigen::Vector3d dr = r.positions.col(n) - scene.mesh.nodes.col(n);
-      max_true = std::max(max_true, dt.norm());
-      max_err = std::max(max_err, (dt - dr).norm());
-      rms += (dt - dr).squaredNorm();
-    }
-    {
-      Eigen::VectorXd e = (truth - r.positions).colwise().norm().transpose();
-      std::vector<int> idx(e.size()); for (int i=0;i<(int)idx.size();++i) idx[i]=i;
-      std::sort(idx.begin(), idx.end(), [&](int a,int b){return e[a]>e[b];});
-      for (int q=0;q<4;++q){ int n=idx[q]; Eigen::Vector3d dt=truth.col(n)-scene.mesh.nodes.col(n), dr=r.positions.col(n)-scene.mesh.nodes.col(n);
-        std::printf("   node %d at (%.3f %.3f %.3f) true (%.1f %.1f %.1f) reg (%.1f %.1f %.1f) mm\n", n, scene.mesh.nodes(0,n),scene.mesh.nodes(1,n),scene.mesh.nodes(2,n), 1e3*dt.x(),1e3*dt.y(),1e3*dt.z(),1e3*dr.x(),1e3*dr.y(),1e3*dr.z()); }
-      std::printf("   fit:"); for (double c : r.fit_history) std::printf(" %.2f", 1e3*c); std::printf("\n");
-    }
-    double max_all = (truth - scene.mesh.nodes).colwise().norm().maxCoeff();
-    double err_all = (truth - r.positions).colwise().norm().maxCoeff();
-    std::printf("beta %g: %s; feat max true %.2f mm max err %.2f mm rms %.2f mm; all-node max %.2f err %.2f; %.0f ms\n",
-                beta, r.message.c_str(), 1e3 * max_true, 1e3 * max_err, 1e3 * std::sqrt(rms / scene.feature_nodes.size()),
-                1e3 * max_all, 1e3 * err_all, ms);
+  FeatureError e;
+  double sq = 0.0;
+  for (const fem::Index n : scene.feature_nodes) {
+    const Eigen::Vector3d dt = truth.col(n) - current.col(n);
+    const Eigen::Vector3d dr = registered.col(n) - current.col(n);
+    e.max_truth = std::max(e.max_truth, dt.norm());
+    e.max_error = std::max(e.max_error, (dt - dr).norm());
+    sq += (dt - dr).squaredNorm();
   }
+  e.rms_error = std::sqrt(sq / static_cast<double>(scene.feature_nodes.size()));
+  return e;
 }
 
-}  // namespace
-}  // namespace softgrasp::planner
-namespace softgrasp::planner {
-namespace {
-TEST(RegistrationLiver, ExploreResidual) {
+Eigen::Matrix3Xd with_noise(Eigen::Matrix3Xd cloud, double sigma, std::uint64_t seed) {
+  SplitMix64 rng(seed);
+  for (Eigen::Index j = 0; j < cloud.cols(); ++j) {
+    for (int a = 0; a < 3; ++a) cloud(a, j) += sigma * rng.normal();
+  }
+  return cloud;
+}
+
+const fem::Model& liver_model() {
+  static const fem::Model model(test::liver_scene().mesh, test::liver_scene().material,
+                                test::liver_scene().fixed_nodes);
+  return model;
+}
+
+void report(const char* name, const RegistrationResult& r, const FeatureError& e) {
+  std::printf(
+      "%s: %d iterations, Chamfer %.3f → %.3f mm (cloud→surface %.3f → %.3f mm); feature error max %.2f mm "
+      "(%.1f %% of %.1f mm), RMS %.2f mm\n",
+      name, r.iterations, 1e3 * r.chamfer_before.distance, 1e3 * r.chamfer_after.distance,
+      1e3 * r.chamfer_before.a_to_b, 1e3 * r.chamfer_after.a_to_b, 1e3 * e.max_error,
+      100.0 * e.max_error / e.max_truth, 1e3 * e.max_truth, 1e3 * e.rms_error);
+}
+
+TEST(RegistrationLiver, RecoversForwardFemDeformation) {
   const fem::Scene& scene = test::liver_scene();
   const Eigen::Matrix3Xd& truth = test::liver_lifted();
-  const Eigen::Matrix3Xd cloud = test::surface_cloud(truth, 3000, 7);
-  const fem::Model model(scene.mesh, scene.material, scene.fixed_nodes);
-  RegistrationOptions o;
-  o.spring_stiffness = 100;
-  const RegistrationResult r = register_deformable(model, scene.surface, scene.mesh.nodes, cloud, o);
-  SurfaceLocator loc(scene.surface, r.positions);
-  std::vector<std::pair<double,int>> d;
-  for (int j = 0; j < cloud.cols(); ++j) d.push_back({std::sqrt(loc.closest(cloud.col(j)).squared_distance), j});
-  std::sort(d.rbegin(), d.rend());
-  for (int q = 0; q < 10; ++q) { int j = d[q].second; auto h = loc.closest(cloud.col(j));
-    std::printf("cloud %d at (%.3f %.3f %.3f) dist %.2f mm, tri nodes %d %d %d bary %.2f %.2f %.2f\n", j, cloud(0,j), cloud(1,j), cloud(2,j), 1e3*d[q].first, h.point.nodes[0], h.point.nodes[1], h.point.nodes[2], h.point.barycentric[0], h.point.barycentric[1], h.point.barycentric[2]); }
-  double mean = 0; for (auto& p : d) mean += p.first; std::printf("mean %.3f mm\n", 1e3*mean/d.size());
-  // distance of the truth nodes to registered surface
-  for (int n : {283, 261, 282, 302}) std::printf("node %d truth (%.4f %.4f %.4f) reg (%.4f %.4f %.4f) dist-to-reg-surface %.2f mm\n", n, truth(0,n), truth(1,n), truth(2,n), r.positions(0,n), r.positions(1,n), r.positions(2,n), 1e3*std::sqrt(loc.closest(truth.col(n)).squared_distance));
+  const Eigen::Matrix3Xd cloud = test::surface_cloud(truth, 5000, 7);
+  const RegistrationResult r = register_deformable(liver_model(), scene.surface, scene.mesh.nodes, cloud);
+  const FeatureError e = feature_error(truth, r.positions, scene.mesh.nodes);
+  report("noise-free, 5000 points", r, e);
+  EXPECT_TRUE(r.converged()) << r.message;
+  EXPECT_GT(e.max_truth, 0.02);
+  EXPECT_LT(e.max_error, 0.10 * e.max_truth);
+  EXPECT_LT(e.rms_error, 0.03 * e.max_truth);
+  // Chamfer after ≪ before; its cloud → surface half goes to ~0 (the node →
+  // cloud half keeps a floor of about half the cloud spacing).
+  EXPECT_LT(r.chamfer_after.distance, 0.4 * r.chamfer_before.distance);
+  EXPECT_LT(r.chamfer_after.a_to_b, 0.05 * r.chamfer_before.a_to_b);
+  EXPECT_EQ(r.num_inverted, 0);
+  EXPECT_EQ(r.chamfer_history.size(), r.fit_history.size());
+  EXPECT_DOUBLE_EQ(r.chamfer_history.front(), r.chamfer_before.distance);
+  // Fixed nodes never move.
+  for (const fem::Index n : scene.fixed_nodes) EXPECT_EQ(r.positions.col(n), scene.mesh.nodes.col(n));
 }
+
+TEST(RegistrationLiver, NoisyCloudOfAnotherDeformation) {
+  const fem::Scene& scene = test::liver_scene();
+  const Eigen::Matrix3Xd truth = test::deformed_liver(7, Eigen::Vector3d(1.0, -1.0, 2.0));
+  const Eigen::Matrix3Xd cloud = with_noise(test::surface_cloud(truth, 5000, 8), 1e-3, 9);
+  const RegistrationResult r = register_deformable(liver_model(), scene.surface, scene.mesh.nodes, cloud);
+  const FeatureError e = feature_error(truth, r.positions, scene.mesh.nodes);
+  report("1 mm noise, 5000 points", r, e);
+  EXPECT_TRUE(r.converged()) << r.message;
+  EXPECT_GT(e.max_truth, 0.008);
+  EXPECT_LT(e.max_error, 0.15 * e.max_truth);
+  EXPECT_LT(e.rms_error, 0.05 * e.max_truth);
+  EXPECT_LT(r.chamfer_after.distance, r.chamfer_before.distance);
+}
+
+TEST(RegistrationLiver, RestCloudLeavesTheModelAtRest) {
+  const fem::Scene& scene = test::liver_scene();
+  const Eigen::Matrix3Xd cloud = test::surface_cloud(scene.mesh.nodes, 3000, 10);
+  const RegistrationResult r = register_deformable(liver_model(), scene.surface, scene.mesh.nodes, cloud);
+  EXPECT_TRUE(r.converged()) << r.message;
+  EXPECT_LT((r.positions - scene.mesh.nodes).colwise().norm().maxCoeff(), 1e-3);
+}
+
+TEST(RegistrationLiver, StartsFromADeformedCurrentState) {
+  // Current = the lifted liver (held by its load); the cloud shows it back
+  // at rest. The registration must bring it back, i.e. keep the holding load
+  // and add springs on top, not snap back because f_int(current) ≠ 0.
+  const fem::Scene& scene = test::liver_scene();
+  const Eigen::Matrix3Xd& current = test::liver_lifted();
+  const Eigen::Matrix3Xd cloud = test::surface_cloud(scene.mesh.nodes, 5000, 11);
+  const RegistrationResult r = register_deformable(liver_model(), scene.surface, current, cloud);
+  const FeatureError e = feature_error(scene.mesh.nodes, r.positions, current);
+  report("from the lifted state back to rest", r, e);
+  EXPECT_TRUE(r.converged()) << r.message;
+  EXPECT_LT(e.max_error, 0.10 * e.max_truth);
+
+  // With a cloud of the current shape it stays where it is.
+  const RegistrationResult same =
+      register_deformable(liver_model(), scene.surface, current, test::surface_cloud(current, 3000, 12));
+  EXPECT_LT((same.positions - current).colwise().norm().maxCoeff(), 1.5e-3);
+}
+
+TEST(RegistrationLiver, PartialViewWithCloudToMeshSpringsOnly) {
+  // A camera above the organ: only surface points facing up (+z) are seen.
+  const fem::Scene& scene = test::liver_scene();
+  const Eigen::Matrix3Xd& truth = test::liver_lifted();
+  const auto samples = sample_surface_points(scene.surface, truth, 8000, 13);
+  std::vector<fem::SurfacePoint> visible;
+  for (const auto& p : samples) {
+    const auto& t = p.nodes;
+    const Eigen::Vector3d n =
+        (truth.col(t[1]) - truth.col(t[0])).cross(truth.col(t[2]) - truth.col(t[0])).normalized();
+    if (n.z() > 0.3) visible.push_back(p);
+  }
+  const Eigen::Matrix3Xd cloud = surface_point_positions(visible, truth);
+  ASSERT_LT(cloud.cols(), 6000);
+  RegistrationOptions o;
+  o.mesh_to_cloud_weight = 0.0;
+  o.cloud_to_mesh_weight = 1.0;
+  const RegistrationResult r = register_deformable(liver_model(), scene.surface, scene.mesh.nodes, cloud, o);
+  const FeatureError e = feature_error(truth, r.positions, scene.mesh.nodes);
+  report("partial (top) view, cloud→mesh only", r, e);
+  EXPECT_LT(e.max_error, 0.15 * e.max_truth);
+}
+
+TEST(RegistrationErrors, RejectsBadInput) {
+  const fem::Scene& scene = test::liver_scene();
+  const Eigen::Matrix3Xd& rest = scene.mesh.nodes;
+  const Eigen::Matrix3Xd cloud = test::surface_cloud(rest, 100, 1);
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, Eigen::Matrix3Xd(3, 0)), TargetError);
+  Eigen::Matrix3Xd nan_cloud = cloud;
+  nan_cloud(1, 5) = std::nan("");
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, nan_cloud), TargetError);
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest.leftCols(10), cloud), TargetError);
+  RegistrationOptions o;
+  o.mesh_to_cloud_weight = 0.0;
+  o.cloud_to_mesh_weight = 0.0;
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, cloud, o), TargetError);
+  o = {};
+  o.spring_stiffness = -1.0;
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, cloud, o), TargetError);
+}
+
 }  // namespace
 }  // namespace softgrasp::planner

@@ -1,28 +1,42 @@
 #pragma once
-// RAII wrapper of a CHOLMOD supernodal Cholesky factorisation K = L Lᵀ with
-// a sparsity pattern fixed at construction: symbolic analysis once, numeric
-// refactorisation per step, solves into caller-owned buffers. The hot-path
-// calls (factorize, solve) return status values, never throw, and allocate
-// nothing after their first call (see docs/fem.md, "Allocation-free
-// refactorisation").
+// Sparse Cholesky K = L Lᵀ with a sparsity pattern fixed at construction:
+// CHOLMOD's supernodal symbolic analysis once, a numeric refactorisation per
+// step, solves into caller-owned buffers. The hot-path calls (factorize,
+// solve, solve_transposed) return status values, never throw, and allocate
+// nothing after setup (docs/fem.md, "Allocation-free refactorisation").
+// Non-copyable (owns CHOLMOD handles), movable.
 //
 // The matrix is given as the lower triangle (CSC, rows sorted) of a
-// symmetric matrix that is already in fill-reducing order (Model does that);
-// CHOLMOD is told to use the natural ordering, so no permutation or
-// transposition is computed per step and cholmod_super_numeric is called
-// directly.
+// symmetric matrix already in fill-reducing order (Model does that); CHOLMOD
+// is told to use the natural ordering, so nothing is permuted per step.
+//
+// Numeric back-ends (CholmodOptions::numeric):
+//  - kSoftgrasp (default): a left-looking supernodal factorisation written
+//    here on CHOLMOD's symbolic factor (same supernodes, same storage), with
+//    BLAS dsyrk / dgemm("N","T") / dpotrf / dtrsm per supernode pair.
+//    Allocation-free.
+//  - kCholmod: cholmod_super_numeric. Debian's CHOLMOD 3.0.14 is built with
+//    OpenMP, and every one of its parallel regions allocates (libgomp builds
+//    a team, even of one thread): ~800 memalign/free pairs per factorisation
+//    of a 1,330-tet liver. Kept for comparison and tests; its own dense
+//    update buffer is served from an arena (see below) but the OpenMP
+//    allocations remain.
+// Solves always run here (supernodal forward/backward substitution with
+// BLAS): cholmod_solve2's forward solve calls dgemm("N","N") with shapes
+// for which OpenBLAS 0.3.21's AVX-512 small-matrix kernel mallocs on every
+// call. Here the right-hand sides are stored transposed and padded to a
+// multiple of 8, so every dgemm is "N","T" or has M % 8 == 0.
 //
 // Threads: with `single_threaded` (the default) the constructor limits
-// OpenBLAS to one thread (openblas_set_num_threads(1)) and makes CHOLMOD's
-// OpenMP regions serial (omp_set_max_active_levels(0)). Both are
-// process-wide settings of those libraries.
+// OpenBLAS to one thread (openblas_set_num_threads(1)) and makes OpenMP
+// regions serial (omp_set_max_active_levels(0)); both are process-wide.
+// BLAS/LAPACK entry points are those CHOLMOD loaded (resolved with dlsym).
 //
-// Memory: cholmod_super_numeric allocates and frees a dense update buffer
-// on every call. The wrapper installs SuiteSparse_config memory hooks once
-// per process that behave exactly as malloc/calloc/realloc/free, except
-// inside this wrapper's factorize(), where requests are served from an
-// arena sized at the first call. Do not install other SuiteSparse_config
-// memory hooks in a process that uses this class.
+// Memory hooks: for kCholmod, SuiteSparse_config's malloc/calloc/realloc/
+// free are replaced once per process by hooks that behave exactly as the
+// C library's except inside factorize(), where they serve an arena sized at
+// setup. Do not install other SuiteSparse_config memory hooks in a process
+// that uses this class.
 
 #include <cstddef>
 #include <memory>
@@ -32,22 +46,28 @@ namespace softgrasp::fem {
 
 enum class FactorStatus {
   kOk,
-  /// The matrix is not positive definite (CHOLMOD stopped at failed_column()).
+  /// The matrix is not positive definite (stopped at failed_column()).
   kNotPositiveDefinite,
-  /// CHOLMOD reported another error (invalid input, out of memory).
+  /// Invalid input (wrong number of values) or CHOLMOD failure.
   kFailed,
+};
+
+enum class NumericFactorization {
+  kSoftgrasp,
+  kCholmod,
 };
 
 struct CholmodOptions {
   /// Run CHOLMOD and its BLAS on the calling thread only.
   bool single_threaded = true;
+  NumericFactorization numeric = NumericFactorization::kSoftgrasp;
 };
 
 class CholmodSolver {
  public:
   /// Symbolic analysis of the n × n pattern (lower triangle, CSC). The
   /// arrays are referenced, not copied: they must outlive the solver. Throws
-  /// InputError if CHOLMOD rejects the pattern.
+  /// InputError if CHOLMOD rejects the pattern or BLAS is not found.
   CholmodSolver(int n, std::span<const int> col_ptr, std::span<const int> row_idx,
                 const CholmodOptions& options = {});
   ~CholmodSolver();
@@ -57,26 +77,25 @@ class CholmodSolver {
   CholmodSolver& operator=(const CholmodSolver&) = delete;
 
   /// Numeric factorisation of the matrix with these values (aligned with
-  /// row_idx). Allocation-free from the third call on (the first two, at
-  /// setup, convert the symbolic factor and size the arena).
+  /// row_idx). The first call (at setup) allocates the numeric factor.
   [[nodiscard]] FactorStatus factorize(std::span<const double> values) noexcept;
 
   /// Solves K X = B for `nrhs` right-hand sides (column-major, leading
-  /// dimension n; b and x must not overlap). Returns false if there is no
-  /// valid factorisation. Allocation-free after the first call with the same
-  /// nrhs (up to 4 widths are kept; call prepare_solve at setup).
-  ///
-  /// The triangular solves run here, on CHOLMOD's supernodal factor, with
-  /// the right-hand sides stored transposed and padded to a multiple of 8
-  /// columns, calling BLAS dtrsm/dgemm per supernode. Not cholmod_solve2:
-  /// its forward solve calls dgemm("N","N") with shapes for which OpenBLAS
-  /// 0.3.21's AVX-512 small-matrix kernel mallocs a buffer on every call.
+  /// dimension n; b and x must not overlap). False without a valid
+  /// factorisation. Allocation-free after the first call with this nrhs (up
+  /// to 4 widths are kept; prepare_solve allocates at setup).
   [[nodiscard]] bool solve(const double* b, double* x, int nrhs) noexcept;
 
-  /// The same through cholmod_solve2 (allocates; for tests and comparison).
+  /// In-place solve on right-hand sides stored transposed: `bt` is ld × n,
+  /// column-major (the nrhs values of DOF j contiguous at bt + j·ld), ld a
+  /// multiple of 8; rows nrhs..ld−1 must be zero (or anything, if the caller
+  /// ignores them). The fastest layout; allocation-free.
+  [[nodiscard]] bool solve_transposed(double* bt, int ld) noexcept;
+
+  /// The same as solve() through cholmod_solve2 (allocates; for tests).
   [[nodiscard]] bool solve_with_cholmod(const double* b, double* x, int nrhs);
 
-  /// Allocates the solve workspace for `nrhs` columns (setup only).
+  /// Allocates the workspace of solve() for `nrhs` columns (setup only).
   void prepare_solve(int nrhs);
 
   [[nodiscard]] int size() const;
@@ -88,18 +107,21 @@ class CholmodSolver {
   [[nodiscard]] int num_supernodes() const;
   /// Column at which the last factorisation failed (n if it did not).
   [[nodiscard]] int failed_column() const;
-  /// Allocations that factorize() could not serve from its arena (0 unless
-  /// CHOLMOD changes behaviour; a test checks it).
+  /// kCholmod only: allocations factorize() could not serve from its arena.
   [[nodiscard]] std::size_t arena_fallbacks() const;
+  /// Read-only view of the numeric factor's values (CHOLMOD supernodal layout).
+  [[nodiscard]] std::span<const double> factor_values() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
+/// Padding of solve_transposed's leading dimension: the next multiple of 8.
+[[nodiscard]] constexpr int padded_rhs_count(int nrhs) { return (nrhs + 7) / 8 * 8; }
+
 /// Whether the OpenBLAS loaded in this process is its multi-threaded build
-/// (openblas_get_parallel() != 0), or −1 if no OpenBLAS is loaded. For the
-/// benchmark report.
+/// (openblas_get_parallel() != 0), or −1 if no OpenBLAS is loaded.
 [[nodiscard]] int openblas_parallel_build();
 /// OpenBLAS's build description (openblas_get_config()), or "" if absent.
 [[nodiscard]] const char* openblas_config();

@@ -9,11 +9,12 @@
 //   W_ij = H_i K⁻¹ H_jᵀ          (i, j ∈ {f, g}: features, grasps)
 //   J    = W_fg W_gg⁻¹            (3 n_f × 3 n_g), Δδ_f = J Δδ_g   (8)
 //   x_{k+1} = x_k + K⁻¹ H_gᵀ Δλ_g                                  (9)
-// One factorisation of K, then 3·n_g solves K X = H_gᵀ (one multi-column
-// cholmod_solve2); W_gg = H_g X, W_fg = H_f X; W_gg⁻¹ by a Cholesky
-// factorisation held in preallocated storage; X is kept for (9).
+// One factorisation of K, then 3·n_g solves K X = H_gᵀ in one multi-column
+// supernodal solve (right-hand sides stored transposed, Xᵀ: the 3·n_g
+// values of each DOF contiguous); W_gg = H_g X, W_fg = H_f X; the Cholesky
+// factor of W_gg (LAPACK dpotrf, preallocated) gives J by two triangular
+// solves; X is kept for (9).
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 
 #include <array>
@@ -85,12 +86,17 @@ class Compliance {
   [[nodiscard]] const Eigen::MatrixXd& w_fg() const { return w_fg_; }
   /// W_gg (m/N), 3 n_g × 3 n_g, symmetric positive definite.
   [[nodiscard]] const Eigen::MatrixXd& w_gg() const { return w_gg_; }
-  /// W_gg⁻¹ (N/m).
-  [[nodiscard]] const Eigen::MatrixXd& w_gg_inverse() const { return w_gg_inv_; }
+  /// Lower Cholesky factor of W_gg (√(m/N)); entries above the diagonal are
+  /// unspecified.
+  [[nodiscard]] const Eigen::MatrixXd& w_gg_cholesky() const { return w_gg_chol_; }
   /// J = W_fg W_gg⁻¹ (dimensionless), 3 n_f × 3 n_g.
   [[nodiscard]] const Eigen::MatrixXd& jacobian() const { return jacobian_; }
-  /// X = K⁻¹ H_gᵀ (m/N), num_dofs × 3 n_g, DOF order of the model.
-  [[nodiscard]] const Eigen::MatrixXd& grasp_response() const { return response_; }
+  /// Xᵀ with X = K⁻¹ H_gᵀ (m/N): column j (a DOF of the model) holds row j of
+  /// X in its first 3·n_g entries (the rest is padding).
+  [[nodiscard]] const Eigen::MatrixXd& grasp_response_transposed() const { return response_t_; }
+  /// x = W_gg⁻¹ b for 3·n_g-vectors, from the last compute(). Allocation-free.
+  [[nodiscard]] StepStatus solve_grasp_compliance(const Eigen::Ref<const Eigen::VectorXd>& b,
+                                                  Eigen::Ref<Eigen::VectorXd> x) const noexcept;
   /// Δλ of the last apply_* call (N).
   [[nodiscard]] const Eigen::VectorXd& last_force_increment() const { return delta_lambda_; }
 
@@ -102,13 +108,18 @@ class Compliance {
   const Model* model_;
   std::vector<ConstraintPoint> features_;
   std::vector<ConstraintPoint> grasps_;
-  Eigen::MatrixXd rhs_;       // H_gᵀ over the free DOFs
-  Eigen::MatrixXd response_;  // X
+  struct RhsEntry {
+    int row;     // 0..3 n_g − 1
+    int dof;     // DOF of the model
+    double weight;
+  };
+  std::vector<RhsEntry> rhs_entries_;  // the non-zeros of H_gᵀ
+  Eigen::MatrixXd response_t_;         // padded 3 n_g × num_dofs: Bᵀ in, Xᵀ out
   Eigen::MatrixXd w_fg_;
   Eigen::MatrixXd w_gg_;
-  Eigen::MatrixXd w_gg_inv_;
+  Eigen::MatrixXd w_gg_chol_;
   Eigen::MatrixXd jacobian_;
-  Eigen::LLT<Eigen::MatrixXd> llt_;
+  bool valid_ = false;
   Eigen::VectorXd delta_lambda_;
   Eigen::VectorXd delta_x_;
 };

@@ -16,6 +16,7 @@
 // out of line.
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross(): defined here, not in Eigen/Core
 #include <Eigen/LU>
 
 #include <cmath>

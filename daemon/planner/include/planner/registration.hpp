@@ -13,19 +13,25 @@
 // free surface nodes, A the rest surface area, L the diagonal of the rest
 // bounding box, E Young's modulus. Spring energy (per unit area, so it does
 // not depend on the mesh or cloud resolution):
-//   E_s(x) = ½ k [ w_m Σ_{i∈S} a_i ‖NN_Y(x_i) − x_i‖²  +  w_c Σ_j (A/|Y|) ‖y_j − π(y_j; x)‖² ],
+//   E_s(x) = ½ k [ w_m Σ_{i∈S} a_i (n_jᵀ (y_j − x_i))²  +  w_c Σ_j (A/|Y|) ‖y_j − π(y_j; x)‖² ],
 //   k = spring_stiffness · E / L  (Pa/m),
-// a_i the rest area of node i (⅓ of its triangles'), NN_Y the nearest cloud
-// point (mesh → cloud), π(y; x) the closest point of the surface at x
-// (cloud → mesh, exact, barycentric on a triangle, its force spread over the
-// triangle's nodes by the barycentric weights). Each iteration freezes the
+// a_i the rest area of node i (⅓ of its triangles'); mesh → cloud: y_j =
+// NN_Y(x_i) the nearest cloud point and n_j the cloud's PCA normal there
+// (plane_neighbours points), so a node is pulled onto the cloud's surface,
+// not onto one discrete sample (point-to-point springs drag the mesh
+// tangentially towards the samples and cannot get below half the cloud
+// spacing); cloud → mesh: π(y; x) the exact closest point of the surface at
+// x (barycentric on a triangle; its force is spread over the triangle's
+// nodes by the barycentric weights). Each iteration freezes the
 // correspondences at x_k and takes one Newton step on
 //   f_int(x) = f_hold + f_s(x),   f_hold = f_int(x_current)
 // (the load that holds the current state, zero at rest), i.e.
 //   (K(x_k) + D_s) Δx = f_hold + f_s(x_k) − f_int(x_k),
-// D_s the lumped (row-sum) spring stiffness, which is ≥ the exact one, so
-// the step never overshoots; Δx is scaled down so no node moves more than
-// max_step. Correspondences are then recomputed (a non-rigid ICP).
+// D_s the spring stiffness as 3×3 blocks on the node diagonal (for the
+// cloud → mesh springs the row-sum lumping of the barycentric coupling,
+// which is ≥ the exact one, so the step never overshoots); Δx is scaled
+// down so no node moves more than max_step. Correspondences are then
+// recomputed (a non-rigid ICP).
 //
 // Stop: the fit (the Chamfer distance with point-to-plane distances on the
 // mesh side, see RegistrationResult::fit_history) has not improved by more
@@ -52,8 +58,10 @@ namespace softgrasp::planner {
 
 struct RegistrationOptions {
   /// Spring stiffness per unit area in units of E / L (dimensionless; see
-  /// the header comment). Larger fits tighter but follows noise more.
-  double spring_stiffness = 100.0;
+  /// the header comment). Larger fits tighter but follows noise more: on the
+  /// liver, 30–100 is best for noise-free clouds, 10 for 1 mm noise
+  /// (docs/targets.md has the figures).
+  double spring_stiffness = 10.0;
   /// w_m: weight of the mesh → cloud springs (each free surface node to its
   /// nearest cloud point), ≥ 0.
   double mesh_to_cloud_weight = 0.5;
