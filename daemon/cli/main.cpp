@@ -33,6 +33,73 @@ int main(int argc, char** argv) {
   solve_cmd->add_option("--load-steps", solve.load_steps, "Load increments for the Newton solve (0: default)")
       ->check(CLI::NonNegativeNumber);
 
+  // Closed-loop options shared by `plan --refine` and `simulate`.
+  const auto add_loop_options = [](CLI::App* cmd, LoopCliOptions& loop) {
+    cmd->add_option("--world-material", loop.world_material,
+                    "Material law of the simulated world (the controller uses the scene's)")
+        ->check(CLI::IsMember({"linear", "corotational", "neohookean"}))
+        ->capture_default_str();
+    cmd->add_option("--world-stiffness", loop.world_stiffness, "World Young's modulus as a multiple of the scene's")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_option("--max-steps", loop.max_steps, "Closed-loop step limit")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
+    cmd->add_option("--step-bound", loop.step_bound,
+                    "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)")
+        ->check(CLI::NonNegativeNumber)
+        ->capture_default_str();
+    cmd->add_option("--controller-update", loop.controller_update,
+                    "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
+        ->check(CLI::IsMember({"model", "world"}))
+        ->capture_default_str();
+  };
+
+  PlanOptions plan;
+  auto* plan_cmd = app.add_subcommand(
+      "plan", "Choose grasp points for a target by inverse FEM (paper eqs. 10-11); rank every candidate or pair");
+  plan_cmd->add_option("--scene", plan.scene, "Scene YAML (config/scenes/*.yaml)")->required();
+  auto* plan_keys = plan_cmd->add_option("--target-keypoints", plan.target_keypoints,
+                                         "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
+  auto* plan_cloud = plan_cmd->add_option("--target-cloud", plan.target_cloud,
+                                          "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
+  plan_keys->excludes(plan_cloud);
+  plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  plan_cmd
+      ->add_option("--method", plan.method,
+                   "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
+                   "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)")
+      ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
+      ->capture_default_str();
+  plan_cmd->add_option("--refine", plan.refine,
+                       "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
+                       "grasp_nodes (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  plan_cmd->add_option("--force-bound", plan.force_bound, "Per-candidate force bound |dlambda_i| <= F in N (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  plan_cmd->add_option("--top", plan.top, "Ranking entries shown (human output; JSON lists all)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  plan_cmd->add_flag("--json", plan.json, "JSON on stdout: grasp_nodes, ranking (best first), timing_ms, ...");
+  add_loop_options(plan_cmd, plan.loop);
+
+  SimulateOptions simulate;
+  auto* sim_cmd = app.add_subcommand(
+      "simulate", "Closed-loop manipulation from given grasp points on a nonlinear FEM world (paper section 5.2)");
+  sim_cmd->add_option("--scene", simulate.scene, "Scene YAML (config/scenes/*.yaml)")->required();
+  sim_cmd->add_option("--grasp", simulate.grasp, "Grasp node tag(s): TAG or TAG,TAG")->required();
+  auto* sim_keys = sim_cmd->add_option("--target-keypoints", simulate.target_keypoints,
+                                       "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
+  auto* sim_cloud = sim_cmd->add_option("--target-cloud", simulate.target_cloud,
+                                        "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
+  sim_keys->excludes(sim_cloud);
+  sim_cmd->add_flag("--json", simulate.json, "JSON on stdout: error_history, terminal e_f / e_s, Chamfer, ...");
+  add_loop_options(sim_cmd, simulate.loop);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -42,5 +109,7 @@ int main(int argc, char** argv) {
 
   if (*mesh_info_cmd) return run_mesh_info(mesh_info);
   if (*solve_cmd) return run_solve(solve);
+  if (*plan_cmd) return run_plan(plan);
+  if (*sim_cmd) return run_simulate(simulate);
   return kExitUsage;
 }

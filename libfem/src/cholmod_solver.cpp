@@ -6,7 +6,6 @@
 #include <array>
 #include <cstdlib>
 #include <cstring>
-#include <cstdio>
 #include <mutex>
 #include <vector>
 
@@ -403,9 +402,6 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   c->postorder = 0;
   c->supernodal = CHOLMOD_SUPERNODAL;
   c->final_ll = 1;
-  if (const char* e = std::getenv("SG_RELAX")) {  // TEMPORARY experiment
-    std::sscanf(e, "%zu,%zu,%zu,%lf,%lf,%lf", &c->nrelax[0], &c->nrelax[1], &c->nrelax[2], &c->zrelax[0], &c->zrelax[1], &c->zrelax[2]);
-  }
 
   cholmod_sparse& A = s.A;
   A.nrow = A.ncol = static_cast<std::size_t>(n);

@@ -37,6 +37,112 @@ inline void scatter_element(const Model& model, Index t, const Matrix12d& Ke, do
   }
 }
 
+// Adds the 3×3 blocks of one element's tangent into the CSC values, block
+// (row a, col b) given entry-wise by `entry(a, b, i, d)` = K_ab(i, d).
+template <class Entry>
+inline void scatter_blocks(const Model& model, Index t, double* values, const Entry& entry) {
+  for (const BlockScatter& s : model.scatter(t)) {
+    const int a = s.row;
+    const int b = s.col;
+    if (a == b) {
+      for (int d = 0; d < 3; ++d) {
+        double* v = values + s.pos[static_cast<std::size_t>(d)];
+        for (int i = d; i < 3; ++i) v[i] += entry(a, b, i, d);
+      }
+    } else {
+      for (int d = 0; d < 3; ++d) {
+        double* v = values + s.pos[static_cast<std::size_t>(d)];
+        v[0] += entry(a, b, 0, d);
+        v[1] += entry(a, b, 1, d);
+        v[2] += entry(a, b, 2, d);
+      }
+    }
+  }
+}
+
+inline double linear_energy(const Eigen::Matrix3d& e, const LameParameters& p, double volume) {
+  return volume * (p.mu * e.squaredNorm() + 0.5 * p.lambda * e.trace() * e.trace());
+}
+
+// Fused per-element work for linear and corotational elements (SOFA tangent):
+// f_a = V R σ(ε) g_a and K_ab = V (λ r_a r_bᵀ + μ r_b r_aᵀ + μ (g_a·g_b) I),
+// r = R g (R = I for the linear law), written straight into the CSC values.
+// The same formulas as linear_element / corotational_element.
+template <bool kRotate>
+inline double fused_linear(const Model& model, Index t, const TetRestData& rest, const Matrix34d& xe,
+                           const LameParameters& p, bool with_stiffness, double* values, Eigen::Matrix3d& R,
+                           Matrix34d& fe) {
+  const Eigen::Matrix3d F = xe * rest.grad.transpose();
+  Eigen::Matrix3d e;
+  if constexpr (kRotate) {
+    R = polar_rotation(F);
+    const Eigen::Matrix3d RtF = R.transpose() * F;
+    e = 0.5 * (RtF + RtF.transpose()) - Eigen::Matrix3d::Identity();
+  } else {
+    R.setIdentity();
+    e = 0.5 * (F + F.transpose()) - Eigen::Matrix3d::Identity();
+  }
+  const Eigen::Matrix3d sigma = linear_stress(e, p);
+  if constexpr (kRotate) {
+    fe.noalias() = (rest.volume * (R * sigma)) * rest.grad;
+  } else {
+    fe.noalias() = (rest.volume * sigma) * rest.grad;
+  }
+  if (with_stiffness) {
+    Matrix34d r;
+    if constexpr (kRotate) {
+      r.noalias() = R * rest.grad;
+    } else {
+      r = rest.grad;
+    }
+    const double vl = rest.volume * p.lambda;
+    const double vm = rest.volume * p.mu;
+    scatter_blocks(model, t, values, [&](int a, int b, int i, int d) {
+      const double diag = i == d ? vm * rest.grad.col(a).dot(rest.grad.col(b)) : 0.0;
+      return vl * r(i, a) * r(d, b) + vm * r(i, b) * r(d, a) + diag;
+    });
+  }
+  return linear_energy(e, p, rest.volume);
+}
+
+// Fused Neo-Hookean element (see neo_hookean_element for the formulas).
+// Returns false for det F ≤ 0.
+inline bool fused_neo_hookean(const Model& model, Index t, const TetRestData& rest, const Matrix34d& xe,
+                              const NeoHookeanConstants& c, bool with_stiffness, double* values, Matrix34d& fe,
+                              double& energy) {
+  const Eigen::Matrix3d F = xe * rest.grad.transpose();
+  Eigen::Matrix3d cof;
+  cof.col(0) = F.col(1).cross(F.col(2));
+  cof.col(1) = F.col(2).cross(F.col(0));
+  cof.col(2) = F.col(0).cross(F.col(1));
+  const double J = F.col(0).dot(cof.col(0));
+  if (!(J > 0.0)) return false;
+  const Eigen::Matrix3d G = cof / J;
+  const double a = std::pow(J, -2.0 / 3.0);
+  const double i1 = F.squaredNorm();
+  const double inv_d1 = 1.0 / c.d1;
+  energy = rest.volume * (c.c10 * (a * i1 - 3.0) + (J - 1.0) * (J - 1.0) * inv_d1);
+  Matrix34d pg;
+  Matrix34d qg;
+  pg.noalias() = F * rest.grad;
+  qg.noalias() = G * rest.grad;
+  const double beta = -2.0 / 3.0 * c.c10 * a * i1 + 2.0 * inv_d1 * (J * J - J);
+  fe = rest.volume * (2.0 * c.c10 * a * pg + beta * qg);
+  if (with_stiffness) {
+    const double v = rest.volume;
+    const double c1 = v * 2.0 * c.c10 * a;
+    const double c2 = v * (-4.0 / 3.0) * c.c10 * a;
+    const double c3 = v * (4.0 / 9.0 * c.c10 * a * i1 + 2.0 * inv_d1 * (2.0 * J * J - J));
+    const double c4 = v * (2.0 / 3.0 * c.c10 * a * i1 - 2.0 * inv_d1 * (J * J - J));
+    scatter_blocks(model, t, values, [&](int a_, int b, int i, int d) {
+      const double diag = i == d ? c1 * rest.grad.col(a_).dot(rest.grad.col(b)) : 0.0;
+      return diag + c2 * (pg(i, a_) * qg(d, b) + qg(i, a_) * pg(d, b)) + c3 * qg(i, a_) * qg(d, b) +
+             c4 * qg(i, b) * qg(d, a_);
+    });
+  }
+  return true;
+}
+
 template <MaterialModel kLaw>
 StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness, CorotationalTangent tangent) {
   const TetMesh& mesh = model.mesh();
@@ -48,10 +154,10 @@ StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness, 
   std::vector<Eigen::Matrix3d>& rotations = ws.rotations();
   const LameParameters lame = model.lame();
   const NeoHookeanConstants nh = model.neo_hookean();
+  const bool consistent = kLaw == MaterialModel::kCorotational && tangent == CorotationalTangent::kConsistent;
   Matrix34d xe;
   Matrix34d fe;
   Matrix12d Ke;
-  Matrix12d* K = with_stiffness ? &Ke : nullptr;
   int num_inverted = 0;
   double energy = 0.0;
   const Index num_tets = model.num_tets();
@@ -62,14 +168,19 @@ StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness, 
     double e = 0.0;
     if constexpr (kLaw == MaterialModel::kLinear) {
       if (inverted(xe)) ++num_inverted;
-      linear_element(rest, xe, lame, fe, K, &e);
+      Eigen::Matrix3d R;
+      e = fused_linear<false>(model, t, rest, xe, lame, with_stiffness, values.data(), R, fe);
     } else if constexpr (kLaw == MaterialModel::kCorotational) {
       if (inverted(xe)) ++num_inverted;
-      Eigen::Matrix3d R;
-      corotational_element(rest, xe, lame, R, fe, K, &e, tangent);
-      if (with_stiffness) rotations[static_cast<std::size_t>(t)] = R;
+      Eigen::Matrix3d& R = rotations[static_cast<std::size_t>(t)];
+      if (consistent) {
+        corotational_element(rest, xe, lame, R, fe, with_stiffness ? &Ke : nullptr, &e, tangent);
+        if (with_stiffness) scatter_element(model, t, Ke, values.data());
+      } else {
+        e = fused_linear<true>(model, t, rest, xe, lame, with_stiffness, values.data(), R, fe);
+      }
     } else {
-      if (!neo_hookean_element(rest, xe, nh, &e, fe, K)) {
+      if (!fused_neo_hookean(model, t, rest, xe, nh, with_stiffness, values.data(), fe, e)) {
         ws.set_num_inverted(1);
         ws.set_strain_energy(std::numeric_limits<double>::infinity());
         return StepStatus::kInvertedElement;
@@ -77,7 +188,6 @@ StepStatus assemble_law(const Model& model, Workspace& ws, bool with_stiffness, 
     }
     energy += e;
     for (int a = 0; a < 4; ++a) f.col(tet[static_cast<std::size_t>(a)]) += fe.col(a);
-    if (with_stiffness) scatter_element(model, t, Ke, values.data());
   }
   ws.set_num_inverted(num_inverted);
   ws.set_strain_energy(energy);

@@ -781,10 +781,13 @@ bool ActiveSetSolver::solve_box_pdas(double t_start, int& iterations) {
     for (Eigen::Index i = 0; i < n; ++i) {
       const double lo = lower_(i), hi = upper_(i);
       const double gamma = q_(i, i) > 0.0 ? q_(i, i) : 1.0;
+      // Ties (x on the bound to tolerance with y ~ 0, i.e. degenerate bounds)
+      // count as active: deciding them by rounding makes the guess flip
+      // between iterations and never settle.
       std::int8_t s = 0;
       if (lo == hi) s = 2;
-      else if (hi < kInf && y_box_(i) + gamma * (x_(i) - hi) > 0.0) s = 1;
-      else if (lo > -kInf && y_box_(i) + gamma * (x_(i) - lo) < 0.0) s = -1;
+      else if (hi < kInf && y_box_(i) + gamma * (x_(i) - hi) > -gamma * (ea + er * std::abs(hi))) s = 1;
+      else if (lo > -kInf && y_box_(i) + gamma * (x_(i) - lo) < gamma * (ea + er * std::abs(lo))) s = -1;
       pd_set_[static_cast<std::size_t>(i)] = s;
       changed = changed || s != pd_prev_[static_cast<std::size_t>(i)];
       if (s == 0) free_idx_[static_cast<std::size_t>(nf++)] = static_cast<int>(i);

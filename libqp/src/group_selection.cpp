@@ -98,7 +98,7 @@ struct GroupSelector::Impl {
   Eigen::VectorXd e, h, lower, upper;
   std::vector<Mat3> diag;  // G_gg
   double ee = 0.0, lambda = 0.0, max_diag = 0.0;
-  bool w_ok = false, e_ok = false, b_ok = true;
+  bool w_ok = false, e_ok = false, b_ok = true, prepared = false;
   std::array<char, 160> msg{};
 
   // Incremental factor of the current subset (levels 0..k-1).
@@ -126,6 +126,28 @@ struct GroupSelector::Impl {
   std::unique_ptr<ActiveSetSolver> full;
   std::vector<double> score;
   std::vector<int> order;
+
+  // W^T e, e^T e and the Gram blocks, once per new W or e.
+  void prepare() {
+    if (prepared) return;
+    h.noalias() = w.transpose() * e;
+    ee = e.squaredNorm();
+    if (full_gram) {
+      detail::gram_in_place(w, g);
+      for (Index gr = 0; gr < n; ++gr) diag[static_cast<std::size_t>(gr)] = g.block<3, 3>(3 * gr, 3 * gr);
+    } else {
+      for (Index gr = 0; gr < n; ++gr) {
+        Mat3& d = diag[static_cast<std::size_t>(gr)];
+        for (int j = 0; j < 3; ++j)
+          for (int i = j; i < 3; ++i) d(i, j) = d(j, i) = w.col(3 * gr + i).dot(w.col(3 * gr + j));
+      }
+    }
+    max_diag = 0.0;
+    for (const Mat3& d : diag) max_diag = std::max(max_diag, d.diagonal().maxCoeff());
+    lambda = s.ridge;
+    fpart[0] = 0.0;
+    prepared = true;
+  }
 
   Mat3 block(int a, int b) const {
     if (a == b) return diag[static_cast<std::size_t>(a)];
@@ -491,6 +513,7 @@ bool GroupSelector::update_w(const Eigen::Ref<const Eigen::MatrixXd>& w) {
       }
   p.w = w;
   p.w_ok = true;
+  p.prepared = false;
   return true;
 }
 
@@ -510,6 +533,7 @@ bool GroupSelector::update_e(const Eigen::Ref<const Eigen::VectorXd>& e) {
     }
   p.e = e;
   p.e_ok = true;
+  p.prepared = false;
   return true;
 }
 
@@ -537,6 +561,8 @@ bool GroupSelector::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower
 double GroupSelector::evaluate_subset(std::span<const int> groups, double* x_out) {
   if (!impl_ || groups.empty() || groups.size() > static_cast<std::size_t>(impl_->k)) return kInf;
   Impl& p = *impl_;
+  if (!p.w_ok || !p.e_ok || !p.b_ok) return kInf;
+  p.prepare();
   for (std::size_t l = 0; l < groups.size(); ++l) {
     if (groups[l] < 0 || groups[l] >= p.n) return kInf;
     p.extend(static_cast<int>(l), groups[l]);
@@ -559,23 +585,7 @@ SelectionResult GroupSelector::select() {
     r.solve_time = now_seconds() - t0;
     return r;
   }
-  // Per-call precomputation from W and e.
-  p.h.noalias() = p.w.transpose() * p.e;
-  p.ee = p.e.squaredNorm();
-  if (p.full_gram) {
-    detail::gram_in_place(p.w, p.g);
-    for (Index gr = 0; gr < p.n; ++gr) p.diag[static_cast<std::size_t>(gr)] = p.g.block<3, 3>(3 * gr, 3 * gr);
-  } else {
-    for (Index gr = 0; gr < p.n; ++gr) {
-      Mat3& d = p.diag[static_cast<std::size_t>(gr)];
-      for (int j = 0; j < 3; ++j)
-        for (int i = j; i < 3; ++i) d(i, j) = d(j, i) = p.w.col(3 * gr + i).dot(p.w.col(3 * gr + j));
-    }
-  }
-  double max_diag = 0.0;
-  for (const Mat3& d : p.diag) max_diag = std::max(max_diag, d.diagonal().maxCoeff());
-  p.lambda = p.s.ridge;
-  p.max_diag = max_diag;
+  p.prepare();
   std::fill(p.best_f.begin(), p.best_f.end(), kInf);
   p.best_value = kInf;
   p.evaluated = 0;

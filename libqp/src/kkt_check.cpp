@@ -37,7 +37,7 @@ KktReport check_kkt(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::V
   const double pscale = 1.0 + std::max({inf_norm(x), inf_norm(ax), inf_norm(aex)});
   const double yscale = 1.0 + std::max({inf_norm(y_box), inf_norm(y_ineq), inf_norm(y_eq)});
   const double cscale = pscale * yscale;
-  KktReport feas, comp;
+  KktReport feas;
   for (Eigen::Index i = 0; i < x.size(); ++i) check_row(x(i), p.lower(i), p.upper(i), y_box(i), pscale, feas);
   for (Eigen::Index j = 0; j < ax.size(); ++j)
     check_row(ax(j), p.lower_ineq(j), p.upper_ineq(j), y_ineq(j), pscale, feas);
@@ -47,7 +47,6 @@ KktReport check_kkt(const QpProblem& p, const Eigen::VectorXd& x, const Eigen::V
   // Dual feasibility relative to the multiplier scale; complementarity to both.
   r.dual_feasibility = feas.dual_feasibility * pscale / yscale;
   r.complementarity = feas.complementarity * pscale / cscale;
-  (void)comp;
   return r;
 }
 

@@ -113,5 +113,44 @@ INSTANTIATE_TEST_SUITE_P(AllFamilies, KktFamily,
                            return std::string(family_name(param_info.param));
                          });
 
+// Box-only problems take the primal-dual fast path (with Goldfarb-Idnani as
+// fallback): the same KKT checks, plus agreement with Goldfarb-Idnani alone.
+TEST(KktBoxOnly, FastPathSatisfiesKktAndAgreesWithDualActiveSet) {
+  int problems = 0, fast = 0, iterations = 0;
+  for (const Eigen::Index n : {1, 2, 3, 5, 8, 13, 20, 35, 60, 100}) {
+    for (int seed = 0; seed < 60; ++seed) {
+      testing::Rng rng(static_cast<std::uint64_t>(n) * 7777u + static_cast<std::uint64_t>(seed));
+      const auto family = seed % 3 == 2 ? Family::degenerate : Family::feasible_pd;
+      auto g = testing::generate(family, n, 0, 0, rng);
+      QpProblem& p = g.problem;
+      // The degenerate family adds general rows; keep only its box part and
+      // put the unconstrained minimiser on many bounds (zero multipliers).
+      p.a_ineq.resize(0, n);
+      p.lower_ineq.resize(0);
+      p.upper_ineq.resize(0);
+      if (family == Family::degenerate) p.c = -(p.q * p.upper.cwiseMin(1e3));
+      ActiveSetSolver solver(p);
+      Settings gi_only;
+      gi_only.box_fast_path = false;
+      ActiveSetSolver reference(p, gi_only);
+      const SolveResult r = solver.solve(), ref = reference.solve();
+      const std::string label = fmt::format("box-only n={} seed={}", n, seed);
+      ASSERT_EQ(r.status, Status::solved) << label << " " << r.message;
+      ASSERT_EQ(ref.status, Status::solved) << label << " " << ref.message;
+      const KktReport k = check_kkt(p, solver.x(), solver.y_box(), solver.y_ineq(), solver.y_eq());
+      EXPECT_TRUE(k.ok(kKktTol)) << label << " stationarity=" << k.stationarity << " primal=" << k.primal_feasibility
+                                 << " dual=" << k.dual_feasibility << " compl=" << k.complementarity;
+      EXPECT_LT((solver.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + reference.x().lpNorm<Eigen::Infinity>()))
+          << label;
+      ++problems;
+      fast += r.box_path;
+      iterations += r.iterations;
+    }
+  }
+  fmt::print("[libqp] box-only: {} problems, {} by the primal-dual path (mean {:.1f} iterations), rest by fallback\n",
+             problems, fast, static_cast<double>(iterations) / problems);
+  EXPECT_GT(fast * 10, problems * 9);
+}
+
 }  // namespace
 }  // namespace softgrasp::qp

@@ -235,6 +235,23 @@ TEST(GroupSelection, AutomaticFallsBackWhenEnumerationIsTooLarge) {
   EXPECT_EQ(make_selector(s, 3, st).resolved_method(), SelectionMethod::exact);
 }
 
+TEST(GroupSelection, EvaluateSubsetMatchesBruteForceBeforeAndAfterSelect) {
+  Rng rng(23);
+  const SelectionInstance s = testing::gaussian_instance(30, 8, 3, rng);
+  SelectionSettings st;
+  st.ridge = 0.05;
+  GroupSelector sel = make_selector(s, 3, st);
+  const std::vector<int> subset{5, 1, 6};
+  double x[9];
+  const double before = sel.evaluate_subset(subset, x);
+  EXPECT_NEAR(before, testing::brute_fit(s, subset, 0.05), 1e-9 * (1.0 + s.e.squaredNorm()));
+  const SelectionResult r = sel.select();
+  EXPECT_NEAR(sel.evaluate_subset(r.groups), r.objective, 1e-12 * (1.0 + r.objective));
+  EXPECT_NEAR(sel.evaluate_subset(subset), before, 1e-12 * (1.0 + before));
+  const std::vector<int> out_of_range{1, 9};
+  EXPECT_EQ(sel.evaluate_subset(out_of_range), std::numeric_limits<double>::infinity());
+}
+
 TEST(GroupSelection, InvalidInput) {
   EXPECT_THROW(GroupSelector({10, 5, 0}), std::invalid_argument);
   EXPECT_THROW(GroupSelector({10, 5, 6}), std::invalid_argument);

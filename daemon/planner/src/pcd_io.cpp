@@ -205,6 +205,8 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pc
       if (!parse_double(tokens[f.column], xyz[a])) {
         fail(source, where, fmt::format("field '{}': expected a number, got '{}'", f.name, tokens[f.column]));
       }
+      // A SIZE 4 field holds a float: the same value a binary file would.
+      if (f.size == 4) xyz[a] = static_cast<float>(xyz[a]);
     }
     sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });
     ++read;

@@ -218,10 +218,13 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pl
           continue;
         }
         for (std::size_t a = 0; a < 3; ++a) {
-          if (header.xyz[a] == static_cast<int>(p) && !parse_double(tokens[t], xyz[a])) {
+          if (header.xyz[a] != static_cast<int>(p)) continue;
+          if (!parse_double(tokens[t], xyz[a])) {
             fail(source, fmt::format("line {}", line_no),
                  fmt::format("vertex {}: property '{}': expected a number, got '{}'", i, prop.name, tokens[t]));
           }
+          // A float property holds a float: the same value a binary file would.
+          if (prop.type == PlyType::kFloat32) xyz[a] = static_cast<float>(xyz[a]);
         }
         ++t;
       }

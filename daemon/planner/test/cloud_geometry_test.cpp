@@ -110,17 +110,17 @@ TEST(Chamfer, KnownSets) {
   EXPECT_DOUBLE_EQ(s.distance, r.distance);
   EXPECT_DOUBLE_EQ(s.a_to_b, r.b_to_a);
 
-  // A unit grid against itself shifted by 0.25 along x: every point's
-  // nearest neighbour is 0.25 away, except the end columns (0.75 away).
+  // Four points on a line against one point near the first.
   Eigen::Matrix3Xd g(3, 4);
   g << 0, 1, 2, 3,  //
       0, 0, 0, 0,   //
       0, 0, 0, 0;
-  Eigen::Matrix3Xd h = g;
-  h.row(0).array() += 0.25;
+  Eigen::Matrix3Xd h(3, 1);
+  h << 0.25, 0, 0;
   const ChamferResult t = chamfer_distance(g, h);
-  EXPECT_DOUBLE_EQ(t.a_to_b, (0.75 + 0.25 + 0.25 + 0.25) / 4);
+  EXPECT_DOUBLE_EQ(t.a_to_b, (0.25 + 0.75 + 1.75 + 2.75) / 4);
   EXPECT_DOUBLE_EQ(t.b_to_a, 0.25);
+  EXPECT_DOUBLE_EQ(t.distance, 0.5 * (1.375 + 0.25));
   EXPECT_DOUBLE_EQ(chamfer_distance(g, g).distance, 0.0);
 }
 

@@ -70,8 +70,12 @@ TEST_P(CloudIoRoundTrip, EncodeParse) {
   EXPECT_EQ(back.dropped_points, 0U);
   if (c.double_precision) {
     EXPECT_EQ((back.points - p).cwiseAbs().maxCoeff(), 0.0);  // shortest round-trip text / raw bytes
-  } else {
+  } else if (c.format != CloudFormat::kXyz) {
+    // A float property reads back as exactly the float written.
     EXPECT_EQ((back.points - p.cast<float>().cast<double>()).cwiseAbs().maxCoeff(), 0.0);
+  } else {
+    // XYZ has no types: the float's shortest text read as a double.
+    EXPECT_LT((back.points - p).cwiseAbs().maxCoeff(), 1e-7 * 0.1);
   }
 }
 

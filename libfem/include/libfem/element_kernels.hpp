@@ -78,7 +78,7 @@ struct NeoHookeanConstants {
 [[nodiscard]] inline Eigen::Matrix3d polar_rotation(const Eigen::Matrix3d& F) {
   const double scale = F.cwiseAbs().maxCoeff();
   if (!(scale > 0.0) || !std::isfinite(scale)) return rotation_by_svd(F);
-  Eigen::Matrix3d X = F / scale;
+  Eigen::Matrix3d X = (1.0 / scale) * F;
   for (int it = 0; it < 30; ++it) {
     // X⁻ᵀ = cof(X) / det(X).
     Eigen::Matrix3d cof;
@@ -88,19 +88,12 @@ struct NeoHookeanConstants {
     const double det = X.col(0).dot(cof.col(0));
     if (!(det > 1e-12)) return rotation_by_svd(F);
     const double zeta = std::abs(det - 1.0) > 1e-3 ? std::cbrt(1.0 / det) : 1.0;
-    const Eigen::Matrix3d next = 0.5 * (zeta * X + cof / (zeta * det));
+    const Eigen::Matrix3d next = (0.5 * zeta) * X + (0.5 / (zeta * det)) * cof;
     const double change = (next - X).cwiseAbs().maxCoeff();
     X = next;
-    // Quadratic convergence: after a change of 1e-9 the error is ~1e-18.
-    if (change < 1e-9) {
-      if (change > 1e-15) {
-        cof.col(0) = X.col(1).cross(X.col(2));
-        cof.col(1) = X.col(2).cross(X.col(0));
-        cof.col(2) = X.col(0).cross(X.col(1));
-        X = 0.5 * (X + cof / X.col(0).dot(cof.col(0)));
-      }
-      return X;
-    }
+    // Quadratic convergence: an update of size δ leaves an error ~δ²/2, so
+    // after δ < 1e-8 the iterate is orthogonal to ~5e-17.
+    if (change < 1e-8) return X;
   }
   return rotation_by_svd(F);
 }

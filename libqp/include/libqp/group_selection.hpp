@@ -126,8 +126,9 @@ class GroupSelector {
   /// result point into the selector and stay valid until the next select().
   SelectionResult select();
 
-  /// Evaluates f for an arbitrary subset (sizes 1..k, ascending or not);
-  /// writes its 3|S| forces to x_out if non-null. Allocation-free.
+  /// Evaluates f for an arbitrary subset of distinct groups (sizes 1..k, any
+  /// order); writes its 3|S| forces to x_out if non-null. Returns +inf if the
+  /// data are invalid or the subset is out of range. Allocation-free.
   double evaluate_subset(std::span<const int> groups, double* x_out = nullptr);
 
   [[nodiscard]] SelectionMethod resolved_method() const { return method_; }
