@@ -40,14 +40,11 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"linear", "corotational", "neohookean"}))
         ->capture_default_str();
     cmd->add_option("--world-stiffness", loop.world_stiffness, "World Young's modulus as a multiple of the scene's")
-        ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->add_option("--max-steps", loop.max_steps, "Closed-loop step limit")
-        ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->add_option("--step-bound", loop.step_bound,
                     "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)")
-        ->check(CLI::NonNegativeNumber)
         ->capture_default_str();
     cmd->add_option("--controller-update", loop.controller_update,
                     "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
@@ -65,7 +62,6 @@ int main(int argc, char** argv) {
                                           "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
   plan_keys->excludes(plan_cloud);
   plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")
-      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   plan_cmd
       ->add_option("--method", plan.method,
@@ -76,13 +72,10 @@ int main(int argc, char** argv) {
   plan_cmd->add_option("--refine", plan.refine,
                        "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
                        "grasp_nodes (0: off)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   plan_cmd->add_option("--force-bound", plan.force_bound, "Per-candidate force bound |dlambda_i| <= F in N (0: none)")
-      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   plan_cmd->add_option("--top", plan.top, "Ranking entries shown (human output; JSON lists all)")
-      ->check(CLI::PositiveNumber)
       ->capture_default_str();
   plan_cmd->add_flag("--json", plan.json, "JSON on stdout: grasp_nodes, ranking (best first), timing_ms, ...");
   add_loop_options(plan_cmd, plan.loop);

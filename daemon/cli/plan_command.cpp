@@ -148,7 +148,11 @@ int run_plan(const PlanOptions& options) {
     so.arms = options.arms;
     so.method = planner::grasp_method_from_string(options.method, "--method");
     so.force_bound = options.force_bound;
-    if (options.refine < 0) throw fem::InputError(fmt::format("--refine {}: expected M >= 0", options.refine));
+    if (options.refine < 0) throw fem::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
+    if (options.top < 1) throw fem::InputError(fmt::format("--top {}: expected N >= 1", options.top));
+    if (!(options.force_bound >= 0.0)) {
+      throw fem::InputError(fmt::format("--force-bound {}: expected a force >= 0 N (0: none)", options.force_bound));
+    }
     const planner::ClosedLoopOptions loop = closed_loop_options(options.loop);
 
     const TargetInput input = load_target_input(scene, options.target_keypoints, options.target_cloud);

@@ -38,6 +38,7 @@ struct CaseSpec {
   std::string fixed_group;
   int nx = 0, ny = 0, nz = 0;
   Ordering ordering = Ordering::kAuto;
+  NumericFactorization numeric = NumericFactorization::kSoftgrasp;
 };
 
 struct Fixture {
@@ -60,7 +61,8 @@ TetMesh load_mesh(const CaseSpec& spec, std::vector<Index>& fixed) {
 
 Fixture& fixture(const CaseSpec& spec) {
   static std::map<std::string, Fixture> cache;
-  const std::string key = spec.name + "/" + std::to_string(static_cast<int>(spec.ordering));
+  const std::string key = spec.name + "/" + std::to_string(static_cast<int>(spec.ordering)) + "/" +
+                          std::to_string(static_cast<int>(spec.numeric));
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   std::vector<Index> fixed;
@@ -69,7 +71,7 @@ Fixture& fixture(const CaseSpec& spec) {
   Fixture f;
   f.model = std::make_unique<Model>(std::move(mesh), material, fixed, ModelOptions{spec.ordering});
   const Model& model = *f.model;
-  f.ws = std::make_unique<Workspace>(model);
+  f.ws = std::make_unique<Workspace>(model, CholmodOptions{true, spec.numeric});
   // Candidates and features: farthest-point samples of the free surface nodes.
   const SurfaceMesh surface = extract_surface(model.mesh());
   std::vector<Index> pool;
@@ -233,6 +235,9 @@ int register_all() {
   }
   for (const CaseSpec& c : cases()) {
     reg("factorize_simplicial/" + c.name, bm_factorize_simplicial, c);
+    CaseSpec cm = c;
+    cm.numeric = NumericFactorization::kCholmod;
+    reg("factorize_cholmod_numeric/" + c.name, bm_factorize, cm);
     for (Ordering o : {Ordering::kAmd, Ordering::kMetis}) {
       CaseSpec s = c;
       s.ordering = o;

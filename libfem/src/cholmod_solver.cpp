@@ -154,6 +154,8 @@ cholmod_dense dense_view(int n, int ncol, const double* data) {
 }
 
 constexpr int kEmpty = -1;
+constexpr int kInverseMaxCols = 48;
+constexpr std::size_t kNoInverse = static_cast<std::size_t>(-1);
 
 }  // namespace
 
@@ -183,6 +185,11 @@ struct CholmodSolver::Impl {
   std::vector<int> next;       // descendant linked list
   std::vector<int> lpos;       // descendant -> offset of its next row to apply
   std::vector<double> c;       // dense update buffer
+  // Explicit inverses of the small diagonal blocks (nscol ≤ kInverseMaxCols):
+  // multiplying by them with dgemm is much faster than dtrsm at these sizes.
+  std::vector<std::size_t> inv_offset;  // per supernode, or kNoInverse
+  std::vector<double> inv;              // column-major nscol × nscol, upper part zero
+  std::vector<double> tmp;              // copy buffer for the inverse products
   // Solve workspace.
   std::vector<double> e;       // ld × max_below
   std::array<RhsSlot, 4> slots{};
@@ -208,7 +215,13 @@ struct CholmodSolver::Impl {
 
   FactorStatus numeric_softgrasp(const double* ax) noexcept;
   FactorStatus numeric_cholmod(double* ax) noexcept;
-  bool solve_in_place(double* yt, int ld) noexcept;
+  bool solve_in_place(double* yt, int ld, const int* fwd, int nfwd, const int* bwd, int nbwd) noexcept;
+  std::vector<int> all_forward;   // 0..nsuper−1
+  std::vector<int> all_backward;  // nsuper−1..0
+  [[nodiscard]] int parent(int k) const {
+    const int nscol = super[k + 1] - super[k];
+    return pi[k + 1] - pi[k] > nscol ? super_map[static_cast<std::size_t>(ls[pi[k] + nscol])] : kEmpty;
+  }
 };
 
 // Left-looking supernodal Cholesky on CHOLMOD's symbolic factor. For each
@@ -250,14 +263,21 @@ FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
       while (pdi2 < pdend && ls[pdi2] < k2) ++pdi2;
       const int ndrow1 = pdi2 - pdi1;   // rows of d inside k1..k2−1
       const int ndrow2 = pdend - pdi1;  // rows of d from there on
-      const int ndrow3 = ndrow2 - ndrow1;
-      const double* ld1 = lx + px[d] + (pdi1 - pdi);  // L_d(rows pdi1.., :)
+        const double* ld1 = lx + px[d] + (pdi1 - pdi);  // L_d(rows pdi1.., :)
       double* cbuf = c.data();
-      // C (ndrow2 × ndrow1) = L_d(pdi1:pdend, :) L_d(pdi1:pdi2, :)ᵀ, lower part.
-      f.dsyrk("L", "N", &ndrow1, &ndcol, &one, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
-      if (ndrow3 > 0) {
-        f.dgemm("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld1 + ndrow1, &ndrow, ld1, &ndrow, &zero, cbuf + ndrow1,
-                &ndrow2, 1, 1);
+      // C (ndrow2 × ndrow1) = L_d(pdi1:pdend, :) L_d(pdi1:pdi2, :)ᵀ. Small
+      // updates: one dgemm for all of it (its upper triangle is not used;
+      // OpenBLAS's small-matrix dgemm beats dsyrk by far there). Large ones:
+      // dsyrk for the diagonal block, dgemm below it (half the flops there).
+      if (ndrow1 < 64) {
+        f.dgemm("N", "T", &ndrow2, &ndrow1, &ndcol, &one, ld1, &ndrow, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
+      } else {
+        const int ndrow3 = ndrow2 - ndrow1;
+        f.dsyrk("L", "N", &ndrow1, &ndcol, &one, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
+        if (ndrow3 > 0) {
+          f.dgemm("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld1 + ndrow1, &ndrow, ld1, &ndrow, &zero, cbuf + ndrow1,
+                  &ndrow2, 1, 1);
+        }
       }
       for (int j = 0; j < ndrow1; ++j) {
         double* col = block + static_cast<std::size_t>(ls[pdi1 + j] - k1) * static_cast<std::size_t>(nsrow);
@@ -280,8 +300,30 @@ FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
       return info > 0 ? FactorStatus::kNotPositiveDefinite : FactorStatus::kFailed;
     }
     const int nbelow = nsrow - nscol;
-    if (nbelow > 0) {
+    const std::size_t io = inv_offset[static_cast<std::size_t>(s)];
+    if (io != kNoInverse) {
+      // L11⁻¹ (lower, upper part kept zero), then L21 = A21 L11⁻ᵀ by dgemm.
+      double* li = inv.data() + io;
+      for (int j = 0; j < nscol; ++j) {
+        for (int i = j; i < nscol; ++i) li[i + j * nscol] = block[i + static_cast<std::size_t>(j) * nsrow];
+      }
+      f.dtrtri("L", "N", &nscol, li, &nscol, &info, 1, 1);
+      if (info != 0) {
+        failed_column = k1;
+        return FactorStatus::kFailed;
+      }
+      if (nbelow > 0) {
+        double* t = tmp.data();
+        for (int j = 0; j < nscol; ++j) {
+          std::memcpy(t + static_cast<std::size_t>(j) * nbelow, block + static_cast<std::size_t>(j) * nsrow + nscol,
+                      sizeof(double) * static_cast<std::size_t>(nbelow));
+        }
+        f.dgemm("N", "T", &nbelow, &nscol, &nscol, &one, t, &nbelow, li, &nscol, &zero, block + nscol, &nsrow, 1, 1);
+      }
+    } else if (nbelow > 0) {
       f.dtrsm("R", "L", "T", "N", &nbelow, &nscol, &one, block, &nsrow, block + nscol, &nsrow, 1, 1, 1, 1);
+    }
+    if (nbelow > 0) {
       lpos[static_cast<std::size_t>(s)] = nscol;
       const int s2 = super_map[static_cast<std::size_t>(ls[psi + nscol])];
       next[static_cast<std::size_t>(s)] = head[static_cast<std::size_t>(s2)];
@@ -320,13 +362,31 @@ FactorStatus CholmodSolver::Impl::numeric_cholmod(double* ax) noexcept {
     failed_column = static_cast<int>(L->minor);
     return FactorStatus::kNotPositiveDefinite;
   }
-  return common.status < CHOLMOD_OK ? FactorStatus::kFailed : FactorStatus::kOk;
+  if (common.status < CHOLMOD_OK) return FactorStatus::kFailed;
+  // The solves use explicit inverses of the small diagonal blocks.
+  for (int k = 0; k < nsuper; ++k) {
+    const std::size_t io = inv_offset[static_cast<std::size_t>(k)];
+    if (io == kNoInverse) continue;
+    const int nscol = super[k + 1] - super[k];
+    const int nsrow = pi[k + 1] - pi[k];
+    const double* block = lx + px[k];
+    double* li = inv.data() + io;
+    for (int j = 0; j < nscol; ++j) {
+      for (int i = j; i < nscol; ++i) li[i + j * nscol] = block[i + static_cast<std::size_t>(j) * nsrow];
+    }
+    int info = 0;
+    blas().dtrtri("L", "N", &nscol, li, &nscol, &info, 1, 1);
+    if (info != 0) return FactorStatus::kFailed;
+  }
+  return FactorStatus::kOk;
 }
 
 // Yᵀ (ld × n, in place) ← (L Lᵀ)⁻¹ applied to each of its ld rows.
-bool CholmodSolver::Impl::solve_in_place(double* yt, int ld) noexcept {
+bool CholmodSolver::Impl::solve_in_place(double* yt, int ld, const int* fwd, int nfwd, const int* bwd,
+                                          int nbwd) noexcept {
   if (!factorized || ld <= 0 || ld % 8 != 0 ||
-      static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, max_below)) > e.size()) {
+      static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, max_below)) > e.size() ||
+      static_cast<std::size_t>(ld) * kInverseMaxCols > tmp.size()) {
     return false;
   }
   const Blas& f = blas();
@@ -336,14 +396,21 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld) noexcept {
   double* ebuf = e.data();
   const auto stride = static_cast<std::size_t>(ld);
   // Forward: L Y = B, i.e. Yᵀ Lᵀ = Bᵀ.
-  for (int k = 0; k < nsuper; ++k) {
+  for (int q = 0; q < nfwd; ++q) {
+    const int k = fwd[q];
     const int k1 = super[k];
     const int nscol = super[k + 1] - k1;
     const int nsrow = pi[k + 1] - pi[k];
     const int nbelow = nsrow - nscol;
     const double* lk = lx + px[k];
     double* y1 = yt + static_cast<std::size_t>(k1) * stride;
-    f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, lk, &nsrow, y1, &ld, 1, 1, 1, 1);  // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
+    const std::size_t io = inv_offset[static_cast<std::size_t>(k)];
+    if (io != kNoInverse) {  // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
+      std::memcpy(tmp.data(), y1, sizeof(double) * stride * static_cast<std::size_t>(nscol));
+      f.dgemm("N", "T", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, y1, &ld, 1, 1);
+    } else {
+      f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, lk, &nsrow, y1, &ld, 1, 1, 1, 1);
+    }
     if (nbelow > 0) {
       f.dgemm("N", "T", &ld, &nbelow, &nscol, &one, y1, &ld, lk + nscol, &nsrow, &zero, ebuf, &ld, 1, 1);
       const int* rows = ls + pi[k] + nscol;
@@ -355,7 +422,8 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld) noexcept {
     }
   }
   // Backward: Lᵀ X = Y, i.e. Xᵀ L = Yᵀ.
-  for (int k = nsuper - 1; k >= 0; --k) {
+  for (int q = 0; q < nbwd; ++q) {
+    const int k = bwd[q];
     const int k1 = super[k];
     const int nscol = super[k + 1] - k1;
     const int nsrow = pi[k + 1] - pi[k];
@@ -371,7 +439,13 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld) noexcept {
       // X1ᵀ −= X2ᵀ L21 ("N","N" with M = ld, a multiple of 8: no small-kernel malloc).
       f.dgemm("N", "N", &ld, &nscol, &nbelow, &minus_one, ebuf, &ld, lk + nscol, &nsrow, &one, x1, &ld, 1, 1);
     }
-    f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, lk, &nsrow, x1, &ld, 1, 1, 1, 1);  // X1ᵀ ← X1ᵀ L11⁻¹
+    const std::size_t io = inv_offset[static_cast<std::size_t>(k)];
+    if (io != kNoInverse) {  // X1ᵀ ← X1ᵀ L11⁻¹ ("N","N" with M = ld, a multiple of 8)
+      std::memcpy(tmp.data(), x1, sizeof(double) * stride * static_cast<std::size_t>(nscol));
+      f.dgemm("N", "N", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, x1, &ld, 1, 1);
+    } else {
+      f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, lk, &nsrow, x1, &ld, 1, 1, 1, 1);
+    }
   }
   return true;
 }
@@ -442,11 +516,33 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
     for (int j = s.super[k]; j < s.super[k + 1]; ++j) s.super_map[static_cast<std::size_t>(j)] = k;
     s.max_below = std::max(s.max_below, (s.pi[k + 1] - s.pi[k]) - (s.super[k + 1] - s.super[k]));
   }
+  s.all_forward.resize(static_cast<std::size_t>(s.nsuper));
+  s.all_backward.resize(static_cast<std::size_t>(s.nsuper));
+  for (int k = 0; k < s.nsuper; ++k) {
+    s.all_forward[static_cast<std::size_t>(k)] = k;
+    s.all_backward[static_cast<std::size_t>(k)] = s.nsuper - 1 - k;
+  }
   s.map.assign(static_cast<std::size_t>(n), 0);
   s.head.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
   s.next.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
   s.lpos.assign(static_cast<std::size_t>(s.nsuper), 0);
+  // The single-dgemm update also fills the upper triangle of its top block:
+  // size the buffer for the full ndrow2 × ndrow1 (CHOLMOD's maxcsize counts it).
   s.c.assign(std::max<std::size_t>(s.L->maxcsize, 1), 0.0);
+  s.inv_offset.assign(static_cast<std::size_t>(s.nsuper), kNoInverse);
+  std::size_t inv_size = 0;
+  std::size_t tmp_size = static_cast<std::size_t>(8) * kInverseMaxCols;
+  for (int k = 0; k < s.nsuper; ++k) {
+    const int nscol = s.super[k + 1] - s.super[k];
+    if (nscol <= kInverseMaxCols) {
+      s.inv_offset[static_cast<std::size_t>(k)] = inv_size;
+      inv_size += static_cast<std::size_t>(nscol) * static_cast<std::size_t>(nscol);
+      const int nbelow = (s.pi[k + 1] - s.pi[k]) - nscol;
+      tmp_size = std::max(tmp_size, static_cast<std::size_t>(nbelow) * static_cast<std::size_t>(nscol));
+    }
+  }
+  s.inv.assign(std::max<std::size_t>(inv_size, 1), 0.0);
+  s.tmp.assign(tmp_size, 0.0);
   s.e.assign(static_cast<std::size_t>(8) * static_cast<std::size_t>(std::max(1, s.max_below)), 0.0);
 }
 
@@ -468,7 +564,60 @@ FactorStatus CholmodSolver::factorize(std::span<const double> values) noexcept {
   return status;
 }
 
-bool CholmodSolver::solve_transposed(double* bt, int ld) noexcept { return impl_->solve_in_place(bt, ld); }
+bool CholmodSolver::solve_transposed(double* bt, int ld) noexcept {
+  Impl& s = *impl_;
+  return s.solve_in_place(bt, ld, s.all_forward.data(), s.nsuper, s.all_backward.data(), s.nsuper);
+}
+
+bool CholmodSolver::solve_transposed(double* bt, int ld, const Plan& plan) noexcept {
+  return impl_->solve_in_place(bt, ld, plan.forward.data(), static_cast<int>(plan.forward.size()),
+                               plan.backward.data(), static_cast<int>(plan.backward.size()));
+}
+
+CholmodSolver::Plan CholmodSolver::plan(std::span<const int> rhs_dofs, std::span<const int> result_dofs) const {
+  const Impl& s = *impl_;
+  auto closure = [&](std::span<const int> dofs) {
+    std::vector<char> mark(static_cast<std::size_t>(s.nsuper), 0);
+    for (int dof : dofs) {
+      if (dof < 0 || dof >= s.n) throw InputError(fmt::format("CholmodSolver::plan: DOF {} out of range", dof));
+      for (int k = s.super_map[static_cast<std::size_t>(dof)]; k != kEmpty && mark[static_cast<std::size_t>(k)] == 0;
+           k = s.parent(k)) {
+        mark[static_cast<std::size_t>(k)] = 1;
+      }
+    }
+    return mark;
+  };
+  auto entries = [&](int k) {
+    return static_cast<double>(s.pi[k + 1] - s.pi[k]) * static_cast<double>(s.super[k + 1] - s.super[k]);
+  };
+  double total = 0.0;
+  for (int k = 0; k < s.nsuper; ++k) total += entries(k);
+  Plan p;
+  const std::vector<char> f = closure(rhs_dofs);
+  double fe = 0.0;
+  for (int k = 0; k < s.nsuper; ++k) {
+    if (f[static_cast<std::size_t>(k)] != 0) {
+      p.forward.push_back(k);
+      fe += entries(k);
+    }
+  }
+  double be = 0.0;
+  if (result_dofs.empty()) {
+    p.backward = s.all_backward;
+    be = total;
+  } else {
+    const std::vector<char> b = closure(result_dofs);
+    for (int k = s.nsuper - 1; k >= 0; --k) {
+      if (b[static_cast<std::size_t>(k)] != 0) {
+        p.backward.push_back(k);
+        be += entries(k);
+      }
+    }
+  }
+  p.forward_fraction = fe / total;
+  p.backward_fraction = be / total;
+  return p;
+}
 
 bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
   Impl& s = *impl_;
@@ -492,7 +641,7 @@ bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
       row[r] = b[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
     }
   }
-  if (!s.solve_in_place(yt, slot->ld)) return false;
+  if (!s.solve_in_place(yt, slot->ld, s.all_forward.data(), s.nsuper, s.all_backward.data(), s.nsuper)) return false;
   for (int r = 0; r < nrhs; ++r) {
     double* col = x + static_cast<std::size_t>(r) * static_cast<std::size_t>(n);
     for (int j = 0; j < n; ++j) col[j] = yt[static_cast<std::size_t>(j) * ld + static_cast<std::size_t>(r)];
@@ -506,6 +655,8 @@ void CholmodSolver::prepare_solve(int nrhs) {
   const int ld = padded_rhs_count(nrhs);
   const std::size_t e_needed = static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, s.max_below));
   if (s.e.size() < e_needed) s.e.assign(e_needed, 0.0);
+  const std::size_t tmp_needed = static_cast<std::size_t>(ld) * kInverseMaxCols;
+  if (s.tmp.size() < tmp_needed) s.tmp.assign(tmp_needed, 0.0);
   if (s.find_slot(nrhs) != nullptr) return;
   RhsSlot* slot = s.find_slot(0);
   if (slot == nullptr) {

@@ -12,6 +12,7 @@ const Blas& blas() {
     r.dsyrk = reinterpret_cast<DsyrkFn>(dlsym(RTLD_DEFAULT, "dsyrk_"));
     r.dpotrf = reinterpret_cast<DpotrfFn>(dlsym(RTLD_DEFAULT, "dpotrf_"));
     r.dpotrs = reinterpret_cast<DpotrsFn>(dlsym(RTLD_DEFAULT, "dpotrs_"));
+    r.dtrtri = reinterpret_cast<DtrtriFn>(dlsym(RTLD_DEFAULT, "dtrtri_"));
     return r;
   }();
   return b;

@@ -17,6 +17,7 @@ using DtrsmFn = void (*)(const char*, const char*, const char*, const char*, con
 using DsyrkFn = void (*)(const char*, const char*, const int*, const int*, const double*, const double*, const int*,
                          const double*, double*, const int*, std::size_t, std::size_t);
 using DpotrfFn = void (*)(const char*, const int*, double*, const int*, int*, std::size_t);
+using DtrtriFn = void (*)(const char*, const char*, const int*, double*, const int*, int*, std::size_t, std::size_t);
 using DpotrsFn = void (*)(const char*, const int*, const int*, const double*, const int*, double*, const int*, int*,
                           std::size_t);
 
@@ -26,8 +27,10 @@ struct Blas {
   DsyrkFn dsyrk = nullptr;
   DpotrfFn dpotrf = nullptr;
   DpotrsFn dpotrs = nullptr;
+  DtrtriFn dtrtri = nullptr;
   [[nodiscard]] bool complete() const {
-    return dgemm != nullptr && dtrsm != nullptr && dsyrk != nullptr && dpotrf != nullptr && dpotrs != nullptr;
+    return dgemm != nullptr && dtrsm != nullptr && dsyrk != nullptr && dpotrf != nullptr && dpotrs != nullptr &&
+           dtrtri != nullptr;
   }
 };
 

@@ -93,12 +93,17 @@ OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<in
   int ok = 0;
   if (which == Ordering::kMetis) {
     ok = cholmod_metis(&node_graph.view, nullptr, 0, 1, perm.data(), c);
+  } else if (which == Ordering::kNestedDissection) {
+    std::vector<int> cparent(static_cast<std::size_t>(n));
+    std::vector<int> cmember(static_cast<std::size_t>(n));
+    ok = cholmod_nested_dissection(&node_graph.view, nullptr, 0, perm.data(), cparent.data(), cmember.data(), c) >= 0;
   } else {
     ok = cholmod_amd(&node_graph.view, nullptr, 0, perm.data(), c);
   }
-  if (!ok) {
+  if (!ok || c->status < CHOLMOD_OK) {
     throw InputError(fmt::format("{}: CHOLMOD {} ordering failed (status {})", source,
-                                 which == Ordering::kMetis ? "METIS" : "AMD", c->status));
+                                 which == Ordering::kMetis ? "METIS" : which == Ordering::kAmd ? "AMD" : "NESDIS",
+                                 c->status));
   }
 
   Pattern dof_graph;
@@ -241,7 +246,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
   // Fill-reducing ordering.
   OrderingResult best;
   const std::vector<Ordering> candidates =
-      options.ordering == Ordering::kAuto ? std::vector<Ordering>{Ordering::kAmd, Ordering::kMetis}
+      options.ordering == Ordering::kAuto
+          ? std::vector<Ordering>{Ordering::kAmd, Ordering::kMetis, Ordering::kNestedDissection}
                                           : std::vector<Ordering>{options.ordering};
   for (Ordering o : candidates) {
     OrderingResult r = analyse_ordering(o, adj, source);

@@ -41,6 +41,7 @@
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <vector>
 
 namespace softgrasp::fem {
 
@@ -91,6 +92,25 @@ class CholmodSolver {
   /// multiple of 8; rows nrhs..ld−1 must be zero (or anything, if the caller
   /// ignores them). The fastest layout; allocation-free.
   [[nodiscard]] bool solve_transposed(double* bt, int ld) noexcept;
+
+  /// The supernodes a transposed solve has to visit when the right-hand
+  /// sides are non-zero only at `rhs_dofs` (forward substitution: their
+  /// supernodes and all their elimination-tree ancestors) and the solution is
+  /// needed only at `result_dofs` (backward substitution: their supernodes
+  /// and ancestors). An empty `result_dofs` means every DOF. Setup only.
+  struct Plan {
+    std::vector<int> forward;   // ascending
+    std::vector<int> backward;  // descending
+    /// Fraction of L's entries the plan visits, forward and backward.
+    double forward_fraction = 1.0;
+    double backward_fraction = 1.0;
+  };
+  [[nodiscard]] Plan plan(std::span<const int> rhs_dofs, std::span<const int> result_dofs) const;
+
+  /// solve_transposed() restricted to a plan: exact at the plan's result
+  /// DOFs provided the right-hand sides vanish outside its rhs DOFs; other
+  /// entries of bt are left meaningless. Allocation-free.
+  [[nodiscard]] bool solve_transposed(double* bt, int ld, const Plan& plan) noexcept;
 
   /// The same as solve() through cholmod_solve2 (allocates; for tests).
   [[nodiscard]] bool solve_with_cholmod(const double* b, double* x, int nrhs);

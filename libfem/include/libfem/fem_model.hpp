@@ -31,10 +31,15 @@ namespace softgrasp::fem {
 
 /// Fill-reducing ordering of the free nodes.
 enum class Ordering {
-  /// Both AMD and METIS; keep the one with fewer factorisation flops.
+  /// All of the below; keep the one with the fewest factorisation flops.
   kAuto,
+  /// Approximate minimum degree (cholmod_amd).
   kAmd,
+  /// METIS_NodeND (cholmod_metis).
   kMetis,
+  /// CHOLMOD's nested dissection: METIS node bisection recursively, then
+  /// constrained minimum degree (cholmod_nested_dissection).
+  kNestedDissection,
 };
 
 struct ModelOptions {

@@ -51,7 +51,7 @@ namespace softgrasp::planner {
 
 struct ControllerSettings {
   /// Largest grasp motion per step and axis (m), |Δδ_g,i| ≤ step_bound;
-  /// 0: a quarter of the mesh's mean edge length (4 mm on the liver).
+  /// 0: a quarter of the mesh's mean edge length (5 mm on the liver).
   double step_bound = 0.0;
   /// ρ, the weight of ‖Δδ_g‖² (dimensionless: J is). Damps steps along
   /// directions J barely sees; no bias at the fixed point (it penalises the

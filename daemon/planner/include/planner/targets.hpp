@@ -95,10 +95,12 @@ struct CloudTargetOptions {
   CloudReadOptions read;
   /// Applied to the cloud first (camera → mesh frame extrinsics).
   Eigen::Isometry3d cloud_to_mesh = Eigen::Isometry3d::Identity();
-  /// Rigid ICP onto the current surface before registration. Off by default:
-  /// a cloud already in the mesh frame would be shifted to absorb part of
-  /// the deformation. When on, a trimmed ICP is advisable (the deformed
-  /// region has no rigid match): see `icp.trim_fraction`.
+  /// Rigid ICP of the (deformed) cloud onto the current surface before
+  /// registration. Off by default: the deformation biases the pose (on the
+  /// shipped liver target ≈ 1.3 mm / 0.9° even with 30 % trimming, ≈ 15 %
+  /// feature error instead of ≈ 5 %), and registration cannot undo a pose
+  /// error near the fixed region. Prefer calibrating cloud_to_mesh once by
+  /// icp_to_surface() on a cloud of the organ at rest (docs/targets.md).
   bool align = false;
   IcpOptions icp = [] {
     IcpOptions o;
