@@ -16,13 +16,22 @@ mkdir -p out
 echo "== mesh ==================================================================="
 "$softgrasp" mesh-info config/scenes/liver.msh
 
-# Node 284 is the tip of the left lobe, the free end farthest from the fixed
-# patch; 2 N upward lifts it by ~27 mm (a large deformation for a 0.2 m organ).
+# The shipped target (config/targets/README.md): eight key points of the
+# liver as a forward Neo-Hookean solve left them under 2 N on the tip of the
+# left lobe. The planner should find where to grasp to reproduce that shape.
+target=config/targets/liver_lift_keypoints.csv
+
 echo
-echo "== forward solve, corotational (the controller's model) ==================="
-"$softgrasp" solve --scene "$scene" --load 284:0,0,2 --out out/liver_corotational.vtu \
-  --csv out/liver_corotational.csv
+echo "== plan: where to grasp (inverse FEM + exact selection) ==================="
+"$softgrasp" plan --scene "$scene" --target-keypoints "$target" | tee out/plan.txt
+grasp=$("$softgrasp" plan --scene "$scene" --target-keypoints "$target" --json |
+  python3 -c 'import json,sys; print(",".join(map(str, json.load(sys.stdin)["grasp_nodes"])))')
+
 echo
-echo "== forward solve, Neo-Hookean (the simulator's ground truth) =============="
+echo "== simulate: closed-loop control from grasp $grasp on a Neo-Hookean world =="
+"$softgrasp" simulate --scene "$scene" --target-keypoints "$target" --grasp "$grasp" | tee out/simulate.txt
+
+echo
+echo "== forward solve of the same load, written for ParaView ===================="
 "$softgrasp" solve --scene "$scene" --load 284:0,0,2 --material neohookean \
   --out out/liver_neohookean.vtu --csv out/liver_neohookean.csv

@@ -39,6 +39,8 @@ struct CaseSpec {
   int nx = 0, ny = 0, nz = 0;
   Ordering ordering = Ordering::kAuto;
   NumericFactorization numeric = NumericFactorization::kSoftgrasp;
+  int grasps = kCandidates;
+  bool full_response = true;
 };
 
 struct Fixture {
@@ -62,7 +64,8 @@ TetMesh load_mesh(const CaseSpec& spec, std::vector<Index>& fixed) {
 Fixture& fixture(const CaseSpec& spec) {
   static std::map<std::string, Fixture> cache;
   const std::string key = spec.name + "/" + std::to_string(static_cast<int>(spec.ordering)) + "/" +
-                          std::to_string(static_cast<int>(spec.numeric));
+                          std::to_string(static_cast<int>(spec.numeric)) + "/" + std::to_string(spec.grasps) + "/" +
+                          std::to_string(static_cast<int>(spec.full_response));
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   std::vector<Index> fixed;
@@ -86,11 +89,11 @@ Fixture& fixture(const CaseSpec& spec) {
   const std::vector<Index> feat = farthest_point_sampling(model.mesh().nodes, rest_pool, kFeatures);
   std::vector<ConstraintPoint> grasps;
   std::vector<ConstraintPoint> features;
-  for (Index n : cand) grasps.push_back(ConstraintPoint::at_node(n));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(spec.grasps); ++k) grasps.push_back(ConstraintPoint::at_node(cand[k]));
   for (Index n : feat) features.push_back(ConstraintPoint::at_node(n));
-  f.compliance = std::make_unique<Compliance>(model, *f.ws, features, grasps);
-  // A deformed state: lift the first candidate by 5 × 4 mm through eq. 9.
-  Eigen::VectorXd dd = Eigen::VectorXd::Zero(3 * kCandidates);
+  f.compliance = std::make_unique<Compliance>(model, *f.ws, features, grasps, ComplianceOptions{spec.full_response});
+  // A deformed state: lift the first grasp point by 5 × 4 mm through eq. 9.
+  Eigen::VectorXd dd = Eigen::VectorXd::Zero(3 * spec.grasps);
   dd[2] = 4e-3;
   for (int k = 0; k < 5; ++k) {
     if (control_step(model, *f.ws, *f.compliance) != StepStatus::kOk) std::abort();
@@ -146,6 +149,24 @@ void bm_solves(benchmark::State& state, const CaseSpec& spec) {
                                                benchmark::Counter::kIsIterationInvariantRate);
 }
 
+// The same 60 solves through cholmod_solve2 (allocates per call), for comparison.
+void bm_solves_cholmod(benchmark::State& state, const CaseSpec& spec) {
+  Fixture& f = fixture(spec);
+  (void)assemble(*f.model, *f.ws, true);
+  (void)factorize(*f.model, *f.ws);
+  const int n = f.model->num_dofs();
+  const int nrhs = 3 * kCandidates;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, nrhs);
+  Eigen::MatrixXd X(n, nrhs);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(f.ws->solver().solve_with_cholmod(B.data(), X.data(), nrhs));
+    benchmark::ClobberMemory();
+  }
+  set_common_counters(state, f);
+  state.counters["flops"] = benchmark::Counter(4.0 * f.ws->solver().nnz_l() * nrhs,
+                                               benchmark::Counter::kIsIterationInvariantRate);
+}
+
 void bm_compliance(benchmark::State& state, const CaseSpec& spec) {
   Fixture& f = fixture(spec);
   (void)assemble(*f.model, *f.ws, true);
@@ -164,9 +185,10 @@ void bm_control_step(benchmark::State& state, const CaseSpec& spec) {
     benchmark::ClobberMemory();
   }
   set_common_counters(state, f);
-  state.counters["flops"] =
-      benchmark::Counter(f.ws->solver().factor_flops() + 4.0 * f.ws->solver().nnz_l() * 64.0,
-                         benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] = benchmark::Counter(
+      f.ws->solver().factor_flops() + 4.0 * f.ws->solver().nnz_l() * padded_rhs_count(3 * spec.grasps),
+      benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["n_g"] = spec.grasps;
 }
 
 // CHOLMOD's simplicial LLᵀ on the same matrix (cholmod_factorize; allocates),
@@ -226,6 +248,7 @@ int register_all() {
         ->ReportAggregatesOnly(true)
         ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
   };
+  // The parts and the whole kernel (n_g = 20 candidates, n_f = 75 features).
   for (const CaseSpec& c : cases()) {
     reg("assembly/" + c.name, bm_assembly, c);
     reg("factorize/" + c.name, bm_factorize, c);
@@ -233,15 +256,29 @@ int register_all() {
     reg("compliance_W_J/" + c.name, bm_compliance, c);
     reg("control_step/" + c.name, bm_control_step, c);
   }
+  // Variants of the kernel: backward solve restricted to W's rows (planning),
+  // and the control phase with 2 grasp points.
   for (const CaseSpec& c : cases()) {
-    reg("factorize_simplicial/" + c.name, bm_factorize_simplicial, c);
+    CaseSpec partial = c;
+    partial.full_response = false;
+    reg("control_step_partial/" + c.name, bm_control_step, partial);
+    CaseSpec two = c;
+    two.grasps = 2;
+    reg("control_step_2_grasps/" + c.name, bm_control_step, two);
+  }
+  // Alternatives measured to choose: CHOLMOD's own numeric factorisation and
+  // solve, simplicial LLᵀ, each ordering alone.
+  for (const CaseSpec& c : cases()) {
     CaseSpec cm = c;
     cm.numeric = NumericFactorization::kCholmod;
     reg("factorize_cholmod_numeric/" + c.name, bm_factorize, cm);
-    for (Ordering o : {Ordering::kAmd, Ordering::kMetis}) {
+    reg("solves_3ng_cholmod_solve2/" + c.name, bm_solves_cholmod, c);
+    if (c.name != "box_48552") reg("factorize_simplicial/" + c.name, bm_factorize_simplicial, c);
+    for (Ordering o : {Ordering::kAmd, Ordering::kMetis, Ordering::kNestedDissection}) {
       CaseSpec s = c;
       s.ordering = o;
-      reg(std::string("factorize_") + (o == Ordering::kAmd ? "amd/" : "metis/") + c.name, bm_factorize, s);
+      const char* tag = o == Ordering::kAmd ? "amd" : o == Ordering::kMetis ? "metis" : "nesdis";
+      reg(std::string("factorize_") + tag + "/" + c.name, bm_factorize, s);
     }
   }
   std::printf("OpenBLAS: %s (parallel build: %d); CHOLMOD and OpenBLAS limited to the calling thread\n",

@@ -181,6 +181,7 @@ struct CholmodSolver::Impl {
   // Numeric factorisation workspace.
   std::vector<int> super_map;  // column -> supernode
   std::vector<int> map;        // row -> local row in the current supernode
+  std::vector<int> relmap;     // rows of a descendant update -> rows of the supernode
   std::vector<int> head;       // supernode -> first descendant waiting to update it
   std::vector<int> next;       // descendant linked list
   std::vector<int> lpos;       // descendant -> offset of its next row to apply
@@ -279,10 +280,18 @@ FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
                   &ndrow2, 1, 1);
         }
       }
+      // Scatter-subtract through the relative map (row of d -> row of s).
+      int* rel = relmap.data();
+      for (int i = 0; i < ndrow2; ++i) rel[i] = map[static_cast<std::size_t>(ls[pdi1 + i])];
       for (int j = 0; j < ndrow1; ++j) {
         double* col = block + static_cast<std::size_t>(ls[pdi1 + j] - k1) * static_cast<std::size_t>(nsrow);
         const double* cj = cbuf + static_cast<std::size_t>(j) * static_cast<std::size_t>(ndrow2);
-        for (int i = j; i < ndrow2; ++i) col[map[static_cast<std::size_t>(ls[pdi1 + i])]] -= cj[i];
+        if (rel[ndrow2 - 1] - rel[j] == ndrow2 - 1 - j) {  // contiguous rows: a plain vector update
+          double* dst = col + rel[j];
+          for (int i = j; i < ndrow2; ++i) dst[i - j] -= cj[i];
+        } else {
+          for (int i = j; i < ndrow2; ++i) col[rel[i]] -= cj[i];
+        }
       }
       // d next updates the supernode of its first row past k2.
       lpos[static_cast<std::size_t>(d)] = pdi2 - pdi;
@@ -523,6 +532,7 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
     s.all_backward[static_cast<std::size_t>(k)] = s.nsuper - 1 - k;
   }
   s.map.assign(static_cast<std::size_t>(n), 0);
+  s.relmap.assign(static_cast<std::size_t>(n), 0);
   s.head.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
   s.next.assign(static_cast<std::size_t>(s.nsuper), kEmpty);
   s.lpos.assign(static_cast<std::size_t>(s.nsuper), 0);

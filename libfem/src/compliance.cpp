@@ -71,8 +71,8 @@ void point_positions(const std::vector<ConstraintPoint>& points, const Eigen::Ma
 }  // namespace
 
 Compliance::Compliance(const Model& model, Workspace& ws, std::vector<ConstraintPoint> features,
-                       std::vector<ConstraintPoint> grasps)
-    : model_(&model), features_(std::move(features)), grasps_(std::move(grasps)) {
+                       std::vector<ConstraintPoint> grasps, const ComplianceOptions& options)
+    : model_(&model), features_(std::move(features)), grasps_(std::move(grasps)), options_(options) {
   if (&ws.model() != &model) throw InputError("Compliance: the workspace belongs to another model");
   if (grasps_.empty()) throw InputError("Compliance: at least one grasp point is needed");
   check_points(model, features_, "feature", false);
@@ -98,6 +98,26 @@ Compliance::Compliance(const Model& model, Workspace& ws, std::vector<Constraint
   delta_x_ = Eigen::VectorXd::Zero(n);
   if (!detail::blas().complete()) throw InputError("Compliance: BLAS/LAPACK not found in the process");
   ws.solver().prepare_solve(static_cast<int>(ng));
+  // Which supernodes the solves visit: the right-hand sides live at the grasp
+  // DOFs only, so the forward substitution can skip everything that is not
+  // an elimination-tree ancestor of one of them (exactly: Y is zero there).
+  std::vector<int> rhs_dofs;
+  for (const RhsEntry& e : rhs_entries_) rhs_dofs.push_back(e.dof);
+  std::vector<int> result_dofs;
+  if (!options_.full_response) {
+    for (const auto* set : {&grasps_, &features_}) {
+      for (const ConstraintPoint& p : *set) {
+        for (std::size_t k = 0; k < 3; ++k) {
+          if (p.nodes[k] < 0 || p.weights[k] == 0.0 || model.dof(p.nodes[k]) < 0) continue;
+          for (int d = 0; d < 3; ++d) result_dofs.push_back(model.dof(p.nodes[k]) + d);
+        }
+      }
+    }
+    update_plan_ = ws.solver().plan(rhs_dofs, {});
+    update_rhs_t_ = Eigen::MatrixXd::Zero(padded_rhs_count(1), n);
+    ws.solver().prepare_solve(1);
+  }
+  plan_ = ws.solver().plan(rhs_dofs, result_dofs);
 }
 
 StepStatus Compliance::compute(const Model& model, Workspace& ws) noexcept {
@@ -107,7 +127,7 @@ StepStatus Compliance::compute(const Model& model, Workspace& ws) noexcept {
   // Bᵀ = H_g (padded rows stay zero), solved in place into Xᵀ.
   response_t_.setZero();
   for (const RhsEntry& e : rhs_entries_) response_t_(e.row, e.dof) += e.weight;
-  if (!ws.solver().solve_transposed(response_t_.data(), static_cast<int>(response_t_.rows()))) {
+  if (!ws.solver().solve_transposed(response_t_.data(), static_cast<int>(response_t_.rows()), plan_)) {
     return StepStatus::kSolveFailed;
   }
   gather_rows(model, grasps_, response_t_, w_gg_);
@@ -149,9 +169,7 @@ StepStatus Compliance::apply_force_increment(const Model& model, Workspace& ws,
   if (delta_lambda.size() != delta_lambda_.size()) return StepStatus::kInvalidArgument;
   if (!valid_) return StepStatus::kFactorizationFailed;
   delta_lambda_ = delta_lambda;
-  delta_x_.noalias() = response_t_.topRows(delta_lambda_.size()).transpose() * delta_lambda_;
-  scatter_add_free(model, delta_x_, 1.0, ws.positions());
-  return StepStatus::kOk;
+  return apply_current_increment(model, ws);
 }
 
 StepStatus Compliance::apply_grasp_displacement(const Model& model, Workspace& ws,
@@ -160,7 +178,21 @@ StepStatus Compliance::apply_grasp_displacement(const Model& model, Workspace& w
   if (delta_grasp.size() != delta_lambda_.size()) return StepStatus::kInvalidArgument;
   const StepStatus s = solve_grasp_compliance(delta_grasp, delta_lambda_);
   if (s != StepStatus::kOk) return s;
-  delta_x_.noalias() = response_t_.topRows(delta_lambda_.size()).transpose() * delta_lambda_;
+  return apply_current_increment(model, ws);
+}
+
+// x ← x + K⁻¹ H_gᵀ Δλ with the Δλ in delta_lambda_.
+StepStatus Compliance::apply_current_increment(const Model& model, Workspace& ws) noexcept {
+  if (options_.full_response) {
+    delta_x_.noalias() = response_t_.topRows(delta_lambda_.size()).transpose() * delta_lambda_;
+  } else {
+    update_rhs_t_.setZero();
+    for (const RhsEntry& e : rhs_entries_) update_rhs_t_(0, e.dof) += e.weight * delta_lambda_[e.row];
+    if (!ws.solver().solve_transposed(update_rhs_t_.data(), static_cast<int>(update_rhs_t_.rows()), update_plan_)) {
+      return StepStatus::kSolveFailed;
+    }
+    delta_x_ = update_rhs_t_.row(0).transpose();
+  }
   scatter_add_free(model, delta_x_, 1.0, ws.positions());
   return StepStatus::kOk;
 }

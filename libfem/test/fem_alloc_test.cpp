@@ -40,15 +40,20 @@ Scene box_scene() {
   return s;
 }
 
-class FemAllocation : public ::testing::TestWithParam<MaterialModel> {};
+struct AllocCase {
+  MaterialModel law;
+  bool full_response;
+};
+
+class FemAllocation : public ::testing::TestWithParam<AllocCase> {};
 
 TEST_P(FemAllocation, ControlStepAndUpdateAllocateNothing) {
   const Scene s = box_scene();
   MaterialParams m;
-  m.model = GetParam();
+  m.model = GetParam().law;
   const Model model(s.mesh, m, s.fixed);
   Workspace ws(model);
-  Compliance c(model, ws, s.features, s.grasps);
+  Compliance c(model, ws, s.features, s.grasps, {GetParam().full_response});
   ASSERT_EQ(control_step(model, ws, c), StepStatus::kOk);  // (setup is allowed to allocate)
   Eigen::VectorXd dd = Eigen::VectorXd::Zero(3 * c.num_grasps());
   dd[2] = 1e-3;
@@ -93,9 +98,13 @@ TEST_P(FemAllocation, ControlStepAndUpdateAllocateNothing) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Fem, FemAllocation,
-                         ::testing::Values(MaterialModel::kLinear, MaterialModel::kCorotational,
-                                           MaterialModel::kNeoHookean),
-                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+                         ::testing::Values(AllocCase{MaterialModel::kLinear, true},
+                                           AllocCase{MaterialModel::kCorotational, true},
+                                           AllocCase{MaterialModel::kCorotational, false},
+                                           AllocCase{MaterialModel::kNeoHookean, true}),
+                         [](const ::testing::TestParamInfo<AllocCase>& p) {
+                           return std::string(to_string(p.param.law)) + (p.param.full_response ? "" : "_partial");
+                         });
 
 }  // namespace
 }  // namespace softgrasp::fem

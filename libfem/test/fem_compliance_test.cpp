@@ -193,6 +193,32 @@ TEST(FemCompliance, Eq9UpdateEqualsALinearSolveWithGraspForces) {
   EXPECT_EQ(c.apply_force_increment(model, ws, Eigen::VectorXd::Zero(3)), StepStatus::kInvalidArgument);
 }
 
+// Restricting the backward solve to what W needs changes nothing in W, J or
+// the eq. 9 update (which then solves on its own).
+TEST(FemCompliance, PartialResponseGivesTheSameResults) {
+  const Box box;
+  const Model model(box.mesh, material(MaterialModel::kCorotational), box.fixed);
+  Workspace ws(model);
+  const auto features = box.points(box.feature_nodes);
+  const auto grasps = box.points(box.grasp_nodes);
+  Compliance full(model, ws, features, grasps);
+  Compliance partial(model, ws, features, grasps, {false});
+  ASSERT_EQ(control_step(model, ws, full), StepStatus::kOk);
+  ASSERT_EQ(partial.compute(model, ws), StepStatus::kOk);
+  EXPECT_LT((full.w_gg() - partial.w_gg()).norm(), 1e-13 * full.w_gg().norm());
+  EXPECT_LT((full.w_fg() - partial.w_fg()).norm(), 1e-13 * full.w_fg().norm());
+  EXPECT_LT((full.jacobian() - partial.jacobian()).norm(), 1e-12 * full.jacobian().norm());
+  Eigen::VectorXd dd(6);
+  dd << 1e-3, -2e-3, 3e-3, 0.0, 1e-3, -1e-3;
+  const Eigen::Matrix3Xd x0 = ws.positions();
+  ASSERT_EQ(full.apply_grasp_displacement(model, ws, dd), StepStatus::kOk);
+  const Eigen::Matrix3Xd x_full = ws.positions();
+  ws.positions() = x0;
+  ASSERT_EQ(partial.apply_grasp_displacement(model, ws, dd), StepStatus::kOk);
+  EXPECT_LT((ws.positions() - x_full).norm(), 1e-12 * (x_full - x0).norm());
+  EXPECT_GT((x_full - x0).norm(), 0.0);
+}
+
 TEST(FemCompliance, SetupRejectsGraspsOnFixedNodesAndBadPoints) {
   const Box box;
   const Model model(box.mesh, material(MaterialModel::kCorotational), box.fixed);

@@ -73,7 +73,8 @@ void BM_Registration10k(benchmark::State& state) {
   state.counters["chamfer_before_mm"] = 1e3 * r.chamfer_before.distance;
   state.counters["chamfer_after_mm"] = 1e3 * r.chamfer_after.distance;
   state.counters["feature_err_max_mm"] = 1e3 * worst;
-  state.counters["feature_err_rms_mm"] = 1e3 * std::sqrt(sq / static_cast<double>(f.scene.feature_nodes.size()));
+  state.counters["feature_err_rms_mm"] =
+      1e3 * std::sqrt(sq / static_cast<double>(f.scene.feature_nodes.size()));
   state.counters["feature_disp_max_mm"] = 1e3 * largest;
 }
 BENCHMARK(BM_Registration10k)->Unit(benchmark::kMillisecond);
@@ -121,10 +122,11 @@ BENCHMARK(BM_ChamferToSurface10k)->Unit(benchmark::kMicrosecond);
 
 void BM_IcpToSurface10k(benchmark::State& state) {
   const Fixture& f = fixture();
-  const Eigen::Matrix3Xd rest_cloud =
-      surface_point_positions(sample_surface_points(f.scene.surface, f.scene.mesh.nodes, 10000, 3), f.scene.mesh.nodes);
+  const Eigen::Matrix3Xd rest_cloud = surface_point_positions(
+      sample_surface_points(f.scene.surface, f.scene.mesh.nodes, 10000, 3), f.scene.mesh.nodes);
   Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-  motion.linear() = Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  motion.linear() =
+      Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   motion.translation() = Eigen::Vector3d(0.01, 0.0, 0.0);
   const Eigen::Matrix3Xd moved = transformed(rest_cloud, motion);
   IcpResult r;

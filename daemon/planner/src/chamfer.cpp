@@ -45,7 +45,8 @@ ChamferResult chamfer_distance(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd
 
 ChamferResult chamfer_to_surface(const KdTree& cloud, const SurfaceLocator& surface,
                                  std::span<const fem::Index> surface_nodes, const Eigen::Matrix3Xd& x) {
-  if (cloud.size() == 0 || surface_nodes.empty()) throw TargetError("chamfer_to_surface: the cloud or surface is empty");
+  if (cloud.size() == 0 || surface_nodes.empty())
+    throw TargetError("chamfer_to_surface: the cloud or surface is empty");
   double sum = 0.0;
   double worst = 0.0;
   const auto& pts = cloud.points();

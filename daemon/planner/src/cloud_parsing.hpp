@@ -78,8 +78,8 @@ class PointSink {
         return;
       }
       fail(source_, where(),
-           fmt::format("non-finite coordinate ({}, {}, {}); use NonFinitePolicy::kDrop to skip such points", x, y,
-                       z));
+           fmt::format("non-finite coordinate ({}, {}, {}); use NonFinitePolicy::kDrop to skip such points",
+                       x, y, z));
     }
     coords_.push_back(x);
     coords_.push_back(y);
@@ -95,9 +95,12 @@ class PointSink {
   std::size_t dropped_ = 0;
 };
 
-[[nodiscard]] PointCloud parse_ply(std::string_view bytes, std::string_view source, const CloudReadOptions& options);
-[[nodiscard]] PointCloud parse_pcd(std::string_view bytes, std::string_view source, const CloudReadOptions& options);
-[[nodiscard]] PointCloud parse_xyz(std::string_view bytes, std::string_view source, const CloudReadOptions& options);
+[[nodiscard]] PointCloud parse_ply(std::string_view bytes, std::string_view source,
+                                   const CloudReadOptions& options);
+[[nodiscard]] PointCloud parse_pcd(std::string_view bytes, std::string_view source,
+                                   const CloudReadOptions& options);
+[[nodiscard]] PointCloud parse_xyz(std::string_view bytes, std::string_view source,
+                                   const CloudReadOptions& options);
 
 [[nodiscard]] std::string encode_ply(const Eigen::Matrix3Xd& points, const CloudWriteOptions& options);
 [[nodiscard]] std::string encode_pcd(const Eigen::Matrix3Xd& points, const CloudWriteOptions& options);

@@ -14,16 +14,17 @@ namespace {
 
 // Rejects a cloud that cannot be of this organ in this frame: silently
 // registering it would produce a target, and a plan, for nothing real.
-void check_plausible(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& current, const CloudTargetOptions& o,
-                     std::string_view source, std::string_view stage) {
+void check_plausible(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& current,
+                     const CloudTargetOptions& o, std::string_view source, std::string_view stage) {
   const Aabb mesh_box = bounding_box(current);
   const double diagonal = mesh_box.diagonal();
   const double offset = (centroid(points) - mesh_box.center()).norm();
   if (offset > o.max_centroid_offset * diagonal) {
-    throw TargetError(fmt::format(
-        "{}: the cloud's centroid is {:.3g} m from the mesh's centre {}, more than {} × the mesh's size ({:.3g} m): "
-        "wrong frame (cloud_to_mesh) or units (millimetres instead of metres)?",
-        source, offset, stage, o.max_centroid_offset, diagonal));
+    throw TargetError(
+        fmt::format("{}: the cloud's centroid is {:.3g} m from the mesh's centre {}, more than {} × the "
+                    "mesh's size ({:.3g} m): "
+                    "wrong frame (cloud_to_mesh) or units (millimetres instead of metres)?",
+                    source, offset, stage, o.max_centroid_offset, diagonal));
   }
   const double extent = bounding_box(points).diagonal();
   if (extent > o.max_extent_ratio * diagonal) {
@@ -42,23 +43,24 @@ FeatureTarget cloud_target(const fem::Scene& scene, const fem::Model& model, con
   const std::string& source = cloud.source;
   check_cloud(cloud);
   if (scene.feature_nodes.empty()) {
-    throw TargetError(fmt::format("{}: the scene has no feature points (IOS needs 'features', e.g. {{auto: 75}})",
-                                  scene.path.string()));
+    throw TargetError(
+        fmt::format("{}: the scene has no feature points (IOS needs 'features', e.g. {{auto: 75}})",
+                    scene.path.string()));
   }
   if (model.num_nodes() != scene.mesh.num_nodes()) {
-    throw TargetError(fmt::format("{}: the model has {} nodes, the scene's mesh {}", source, model.num_nodes(),
-                                  scene.mesh.num_nodes()));
+    throw TargetError(fmt::format("{}: the model has {} nodes, the scene's mesh {}", source,
+                                  model.num_nodes(), scene.mesh.num_nodes()));
   }
   if (current.cols() != model.num_nodes() || !current.allFinite()) {
     throw TargetError(fmt::format("{}: current positions must be 3 × {} and finite (got 3 × {})", source,
                                   model.num_nodes(), current.cols()));
   }
   if (cloud.size() < options.min_points) {
-    throw TargetError(fmt::format("{}: {} point(s){}, at least {} needed for a registration", source, cloud.size(),
-                                  cloud.dropped_points > 0
-                                      ? fmt::format(" after dropping {} non-finite ones", cloud.dropped_points)
-                                      : std::string(),
-                                  options.min_points));
+    throw TargetError(fmt::format(
+        "{}: {} point(s){}, at least {} needed for a registration", source, cloud.size(),
+        cloud.dropped_points > 0 ? fmt::format(" after dropping {} non-finite ones", cloud.dropped_points)
+                                 : std::string(),
+        options.min_points));
   }
 
   FeatureTarget out;
@@ -82,11 +84,14 @@ FeatureTarget cloud_target(const fem::Scene& scene, const fem::Model& model, con
   RegistrationResult reg = register_deformable(model, scene.surface, current, points, options.registration);
   const double limit =
       options.max_chamfer_after > 0.0 ? options.max_chamfer_after : 0.05 * bounding_box(current).diagonal();
-  if (!(reg.chamfer_after.distance <= limit)) {
+  // The cloud → surface half only: it says whether the model explains the
+  // cloud, and unlike the surface → cloud half it stays small for a
+  // partial view (unseen surface is far from the cloud by design).
+  if (!(reg.chamfer_after.a_to_b <= limit)) {
     throw TargetError(fmt::format(
-        "{}: the FE model could not be fitted to the cloud: Chamfer distance {:.2f} mm after registration (limit "
-        "{:.2f} mm): {}",
-        source, 1e3 * reg.chamfer_after.distance, 1e3 * limit, reg.message));
+        "{}: the FE model could not be fitted to the cloud: mean cloud-to-surface distance {:.2f} mm after "
+        "registration (limit {:.2f} mm): {}",
+        source, 1e3 * reg.chamfer_after.a_to_b, 1e3 * limit, reg.message));
   }
   out.diagnostics.chamfer_before = reg.chamfer_before;
   out.diagnostics.chamfer_after = reg.chamfer_after;
@@ -110,7 +115,8 @@ FeatureTarget cloud_target(const fem::Scene& scene, const fem::Model& model, con
   return out;
 }
 
-FeatureTarget cloud_target(const fem::Scene& scene, const PointCloud& cloud, const CloudTargetOptions& options) {
+FeatureTarget cloud_target(const fem::Scene& scene, const PointCloud& cloud,
+                           const CloudTargetOptions& options) {
   const fem::Model model(scene.mesh, scene.material, scene.fixed_nodes);
   return cloud_target(scene, model, scene.mesh.nodes, cloud, options);
 }

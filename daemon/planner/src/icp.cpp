@@ -1,8 +1,8 @@
 #include "planner/icp.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -32,10 +32,12 @@ void check_options(const IcpOptions& o) {
     throw TargetError("IcpOptions.max_correspondence_distance: expected ≥ 0 m (0 = no limit)");
   }
   if (!(o.trim_fraction >= 0.0 && o.trim_fraction <= 0.9)) {
-    throw TargetError(fmt::format("IcpOptions.trim_fraction: expected a value in [0, 0.9], got {}", o.trim_fraction));
+    throw TargetError(
+        fmt::format("IcpOptions.trim_fraction: expected a value in [0, 0.9], got {}", o.trim_fraction));
   }
   if (!(o.huber_delta >= 0.0)) throw TargetError("IcpOptions.huber_delta: expected ≥ 0 m (0 = off)");
-  if (o.min_correspondences < 6) throw TargetError("IcpOptions.min_correspondences: expected ≥ 6 (6 unknowns)");
+  if (o.min_correspondences < 6)
+    throw TargetError("IcpOptions.min_correspondences: expected ≥ 6 (6 unknowns)");
 }
 
 void gather(const Eigen::Matrix3Xd& source, const Eigen::Isometry3d& transform, const IcpOptions& o,
@@ -50,8 +52,8 @@ void gather(const Eigen::Matrix3Xd& source, const Eigen::Isometry3d& transform, 
     pairs.push_back(pr);
   }
   if (o.trim_fraction > 0.0 && !pairs.empty()) {
-    const auto keep = static_cast<std::size_t>(
-        std::ceil((1.0 - o.trim_fraction) * static_cast<double>(pairs.size())));
+    const auto keep =
+        static_cast<std::size_t>(std::ceil((1.0 - o.trim_fraction) * static_cast<double>(pairs.size())));
     if (keep < pairs.size()) {
       std::nth_element(pairs.begin(), pairs.begin() + static_cast<std::ptrdiff_t>(keep), pairs.end(),
                        [](const Pair& a, const Pair& b) { return a.distance < b.distance; });
@@ -109,8 +111,8 @@ IcpResult run_icp(const Eigen::Matrix3Xd& source, const IcpOptions& o, const Cor
     const Eigen::Vector3d omega = x.head<3>();
     const Eigen::Vector3d t = x.tail<3>();
     const double angle = omega.norm();
-    const Eigen::Matrix3d rot =
-        angle > 0.0 ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix() : Eigen::Matrix3d::Identity();
+    const Eigen::Matrix3d rot = angle > 0.0 ? Eigen::AngleAxisd(angle, omega / angle).toRotationMatrix()
+                                            : Eigen::Matrix3d::Identity();
     Eigen::Isometry3d inc = Eigen::Isometry3d::Identity();
     inc.linear() = rot;
     inc.translation() = c + t - rot * c;
@@ -138,10 +140,11 @@ IcpResult run_icp(const Eigen::Matrix3Xd& source, const IcpOptions& o, const Cor
   result.rms_point_to_point = std::sqrt(p2p / used);
   result.rms_point_to_plane = std::sqrt(p2l / used);
   result.inlier_fraction = static_cast<double>(pairs.size()) / static_cast<double>(source.cols());
-  result.message = fmt::format("ICP {} after {} iteration(s): RMS point-to-point {:.3g} m, point-to-plane {:.3g} m, "
-                               "{:.1f} % of the points used",
-                               to_string(result.stop), result.iterations, result.rms_point_to_point,
-                               result.rms_point_to_plane, 100.0 * result.inlier_fraction);
+  result.message = fmt::format(
+      "ICP {} after {} iteration(s): RMS point-to-point {:.3g} m, point-to-plane {:.3g} m, "
+      "{:.1f} % of the points used",
+      to_string(result.stop), result.iterations, result.rms_point_to_point, result.rms_point_to_plane,
+      100.0 * result.inlier_fraction);
   return result;
 }
 
@@ -159,8 +162,8 @@ std::string_view to_string(IcpStop stop) {
   return "?";
 }
 
-IcpResult icp_to_surface(const Eigen::Matrix3Xd& source, const fem::SurfaceMesh& surface, const Eigen::Matrix3Xd& x,
-                         const IcpOptions& options) {
+IcpResult icp_to_surface(const Eigen::Matrix3Xd& source, const fem::SurfaceMesh& surface,
+                         const Eigen::Matrix3Xd& x, const IcpOptions& options) {
   if (surface.triangles.empty()) throw TargetError("ICP: the target surface has no triangles");
   const SurfaceLocator locator(surface, x);
   return run_icp(source, options, [&](const Eigen::Vector3d& p, Eigen::Vector3d& q, Eigen::Vector3d& n) {
@@ -171,16 +174,18 @@ IcpResult icp_to_surface(const Eigen::Matrix3Xd& source, const fem::SurfaceMesh&
     // one adjacent triangle would be arbitrary there).
     const bool interior = (hit.point.barycentric.array() > 0.0).all();
     const Eigen::Vector3d d = p - q;
-    n = (interior || d.norm() < 1e-12) ? locator.triangle_normal(hit.point.triangle) : Eigen::Vector3d(d.normalized());
+    n = (interior || d.norm() < 1e-12) ? locator.triangle_normal(hit.point.triangle)
+                                       : Eigen::Vector3d(d.normalized());
     return true;
   });
 }
 
-IcpResult icp_to_points(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target, const IcpOptions& options,
-                        const Eigen::Matrix3Xd& target_normals) {
+IcpResult icp_to_points(const Eigen::Matrix3Xd& source, const Eigen::Matrix3Xd& target,
+                        const IcpOptions& options, const Eigen::Matrix3Xd& target_normals) {
   if (target.cols() < 3) throw TargetError("ICP: the target cloud needs at least 3 points");
   if (target_normals.cols() != 0 && target_normals.cols() != target.cols()) {
-    throw TargetError(fmt::format("ICP: {} target normals for {} target points", target_normals.cols(), target.cols()));
+    throw TargetError(
+        fmt::format("ICP: {} target normals for {} target points", target_normals.cols(), target.cols()));
   }
   if (target_normals.cols() == 0 && options.normal_neighbours < 3) {
     throw TargetError("IcpOptions.normal_neighbours: expected ≥ 3");

@@ -1,10 +1,9 @@
 #include "planner/kd_tree.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <nanoflann.hpp>
-
 #include <algorithm>
 #include <cstdint>
+#include <nanoflann.hpp>
 
 #include "libfem/errors.hpp"
 
@@ -15,7 +14,9 @@ namespace {
 // nanoflann's dataset interface over the columns of a 3 × n matrix.
 struct MatrixAdaptor {
   const Eigen::Matrix3Xd* points;
-  [[nodiscard]] std::size_t kdtree_get_point_count() const { return static_cast<std::size_t>(points->cols()); }
+  [[nodiscard]] std::size_t kdtree_get_point_count() const {
+    return static_cast<std::size_t>(points->cols());
+  }
   [[nodiscard]] double kdtree_get_pt(std::size_t idx, std::size_t dim) const {
     return (*points)(static_cast<Eigen::Index>(dim), static_cast<Eigen::Index>(idx));
   }
@@ -25,8 +26,8 @@ struct MatrixAdaptor {
   }
 };
 
-using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, MatrixAdaptor>, MatrixAdaptor,
-                                                  3, std::uint32_t>;
+using Index = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, MatrixAdaptor>,
+                                                  MatrixAdaptor, 3, std::uint32_t>;
 
 // A k-nearest result set writing straight into the caller's Neighbor span,
 // so nearest_k() allocates nothing (nanoflann's KNNResultSet needs two
@@ -62,7 +63,9 @@ class SpanResultSet {
 
 struct KdTree::Impl {
   explicit Impl(Eigen::Matrix3Xd p)
-      : points(std::move(p)), adaptor{&points}, index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+      : points(std::move(p)),
+        adaptor{&points},
+        index(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
   Eigen::Matrix3Xd points;
   MatrixAdaptor adaptor;
   Index index;  // refers to adaptor, which refers to points: Impl never moves

@@ -20,7 +20,8 @@ std::string where_of(const KeyPoint& k, std::size_t i) {
 }
 
 std::string describe(const FeaturePoint& f, const fem::TetMesh& mesh) {
-  if (f.node >= 0) return fmt::format("surface node tag {}", mesh.node_tags[static_cast<std::size_t>(f.node)]);
+  if (f.node >= 0)
+    return fmt::format("surface node tag {}", mesh.node_tags[static_cast<std::size_t>(f.node)]);
   return fmt::format("a point of the triangle with node tags {}, {}, {}",
                      mesh.node_tags[static_cast<std::size_t>(f.surface.nodes[0])],
                      mesh.node_tags[static_cast<std::size_t>(f.surface.nodes[1])],
@@ -42,7 +43,8 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
   const fem::TetMesh& mesh = scene.mesh;
   if (options.min_key_points < 1) throw TargetError("KeyPointOptions.min_key_points: expected ≥ 1");
   if (!(options.max_surface_distance >= 0.0) || !(options.max_displacement >= 0.0)) {
-    throw TargetError("KeyPointOptions: max_surface_distance and max_displacement must be ≥ 0 (0 = automatic)");
+    throw TargetError(
+        "KeyPointOptions: max_surface_distance and max_displacement must be ≥ 0 (0 = automatic)");
   }
   if (current.cols() != mesh.num_nodes() || !current.allFinite()) {
     throw TargetError(fmt::format("{}: current positions must be 3 × {} and finite (got 3 × {})", source,
@@ -55,7 +57,8 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
         source, key_points.size(), options.min_key_points));
   }
   const double diagonal = bounding_box(current).diagonal();
-  const double max_surface = options.max_surface_distance > 0.0 ? options.max_surface_distance : 0.05 * diagonal;
+  const double max_surface =
+      options.max_surface_distance > 0.0 ? options.max_surface_distance : 0.05 * diagonal;
   const double max_motion = options.max_displacement > 0.0 ? options.max_displacement : diagonal;
   std::vector<bool> fixed(static_cast<std::size_t>(mesh.num_nodes()), false);
   for (const fem::Index n : scene.fixed_nodes) fixed[static_cast<std::size_t>(n)] = true;
@@ -76,16 +79,18 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
     const double distance = (on_surface - k.current).norm();
     if (distance > max_surface) {
       throw TargetError(fmt::format(
-          "{}: {}: key point ({:.4g}, {:.4g}, {:.4g}) m is {:.1f} mm from the tissue surface (limit {:.1f} mm): "
+          "{}: {}: key point ({:.4g}, {:.4g}, {:.4g}) m is {:.1f} mm from the tissue surface (limit {:.1f} "
+          "mm): "
           "not on the tissue, or another frame or unit (metres, mesh frame expected)?",
           source, where, k.current.x(), k.current.y(), k.current.z(), 1e3 * distance, 1e3 * max_surface));
     }
     const Eigen::Vector3d motion = k.target - k.current;
     if (motion.norm() > max_motion) {
-      throw TargetError(fmt::format(
-          "{}: {}: the key point moves {:.3g} m, more than the limit {:.3g} m (the mesh's size): a unit or frame "
-          "mistake?",
-          source, where, motion.norm(), max_motion));
+      throw TargetError(
+          fmt::format("{}: {}: the key point moves {:.3g} m, more than the limit {:.3g} m (the mesh's size): "
+                      "a unit or frame "
+                      "mistake?",
+                      source, where, motion.norm(), max_motion));
     }
     out.diagnostics.max_surface_distance = std::max(out.diagnostics.max_surface_distance, distance);
 
@@ -99,9 +104,11 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
       f.point = fem::ConstraintPoint::on_surface(hit);
       f.current = on_surface;
     }
-    f.target = options.transfer == TargetTransfer::kDisplacement ? Eigen::Vector3d(f.current + motion) : k.target;
+    f.target =
+        options.transfer == TargetTransfer::kDisplacement ? Eigen::Vector3d(f.current + motion) : k.target;
     f.lines = {k.line};
-    out.diagnostics.max_feature_offset = std::max(out.diagnostics.max_feature_offset, (f.current - k.current).norm());
+    out.diagnostics.max_feature_offset =
+        std::max(out.diagnostics.max_feature_offset, (f.current - k.current).norm());
 
     std::size_t same = out.features.size();
     for (std::size_t j = 0; j < out.features.size(); ++j) {
@@ -140,10 +147,11 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
       if (n >= 0 && g.point.weights[a] > 0.0) all_fixed = all_fixed && fixed[static_cast<std::size_t>(n)];
     }
     if (all_fixed && g.displacement().norm() > kSamePoint) {
-      throw TargetError(fmt::format(
-          "{}: line {}: the feature point ({}) is in the scene's fixed region and cannot move, but its target is "
-          "{:.2f} mm away",
-          source, lines_of(g), describe(g, mesh), 1e3 * g.displacement().norm()));
+      throw TargetError(
+          fmt::format("{}: line {}: the feature point ({}) is in the scene's fixed region and cannot move, "
+                      "but its target is "
+                      "{:.2f} mm away",
+                      source, lines_of(g), describe(g, mesh), 1e3 * g.displacement().norm()));
     }
   }
   out.diagnostics.elapsed_ms =
@@ -151,8 +159,8 @@ FeatureTarget key_point_target(const fem::Scene& scene, const Eigen::Matrix3Xd& 
   return out;
 }
 
-FeatureTarget key_point_target(const fem::Scene& scene, std::span<const KeyPoint> key_points, std::string_view source,
-                               const KeyPointOptions& options) {
+FeatureTarget key_point_target(const fem::Scene& scene, std::span<const KeyPoint> key_points,
+                               std::string_view source, const KeyPointOptions& options) {
   return key_point_target(scene, scene.mesh.nodes, key_points, source, options);
 }
 

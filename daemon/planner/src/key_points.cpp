@@ -22,8 +22,8 @@ std::vector<std::string_view> split_commas(std::string_view line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    out.push_back(detail::trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos
-                                                                                  : comma - start)));
+    out.push_back(detail::trim(
+        line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -46,7 +46,8 @@ std::vector<KeyPoint> parse_key_points(std::string_view text, std::string_view s
     if (!have_header) {
       bool ok = fields.size() == kColumns.size();
       for (std::size_t i = 0; ok && i < fields.size(); ++i) ok = detail::to_lower(fields[i]) == kColumns[i];
-      if (!ok) detail::fail(source, where, fmt::format("expected the header 'x,y,z,tx,ty,tz', got '{}'", stripped));
+      if (!ok)
+        detail::fail(source, where, fmt::format("expected the header 'x,y,z,tx,ty,tz', got '{}'", stripped));
       have_header = true;
       continue;
     }
@@ -57,10 +58,12 @@ std::vector<KeyPoint> parse_key_points(std::string_view text, std::string_view s
     std::array<double, 6> v{};
     for (std::size_t i = 0; i < kColumns.size(); ++i) {
       if (!detail::parse_double(fields[i], v[i])) {
-        detail::fail(source, where, fmt::format("column '{}': expected a number, got '{}'", kColumns[i], fields[i]));
+        detail::fail(source, where,
+                     fmt::format("column '{}': expected a number, got '{}'", kColumns[i], fields[i]));
       }
       if (!std::isfinite(v[i])) {
-        detail::fail(source, where, fmt::format("column '{}': non-finite value '{}'", kColumns[i], fields[i]));
+        detail::fail(source, where,
+                     fmt::format("column '{}': non-finite value '{}'", kColumns[i], fields[i]));
       }
     }
     out.push_back({{v[0], v[1], v[2]}, {v[3], v[4], v[5]}, cursor.line_number()});

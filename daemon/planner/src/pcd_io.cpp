@@ -78,8 +78,9 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
     };
     if (key == "version") {
       if (tokens.size() != 2 || (tokens[1] != "0.7" && tokens[1] != ".7")) {
-        fail(source, where, fmt::format("unsupported PCD version '{}' (only v0.7 is read)",
-                                        tokens.size() > 1 ? tokens[1] : std::string_view()));
+        fail(source, where,
+             fmt::format("unsupported PCD version '{}' (only v0.7 is read)",
+                         tokens.size() > 1 ? tokens[1] : std::string_view()));
       }
       have_version = true;
     } else if (key == "fields") {
@@ -151,7 +152,8 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
   }
   if (counts.empty()) counts.assign(header.fields.size(), 1);  // COUNT is optional
   if (counts.size() != header.fields.size()) {
-    fail(source, "header", fmt::format("COUNT has {} entries, FIELDS {}", counts.size(), header.fields.size()));
+    fail(source, "header",
+         fmt::format("COUNT has {} entries, FIELDS {}", counts.size(), header.fields.size()));
   }
   for (std::size_t i = 0; i < header.fields.size(); ++i) {
     PcdField& f = header.fields[i];
@@ -169,8 +171,9 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
     if (!idx) fail(source, fields_where, fmt::format("FIELDS has no '{}'", kAxes[a]));
     const PcdField& f = header.fields[*idx];
     if (f.type != 'F' || (f.size != 4 && f.size != 8) || f.count != 1) {
-      fail(source, "header", fmt::format("field '{}' must be TYPE F, SIZE 4 or 8, COUNT 1 (got {} {} {})", kAxes[a],
-                                         f.type, f.size, f.count));
+      fail(source, "header",
+           fmt::format("field '{}' must be TYPE F, SIZE 4 or 8, COUNT 1 (got {} {} {})", kAxes[a], f.type,
+                       f.size, f.count));
     }
     header.xyz[a] = *idx;
   }
@@ -178,7 +181,8 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
   if (!height) height = 1;
   const std::size_t grid = *width * *height;
   if (points && *points != grid) {
-    fail(source, "header", fmt::format("POINTS {} differs from WIDTH × HEIGHT = {} × {}", *points, *width, *height));
+    fail(source, "header",
+         fmt::format("POINTS {} differs from WIDTH × HEIGHT = {} × {}", *points, *width, *height));
   }
   header.points = points.value_or(grid);
   return header;
@@ -194,10 +198,12 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pc
     const int line_no = header.data_line + cursor.line_number();
     if (trim(line).empty()) continue;
     const std::string where = fmt::format("line {}", line_no);
-    if (read == header.points) fail(source, where, fmt::format("more point lines than POINTS = {}", header.points));
+    if (read == header.points)
+      fail(source, where, fmt::format("more point lines than POINTS = {}", header.points));
     const auto tokens = split_fields(line);
     if (tokens.size() != header.point_tokens) {
-      fail(source, where, fmt::format("{} values, FIELDS/COUNT declare {}", tokens.size(), header.point_tokens));
+      fail(source, where,
+           fmt::format("{} values, FIELDS/COUNT declare {}", tokens.size(), header.point_tokens));
     }
     std::array<double, 3> xyz{};
     for (std::size_t a = 0; a < 3; ++a) {
@@ -222,8 +228,8 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
   const std::size_t available = bytes.size() - header.data_offset;
   if (header.point_bytes > 0 && available / header.point_bytes < header.points) {
     fail(source, "binary data",
-         fmt::format("{} bytes for {} points of {} bytes each ({} needed; truncated?)", available, header.points,
-                     header.point_bytes, header.points * header.point_bytes));
+         fmt::format("{} bytes for {} points of {} bytes each ({} needed; truncated?)", available,
+                     header.points, header.point_bytes, header.points * header.point_bytes));
   }
   PointSink sink(source, options.non_finite, header.points);
   const char* base = bytes.data() + header.data_offset;

@@ -172,7 +172,8 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
     for (std::size_t p = 0; p < vertex.properties.size(); ++p) {
       if (vertex.properties[p].name == kAxes[a]) header.xyz[a] = static_cast<int>(p);
     }
-    if (header.xyz[a] < 0) fail(source, "header", fmt::format("element vertex has no property '{}'", kAxes[a]));
+    if (header.xyz[a] < 0)
+      fail(source, "header", fmt::format("element vertex has no property '{}'", kAxes[a]));
     const PlyProperty& prop = vertex.properties[static_cast<std::size_t>(header.xyz[a])];
     if (prop.is_list || (prop.type != PlyType::kFloat32 && prop.type != PlyType::kFloat64)) {
       fail(source, "header", fmt::format("vertex property '{}' must be a float or double scalar", kAxes[a]));
@@ -194,7 +195,8 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pl
       do {
         if (!cursor.next(line)) {
           fail(source, "data",
-               fmt::format("the file ends after {} of {} '{}' lines (truncated?)", i, element.count, element.name));
+               fmt::format("the file ends after {} of {} '{}' lines (truncated?)", i, element.count,
+                           element.name));
         }
       } while (trim(line).empty());
       if (e != static_cast<std::size_t>(header.vertex_element)) continue;
@@ -206,7 +208,8 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pl
         const PlyProperty& prop = element.properties[p];
         if (t >= tokens.size()) {
           fail(source, fmt::format("line {}", line_no),
-               fmt::format("vertex {}: too few values for the {} declared properties", i, element.properties.size()));
+               fmt::format("vertex {}: too few values for the {} declared properties", i,
+                           element.properties.size()));
         }
         if (prop.is_list) {
           std::size_t n = 0;
@@ -221,7 +224,8 @@ PointCloud parse_ascii(std::string_view bytes, std::string_view source, const Pl
           if (header.xyz[a] != static_cast<int>(p)) continue;
           if (!parse_double(tokens[t], xyz[a])) {
             fail(source, fmt::format("line {}", line_no),
-                 fmt::format("vertex {}: property '{}': expected a number, got '{}'", i, prop.name, tokens[t]));
+                 fmt::format("vertex {}: property '{}': expected a number, got '{}'", i, prop.name,
+                             tokens[t]));
           }
           // A float property holds a float: the same value a binary file would.
           if (prop.type == PlyType::kFloat32) xyz[a] = static_cast<float>(xyz[a]);
@@ -261,7 +265,8 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
           need(ply_size(prop.count_type), element, i);
           const double n = ply_value(prop.count_type, bytes.data() + pos);
           pos += ply_size(prop.count_type);
-          if (n < 0) fail(source, "binary data", fmt::format("'{}' {}: negative list count", element.name, i));
+          if (n < 0)
+            fail(source, "binary data", fmt::format("'{}' {}: negative list count", element.name, i));
           const std::size_t skip = static_cast<std::size_t>(n) * ply_size(prop.type);
           need(skip, element, i);
           pos += skip;
@@ -294,8 +299,8 @@ std::string encode_ply(const Eigen::Matrix3Xd& points, const CloudWriteOptions& 
   const char* type = options.double_precision ? "double" : "float";
   std::string out = fmt::format("ply\nformat {} 1.0\n", options.binary ? "binary_little_endian" : "ascii");
   if (!options.comment.empty()) out += fmt::format("comment {}\n", single_line(options.comment));
-  out += fmt::format("element vertex {}\nproperty {} x\nproperty {} y\nproperty {} z\nend_header\n", points.cols(),
-                     type, type, type);
+  out += fmt::format("element vertex {}\nproperty {} x\nproperty {} y\nproperty {} z\nend_header\n",
+                     points.cols(), type, type, type);
   for (Eigen::Index i = 0; i < points.cols(); ++i) {
     if (options.binary) {
       for (int a = 0; a < 3; ++a) append_binary_coordinate(out, points(a, i), options.double_precision);

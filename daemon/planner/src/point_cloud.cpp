@@ -29,10 +29,11 @@ Eigen::Vector3d centroid(const Eigen::Matrix3Xd& points) {
 
 void check_cloud(const PointCloud& cloud) {
   if (cloud.empty()) {
-    throw TargetError(fmt::format("{}: the point cloud is empty (no points{})", cloud.source,
-                                  cloud.dropped_points > 0
-                                      ? fmt::format(" left after dropping {} non-finite ones", cloud.dropped_points)
-                                      : std::string()));
+    throw TargetError(
+        fmt::format("{}: the point cloud is empty (no points{})", cloud.source,
+                    cloud.dropped_points > 0
+                        ? fmt::format(" left after dropping {} non-finite ones", cloud.dropped_points)
+                        : std::string()));
   }
   for (Eigen::Index i = 0; i < cloud.size(); ++i) {
     if (!cloud.points.col(i).allFinite()) {
@@ -47,8 +48,9 @@ Eigen::Matrix3Xd transformed(const Eigen::Matrix3Xd& points, const Eigen::Isomet
   return out;
 }
 
-std::vector<fem::SurfacePoint> sample_surface_points(const fem::SurfaceMesh& surface, const Eigen::Matrix3Xd& x,
-                                                     int count, std::uint64_t seed) {
+std::vector<fem::SurfacePoint> sample_surface_points(const fem::SurfaceMesh& surface,
+                                                     const Eigen::Matrix3Xd& x, int count,
+                                                     std::uint64_t seed) {
   SOFTGRASP_FEM_INVARIANT(count >= 0 && !surface.triangles.empty());
   // Cumulative areas at positions x, then inverse-CDF sampling of the
   // triangle and the square-root map for a uniform point inside it.
@@ -66,8 +68,8 @@ std::vector<fem::SurfacePoint> sample_surface_points(const fem::SurfaceMesh& sur
   for (int i = 0; i < count; ++i) {
     const double r = rng.uniform() * total;
     const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), r);
-    const auto t = static_cast<std::size_t>(std::min<std::ptrdiff_t>(it - cumulative.begin(),
-                                                                       static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
+    const auto t = static_cast<std::size_t>(std::min<std::ptrdiff_t>(
+        it - cumulative.begin(), static_cast<std::ptrdiff_t>(cumulative.size()) - 1));
     const double s = std::sqrt(rng.uniform());
     const double v = rng.uniform();
     fem::SurfacePoint p;
@@ -79,12 +81,14 @@ std::vector<fem::SurfacePoint> sample_surface_points(const fem::SurfaceMesh& sur
   return out;
 }
 
-Eigen::Matrix3Xd surface_point_positions(const std::vector<fem::SurfacePoint>& points, const Eigen::Matrix3Xd& x) {
+Eigen::Matrix3Xd surface_point_positions(const std::vector<fem::SurfacePoint>& points,
+                                         const Eigen::Matrix3Xd& x) {
   Eigen::Matrix3Xd out(3, static_cast<Eigen::Index>(points.size()));
   for (std::size_t i = 0; i < points.size(); ++i) {
     const auto& p = points[i];
-    out.col(static_cast<Eigen::Index>(i)) =
-        p.barycentric[0] * x.col(p.nodes[0]) + p.barycentric[1] * x.col(p.nodes[1]) + p.barycentric[2] * x.col(p.nodes[2]);
+    out.col(static_cast<Eigen::Index>(i)) = p.barycentric[0] * x.col(p.nodes[0]) +
+                                            p.barycentric[1] * x.col(p.nodes[1]) +
+                                            p.barycentric[2] * x.col(p.nodes[2]);
   }
   return out;
 }

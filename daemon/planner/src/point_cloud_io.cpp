@@ -90,7 +90,8 @@ PointCloud PointSink::finish() const {
 
 std::string single_line(std::string_view text) {
   std::string out(text);
-  std::replace_if(out.begin(), out.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
+  std::replace_if(
+      out.begin(), out.end(), [](char c) { return c == '\n' || c == '\r'; }, ' ');
   return out;
 }
 
@@ -138,8 +139,9 @@ PointCloud read_point_cloud(const std::filesystem::path& path, const CloudReadOp
   const std::string name = path.string();
   const auto format = cloud_format_from_path(path);
   if (!format) {
-    throw TargetError(fmt::format("{}: unknown point-cloud extension '{}' (expected .ply, .pcd, .xyz or .txt)", name,
-                                  path.extension().string()));
+    throw TargetError(
+        fmt::format("{}: unknown point-cloud extension '{}' (expected .ply, .pcd, .xyz or .txt)", name,
+                    path.extension().string()));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw TargetError(fmt::format("{}: cannot open the point-cloud file", name));

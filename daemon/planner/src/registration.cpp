@@ -22,13 +22,15 @@ void check_options(const RegistrationOptions& o) {
   }
   if (!(o.mesh_to_cloud_weight >= 0.0) || !(o.cloud_to_mesh_weight >= 0.0) ||
       !(o.mesh_to_cloud_weight + o.cloud_to_mesh_weight > 0.0)) {
-    throw TargetError("RegistrationOptions: mesh_to_cloud_weight and cloud_to_mesh_weight must be ≥ 0, not both 0");
+    throw TargetError(
+        "RegistrationOptions: mesh_to_cloud_weight and cloud_to_mesh_weight must be ≥ 0, not both 0");
   }
   if (!(o.max_correspondence_distance >= 0.0)) {
     throw TargetError("RegistrationOptions.max_correspondence_distance: expected ≥ 0 m (0 = no limit)");
   }
   if (o.max_iterations < 1) throw TargetError("RegistrationOptions.max_iterations: expected ≥ 1");
-  if (!(o.relative_tolerance >= 0.0)) throw TargetError("RegistrationOptions.relative_tolerance: expected ≥ 0");
+  if (!(o.relative_tolerance >= 0.0))
+    throw TargetError("RegistrationOptions.relative_tolerance: expected ≥ 0");
   if (o.patience < 1) throw TargetError("RegistrationOptions.patience: expected ≥ 1");
   if (o.plane_neighbours < 3) throw TargetError("RegistrationOptions.plane_neighbours: expected ≥ 3");
   if (!(o.max_step >= 0.0)) throw TargetError("RegistrationOptions.max_step: expected ≥ 0 m (0 = automatic)");
@@ -174,7 +176,8 @@ RegistrationResult register_deformable(const fem::Model& model, const fem::Surfa
     throw TargetError(fmt::format("registration: current positions must be 3 × {} and finite (got 3 × {})",
                                   model.num_nodes(), current.cols()));
   }
-  if (surface.triangles.empty() || surface.nodes.empty()) throw TargetError("registration: the surface is empty");
+  if (surface.triangles.empty() || surface.nodes.empty())
+    throw TargetError("registration: the surface is empty");
 
   const Setup s = make_setup(model, surface, cloud.cols(), options);
   const KdTree tree(cloud);
@@ -191,11 +194,12 @@ RegistrationResult register_deformable(const fem::Model& model, const fem::Surfa
   }
   fem::gather_free(model, ws.internal_forces(), hold);
 
-  const LocalPlanes planes = fit_local_planes(tree, std::min<int>(options.plane_neighbours,
-                                                                   static_cast<int>(cloud.cols())));
-  Springs springs{Eigen::Matrix3Xd::Zero(3, model.num_nodes()),
-                  std::vector<Eigen::Matrix3d>(static_cast<std::size_t>(model.num_nodes()), Eigen::Matrix3d::Zero()),
-                  {}};
+  const LocalPlanes planes =
+      fit_local_planes(tree, std::min<int>(options.plane_neighbours, static_cast<int>(cloud.cols())));
+  Springs springs{
+      Eigen::Matrix3Xd::Zero(3, model.num_nodes()),
+      std::vector<Eigen::Matrix3d>(static_cast<std::size_t>(model.num_nodes()), Eigen::Matrix3d::Zero()),
+      {}};
   Eigen::VectorXd rhs(model.num_dofs());
   Eigen::VectorXd f_int(model.num_dofs());
   Eigen::VectorXd f_spring(model.num_dofs());
@@ -243,7 +247,8 @@ RegistrationResult register_deformable(const fem::Model& model, const fem::Surfa
     for (std::size_t k = 0; k < model.free_nodes().size(); ++k) {
       const Eigen::Matrix3d& b = springs.stiffness[static_cast<std::size_t>(model.free_nodes()[k])];
       for (int d = 0; d < 3; ++d) {
-        for (int i = d; i < 3; ++i) values[static_cast<std::size_t>(s.diagonal[3 * k + d] + i - d)] += b(i, d);
+        for (int i = d; i < 3; ++i)
+          values[static_cast<std::size_t>(s.diagonal[3 * k + d] + i - d)] += b(i, d);
       }
     }
     if (fem::factorize(model, ws) != fem::StepStatus::kOk) {

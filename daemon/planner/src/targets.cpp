@@ -55,20 +55,22 @@ double FeatureTarget::max_displacement() const {
 
 void require_feature_count(const FeatureTarget& target, int needed, std::string_view purpose) {
   if (target.size() < needed) {
-    throw TargetError(fmt::format("{}: {} feature point(s), but {} needs at least {}", target.source, target.size(),
-                                  purpose, needed));
+    throw TargetError(fmt::format("{}: {} feature point(s), but {} needs at least {}", target.source,
+                                  target.size(), purpose, needed));
   }
 }
 
 FeatureTarget load_target(const fem::Scene& scene, const std::filesystem::path& path,
                           const KeyPointOptions& key_options, const CloudTargetOptions& cloud_options) {
   std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   if (ext == ".csv") return load_key_point_target(scene, path, key_options);
   if (cloud_format_from_path(path)) return load_cloud_target(scene, path, cloud_options);
-  throw TargetError(fmt::format("{}: unknown target file type '{}' (.csv key points, or a .ply, .pcd, .xyz, .txt "
-                                "point cloud)",
-                                path.string(), path.extension().string()));
+  throw TargetError(
+      fmt::format("{}: unknown target file type '{}' (.csv key points, or a .ply, .pcd, .xyz, .txt "
+                  "point cloud)",
+                  path.string(), path.extension().string()));
 }
 
 }  // namespace softgrasp::planner

@@ -21,15 +21,16 @@ PointCloud parse_xyz(std::string_view bytes, std::string_view source, const Clou
     const auto tokens = split_fields(line, /*commas=*/true);
     if (tokens.size() < 3) {
       fail(source, where,
-           fmt::format("expected at least 3 numbers (x y z), got {} value(s): '{}'", tokens.size(), trim(line)));
+           fmt::format("expected at least 3 numbers (x y z), got {} value(s): '{}'", tokens.size(),
+                       trim(line)));
     }
     std::array<double, 3> xyz{};
     static constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
     for (std::size_t a = 0; a < 3; ++a) {
       if (!parse_double(tokens[a], xyz[a])) {
         fail(source, where,
-             fmt::format("column {} ({}): expected a number, got '{}' (a header line must start with '#')", a + 1,
-                         kAxes[a], tokens[a]));
+             fmt::format("column {} ({}): expected a number, got '{}' (a header line must start with '#')",
+                         a + 1, kAxes[a], tokens[a]));
       }
     }
     sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });

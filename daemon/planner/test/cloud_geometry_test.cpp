@@ -52,8 +52,9 @@ TEST(CloudKdTree, RadiusAndSmallOrEmptyTrees) {
   tree.within_radius(c, 0.02, hits);
   const auto expected = ((p.colwise() - c).colwise().norm().array() <= 0.02).count();
   EXPECT_EQ(static_cast<Eigen::Index>(hits.size()), expected);
-  EXPECT_TRUE(std::is_sorted(hits.begin(), hits.end(),
-                             [](const auto& a, const auto& b) { return a.squared_distance < b.squared_distance; }));
+  EXPECT_TRUE(std::is_sorted(hits.begin(), hits.end(), [](const auto& a, const auto& b) {
+    return a.squared_distance < b.squared_distance;
+  }));
 
   const KdTree empty{Eigen::Matrix3Xd(3, 0)};
   EXPECT_EQ(empty.nearest(c).index, -1);

@@ -16,8 +16,9 @@ namespace {
 // A 10° rotation about a tilted axis through the liver's centre, then 1 cm.
 Eigen::Isometry3d known_motion() {
   Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() = Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())
-                   .toRotationMatrix();
+  t.linear() =
+      Eigen::AngleAxisd(10.0 * std::numbers::pi / 180.0, Eigen::Vector3d(0.3, -0.5, 0.8).normalized())
+          .toRotationMatrix();
   t.translation() = Eigen::Vector3d(0.006, -0.005, 0.006);  // 0.98 cm
   return t;
 }
@@ -35,8 +36,8 @@ TEST(IcpLiver, RecoversRigidTransformOfSurfaceSample) {
   EXPECT_TRUE(r.converged()) << r.message;
   const double err = rms(transformed(moved, r.transform), truth);
   RecordProperty("icp_rms_error_m", std::to_string(err));
-  std::printf("ICP (surface target): %d iterations, alignment RMS error %.3g m (from %.3g m), %s\n", r.iterations, err,
-              rms(moved, truth), r.message.c_str());
+  std::printf("ICP (surface target): %d iterations, alignment RMS error %.3g m (from %.3g m), %s\n",
+              r.iterations, err, rms(moved, truth), r.message.c_str());
   EXPECT_LT(err, 1e-4);
   EXPECT_LT((r.transform * known_motion()).translation().norm(), 1e-4);
   EXPECT_LT(r.rms_point_to_point, 1e-4);

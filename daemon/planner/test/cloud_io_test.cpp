@@ -171,7 +171,8 @@ TEST(CloudIoPcd, SkipsOtherFieldsAsciiAndBinary) {
 }
 
 TEST(CloudIoXyz, CommasCommentsAndExtraColumns) {
-  const std::string text = "# x y z nx ny nz\n\n1,2,3\n  4 5 6 0 0 1  # a normal\n7, 8 ,9,255,0,0\n+1e-3\t-2E-3 3\n";
+  const std::string text =
+      "# x y z nx ny nz\n\n1,2,3\n  4 5 6 0 0 1  # a normal\n7, 8 ,9,255,0,0\n+1e-3\t-2E-3 3\n";
   const PointCloud c = parse_point_cloud(text, CloudFormat::kXyz, "c.xyz");
   ASSERT_EQ(c.size(), 4);
   EXPECT_EQ(c.points.col(2), Eigen::Vector3d(7, 8, 9));
@@ -181,15 +182,17 @@ TEST(CloudIoXyz, CommasCommentsAndExtraColumns) {
 TEST(CloudIoNonFinite, ErrorNamesTheLineOrPoint) {
   EXPECT_THAT(error_of_parse("1 2 3\n4 nan 6\n", CloudFormat::kXyz),
               AllOf(HasSubstr("t.cloud: line 2"), HasSubstr("non-finite")));
-  std::string b = "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
-                  "property float z\nend_header\n";
+  std::string b =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
   for (float v : {1.0F, 2.0F, 3.0F, std::numeric_limits<float>::infinity(), 0.0F, 0.0F}) append<float>(b, v);
   EXPECT_THAT(error_of_parse(b, CloudFormat::kPly), AllOf(HasSubstr("vertex 1"), HasSubstr("non-finite")));
 }
 
 TEST(CloudIoNonFinite, DropPolicyCountsDroppedPoints) {
-  const std::string pcd = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nDATA ascii\n"
-                          "nan nan nan\n1 2 3\n4 5 inf\n";
+  const std::string pcd =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 3\nHEIGHT 1\nDATA ascii\n"
+      "nan nan nan\n1 2 3\n4 5 inf\n";
   const PointCloud c = parse_point_cloud(pcd, CloudFormat::kPcd, "organized.pcd", {NonFinitePolicy::kDrop});
   ASSERT_EQ(c.size(), 1);
   EXPECT_EQ(c.dropped_points, 2U);
@@ -229,65 +232,100 @@ INSTANTIATE_TEST_SUITE_P(
     Inputs, CloudIoMalformed,
     ::testing::Values(
         Malformed{"PlyMagic", CloudFormat::kPly, "plx\nformat ascii 1.0\n", {"line 1", "not a PLY"}},
-        Malformed{"PlyNoFormat", CloudFormat::kPly, "ply\nelement vertex 0\nproperty float x\nend_header\n",
+        Malformed{"PlyNoFormat",
+                  CloudFormat::kPly,
+                  "ply\nelement vertex 0\nproperty float x\nend_header\n",
                   {"no 'format'"}},
-        Malformed{"PlyBigEndian", CloudFormat::kPly, "ply\nformat binary_big_endian 1.0\n",
+        Malformed{"PlyBigEndian",
+                  CloudFormat::kPly,
+                  "ply\nformat binary_big_endian 1.0\n",
                   {"line 2", "binary_big_endian"}},
         Malformed{"PlyNoEndHeader", CloudFormat::kPly, kPlyHead, {"end_header"}},
-        Malformed{"PlyNoVertex", CloudFormat::kPly, "ply\nformat ascii 1.0\nelement face 0\nend_header\n",
+        Malformed{"PlyNoVertex",
+                  CloudFormat::kPly,
+                  "ply\nformat ascii 1.0\nelement face 0\nend_header\n",
                   {"no 'element vertex'"}},
         Malformed{"PlyMissingZ", CloudFormat::kPly, kPlyHead + "end_header\n1 2\n3 4\n", {"no property 'z'"}},
-        Malformed{"PlyIntX", CloudFormat::kPly,
-                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty int x\nproperty float y\nproperty float z\n"
-                  "end_header\n1 2 3\n",
-                  {"'x' must be a float or double"}},
-        Malformed{"PlyUnknownKeyword", CloudFormat::kPly, "ply\nformat ascii 1.0\nelemnt vertex 1\n",
+        Malformed{
+            "PlyIntX",
+            CloudFormat::kPly,
+            "ply\nformat ascii 1.0\nelement vertex 1\nproperty int x\nproperty float y\nproperty float z\n"
+            "end_header\n1 2 3\n",
+            {"'x' must be a float or double"}},
+        Malformed{"PlyUnknownKeyword",
+                  CloudFormat::kPly,
+                  "ply\nformat ascii 1.0\nelemnt vertex 1\n",
                   {"line 3", "elemnt"}},
-        Malformed{"PlyUnknownType", CloudFormat::kPly, "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\n",
+        Malformed{"PlyUnknownType",
+                  CloudFormat::kPly,
+                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\n",
                   {"line 4", "real"}},
-        Malformed{"PlyAsciiTruncated", CloudFormat::kPly, kPlyHead + "property float z\nend_header\n1 2 3\n",
+        Malformed{"PlyAsciiTruncated",
+                  CloudFormat::kPly,
+                  kPlyHead + "property float z\nend_header\n1 2 3\n",
                   {"ends after 1 of 2"}},
-        Malformed{"PlyAsciiNotANumber", CloudFormat::kPly, kPlyHead + "property float z\nend_header\n1 2 3\n1 b 3\n",
+        Malformed{"PlyAsciiNotANumber",
+                  CloudFormat::kPly,
+                  kPlyHead + "property float z\nend_header\n1 2 3\n1 b 3\n",
                   {"line 9", "'y'", "'b'"}},
-        Malformed{"PlyAsciiColumnCount", CloudFormat::kPly, kPlyHead + "property float z\nend_header\n1 2 3 4\n",
+        Malformed{"PlyAsciiColumnCount",
+                  CloudFormat::kPly,
+                  kPlyHead + "property float z\nend_header\n1 2 3 4\n",
                   {"line 8", "4 values"}},
-        Malformed{"PlyBinaryTruncated", CloudFormat::kPly,
-                  "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
-                  "property double z\nend_header\n0123456789abcdef01234567",
-                  {"truncated", "vertex 1 of 2"}},
-        Malformed{"PcdCompressed", CloudFormat::kPcd,
+        Malformed{
+            "PlyBinaryTruncated",
+            CloudFormat::kPly,
+            "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\n"
+            "property double z\nend_header\n0123456789abcdef01234567",
+            {"truncated", "vertex 1 of 2"}},
+        Malformed{"PcdCompressed",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA binary_compressed\n",
                   {"line 6", "binary_compressed", "pcl_convert_pcd_ascii_binary"}},
-        Malformed{"PcdNoVersion", CloudFormat::kPcd, "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n",
+        Malformed{"PcdNoVersion",
+                  CloudFormat::kPcd,
+                  "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n",
                   {"VERSION"}},
         Malformed{"PcdBadVersion", CloudFormat::kPcd, "VERSION 0.5\n", {"line 1", "0.5"}},
-        Malformed{"PcdNoZ", CloudFormat::kPcd,
+        Malformed{"PcdNoZ",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y rgb\nSIZE 4 4 4\nTYPE F F U\nWIDTH 1\nDATA ascii\n1 2 3\n",
                   {"line 2", "no 'z'"}},
-        Malformed{"PcdSizeCount", CloudFormat::kPcd,
-                  "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n", {"SIZE has 2"}},
-        Malformed{"PcdIntegerX", CloudFormat::kPcd,
+        Malformed{"PcdSizeCount",
+                  CloudFormat::kPcd,
+                  "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n",
+                  {"SIZE has 2"}},
+        Malformed{"PcdIntegerX",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE U F F\nWIDTH 1\nDATA ascii\n1 2 3\n",
                   {"field 'x' must be TYPE F"}},
-        Malformed{"PcdPoints", CloudFormat::kPcd,
-                  "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 3\nDATA ascii\n",
-                  {"POINTS 3", "2 × 2"}},
-        Malformed{"PcdAsciiTooFew", CloudFormat::kPcd,
+        Malformed{
+            "PcdPoints",
+            CloudFormat::kPcd,
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nHEIGHT 2\nPOINTS 3\nDATA ascii\n",
+            {"POINTS 3", "2 × 2"}},
+        Malformed{"PcdAsciiTooFew",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA ascii\n1 2 3\n",
                   {"1 point lines", "POINTS declares 2"}},
-        Malformed{"PcdAsciiNotANumber", CloudFormat::kPcd,
+        Malformed{"PcdAsciiNotANumber",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 zz\n",
                   {"line 7", "'z'", "zz"}},
-        Malformed{"PcdAsciiColumns", CloudFormat::kPcd,
+        Malformed{"PcdAsciiColumns",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2\n",
                   {"line 7", "2 values"}},
-        Malformed{"PcdBinaryTruncated", CloudFormat::kPcd,
+        Malformed{"PcdBinaryTruncated",
+                  CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA binary\n0123456789ab",
                   {"12 bytes for 2 points", "truncated"}},
         Malformed{"PcdUnknownKey", CloudFormat::kPcd, "VERSION 0.7\nFEILDS x y z\n", {"line 2", "FEILDS"}},
         Malformed{"XyzTwoNumbers", CloudFormat::kXyz, "1 2 3\n4 5\n", {"line 2", "at least 3 numbers"}},
-        Malformed{"XyzNotANumber", CloudFormat::kXyz, "1 2 3\n4 five 6\n", {"line 2", "column 2 (y)", "five"}},
-        Malformed{"XyzHeader", CloudFormat::kXyz, "x y z\n1 2 3\n", {"line 1", "header line must start with '#'"}},
+        Malformed{
+            "XyzNotANumber", CloudFormat::kXyz, "1 2 3\n4 five 6\n", {"line 2", "column 2 (y)", "five"}},
+        Malformed{
+            "XyzHeader", CloudFormat::kXyz, "x y z\n1 2 3\n", {"line 1", "header line must start with '#'"}},
         Malformed{"XyzEmptyField", CloudFormat::kXyz, "1,,3\n", {"line 1", "column 2"}}),
     [](const ::testing::TestParamInfo<Malformed>& p) { return std::string(p.param.name); });
 

@@ -80,8 +80,8 @@ Eigen::Isometry3d mesh_to_camera() {
 // Hand-eye calibration good to 2° and 5 mm.
 Eigen::Isometry3d rough_camera_to_mesh() {
   Eigen::Isometry3d error = Eigen::Isometry3d::Identity();
-  error.linear() =
-      Eigen::AngleAxisd(2.0 * std::numbers::pi / 180.0, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  error.linear() = Eigen::AngleAxisd(2.0 * std::numbers::pi / 180.0, Eigen::Vector3d(1, 1, 0).normalized())
+                       .toRotationMatrix();
   error.translation() = Eigen::Vector3d(0.003, -0.004, 0.0);
   return error * mesh_to_camera().inverse();
 }
@@ -154,7 +154,8 @@ TEST(TargetCloud, BadCloudsAreClearErrors) {
   // A cloud of something else near the organ (a flat plate): it passes the
   // frame checks but cannot be fitted.
   PointCloud plate{Eigen::Matrix3Xd(3, 400), "plate.ply", 0};
-  for (int i = 0; i < 400; ++i) plate.points.col(i) = Eigen::Vector3d(0.01 * (i % 20) - 0.1, 0.01 * (i / 20) - 0.1, 0.2);
+  for (int i = 0; i < 400; ++i)
+    plate.points.col(i) = Eigen::Vector3d(0.01 * (i % 20) - 0.1, 0.01 * (i / 20) - 0.1, 0.2);
   EXPECT_THAT(error_of([&] { (void)cloud_target(scene, plate); }),
               AllOf(HasSubstr("plate.ply"), HasSubstr("could not be fitted")));
 

@@ -44,7 +44,8 @@ std::vector<KeyPoint> lifted_key_points(int count, std::uint64_t seed) {
 
 TEST(TargetKeyPointCsv, ParsesCommentsBomSpacesAndBlankLines) {
   const std::string text =
-      "\xEF\xBB\xBF# key points of trial 3\n\n X , y,Z,tx,ty,tz\n0.01, 0.02,0.03, 0.01,0.02,0.05\n# a comment\n"
+      "\xEF\xBB\xBF# key points of trial 3\n\n X , y,Z,tx,ty,tz\n0.01, 0.02,0.03, 0.01,0.02,0.05\n# a "
+      "comment\n"
       "\r\n-1e-2,0,0,-1e-2,0,1e-2\r\n";
   const auto k = parse_key_points(text, "k.csv");
   ASSERT_EQ(k.size(), 2U);
@@ -77,15 +78,16 @@ TEST_P(TargetKeyPointCsvMalformed, GivesItsError) {
 
 INSTANTIATE_TEST_SUITE_P(
     Inputs, TargetKeyPointCsvMalformed,
-    ::testing::Values(BadCsv{"Empty", "", {"no header"}}, BadCsv{"OnlyComments", "# x\n\n", {"no header"}},
-                      BadCsv{"WrongHeader", "x,y,z,dx,dy,dz\n", {"line 1", "expected the header 'x,y,z,tx,ty,tz'"}},
-                      BadCsv{"NoHeader", "0,0,0,0,0,1\n", {"line 1", "expected the header"}},
-                      BadCsv{"TooFewColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6\n1,2,3,4,5\n", {"line 3", "5 column(s)"}},
-                      BadCsv{"TooManyColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6,7\n", {"line 2", "7 column(s)"}},
-                      BadCsv{"NotANumber", "x,y,z,tx,ty,tz\n\n1,2,3,4,abc,6\n", {"line 3", "column 'ty'", "'abc'"}},
-                      BadCsv{"EmptyField", "x,y,z,tx,ty,tz\n1,,3,4,5,6\n", {"line 2", "column 'y'"}},
-                      BadCsv{"NaN", "x,y,z,tx,ty,tz\nnan,2,3,4,5,6\n", {"line 2", "column 'x'", "non-finite"}},
-                      BadCsv{"Units", "x,y,z,tx,ty,tz\n1m,2,3,4,5,6\n", {"line 2", "column 'x'", "'1m'"}}),
+    ::testing::Values(
+        BadCsv{"Empty", "", {"no header"}}, BadCsv{"OnlyComments", "# x\n\n", {"no header"}},
+        BadCsv{"WrongHeader", "x,y,z,dx,dy,dz\n", {"line 1", "expected the header 'x,y,z,tx,ty,tz'"}},
+        BadCsv{"NoHeader", "0,0,0,0,0,1\n", {"line 1", "expected the header"}},
+        BadCsv{"TooFewColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6\n1,2,3,4,5\n", {"line 3", "5 column(s)"}},
+        BadCsv{"TooManyColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6,7\n", {"line 2", "7 column(s)"}},
+        BadCsv{"NotANumber", "x,y,z,tx,ty,tz\n\n1,2,3,4,abc,6\n", {"line 3", "column 'ty'", "'abc'"}},
+        BadCsv{"EmptyField", "x,y,z,tx,ty,tz\n1,,3,4,5,6\n", {"line 2", "column 'y'"}},
+        BadCsv{"NaN", "x,y,z,tx,ty,tz\nnan,2,3,4,5,6\n", {"line 2", "column 'x'", "non-finite"}},
+        BadCsv{"Units", "x,y,z,tx,ty,tz\n1m,2,3,4,5,6\n", {"line 2", "column 'x'", "'1m'"}}),
     [](const ::testing::TestParamInfo<BadCsv>& p) { return std::string(p.param.name); });
 
 TEST(TargetKeyPoints, ClosestVertexAsThePaper) {
@@ -111,7 +113,8 @@ TEST(TargetKeyPoints, ClosestVertexAsThePaper) {
   // Stacked vectors and tags for the selection.
   EXPECT_EQ(t.displacement_stacked().size(), 18);
   EXPECT_LT((t.target_stacked() - t.current_stacked() - t.displacement_stacked()).norm(), 1e-15);
-  EXPECT_EQ(t.feature_tags(scene.mesh)[0], scene.mesh.node_tags[static_cast<std::size_t>(t.features[0].node)]);
+  EXPECT_EQ(t.feature_tags(scene.mesh)[0],
+            scene.mesh.node_tags[static_cast<std::size_t>(t.features[0].node)]);
   EXPECT_EQ(t.constraint_points().size(), 6U);
 
   // The literal reading: the vertex is sent to the key point's target.
@@ -154,9 +157,10 @@ TEST(TargetKeyPoints, DuplicatesAreAnErrorOrMerged) {
   const std::vector<KeyPoint> keys{{p + along, p + Eigen::Vector3d(0, 0, 0.01), 2},
                                    {p - along, p + Eigen::Vector3d(0, 0, 0.02), 5}};
   const std::string msg = error_of([&] { (void)key_point_target(scene, keys, "dup.csv"); });
-  EXPECT_THAT(msg, AllOf(HasSubstr("dup.csv: line 5 and line 2"), HasSubstr("same feature point"),
-                         HasSubstr(fmt::format("node tag {}", scene.mesh.node_tags[static_cast<std::size_t>(node)])),
-                         HasSubstr("DuplicatePolicy::kMerge")));
+  EXPECT_THAT(
+      msg, AllOf(HasSubstr("dup.csv: line 5 and line 2"), HasSubstr("same feature point"),
+                 HasSubstr(fmt::format("node tag {}", scene.mesh.node_tags[static_cast<std::size_t>(node)])),
+                 HasSubstr("DuplicatePolicy::kMerge")));
   KeyPointOptions merge;
   merge.duplicates = DuplicatePolicy::kMerge;
   const FeatureTarget t = key_point_target(scene, keys, "dup.csv", merge);
@@ -178,7 +182,9 @@ TEST(TargetKeyPoints, BadKeyPointsAreClearErrors) {
               AllOf(HasSubstr("none.csv"), HasSubstr("0 key point(s), at least 1 needed")));
   KeyPointOptions three;
   three.min_key_points = 3;
-  EXPECT_THAT(error_of([&] { (void)key_point_target(scene, std::vector<KeyPoint>{{p, p, 2}}, "one.csv", three); }),
+  EXPECT_THAT(error_of([&] {
+                (void)key_point_target(scene, std::vector<KeyPoint>{{p, p, 2}}, "one.csv", three);
+              }),
               HasSubstr("1 key point(s), at least 3 needed"));
   // 5 cm above the organ: not on the tissue.
   EXPECT_THAT(error_of([&] {
@@ -207,8 +213,9 @@ TEST(TargetKeyPoints, FeatureCountForTheSelection) {
   const fem::Scene& scene = test::liver_scene();
   const FeatureTarget t = key_point_target(scene, lifted_key_points(2, 3), "two.csv");
   EXPECT_NO_THROW(require_feature_count(t, 2, "a two-arm selection"));
-  EXPECT_THAT(error_of([&] { require_feature_count(t, 20, "the all-candidate QP (n_f ≥ n_g)"); }),
-              AllOf(HasSubstr("two.csv: 2 feature point(s)"), HasSubstr("n_f ≥ n_g"), HasSubstr("at least 20")));
+  EXPECT_THAT(
+      error_of([&] { require_feature_count(t, 20, "the all-candidate QP (n_f ≥ n_g)"); }),
+      AllOf(HasSubstr("two.csv: 2 feature point(s)"), HasSubstr("n_f ≥ n_g"), HasSubstr("at least 20")));
 }
 
 TEST(TargetKeyPoints, FromFileAndByExtension) {

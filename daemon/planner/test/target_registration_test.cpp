@@ -153,11 +153,13 @@ TEST(RegistrationErrors, RejectsBadInput) {
   const fem::Scene& scene = test::liver_scene();
   const Eigen::Matrix3Xd& rest = scene.mesh.nodes;
   const Eigen::Matrix3Xd cloud = test::surface_cloud(rest, 100, 1);
-  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, Eigen::Matrix3Xd(3, 0)), TargetError);
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, Eigen::Matrix3Xd(3, 0)),
+               TargetError);
   Eigen::Matrix3Xd nan_cloud = cloud;
   nan_cloud(1, 5) = std::nan("");
   EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest, nan_cloud), TargetError);
-  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest.leftCols(10), cloud), TargetError);
+  EXPECT_THROW((void)register_deformable(liver_model(), scene.surface, rest.leftCols(10), cloud),
+               TargetError);
   RegistrationOptions o;
   o.mesh_to_cloud_weight = 0.0;
   o.cloud_to_mesh_weight = 0.0;

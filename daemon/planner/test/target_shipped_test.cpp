@@ -19,7 +19,7 @@ namespace softgrasp::planner {
 namespace {
 
 // Every parameter of the example, as config/targets/README.md states them.
-constexpr fem::Tag kLoadedNodeTag = 284;  // candidate #0 of liver.yaml (candidates: {auto: 20})
+constexpr fem::Tag kLoadedNodeTag = 284;      // candidate #0 of liver.yaml (candidates: {auto: 20})
 const Eigen::Vector3d kForce(0.0, 0.0, 2.0);  // N, lifting the right lobe's tip
 constexpr int kLoadSteps = 4;
 constexpr int kKeyPoints = 8;
@@ -30,7 +30,9 @@ constexpr std::uint64_t kCloudSeed = 2027;
 constexpr double kCloudNoise = 0.5e-3;  // m, isotropic Gaussian
 constexpr std::uint64_t kNoiseSeed = 2028;
 
-std::filesystem::path key_point_file() { return test::source_dir() / "config/targets/liver_lift_keypoints.csv"; }
+std::filesystem::path key_point_file() {
+  return test::source_dir() / "config/targets/liver_lift_keypoints.csv";
+}
 std::filesystem::path cloud_file() { return test::source_dir() / "config/targets/liver_lift_cloud.ply"; }
 
 struct LiverExample {
@@ -49,7 +51,8 @@ LiverExample make_liver_example() {
   loads.forces.push_back({ex.node, kForce});
   fem::StaticSettings settings;
   settings.load_steps = kLoadSteps;
-  const fem::StaticResult solved = fem::solve_static(scene.mesh, scene.material, scene.fixed_nodes, loads, settings);
+  const fem::StaticResult solved =
+      fem::solve_static(scene.mesh, scene.material, scene.fixed_nodes, loads, settings);
   EXPECT_TRUE(solved.converged()) << solved.message;
   ex.deformed = rest + solved.displacement;
 
@@ -65,8 +68,8 @@ LiverExample make_liver_example() {
   }
 
   // A depth-camera-like cloud of the whole deformed surface.
-  ex.cloud = surface_point_positions(sample_surface_points(scene.surface, ex.deformed, kCloudPoints, kCloudSeed),
-                                     ex.deformed);
+  ex.cloud = surface_point_positions(
+      sample_surface_points(scene.surface, ex.deformed, kCloudPoints, kCloudSeed), ex.deformed);
   SplitMix64 noise(kNoiseSeed);
   for (Eigen::Index j = 0; j < ex.cloud.cols(); ++j) {
     for (int a = 0; a < 3; ++a) ex.cloud(a, j) += kCloudNoise * noise.normal();

@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -33,7 +32,8 @@ inline Eigen::Matrix3Xd deformed_liver(int candidate, const Eigen::Vector3d& for
   loads.forces.push_back({scene.candidate_nodes.at(static_cast<std::size_t>(candidate)), force});
   fem::StaticSettings settings;
   settings.load_steps = 4;
-  const fem::StaticResult r = fem::solve_static(scene.mesh, scene.material, scene.fixed_nodes, loads, settings);
+  const fem::StaticResult r =
+      fem::solve_static(scene.mesh, scene.material, scene.fixed_nodes, loads, settings);
   EXPECT_TRUE(r.converged()) << r.message;
   return scene.mesh.nodes + r.displacement;
 }

@@ -50,6 +50,15 @@ struct ConstraintPoint {
   }
 };
 
+struct ComplianceOptions {
+  /// Keep X = K⁻¹ H_gᵀ at every DOF (then eq. 9 is one matrix-vector
+  /// product). If false the backward substitution only visits the
+  /// elimination-tree ancestors of the feature and grasp DOFs (what W needs),
+  /// and eq. 9 runs its own single right-hand-side solve; cheaper when eq. 9
+  /// is not applied every step (grasp planning over many candidates).
+  bool full_response = true;
+};
+
 class Compliance {
  public:
   /// Sets up H_f, H_g and every buffer for `model`, and sizes the solver
@@ -59,7 +68,7 @@ class Compliance {
   /// weight, if there are no grasp points, or if a grasp point has weight on
   /// a constrained node (a grasp point must be able to move).
   Compliance(const Model& model, Workspace& ws, std::vector<ConstraintPoint> features,
-             std::vector<ConstraintPoint> grasps);
+             std::vector<ConstraintPoint> grasps, const ComplianceOptions& options = {});
 
   /// From the factorisation held by ws: X = K⁻¹ H_gᵀ, W_gg, W_fg, W_gg⁻¹,
   /// J. Allocation-free. kFactorizationFailed if ws has no valid
@@ -92,7 +101,9 @@ class Compliance {
   /// J = W_fg W_gg⁻¹ (dimensionless), 3 n_f × 3 n_g.
   [[nodiscard]] const Eigen::MatrixXd& jacobian() const { return jacobian_; }
   /// Xᵀ with X = K⁻¹ H_gᵀ (m/N): column j (a DOF of the model) holds row j of
-  /// X in its first 3·n_g entries (the rest is padding).
+  /// X in its first 3·n_g entries (the rest is padding). Complete only with
+  /// ComplianceOptions::full_response; otherwise valid at feature and grasp
+  /// DOFs only.
   [[nodiscard]] const Eigen::MatrixXd& grasp_response_transposed() const { return response_t_; }
   /// x = W_gg⁻¹ b for 3·n_g-vectors, from the last compute(). Allocation-free.
   [[nodiscard]] StepStatus solve_grasp_compliance(const Eigen::Ref<const Eigen::VectorXd>& b,
@@ -105,6 +116,8 @@ class Compliance {
   void grasp_positions(const Workspace& ws, Eigen::Ref<Eigen::VectorXd> out) const noexcept;
 
  private:
+  StepStatus apply_current_increment(const Model& model, Workspace& ws) noexcept;
+
   const Model* model_;
   std::vector<ConstraintPoint> features_;
   std::vector<ConstraintPoint> grasps_;
@@ -120,6 +133,10 @@ class Compliance {
   Eigen::MatrixXd w_gg_chol_;
   Eigen::MatrixXd jacobian_;
   bool valid_ = false;
+  ComplianceOptions options_;
+  CholmodSolver::Plan plan_;         // forward: grasp DOFs; backward: all or feature/grasp DOFs
+  CholmodSolver::Plan update_plan_;  // forward: grasp DOFs; backward: all (eq. 9 without full response)
+  Eigen::MatrixXd update_rhs_t_;     // 8 × num_dofs
   Eigen::VectorXd delta_lambda_;
   Eigen::VectorXd delta_x_;
 };

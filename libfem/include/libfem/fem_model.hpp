@@ -74,6 +74,12 @@ class Model {
   /// tetrahedron with non-positive rest volume (naming its tag).
   Model(TetMesh mesh, const MaterialParams& material, std::span<const Index> constrained_nodes,
         const ModelOptions& options = {});
+  /// Pinned in memory: Workspaces, Compliances and the solver refer to its
+  /// arrays. Hold it by value where it is built, or in a unique_ptr.
+  Model(const Model&) = delete;
+  Model& operator=(const Model&) = delete;
+  Model(Model&&) = delete;
+  Model& operator=(Model&&) = delete;
 
   [[nodiscard]] const TetMesh& mesh() const { return mesh_; }
   [[nodiscard]] const MaterialParams& material() const { return material_; }

@@ -21,7 +21,6 @@
 // |B|) log) and never O(|A|·|B|).
 
 #include <Eigen/Core>
-
 #include <span>
 
 #include "libfem/surface.hpp"
@@ -52,7 +51,8 @@ struct ChamferResult {
 /// exact closest point, surface nodes → cloud by nearest cloud point.
 /// Throws TargetError if the cloud or `surface_nodes` is empty.
 [[nodiscard]] ChamferResult chamfer_to_surface(const KdTree& cloud, const SurfaceLocator& surface,
-                                               std::span<const fem::Index> surface_nodes, const Eigen::Matrix3Xd& x);
+                                               std::span<const fem::Index> surface_nodes,
+                                               const Eigen::Matrix3Xd& x);
 /// Convenience: builds the trees.
 [[nodiscard]] ChamferResult chamfer_to_surface(const Eigen::Matrix3Xd& cloud, const fem::SurfaceMesh& surface,
                                                const Eigen::Matrix3Xd& x);

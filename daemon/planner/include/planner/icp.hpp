@@ -24,7 +24,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <string>
 #include <string_view>
 #include <vector>

@@ -8,7 +8,6 @@
 // traversal order); callers needing a deterministic rule compare distances.
 
 #include <Eigen/Core>
-
 #include <cstddef>
 #include <limits>
 #include <memory>

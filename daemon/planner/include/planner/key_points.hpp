@@ -9,7 +9,6 @@
 //   "keys.csv: line 4: column 'ty': expected a number, got 'abc'".
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -35,6 +34,7 @@ struct KeyPoint {
 
 /// The CSV text for `points` (shortest round-trip numbers), with an optional
 /// leading '#' comment.
-[[nodiscard]] std::string format_key_points(const std::vector<KeyPoint>& points, std::string_view comment = {});
+[[nodiscard]] std::string format_key_points(const std::vector<KeyPoint>& points,
+                                            std::string_view comment = {});
 
 }  // namespace softgrasp::planner

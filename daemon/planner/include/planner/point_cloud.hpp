@@ -7,7 +7,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -50,7 +49,8 @@ struct Aabb {
 void check_cloud(const PointCloud& cloud);
 
 /// `transform` applied to every point (a copy).
-[[nodiscard]] Eigen::Matrix3Xd transformed(const Eigen::Matrix3Xd& points, const Eigen::Isometry3d& transform);
+[[nodiscard]] Eigen::Matrix3Xd transformed(const Eigen::Matrix3Xd& points,
+                                           const Eigen::Isometry3d& transform);
 
 /// `count` points uniformly distributed over the surface (probability
 /// proportional to area at positions `x`), as barycentric surface points so

@@ -22,7 +22,6 @@
 // counts them in PointCloud::dropped_points.
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -53,12 +52,13 @@ struct CloudReadOptions {
 /// an unknown extension is a TargetError). An empty file or one without
 /// points is returned as an empty cloud; the target pipeline rejects it
 /// (check_cloud) with the file's name.
-[[nodiscard]] PointCloud read_point_cloud(const std::filesystem::path& path, const CloudReadOptions& options = {});
+[[nodiscard]] PointCloud read_point_cloud(const std::filesystem::path& path,
+                                          const CloudReadOptions& options = {});
 
 /// Parses file contents (`bytes`, binary-safe) in `format`; `source` names
 /// the data in messages.
-[[nodiscard]] PointCloud parse_point_cloud(std::string_view bytes, CloudFormat format, std::string_view source,
-                                           const CloudReadOptions& options = {});
+[[nodiscard]] PointCloud parse_point_cloud(std::string_view bytes, CloudFormat format,
+                                           std::string_view source, const CloudReadOptions& options = {});
 
 struct CloudWriteOptions {
   CloudFormat format = CloudFormat::kPly;
@@ -71,7 +71,8 @@ struct CloudWriteOptions {
 };
 
 /// The file contents for `points` (m).
-[[nodiscard]] std::string encode_point_cloud(const Eigen::Matrix3Xd& points, const CloudWriteOptions& options);
+[[nodiscard]] std::string encode_point_cloud(const Eigen::Matrix3Xd& points,
+                                             const CloudWriteOptions& options);
 
 /// Writes encode_point_cloud() to `path`; throws TargetError if the file
 /// cannot be written.

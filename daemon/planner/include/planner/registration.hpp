@@ -45,7 +45,6 @@
 // where there is data.
 
 #include <Eigen/Core>
-
 #include <string>
 #include <string_view>
 #include <vector>
@@ -125,7 +124,8 @@ struct RegistrationResult {
 /// boundary of model.mesh() (as fem::Scene::surface). Throws TargetError for
 /// an empty cloud, non-finite input, wrong sizes or invalid options.
 [[nodiscard]] RegistrationResult register_deformable(const fem::Model& model, const fem::SurfaceMesh& surface,
-                                                     const Eigen::Matrix3Xd& current, const Eigen::Matrix3Xd& cloud,
+                                                     const Eigen::Matrix3Xd& current,
+                                                     const Eigen::Matrix3Xd& cloud,
                                                      const RegistrationOptions& options = {});
 
 }  // namespace softgrasp::planner

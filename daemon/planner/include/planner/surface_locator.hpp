@@ -7,7 +7,6 @@
 // it is O(T log T), cheap next to one FEM step.
 
 #include <Eigen/Core>
-
 #include <array>
 #include <limits>
 #include <vector>

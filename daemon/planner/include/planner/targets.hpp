@@ -29,7 +29,6 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <filesystem>
 #include <optional>
 #include <span>
@@ -117,9 +116,9 @@ struct CloudTargetOptions {
   /// The cloud's bounding-box diagonal larger than this × the mesh's is an
   /// error: unsegmented background or millimetres read as metres.
   double max_extent_ratio = 4.0;
-  /// A registration ending with a Chamfer distance above this (m) is an
-  /// error (the model could not be fitted); 0: 5 % of the bounding-box
-  /// diagonal.
+  /// A registration ending with a mean cloud → surface distance
+  /// (ChamferResult::a_to_b) above this (m) is an error: the model could not
+  /// be fitted to the cloud. 0: 5 % of the bounding-box diagonal.
   double max_chamfer_after = 0.0;
 };
 
