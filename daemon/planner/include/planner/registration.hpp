@@ -3,7 +3,7 @@
 // shape (paper §4.2.2, after Petit et al. 2017, "Tracking elastic deformable
 // objects with an RGB-D sensor"): virtual springs between the mesh surface
 // and the cloud, in both directions, deform the FE model quasi-statically
-// until the Chamfer distance stops decreasing. The FE model's elasticity is
+// until the fit to the cloud stops improving. The FE model's elasticity is
 // the regulariser: the registered shape is an equilibrium of the tissue
 // under the spring forces, so the motion of surface points along the
 // surface (which the shape alone does not determine) is the one the
