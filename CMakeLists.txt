@@ -22,5 +22,8 @@ endif()
 # Dependency order (ARCHITECTURE.md): a library never reaches up this list.
 add_subdirectory(libqp)
 add_subdirectory(libfem)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
+  add_subdirectory(idl)
+endif()
 add_subdirectory(drivers)
 add_subdirectory(daemon)

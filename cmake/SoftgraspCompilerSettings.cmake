@@ -8,8 +8,12 @@ target_compile_options(softgrasp_warnings INTERFACE
 
 find_program(SOFTGRASP_CCACHE ccache)
 if(SOFTGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_C_COMPILER_LAUNCHER "${SOFTGRASP_CCACHE}")
-  set(CMAKE_CXX_COMPILER_LAUNCHER "${SOFTGRASP_CCACHE}")
+  # CCACHE_BASEDIR makes paths under the source tree relative in ccache's
+  # hash, so build trees side by side (build/release, build/debug, ...)
+  # share cached objects instead of each compiling everything once.
+  set(_softgrasp_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${SOFTGRASP_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${_softgrasp_launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${_softgrasp_launcher})
 endif()
 
 set(SOFTGRASP_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")
@@ -17,6 +21,12 @@ if(SOFTGRASP_SANITIZE)
   add_compile_options(-fsanitize=${SOFTGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SOFTGRASP_SANITIZE})
 endif()
+
+# Every test runs with DDS on loopback only (config/dds/loopback.xml: lo,
+# no multicast, unicast peers 127.0.0.1), whatever the developer's shell
+# has. softgrasp_add_tests sets it; a plain add_test should set
+#   set_tests_properties(t PROPERTIES ENVIRONMENT "${SOFTGRASP_TEST_ENVIRONMENT}")
+set(SOFTGRASP_TEST_ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/dds/loopback.xml")
 
 # softgrasp_add_tests(NAME name LABELS l1 [l2 ...] SOURCES ... LIBS ...
 #                     [TIMEOUT seconds] [RUN_SERIAL])
@@ -41,7 +51,7 @@ function(softgrasp_add_tests)
   endif()
   gtest_discover_tests(${T_NAME}
     WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}"
-    PROPERTIES TIMEOUT ${T_TIMEOUT} ${serial}
+    PROPERTIES TIMEOUT ${T_TIMEOUT} ${serial} ENVIRONMENT "${SOFTGRASP_TEST_ENVIRONMENT}"
     DISCOVERY_TIMEOUT 60)
   # gtest_discover_tests (CMake 3.25) flattens a list-valued property, so
   # "LABELS a;b" would arrive as LABELS=a plus a property named b. Label the

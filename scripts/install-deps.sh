@@ -10,6 +10,7 @@ packages=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev
+  cyclonedds-dev cyclonedds-tools libsystemd-dev systemd
   gmsh calculix-ccx
   python3 python3-matplotlib python3-numpy
 )

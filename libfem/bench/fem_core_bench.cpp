@@ -3,7 +3,12 @@
 // compliance solves, W/J, and the whole control-step kernel, on the shipped
 // scenes and on box meshes of increasing size. Figures: docs/bench/libfem.md.
 //
-//   build/h-core/libfem/libfem_bench --benchmark_counters_tabular=true
+//   chrt -f 50 taskset -c 1 build/release/libfem/libfem_bench --benchmark_repetitions=5
+//       --benchmark_report_aggregates_only=true --benchmark_counters_tabular=true
+//       --benchmark_min_time=0.3
+//
+// (SCHED_FIFO on one pinned core, as the daemon's loop thread runs; the
+// shared VM is noisy otherwise.)
 //
 // Counters: dofs, tets, nnz_L, supernodes, flops (per iteration; reported
 // as a rate = achieved FLOP/s).
@@ -244,8 +249,6 @@ int register_all() {
   auto reg = [](const std::string& name, void (*fn)(benchmark::State&, const CaseSpec&), const CaseSpec& spec) {
     benchmark::RegisterBenchmark(name.c_str(), [fn, spec](benchmark::State& st) { fn(st, spec); })
         ->Unit(benchmark::kMicrosecond)
-        ->Repetitions(5)
-        ->ReportAggregatesOnly(true)
         ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
   };
   // The parts and the whole kernel (n_g = 20 candidates, n_f = 75 features).

@@ -1,6 +1,7 @@
 #include "libfem/cholmod_solver.hpp"
 
 #include <dlfcn.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <array>
@@ -129,6 +130,18 @@ void make_single_threaded() {
   using SetInt = void (*)(int);
   if (auto* f = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
   if (auto* f = reinterpret_cast<SetInt>(dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"))) f(0);
+}
+
+// Asks for transparent huge pages on the 2 MiB-aligned interior of a large
+// buffer (THP "madvise" mode, Debian's default): the factor and the solve
+// buffers are tens of MB on the larger meshes and walked once per step, so
+// 4 KiB pages cost TLB misses. Best effort, errors ignored; its effect was
+// within the run-to-run noise of docs/bench/libfem.md and is not claimed.
+void advise_huge_pages(void* p, std::size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  const auto begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const auto end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) (void)madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);
 }
 
 using detail::blas;
@@ -520,6 +533,7 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   s.px = static_cast<const int*>(s.L->px);
   s.ls = static_cast<const int*>(s.L->s);
   s.lx = static_cast<double*>(s.L->x);
+  advise_huge_pages(s.lx, sizeof(double) * s.L->xsize);
   s.super_map.assign(static_cast<std::size_t>(n), 0);
   for (int k = 0; k < s.nsuper; ++k) {
     for (int j = s.super[k]; j < s.super[k + 1]; ++j) s.super_map[static_cast<std::size_t>(j)] = k;
@@ -539,6 +553,7 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   // The single-dgemm update also fills the upper triangle of its top block:
   // size the buffer for the full ndrow2 × ndrow1 (CHOLMOD's maxcsize counts it).
   s.c.assign(std::max<std::size_t>(s.L->maxcsize, 1), 0.0);
+  advise_huge_pages(s.c.data(), sizeof(double) * s.c.size());
   s.inv_offset.assign(static_cast<std::size_t>(s.nsuper), kNoInverse);
   std::size_t inv_size = 0;
   std::size_t tmp_size = static_cast<std::size_t>(8) * kInverseMaxCols;
@@ -675,6 +690,7 @@ void CholmodSolver::prepare_solve(int nrhs) {
   }
   slot->ld = ld;
   slot->yt.assign(static_cast<std::size_t>(ld) * static_cast<std::size_t>(s.n), 0.0);
+  advise_huge_pages(slot->yt.data(), sizeof(double) * slot->yt.size());
   slot->nrhs = nrhs;
 }
 
