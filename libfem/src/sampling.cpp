@@ -12,11 +12,15 @@ namespace softgrasp::fem {
 
 namespace {
 
-// Closest point of triangle (a, b, c) to p, as barycentric weights
-// (Ericson, Real-Time Collision Detection, 5.1.5): exact in every Voronoi
-// region of the triangle, also for degenerate triangles' vertex/edge cases.
-Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
+void check_positions(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x) {
+  SOFTGRASP_FEM_INVARIANT(!surface.triangles.empty() && !surface.nodes.empty());
+  SOFTGRASP_FEM_INVARIANT(surface.nodes.front() >= 0 && surface.nodes.back() < x.cols());
+}
+
+}  // namespace
+
+Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                          const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
   const Eigen::Vector3d ap = p - a;
@@ -68,13 +72,6 @@ Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vecto
   return {1.0 - v - w, v, w};
 }
 
-void check_positions(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x) {
-  SOFTGRASP_FEM_INVARIANT(!surface.triangles.empty() && !surface.nodes.empty());
-  SOFTGRASP_FEM_INVARIANT(surface.nodes.front() >= 0 && surface.nodes.back() < x.cols());
-}
-
-}  // namespace
-
 SurfacePoint closest_surface_point(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x,
                                    const Eigen::Vector3d& p) {
   check_positions(surface, x);
@@ -85,7 +82,7 @@ SurfacePoint closest_surface_point(const SurfaceMesh& surface, const Eigen::Matr
     const Eigen::Vector3d a = x.col(tri[0]);
     const Eigen::Vector3d b = x.col(tri[1]);
     const Eigen::Vector3d c = x.col(tri[2]);
-    const Eigen::Vector3d w = closest_barycentric(p, a, b, c);
+    const Eigen::Vector3d w = closest_point_barycentric(p, a, b, c);
     const double d = (w(0) * a + w(1) * b + w(2) * c - p).squaredNorm();
     if (d < best_distance) {
       best_distance = d;

@@ -46,6 +46,12 @@ struct SurfacePoint {
   Eigen::Vector3d barycentric = Eigen::Vector3d::Zero();
 };
 
+/// Closest point of triangle (a, b, c) to p, as barycentric weights
+/// (Ericson, Real-Time Collision Detection, §5.1.5): exact in every Voronoi
+/// region of the triangle; a zero-area triangle gives its nearest vertex.
+[[nodiscard]] Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                        const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+
 /// The point of the surface (positions `x`, 3 × num_nodes) closest to `p`:
 /// exact point-triangle distance, brute force over the triangles (O(#tri),
 /// allocation-free). Ties go to the lowest triangle index. Requires a

@@ -63,9 +63,7 @@ class SurfaceLocator {
   std::vector<Node> nodes_;
 };
 
-/// Closest point of triangle (a, b, c) to p, as barycentric weights
-/// (Ericson, Real-Time Collision Detection, §5.1.5).
-[[nodiscard]] Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
-                                                        const Eigen::Vector3d& b, const Eigen::Vector3d& c);
+/// Closest point of a triangle as barycentric weights (libfem's, re-exported).
+using fem::closest_point_barycentric;
 
 }  // namespace softgrasp::planner
