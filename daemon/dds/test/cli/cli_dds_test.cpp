@@ -1,0 +1,146 @@
+// `softgrasp monitor | cmd | goal` against a fake daemon endpoint (the DDS
+// test peer in fake-daemon mode on a unique topic prefix). Every process
+// wait is bounded.
+
+#include <unistd.h>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "support/child_process.hpp"
+#include "support/dds_test_helpers.hpp"
+
+namespace softgrasp::dds {
+namespace {
+
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using test::ChildProcess;
+
+class CliDds : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    prefix_ = test::unique_prefix();
+    daemon_ = std::make_unique<ChildProcess>(
+        std::vector<std::string>{DDS_TEST_PEER, "fake-daemon", test::loopback_config(), prefix_, "60"});
+    ASSERT_TRUE(daemon_->wait_for_output("ready", 20s)) << daemon_->output();
+  }
+  void TearDown() override {
+    daemon_->terminate();
+    EXPECT_EQ(daemon_->wait_exit(10s), 0);
+  }
+
+  struct Run {
+    int code;
+    std::string out;
+  };
+  Run softgrasp(std::vector<std::string> args, const std::string& prefix = {}) const {
+    std::vector<std::string> argv = {SOFTGRASP_BINARY};
+    argv.insert(argv.end(), args.begin(), args.end());
+    argv.insert(argv.end(), {"--dds-config", test::loopback_config(), "--prefix", prefix.empty() ? prefix_ : prefix});
+    ChildProcess p(argv);
+    const int code = p.wait_exit(60s);
+    return {code, p.output()};
+  }
+
+  std::string prefix_;
+  std::unique_ptr<ChildProcess> daemon_;
+};
+
+TEST_F(CliDds, CmdAcceptedPrintsTheReplyAndExitsZero) {
+  const Run r = softgrasp({"cmd", "pause", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("pause accepted: pause accepted"));
+  EXPECT_TRUE(daemon_->wait_for_output("kind=pause", 5s));
+}
+
+TEST_F(CliDds, CmdRejectedExitsNonZero) {
+  const Run r = softgrasp({"cmd", "resume", "--timeout", "20"});
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("resume rejected: not paused"));
+}
+
+TEST_F(CliDds, CmdWithoutADaemonTimesOut) {
+  const Run r = softgrasp({"cmd", "start", "--timeout", "1"}, prefix_ + "_nobody");
+  EXPECT_EQ(r.code, 5) << r.out;
+}
+
+TEST_F(CliDds, UnknownCommandIsAUsageError) {
+  const Run r = softgrasp({"cmd", "explode"});
+  EXPECT_EQ(r.code, 2) << r.out;
+}
+
+TEST_F(CliDds, GoalFromKeyPointsReachesTheDaemon) {
+  const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
+  // Data rows: not the header, not comments, not blank.
+  std::ifstream in(csv);
+  int rows = -1;  // the header
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line[0] != '#') ++rows;
+  }
+  ASSERT_GT(rows, 0);
+  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--arms", "2", "--method", "exact", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(daemon_->wait_for_output("key_points=" + std::to_string(rows), 10s)) << daemon_->output();
+  EXPECT_THAT(daemon_->output(), HasSubstr("arms=2 method=exact"));
+}
+
+TEST_F(CliDds, GoalFromACloudIsThinnedToTheTopicBound) {
+  const std::string ply = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_cloud.ply";  // 6000 points
+  const Run r = softgrasp({"goal", "--target-cloud", ply, "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(daemon_->wait_for_output("cloud=3000", 10s)) << daemon_->output();
+  EXPECT_THAT(daemon_->output(), HasSubstr("key_points=0"));
+}
+
+TEST_F(CliDds, GoalFromASmallCloudKeepsEveryPoint) {
+  const auto xyz = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_goal.xyz");
+  {
+    std::ofstream out(xyz);
+    for (int i = 0; i < 10; ++i) out << 0.01 * i << " 0.0 " << 0.25 << "\n";
+  }
+  const Run r = softgrasp({"goal", "--target-cloud", xyz.string(), "--timeout", "20"});
+  std::filesystem::remove(xyz);
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_TRUE(daemon_->wait_for_output("cloud=10 first_target_z=0.250000", 10s)) << daemon_->output();
+}
+
+TEST_F(CliDds, GoalNeedsExactlyOneTarget) {
+  EXPECT_EQ(softgrasp({"goal"}).code, 3);
+  const Run bad = softgrasp({"goal", "--target-keypoints", "/nonexistent/k.csv", "--timeout", "1"});
+  EXPECT_EQ(bad.code, 3);
+}
+
+TEST_F(CliDds, MonitorOnceShowsModeLoopAndHealth) {
+  const Run r = softgrasp({"monitor", "--once", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("mode  planned"));
+  EXPECT_THAT(r.out, HasSubstr("softgraspd"));
+  EXPECT_THAT(r.out, HasSubstr("fake daemon"));
+}
+
+TEST_F(CliDds, MonitorCountEndsAfterNViewsWithLoopStatistics) {
+  const Run r = softgrasp({"monitor", "--count", "20", "--timeout", "30"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("loop  period 2.000 ms"));
+  EXPECT_THAT(r.out, HasSubstr("last transition  idle -> planned: fake plan ready"));
+}
+
+TEST_F(CliDds, MonitorWithNothingToSeeTimesOut) {
+  const Run r = softgrasp({"monitor", "--timeout", "1"}, prefix_ + "_nobody");
+  EXPECT_EQ(r.code, 5) << r.out;
+}
+
+TEST_F(CliDds, MissingDdsConfigIsAnInputError) {
+  ChildProcess p({SOFTGRASP_BINARY, "cmd", "stop", "--dds-config", "/nonexistent/cyclone.xml", "--timeout", "1"});
+  EXPECT_EQ(p.wait_exit(30s), 3);
+}
+
+}  // namespace
+}  // namespace softgrasp::dds
