@@ -1,0 +1,75 @@
+#pragma once
+// softgraspd's process structure, so main() stays a few lines and wiring the
+// control cycle and the DDS bridge in is a few more:
+//
+//   Daemon daemon(options);
+//   daemon.setup();                        // config + scene; throws on bad input (exit 2)
+//   ControlCycle cycle(daemon.config(), daemon.scene());   // (later: h-loop)
+//   daemon.set_tick_handler(cycle_handler);                // runs on the loop thread
+//   daemon.hooks().status_text = [&] { return mode_text(); };
+//   daemon.hooks().on_shutdown = [&] { cycle.hold(); bridge.publish_final(); };
+//   return daemon.run(signals);
+//
+// run(): starts the loop thread (realtime settings applied there first), waits
+// for its first tick, sends READY=1, then supervises on the main thread:
+// waits for SIGTERM/SIGINT (ShutdownSignals), pets the systemd watchdog only
+// when WatchdogGate says the loop is alive and on time, refreshes STATUS=,
+// and ends when signalled, when --duration elapsed or when the loop stops.
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "libfem/scene.hpp"
+#include "messages/cell_config.hpp"
+#include "rt/loop_runner.hpp"
+#include "rt/shutdown_signals.hpp"
+
+namespace softgrasp::daemon {
+
+struct DaemonOptions {
+  std::string config_path;
+  std::optional<double> duration_s;  ///< stop by itself after this long [s] (tests, benchmarks)
+};
+
+/// Optional callbacks, all run on the main (supervisor) thread.
+struct DaemonHooks {
+  /// STATUS= text (e.g. the mode); default: rate, ticks and overruns.
+  std::function<std::string(const rt::LoopProgress&)> status_text;
+  /// After READY=1 was sent.
+  std::function<void()> on_ready;
+  /// After the loop thread stopped (command hold, publish the final state).
+  std::function<void()> on_shutdown;
+};
+
+class Daemon {
+ public:
+  explicit Daemon(DaemonOptions options);
+  ~Daemon();
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  /// Loads and validates the cell config and its scene. Throws
+  /// rt::ConfigError or fem::InputError (SceneError, MeshError).
+  void setup();
+  [[nodiscard]] const messages::CellConfig& config() const { return config_; }
+  [[nodiscard]] const fem::Scene& scene() const { return *scene_; }
+
+  /// The per-tick work (default: nothing). Must outlive run(); noexcept, no allocation.
+  void set_tick_handler(rt::TickHandler& handler) { handler_ = &handler; }
+  [[nodiscard]] DaemonHooks& hooks() { return hooks_; }
+
+  /// Runs until a shutdown signal, the duration, or the loop ending; returns
+  /// the exit code (kExitOk, kExitRealtimeFailed, kExitRuntimeError).
+  [[nodiscard]] int run(rt::ShutdownSignals& signals);
+
+ private:
+  DaemonOptions options_;
+  messages::CellConfig config_;
+  std::unique_ptr<fem::Scene> scene_;
+  rt::TickHandler* handler_ = nullptr;
+  DaemonHooks hooks_;
+};
+
+}  // namespace softgrasp::daemon

@@ -1,0 +1,287 @@
+// softgraspd as a process: --check-config verdicts and exit codes, READY=1
+// and STATUS= on a fake NOTIFY_SOCKET, SIGTERM → exit 0, --duration stops.
+// Bounds here are generous timeouts that only catch hangs.
+
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using namespace std::chrono_literals;
+
+const std::string kMockCell = SOFTGRASP_SOURCE_DIR "/config/cells/mock_liver.yaml";
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "softgraspd-test-XXXXXX").string();
+    if (mkdtemp(tmpl.data()) == nullptr) std::abort();
+    path_ = tmpl;
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+  fs::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path_ / name) << text;
+    return path_ / name;
+  }
+
+ private:
+  fs::path path_;
+};
+
+std::string read_file(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// A softgraspd child process with stdout/stderr in files.
+class Daemon {
+ public:
+  Daemon(const TempDir& dir, std::vector<std::string> args, const std::string& notify_socket = {})
+      : out_(dir.path() / "stdout.txt"), err_(dir.path() / "stderr.txt") {
+    args.insert(args.begin(), SOFTGRASPD_PATH);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_store;
+    for (char** e = environ; *e != nullptr; ++e) {
+      if (std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0 && std::strncmp(*e, "WATCHDOG_", 9) != 0) env_store.emplace_back(*e);
+    }
+    if (!notify_socket.empty()) env_store.push_back("NOTIFY_SOCKET=" + notify_socket);
+    std::vector<char*> envp;
+    for (auto& e : env_store) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    // The child starts with the default signal mask, whatever this test's is.
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    sigset_t none;
+    sigemptyset(&none);
+    posix_spawnattr_setsigmask(&attr, &none);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+    if (posix_spawn(&pid_, SOFTGRASPD_PATH, &fa, &attr, argv.data(), envp.data()) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&attr);
+  }
+  ~Daemon() {
+    if (pid_ > 0 && !status_) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  Daemon(const Daemon&) = delete;
+  Daemon& operator=(const Daemon&) = delete;
+
+  [[nodiscard]] bool started() const { return pid_ > 0; }
+  void signal(int sig) const { kill(pid_, sig); }
+  /// The exit code, or nothing if it did not exit normally within `timeout`.
+  std::optional<int> wait(std::chrono::milliseconds timeout) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (!status_) {
+      int st = 0;
+      const pid_t r = waitpid(pid_, &st, WNOHANG);
+      if (r == pid_) {
+        status_ = st;
+        break;
+      }
+      if (std::chrono::steady_clock::now() > end) return std::nullopt;
+      std::this_thread::sleep_for(10ms);
+    }
+    if (!WIFEXITED(*status_)) return std::nullopt;
+    return WEXITSTATUS(*status_);
+  }
+  [[nodiscard]] std::string out() const { return read_file(out_); }
+  [[nodiscard]] std::string err() const { return read_file(err_); }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+  std::optional<int> status_;
+};
+
+/// A unix datagram socket standing in for systemd's NOTIFY_SOCKET.
+class NotifySocket {
+ public:
+  explicit NotifySocket(fs::path path) : path_(std::move(path)) {
+    fd_ = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::strncpy(addr.sun_path, path_.c_str(), sizeof(addr.sun_path) - 1);
+    if (bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0) ADD_FAILURE() << "bind " << path_;
+  }
+  ~NotifySocket() { close(fd_); }
+  NotifySocket(const NotifySocket&) = delete;
+  NotifySocket& operator=(const NotifySocket&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+  /// Messages until one contains `what` (true) or `timeout` passes (false).
+  bool wait_for(const std::string& what, std::chrono::milliseconds timeout, std::vector<std::string>* seen = nullptr) {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      pollfd p{fd_, POLLIN, 0};
+      if (poll(&p, 1, 50) <= 0) continue;
+      char buf[4096];
+      const ssize_t n = recv(fd_, buf, sizeof(buf), 0);
+      if (n <= 0) continue;
+      std::string msg(buf, static_cast<std::size_t>(n));
+      if (seen != nullptr) seen->push_back(msg);
+      if (msg.find(what) != std::string::npos) return true;
+    }
+    return false;
+  }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+/// A cell config in `dir` on the shipped liver scene, with `extra` YAML appended.
+fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
+  return dir.write(name, "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+                         "realtime: {policy: best_effort, mlockall: false}\n" + extra);
+}
+
+TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
+  TempDir dir;
+  Daemon d(dir, {"--config", kMockCell, "--check-config"});
+  ASSERT_TRUE(d.started());
+  EXPECT_EQ(d.wait(60s), 0) << d.err();
+  EXPECT_THAT(d.out(), HasSubstr("OK"));
+  EXPECT_THAT(d.out(), HasSubstr("mock_liver"));
+}
+
+TEST(SoftgraspdCheckConfig, BadKeyExitsTwoNamingFileAndKey) {
+  TempDir dir;
+  const fs::path cell = dir.write("bad.yaml", "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+                                              "realtime:\n  policy: fast\n");
+  Daemon d(dir, {"--config", cell.string(), "--check-config"});
+  EXPECT_EQ(d.wait(60s), 2);
+  EXPECT_THAT(d.err(), HasSubstr(cell.string() + ": realtime.policy: expected enforce or best_effort, got 'fast'"));
+  EXPECT_EQ(d.out(), "");
+}
+
+TEST(SoftgraspdCheckConfig, BadSceneExitsTwoNamingTheScene) {
+  TempDir dir;
+  const fs::path scene = dir.write("scene.yaml", "mesh: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.msh\n"
+                                                 "material: {model: rubber, young_modulus: 1e5, poisson_ratio: 0.3}\n"
+                                                 "fixed: {physical_group: fixed}\ncandidates: {auto: 5}\nfeatures: {auto: 10}\n");
+  const fs::path cell = dir.write("cell.yaml", "scene: scene.yaml\n");
+  Daemon d(dir, {"--config", cell.string(), "--check-config"});
+  EXPECT_EQ(d.wait(60s), 2);
+  EXPECT_THAT(d.err(), HasSubstr("invalid scene"));
+  EXPECT_THAT(d.err(), HasSubstr(scene.string() + ": material.model"));
+}
+
+TEST(SoftgraspdCheckConfig, MissingConfigFileExitsTwo) {
+  TempDir dir;
+  Daemon d(dir, {"--config", (dir.path() / "nope.yaml").string(), "--check-config"});
+  EXPECT_EQ(d.wait(60s), 2);
+  EXPECT_THAT(d.err(), HasSubstr("nope.yaml: cannot open cell config"));
+}
+
+TEST(SoftgraspdCheckConfig, BadConfigStartsNothing) {
+  // Without --check-config too: exit 2 and no READY=1.
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "loop_rate_hz: -5\n");
+  Daemon d(dir, {"--config", cell.string()}, sock.path().string());
+  EXPECT_EQ(d.wait(60s), 2);
+  EXPECT_THAT(d.err(), HasSubstr("loop_rate_hz"));
+  EXPECT_FALSE(sock.wait_for("READY=1", 200ms));
+}
+
+TEST(SoftgraspdCli, UsageErrorAndHelp) {
+  TempDir dir;
+  Daemon no_config(dir, {"--check-config"});
+  EXPECT_EQ(no_config.wait(30s), 64);
+  TempDir dir2;
+  Daemon help(dir2, {"--help"});
+  EXPECT_EQ(help.wait(30s), 0);
+  EXPECT_THAT(help.out(), HasSubstr("--config"));
+}
+
+TEST(SoftgraspdRun, ReadyAndStatusThenSigtermExitsZero) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "loop_rate_hz: 200\n");
+  Daemon d(dir, {"--config", cell.string()}, sock.path().string());
+  ASSERT_TRUE(d.started());
+  std::vector<std::string> seen;
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s, &seen)) << d.err();
+  EXPECT_TRUE(sock.wait_for("STATUS=running at 200 Hz", 5s, &seen));
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(10s), 0) << d.err();
+  EXPECT_TRUE(sock.wait_for("STOPPING=1", 1s, &seen));
+  EXPECT_THAT(d.err(), HasSubstr("received SIGTERM"));
+  EXPECT_THAT(d.err(), HasSubstr("loop statistics at 200 Hz"));
+}
+
+TEST(SoftgraspdRun, SigintExitsZero) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  Daemon d(dir, {"--config", write_cell(dir, "").string()}, sock.path().string());
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s)) << d.err();
+  d.signal(SIGINT);
+  EXPECT_EQ(d.wait(10s), 0) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("received SIGINT"));
+}
+
+TEST(SoftgraspdRun, EnforceFailureExitsThreeBeforeReady) {
+  // No machine has CPU 1000, so pinning fails whatever the privileges.
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = dir.write("cell.yaml", "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+                                               "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n");
+  Daemon d(dir, {"--config", cell.string()}, sock.path().string());
+  EXPECT_EQ(d.wait(60s), 3) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("realtime (policy enforce): cpu affinity 1000 failed"));
+  EXPECT_FALSE(sock.wait_for("READY=1", 200ms));
+}
+
+TEST(SoftgraspdRun, DurationStopsByItself) {
+  TempDir dir;
+  Daemon d(dir, {"--config", write_cell(dir, "loop_rate_hz: 100\n").string(), "--duration", "0.5"});
+  EXPECT_EQ(d.wait(60s), 0) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("loop ended after 50 ticks"));
+  EXPECT_THAT(d.err(), HasSubstr("50 ticks"));
+}
+
+TEST(SoftgraspdRun, WithoutNotifySocketRunsToo) {
+  TempDir dir;
+  Daemon d(dir, {"--config", write_cell(dir, "").string(), "--duration", "0.2", "--log-level", "debug"});
+  EXPECT_EQ(d.wait(60s), 0) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("NOTIFY_SOCKET not set"));
+}
+
+}  // namespace
