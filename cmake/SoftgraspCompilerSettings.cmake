@@ -9,9 +9,12 @@ target_compile_options(softgrasp_warnings INTERFACE
 find_program(SOFTGRASP_CCACHE ccache)
 if(SOFTGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   # CCACHE_BASEDIR makes paths under the source tree relative in ccache's
-  # hash, so build trees side by side (build/release, build/debug, ...)
-  # share cached objects instead of each compiling everything once.
-  set(_softgrasp_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} ${SOFTGRASP_CCACHE})
+  # hash, and CCACHE_NOHASHDIR keeps the working directory out of it (it is
+  # hashed by default with -g), so build trees and clones side by side share
+  # cached objects instead of each compiling everything once. The price: a
+  # cached object's debug info may name another tree's directory.
+  set(_softgrasp_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=1
+                          ${SOFTGRASP_CCACHE})
   set(CMAKE_C_COMPILER_LAUNCHER ${_softgrasp_launcher})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${_softgrasp_launcher})
 endif()
