@@ -32,6 +32,12 @@ echo "== simulate: closed-loop control from grasp $grasp on a Neo-Hookean world 
 "$softgrasp" simulate --scene "$scene" --target-keypoints "$target" --grasp "$grasp" | tee out/simulate.txt
 
 echo
+echo "== plots: the closed loop from every candidate on this target (Figs. 9-11) ======"
+# The benchmark's evaluation of one given target: planner vs distance
+# baseline vs the oracle (every candidate simulated); PNGs in out/demo/.
+"$softgrasp" bench planner --scene "$scene" --target-keypoints "$target" --arms 1 --out out/demo
+
+echo
 echo "== forward solve of the same load, written for ParaView ===================="
 "$softgrasp" solve --scene "$scene" --load 284:0,0,2 --material neohookean \
   --out out/liver_neohookean.vtu --csv out/liver_neohookean.csv

@@ -3,6 +3,7 @@
 // that only main.cpp sees CLI11 and each command stays testable on its own.
 // Each returns the process exit code (see ExitCode).
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -18,6 +19,8 @@ enum ExitCode : int {
   kExitInput = 3,
   /// The computation did not succeed (e.g. the nonlinear solve diverged).
   kExitFailed = 4,
+  /// No daemon answered in time (monitor/cmd/goal --timeout).
+  kExitTimeout = 5,
 };
 
 struct MeshInfoOptions {
@@ -78,5 +81,67 @@ struct SimulateOptions {
   LoopCliOptions loop;
 };
 int run_simulate(const SimulateOptions& options);
+
+/// `softgrasp bench planner` (docs/bench/planner.md).
+struct BenchPlannerOptions {
+  /// Scene YAMLs; empty: config/scenes/liver.yaml and tissue.yaml.
+  std::vector<std::filesystem::path> scenes;
+  /// Targets per run, and for dual-arm runs (0: as trials).
+  int trials = 10;
+  int dual_trials = 0;
+  /// Trial i draws from (seed, first_trial + i).
+  int first_trial = 0;
+  std::uint64_t seed = 1;
+  /// "1", "2" or "both".
+  std::string arms = "1";
+  /// "libfem", "calculix" or "both".
+  std::string source = "libfem";
+  /// Evaluate this key-point target instead of random ones (no forced node).
+  std::optional<std::filesystem::path> target_keypoints;
+  std::filesystem::path out = "out/bench/planner";
+  bool no_plots = false;
+  std::optional<std::filesystem::path> plot_script;
+  /// Per-run wall-time budget (s); 0: none.
+  double time_budget = 0.0;
+  /// The oracle's closed loop.
+  LoopCliOptions loop;
+};
+int run_bench_planner(const BenchPlannerOptions& options);
+
+/// DDS endpoint of `monitor`, `cmd` and `goal` (docs/topics.md).
+struct DdsCliOptions {
+  /// Cyclone XML (--dds-config); "" = CYCLONEDDS_URI, else Cyclone's defaults.
+  std::string config;
+  std::uint32_t domain = 0;
+  /// Topic prefix: the daemon's dds.topic_prefix.
+  std::string prefix = "softgrasp";
+};
+
+struct MonitorOptions {
+  DdsCliOptions dds;
+  bool once = false;       ///< print one view, then exit
+  int count = 0;           ///< print N views, then exit (0: until Ctrl-C / timeout)
+  double timeout_s = 0.0;  ///< stop after this long (0: none) [s]
+};
+int run_monitor(const MonitorOptions& options);
+
+struct CmdOptions {
+  DdsCliOptions dds;
+  /// plan | start | pause | resume | stop | abort | reset.
+  std::string command;
+  double timeout_s = 5.0;  ///< for a daemon to match and reply [s]
+};
+int run_cmd(const CmdOptions& options);
+
+struct GoalOptions {
+  DdsCliOptions dds;
+  std::optional<std::filesystem::path> target_keypoints;
+  std::optional<std::filesystem::path> target_cloud;
+  int arms = 1;
+  /// auto (the daemon's default) | exact | sparse | paper | distance.
+  std::string method = "auto";
+  double timeout_s = 5.0;  ///< for a daemon to match and acknowledge [s]
+};
+int run_goal(const GoalOptions& options);
 
 }  // namespace softgrasp::cli

@@ -93,6 +93,95 @@ int main(int argc, char** argv) {
   sim_cmd->add_flag("--json", simulate.json, "JSON on stdout: error_history, terminal e_f / e_s, Chamfer, ...");
   add_loop_options(sim_cmd, simulate.loop);
 
+  BenchPlannerOptions bench;
+  auto* bench_cmd = app.add_subcommand("bench", "Benchmarks (docs/bench/)");
+  bench_cmd->require_subcommand(1);
+  auto* bench_planner_cmd = bench_cmd->add_subcommand(
+      "planner",
+      "The paper's section 5.2 protocol: random forced targets (libfem or CalculiX, Neo-Hookean), planner vs "
+      "distance baseline vs exhaustive closed-loop oracle; CSV, summary and PNG plots in --out");
+  bench_planner_cmd->add_option("--scene", bench.scenes,
+                                "Scene YAML (repeatable; default config/scenes/liver.yaml and tissue.yaml)");
+  bench_planner_cmd->add_option("--trials", bench.trials, "Random targets per scene, arms and source")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  bench_planner_cmd->add_option("--dual-trials", bench.dual_trials,
+                                "Random targets for the dual-arm runs (190 closed loops each; 0: as --trials)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bench_planner_cmd->add_option("--first-trial", bench.first_trial,
+                                "Index of the first target (target i draws from seed and i; splits a run)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bench_planner_cmd->add_option("--seed", bench.seed, "Seed of the std::mt19937_64 force draws")
+      ->capture_default_str();
+  bench_planner_cmd->add_option("--arms", bench.arms, "1 (single-arm), 2 (dual-arm) or both")
+      ->check(CLI::IsMember({"1", "2", "both"}))
+      ->capture_default_str();
+  auto* bench_source = bench_planner_cmd
+                           ->add_option("--source", bench.source,
+                                        "Who makes the targets: libfem, calculix (ccx NLGEOM, NEO HOOKE) or both")
+                           ->check(CLI::IsMember({"libfem", "calculix", "both"}))
+                           ->capture_default_str();
+  bench_planner_cmd
+      ->add_option("--target-keypoints", bench.target_keypoints,
+                   "Evaluate this key-point CSV target instead of random ones (planner, distance, oracle)")
+      ->excludes(bench_source);
+  bench_planner_cmd->add_option("--out", bench.out, "Output directory")->capture_default_str();
+  bench_planner_cmd
+      ->add_option("--time-budget", bench.time_budget,
+                   "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call scripts/plot_planner_bench.py");
+  bench_planner_cmd->add_option("--plot-script", bench.plot_script,
+                                "Plot script (default scripts/plot_planner_bench.py)");
+  add_loop_options(bench_planner_cmd, bench.loop);
+
+  // DDS tools (docs/topics.md): --dds-config / --domain / --prefix on each.
+  const auto add_dds_options = [](CLI::App* cmd, DdsCliOptions& dds) {
+    cmd->add_option("--dds-config", dds.config,
+                    "Cyclone DDS XML (default: $CYCLONEDDS_URI; config/dds/loopback.xml for a local cell)");
+    cmd->add_option("--domain", dds.domain, "DDS domain id")->capture_default_str();
+    cmd->add_option("--prefix", dds.prefix, "Topic prefix (the daemon's dds.topic_prefix)")->capture_default_str();
+  };
+
+  MonitorOptions monitor;
+  auto* monitor_cmd =
+      app.add_subcommand("monitor", "Live view of the daemon over DDS: mode, errors, loop statistics, health, plan");
+  add_dds_options(monitor_cmd, monitor.dds);
+  monitor_cmd->add_flag("--once", monitor.once, "Print one view and exit");
+  monitor_cmd->add_option("--count", monitor.count, "Print N views and exit (0: until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  monitor_cmd->add_option("--timeout", monitor.timeout_s, "Exit after S seconds (exit 5 if nothing arrived)")
+      ->check(CLI::NonNegativeNumber);
+
+  CmdOptions cmd;
+  auto* cmd_cmd = app.add_subcommand("cmd", "Send a command to the daemon over DDS and print its reply");
+  add_dds_options(cmd_cmd, cmd.dds);
+  cmd_cmd->add_option("COMMAND", cmd.command, "plan | start | pause | resume | stop | abort | reset")
+      ->required()
+      ->check(CLI::IsMember({"plan", "start", "pause", "resume", "stop", "abort", "reset"}));
+  cmd_cmd->add_option("--timeout", cmd.timeout_s, "Seconds to wait for the daemon's reply (exit 5 without)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+
+  GoalOptions goal;
+  auto* goal_cmd = app.add_subcommand("goal", "Send a manipulation goal (target key points or cloud) over DDS");
+  add_dds_options(goal_cmd, goal.dds);
+  auto* goal_keys = goal_cmd->add_option("--target-keypoints", goal.target_keypoints,
+                                         "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m)");
+  auto* goal_cloud =
+      goal_cmd->add_option("--target-cloud", goal.target_cloud, "Target point cloud (.ply, .pcd, .xyz; m)");
+  goal_keys->excludes(goal_cloud);
+  goal_cmd->add_option("--arms", goal.arms, "Number of grasp points K (arms)")->capture_default_str();
+  goal_cmd->add_option("--method", goal.method, "Selection method for the daemon's planner")
+      ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
+      ->capture_default_str();
+  goal_cmd->add_option("--timeout", goal.timeout_s, "Seconds to wait for the daemon to take it (exit 5 without)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -104,5 +193,9 @@ int main(int argc, char** argv) {
   if (*solve_cmd) return run_solve(solve);
   if (*plan_cmd) return run_plan(plan);
   if (*sim_cmd) return run_simulate(simulate);
+  if (*bench_planner_cmd) return run_bench_planner(bench);
+  if (*monitor_cmd) return run_monitor(monitor);
+  if (*cmd_cmd) return run_cmd(cmd);
+  if (*goal_cmd) return run_goal(goal);
   return kExitUsage;
 }

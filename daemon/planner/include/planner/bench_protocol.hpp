@@ -1,0 +1,244 @@
+#pragma once
+// The paper's §5.2 validation protocol as a reproducible benchmark
+// (docs/bench/planner.md): for a scene, N random targets made by forward
+// nonlinear (Neo-Hookean) FEM under random forces on 1 (single-arm) or 2
+// (dual-arm) random candidate nodes — by libfem or by CalculiX — and for each
+// target
+//   - the planner's choice and ranking (SelectionOptions, default: auto),
+//   - the distance baseline's choice (distance_choice),
+//   - the exhaustive oracle: simulate_closed_loop from every candidate
+//     (k = 1) or every pair (k = 2), ranked by terminal e_s.
+// Metrics (BenchSummary): top-1 agreement with the oracle and with the
+// forced node(s), regret = e_s(chosen) / e_s(oracle best), the mean feature
+// error reduction over the distance baseline, planning and oracle times.
+//
+// Reproducible: trial i's draws come from std::mt19937_64 seeded with
+// (seed, i) through std::seed_seq, so they do not depend on the source, on
+// the number of trials or on which other trials ran; --source both gives the
+// libfem and CalculiX targets the same forces.
+//
+// Offline tooling (not the real-time path): allocates, throws PlannerError
+// for bad options and fem::CalculixError when ccx fails.
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "libfem/scene.hpp"
+#include "libfem/static_solver.hpp"
+#include "planner/closed_loop.hpp"
+#include "planner/grasp_selection.hpp"
+#include "planner/targets.hpp"
+
+namespace softgrasp::planner {
+
+/// Which forward FEM code makes the targets (kFile: a user's target file,
+/// evaluated by evaluate_target; no forced node).
+enum class TargetSource { kLibfem, kCalculix, kFile };
+
+/// "libfem", "calculix", "file".
+[[nodiscard]] std::string_view to_string(TargetSource source);
+[[nodiscard]] std::optional<TargetSource> parse_target_source(std::string_view name);
+
+/// How the random forces are drawn (per forced candidate c): a direction
+/// uniform on the unit sphere, then a magnitude that makes the *linear*
+/// displacement of c along its own force, ‖W_cc,c n‖ |f|, a uniform draw in
+/// [min, max] × the mesh's bounding-box diagonal. Scaling by the node's own
+/// compliance keeps the deformation visible at stiff nodes and the Newton
+/// solve converging at compliant ones (a point load on a thin sheet needs
+/// ~100× less force than one near the liver's support).
+struct ForceDraw {
+  /// Fraction of the bounding-box diagonal (0.27 m liver, 0.18 m tissue).
+  double min_displacement_fraction = 0.03;
+  double max_displacement_fraction = 0.08;
+  /// If the forward solve fails, the magnitudes are halved and the solve
+  /// retried, at most this many times (the trial records the retries).
+  int max_retries = 3;
+  /// Load increments of libfem's Newton solve.
+  int load_steps = 6;
+};
+
+struct BenchOptions {
+  /// Number of targets (≥ 1).
+  int trials = 10;
+  /// First trial index (trial i uses seed (seed, i)); lets a run be split.
+  int first_trial = 0;
+  std::uint64_t seed = 1;
+  /// 1 (single-arm) or 2 (dual-arm).
+  int arms = 1;
+  TargetSource source = TargetSource::kLibfem;
+  ForceDraw forces{};
+  /// The planner (default method: auto → exact).
+  SelectionOptions selection{};
+  /// The oracle's closed loop (default: Neo-Hookean world, same E).
+  ClosedLoopOptions loop{};
+  /// Working directory for CalculiX jobs (one per trial; created).
+  std::filesystem::path calculix_dir = "out/bench/planner/ccx";
+  /// Keep every candidate's e_f history (for the plots).
+  bool keep_histories = true;
+  /// Wall-time budget of the run (s): no new target is started once it is
+  /// spent, so the run may end with fewer than `trials` targets (the run
+  /// and its summary say how many). 0: none.
+  double time_budget_s = 0.0;
+};
+
+/// One oracle run: the closed loop from one candidate (or pair).
+struct OracleEntry {
+  /// Indices into Scene::candidate_nodes, ascending.
+  std::vector<int> candidates;
+  std::vector<fem::Tag> tags;
+  double terminal_error = 0.0;       // e_f (m²)
+  double terminal_mean_error = 0.0;  // e_s = e_f / n_f (m²)
+  int steps = 0;
+  LoopStop stop = LoopStop::kMaxSteps;
+  /// False for a failed world solve or controller step (ranked last).
+  bool ok = true;
+  std::vector<double> history;  // e_f per observation (m²)
+  double elapsed_ms = 0.0;
+};
+
+/// The outcome of one target.
+struct BenchTrial {
+  int index = 0;
+  TargetSource source = TargetSource::kLibfem;
+  /// Forced candidates (indices into candidate_nodes, ascending), their tags
+  /// and forces (N), same order.
+  std::vector<int> forced;
+  std::vector<fem::Tag> forced_tags;
+  std::vector<Eigen::Vector3d> forces;
+  /// Force halvings needed for the forward solve to converge.
+  int retries = 0;
+  /// Largest feature displacement of the target (m), and at the forced node(s).
+  double max_feature_displacement = 0.0;
+  double forced_displacement = 0.0;
+  double target_ms = 0.0;
+  /// Chosen sets (candidate indices, ascending).
+  std::vector<int> planner_choice;
+  std::vector<int> distance_choice;
+  std::vector<int> oracle_best;
+  /// The planner's ranking (best first), as candidate sets.
+  std::vector<std::vector<int>> planner_ranking;
+  double planner_predicted_error = 0.0;
+  /// W for every candidate + selection + ranking (ms), and the oracle (ms).
+  double planning_ms = 0.0;
+  double oracle_ms = 0.0;
+  /// The planning's CPU time (ms, the process's: all its threads): the
+  /// one-core figure, which wall time overstates on a loaded machine.
+  double planning_cpu_ms = 0.0;
+  /// Every candidate (k = 1) or pair (k = 2), in enumeration order.
+  std::vector<OracleEntry> oracle;
+  /// Position of the planner's / distance's choice in the oracle's ranking
+  /// by terminal e_s (0 = best).
+  int planner_oracle_rank = 0;
+  int distance_oracle_rank = 0;
+
+  [[nodiscard]] const OracleEntry& entry(const std::vector<int>& set) const;
+  [[nodiscard]] const OracleEntry& planner_entry() const { return entry(planner_choice); }
+  [[nodiscard]] const OracleEntry& distance_entry() const { return entry(distance_choice); }
+  [[nodiscard]] const OracleEntry& oracle_entry() const { return entry(oracle_best); }
+  /// e_s(chosen) / e_s(oracle best) (≥ 1).
+  [[nodiscard]] double planner_regret() const;
+  [[nodiscard]] double distance_regret() const;
+};
+
+struct BenchRun {
+  std::string scene_name;
+  std::filesystem::path scene_path;
+  int arms = 1;
+  TargetSource source = TargetSource::kLibfem;
+  std::uint64_t seed = 1;
+  int num_candidates = 0;
+  int num_features = 0;
+  std::vector<BenchTrial> trials;
+  /// Targets asked for (trials.size() is fewer if the time budget ran out).
+  int requested_trials = 0;
+  double elapsed_ms = 0.0;
+  /// "liver_1arm_libfem": the file stem of this run's outputs.
+  [[nodiscard]] std::string label() const;
+};
+
+struct BenchSummary {
+  std::string label;
+  int trials = 0;
+  int requested_trials = 0;
+  int arms = 1;
+  TargetSource source = TargetSource::kLibfem;
+  /// Shares in [0, 1].
+  double planner_oracle_agreement = 0.0;
+  double planner_forced_agreement = 0.0;
+  double distance_oracle_agreement = 0.0;
+  double distance_forced_agreement = 0.0;
+  double oracle_forced_agreement = 0.0;
+  /// Share of targets with regret ≤ 1.05 (near-ties count as agreement).
+  double planner_regret_within_5pct = 0.0;
+  double distance_regret_within_5pct = 0.0;
+  double planner_regret_median = 1.0, planner_regret_p95 = 1.0;
+  double distance_regret_median = 1.0, distance_regret_p95 = 1.0;
+  /// Mean terminal e_f over the targets (m²).
+  double planner_mean_error = 0.0;
+  double distance_mean_error = 0.0;
+  double oracle_mean_error = 0.0;
+  /// 1 − mean e_f(planner) / mean e_f(distance) (paper: 0.54 tissue, 0.93 liver).
+  double reduction_over_distance = 0.0;
+  double oracle_reduction_over_distance = 0.0;
+  double planning_ms_median = 0.0, planning_ms_p99 = 0.0;
+  double planning_cpu_ms_median = 0.0, planning_cpu_ms_p99 = 0.0;
+  double oracle_ms_median = 0.0;
+  double target_ms_median = 0.0;
+  int failed_runs = 0;
+  int force_retries = 0;
+};
+
+/// Called after each target with (done, total, elapsed ms).
+using BenchProgress = std::function<void(int, int, double)>;
+
+/// Random forces for trial `index` (forced candidates and force vectors),
+/// drawn as ForceDraw says; `w_cc` is the candidates' compliance at rest
+/// (CandidateCompliance::w_cc()).
+struct ForcedLoad {
+  std::vector<int> candidates;
+  std::vector<Eigen::Vector3d> forces;
+};
+[[nodiscard]] ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc, std::uint64_t seed,
+                                          int index, int arms, const ForceDraw& draw);
+
+/// The target of a forced load by `source` (Neo-Hookean, the scene's E and
+/// ν, NLGEOM for ccx), with the scene's feature nodes as features (current =
+/// rest). Throws PlannerError if the forward solve does not converge and
+/// fem::CalculixError if ccx fails.
+[[nodiscard]] FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load, TargetSource source,
+                                          const BenchOptions& options, int index);
+
+/// Planner, distance and exhaustive oracle on one target (k = target arms).
+/// `forced` may be empty (a user's target: agreement with it is then false).
+[[nodiscard]] BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
+                                         const std::vector<int>& forced, const BenchOptions& options);
+
+/// The whole protocol for one scene, arms and source.
+[[nodiscard]] BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
+                                         const BenchProgress& progress = {});
+
+[[nodiscard]] BenchSummary summarize(const BenchRun& run);
+
+/// One row per target. Header (kBenchCsvHeader, documented in docs/bench/planner.md).
+extern const char* const kBenchCsvHeader;
+void write_bench_csv(std::ostream& out, const BenchRun& run);
+/// One row per (target, candidate set, step): trial,nodes,step,error,
+/// planner,distance,oracle,forced (the last four 0/1).
+extern const char* const kHistoryCsvHeader;
+void write_history_csv(std::ostream& out, const BenchRun& run);
+/// JSON object of a summary; a human table of several.
+[[nodiscard]] std::string summary_json(const BenchSummary& s);
+[[nodiscard]] std::string summary_table(const std::vector<BenchSummary>& summaries);
+
+/// Candidate sets joined by '+' (tags), e.g. "284" or "12+284".
+[[nodiscard]] std::string tags_label(const std::vector<fem::Tag>& tags);
+
+}  // namespace softgrasp::planner

@@ -1,0 +1,206 @@
+// The §5.2 protocol (bench_protocol.hpp): planner, distance baseline and the
+// exhaustive closed-loop oracle on each target.
+
+#include "planner/bench_protocol.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <ctime>
+#include <cmath>
+#include <numeric>
+
+#include "libfem/calculix.hpp"
+#include "planner/candidate_compliance.hpp"
+#include "planner/planner_error.hpp"
+
+namespace softgrasp::planner {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// CPU time of the process (ms): every thread, in case CHOLMOD's BLAS uses
+// several; the bench itself runs on one (ccx is a child process).
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+std::vector<std::vector<int>> candidate_sets(int n_c, int arms) {
+  std::vector<std::vector<int>> sets;
+  if (arms == 1) {
+    for (int i = 0; i < n_c; ++i) sets.push_back({i});
+  } else {
+    for (int i = 0; i < n_c; ++i) {
+      for (int j = i + 1; j < n_c; ++j) sets.push_back({i, j});
+    }
+  }
+  return sets;
+}
+
+std::vector<int> sorted(std::vector<int> v) {
+  std::sort(v.begin(), v.end());
+  return v;
+}
+
+// e_s ratio with a floor so an exactly reached target (e_s = 0) stays finite.
+double regret(const OracleEntry& chosen, const OracleEntry& best) {
+  constexpr double kFloor = 1e-300;
+  return std::max(chosen.terminal_mean_error, kFloor) / std::max(best.terminal_mean_error, kFloor);
+}
+
+}  // namespace
+
+const OracleEntry& BenchTrial::entry(const std::vector<int>& set) const {
+  for (const OracleEntry& e : oracle) {
+    if (e.candidates == set) return e;
+  }
+  throw PlannerError(fmt::format("bench trial {}: no oracle run for the candidate set asked for", index));
+}
+
+double BenchTrial::planner_regret() const { return regret(planner_entry(), oracle_entry()); }
+double BenchTrial::distance_regret() const { return regret(distance_entry(), oracle_entry()); }
+
+std::string BenchRun::label() const {
+  return fmt::format("{}_{}arm_{}", scene_name, arms, to_string(source));
+}
+
+BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target, const std::vector<int>& forced,
+                           const BenchOptions& options) {
+  const int n_c = static_cast<int>(scene.candidate_nodes.size());
+  if (options.arms != 1 && options.arms != 2) {
+    throw PlannerError(fmt::format("bench: arms {}: the exhaustive oracle supports 1 or 2", options.arms));
+  }
+  BenchTrial trial;
+  trial.forced = sorted(forced);
+  for (const int c : trial.forced) trial.forced_tags.push_back(scene.mesh.node_tags[static_cast<std::size_t>(scene.candidate_nodes.at(static_cast<std::size_t>(c)))]);
+  trial.max_feature_displacement = target.max_displacement();
+
+  // Planner: W for every candidate at rest + selection + ranking. The
+  // constructor (model, symbolic analysis) is per scene in a real system
+  // and is not counted.
+  CandidateCompliance compliance(scene, target.constraint_points());
+  SelectionOptions selection = options.selection;
+  selection.arms = options.arms;
+  const auto t_plan = Clock::now();
+  const double cpu_plan = process_cpu_ms();
+  if (compliance.compute_at_rest() != fem::StepStatus::kOk) {
+    throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
+  }
+  const GraspPlan plan = select_grasps(scene, compliance, target, selection);
+  trial.planning_ms = ms_since(t_plan);
+  trial.planning_cpu_ms = process_cpu_ms() - cpu_plan;
+  trial.planner_choice = sorted(plan.chosen.candidates);
+  trial.planner_predicted_error = plan.chosen.predicted_error;
+  for (const RankedGrasp& r : plan.ranking) trial.planner_ranking.push_back(sorted(r.candidates));
+
+  trial.distance_choice =
+      sorted(planner::distance_choice(scene, scene.candidate_nodes, target, scene.mesh.nodes, options.arms));
+
+  // Oracle: the closed loop from every candidate set.
+  const auto t_oracle = Clock::now();
+  for (std::vector<int>& set : candidate_sets(n_c, options.arms)) {
+    std::vector<fem::Index> nodes;
+    OracleEntry e;
+    for (const int c : set) {
+      nodes.push_back(scene.candidate_nodes[static_cast<std::size_t>(c)]);
+      e.tags.push_back(scene.mesh.node_tags[static_cast<std::size_t>(nodes.back())]);
+    }
+    e.candidates = std::move(set);
+    const ClosedLoopResult r = simulate_closed_loop(scene, target, nodes, options.loop);
+    e.terminal_error = r.terminal_error;
+    e.terminal_mean_error = r.terminal_mean_error;
+    e.steps = r.steps;
+    e.stop = r.stop;
+    e.ok = r.stop != LoopStop::kWorldFailed && r.stop != LoopStop::kControllerFailed;
+    e.elapsed_ms = r.elapsed_ms;
+    if (options.keep_histories) e.history = r.error_history;
+    trial.oracle.push_back(std::move(e));
+  }
+  trial.oracle_ms = ms_since(t_oracle);
+
+  // Oracle ranking by terminal e_s, failed runs last.
+  std::vector<std::size_t> order(trial.oracle.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const OracleEntry& x = trial.oracle[a];
+    const OracleEntry& y = trial.oracle[b];
+    if (x.ok != y.ok) return x.ok;
+    return x.terminal_mean_error < y.terminal_mean_error;
+  });
+  trial.oracle_best = trial.oracle[order.front()].candidates;
+  for (std::size_t r = 0; r < order.size(); ++r) {
+    const std::vector<int>& set = trial.oracle[order[r]].candidates;
+    if (set == trial.planner_choice) trial.planner_oracle_rank = static_cast<int>(r);
+    if (set == trial.distance_choice) trial.distance_oracle_rank = static_cast<int>(r);
+  }
+  if (!trial.forced.empty()) {
+    for (const int c : trial.forced) {
+      const fem::Index node = scene.candidate_nodes[static_cast<std::size_t>(c)];
+      for (const FeaturePoint& f : target.features) {
+        if (f.node == node) trial.forced_displacement = std::max(trial.forced_displacement, f.displacement().norm());
+      }
+    }
+  }
+  return trial;
+}
+
+BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options, const BenchProgress& progress) {
+  if (options.trials < 1) throw PlannerError(fmt::format("bench: trials {}: expected >= 1", options.trials));
+  if (options.first_trial < 0) throw PlannerError("bench: first trial must be >= 0");
+  BenchRun run;
+  run.scene_name = scene.name;
+  run.scene_path = scene.path;
+  run.arms = options.arms;
+  run.source = options.source;
+  run.seed = options.seed;
+  run.num_candidates = static_cast<int>(scene.candidate_nodes.size());
+  run.num_features = static_cast<int>(scene.feature_nodes.size());
+  const auto t0 = Clock::now();
+
+  // The candidates' own compliance at rest scales the force draws.
+  std::vector<fem::ConstraintPoint> features;
+  for (const fem::Index n : scene.feature_nodes) features.push_back(fem::ConstraintPoint::at_node(n));
+  CandidateCompliance rest(scene, features);
+  if (rest.compute_at_rest() != fem::StepStatus::kOk) throw PlannerError("bench: the compliance at rest failed");
+
+  run.requested_trials = options.trials;
+  for (int i = 0; i < options.trials; ++i) {
+    if (options.time_budget_s > 0.0 && ms_since(t0) > 1000.0 * options.time_budget_s) break;
+    const int index = options.first_trial + i;
+    ForcedLoad load = draw_forced_load(scene, rest.w_cc(), options.seed, index, options.arms, options.forces);
+    const auto t_target = Clock::now();
+    std::optional<FeatureTarget> target;
+    int retries = 0;
+    for (;; ++retries) {
+      try {
+        target = forced_target(scene, load, options.source, options, index);
+        break;
+      } catch (const PlannerError&) {  // libfem's Newton did not converge
+        if (retries >= options.forces.max_retries) throw;
+      } catch (const fem::CalculixError&) {  // ccx did not converge (or failed)
+        if (retries >= options.forces.max_retries) throw;
+      }
+      for (Eigen::Vector3d& f : load.forces) f *= 0.5;
+    }
+    const double target_ms = ms_since(t_target);
+    BenchTrial trial = evaluate_target(scene, *target, load.candidates, options);
+    trial.index = index;
+    trial.source = options.source;
+    trial.forces = load.forces;
+    trial.retries = retries;
+    trial.target_ms = target_ms;
+    run.trials.push_back(std::move(trial));
+    if (progress) progress(i + 1, options.trials, ms_since(t0));
+  }
+  run.elapsed_ms = ms_since(t0);
+  return run;
+}
+
+}  // namespace softgrasp::planner

@@ -1,0 +1,192 @@
+// Small instances of the §5.2 benchmark protocol (bench_protocol.hpp): the
+// planner agrees with the exhaustive closed-loop oracle on random forced
+// liver targets, single- and dual-arm; the draws are reproducible for a
+// seed and independent of the source and of the other trials; CalculiX and
+// libfem make the same target from the same forces; the CSV files have the
+// documented format.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <sstream>
+#include <string>
+
+#include "libfem/calculix.hpp"
+#include "planner/bench_protocol.hpp"
+#include "planner/candidate_compliance.hpp"
+#include "selection_test_support.hpp"
+
+namespace softgrasp::planner {
+namespace {
+
+using test::selection_liver;
+
+BenchOptions quick(int arms, int trials, std::uint64_t seed) {
+  BenchOptions o;
+  o.arms = arms;
+  o.trials = trials;
+  o.seed = seed;
+  o.loop.max_steps = 30;
+  return o;
+}
+
+// The liver with only the first `n` candidates (for a dual-arm oracle of
+// C(n, 2) closed loops instead of 190).
+fem::Scene liver_with_candidates(int n) {
+  fem::Scene s = selection_liver();
+  s.candidate_nodes.resize(static_cast<std::size_t>(n));
+  return s;
+}
+
+Eigen::MatrixXd rest_w_cc(const fem::Scene& scene) {
+  std::vector<fem::ConstraintPoint> features;
+  for (const fem::Index n : scene.feature_nodes) features.push_back(fem::ConstraintPoint::at_node(n));
+  CandidateCompliance c(scene, features);
+  EXPECT_EQ(c.compute_at_rest(), fem::StepStatus::kOk);
+  return c.w_cc();
+}
+
+TEST(BenchProtocol, SingleArmLiverPlannerAgreesWithTheOracle) {
+  const fem::Scene& scene = selection_liver();
+  const BenchRun run = run_planner_bench(scene, quick(1, 3, 11));
+  ASSERT_EQ(run.trials.size(), 3u);
+  for (const BenchTrial& t : run.trials) {
+    EXPECT_EQ(t.oracle.size(), 20u);
+    EXPECT_EQ(t.planner_ranking.size(), 20u);
+    EXPECT_EQ(t.forced.size(), 1u);
+    EXPECT_GT(t.max_feature_displacement, 0.003) << "the deformation must be visible";
+    // Grasping where the force was put reaches the target closely.
+    EXPECT_LT(t.entry(t.forced).terminal_mean_error, 1e-7) << "trial " << t.index;
+  }
+  const BenchSummary s = summarize(run);
+  EXPECT_GE(s.planner_oracle_agreement, 0.66);
+  EXPECT_GE(s.planner_regret_within_5pct, 0.66);
+  EXPECT_LE(s.planner_regret_median, 1.05);
+  EXPECT_GE(s.planner_forced_agreement, 0.66);
+  // The planner's terminal error is well below the distance baseline's.
+  EXPECT_LE(s.planner_mean_error, s.distance_mean_error);
+  EXPECT_GE(s.oracle_reduction_over_distance, s.reduction_over_distance - 1e-12);
+}
+
+TEST(BenchProtocol, DualArmOnSixCandidatesPlannerPairIsNearTheOracle) {
+  const fem::Scene scene = liver_with_candidates(6);
+  const BenchRun run = run_planner_bench(scene, quick(2, 2, 5));
+  ASSERT_EQ(run.trials.size(), 2u);
+  for (const BenchTrial& t : run.trials) {
+    EXPECT_EQ(t.oracle.size(), 15u);
+    EXPECT_EQ(t.planner_ranking.size(), 15u);
+    ASSERT_EQ(t.forced.size(), 2u);
+    EXPECT_LT(t.forced[0], t.forced[1]);
+    EXPECT_LE(t.planner_regret(), 1.05) << "trial " << t.index << ": planner " << tags_label(t.planner_entry().tags)
+                                        << ", oracle " << tags_label(t.oracle_entry().tags);
+    EXPECT_GE(t.distance_regret(), 1.0);
+  }
+}
+
+TEST(BenchProtocol, SameSeedSameRunDifferentSeedDifferentTargets) {
+  const fem::Scene scene = liver_with_candidates(5);
+  const BenchRun a = run_planner_bench(scene, quick(1, 2, 42));
+  const BenchRun b = run_planner_bench(scene, quick(1, 2, 42));
+  ASSERT_EQ(a.trials.size(), b.trials.size());
+  for (std::size_t i = 0; i < a.trials.size(); ++i) {
+    const BenchTrial& x = a.trials[i];
+    const BenchTrial& y = b.trials[i];
+    EXPECT_EQ(x.forced, y.forced);
+    ASSERT_EQ(x.forces.size(), y.forces.size());
+    for (std::size_t k = 0; k < x.forces.size(); ++k) EXPECT_EQ(x.forces[k], y.forces[k]);
+    EXPECT_EQ(x.planner_choice, y.planner_choice);
+    EXPECT_EQ(x.distance_choice, y.distance_choice);
+    EXPECT_EQ(x.oracle_best, y.oracle_best);
+    ASSERT_EQ(x.oracle.size(), y.oracle.size());
+    for (std::size_t k = 0; k < x.oracle.size(); ++k) {
+      EXPECT_EQ(x.oracle[k].terminal_error, y.oracle[k].terminal_error);
+      EXPECT_EQ(x.oracle[k].history, y.oracle[k].history);
+    }
+  }
+  std::ostringstream ca, cb;
+  write_history_csv(ca, a);
+  write_history_csv(cb, b);
+  EXPECT_EQ(ca.str(), cb.str());
+
+  const Eigen::MatrixXd w = rest_w_cc(scene);
+  const ForcedLoad l42 = draw_forced_load(scene, w, 42, 0, 1, {});
+  const ForcedLoad l43 = draw_forced_load(scene, w, 43, 0, 1, {});
+  EXPECT_NE(l42.forces[0], l43.forces[0]);
+  EXPECT_EQ(l42.forces[0], a.trials[0].forces[0]);
+}
+
+TEST(BenchProtocol, DrawsDependOnSeedAndTrialOnlyAndScaleWithTheNodesCompliance) {
+  const fem::Scene& scene = selection_liver();
+  const Eigen::MatrixXd w = rest_w_cc(scene);
+  const ForceDraw draw;
+  const Eigen::Vector3d lo = scene.mesh.nodes.rowwise().minCoeff();
+  const Eigen::Vector3d hi = scene.mesh.nodes.rowwise().maxCoeff();
+  const double diagonal = (hi - lo).norm();
+  for (int i = 0; i < 20; ++i) {
+    const ForcedLoad a = draw_forced_load(scene, w, 9, i, 2, draw);
+    const ForcedLoad b = draw_forced_load(scene, w, 9, i, 2, draw);
+    ASSERT_EQ(a.candidates.size(), 2u);
+    EXPECT_NE(a.candidates[0], a.candidates[1]);
+    EXPECT_EQ(a.candidates, b.candidates);
+    for (std::size_t k = 0; k < 2; ++k) {
+      EXPECT_EQ(a.forces[k], b.forces[k]);
+      const int c = a.candidates[k];
+      const double u = (w.block<3, 3>(3 * c, 3 * c) * a.forces[k]).norm();
+      EXPECT_GE(u, draw.min_displacement_fraction * diagonal * (1 - 1e-9));
+      EXPECT_LE(u, draw.max_displacement_fraction * diagonal * (1 + 1e-9));
+    }
+  }
+}
+
+TEST(BenchProtocol, CalculixMakesTheSameTargetAsLibfem) {
+  if (!fem::calculix_available()) GTEST_SKIP() << "ccx (CalculiX) is not installed";
+  const fem::Scene& scene = selection_liver();
+  const Eigen::MatrixXd w = rest_w_cc(scene);
+  BenchOptions o = quick(2, 1, 21);
+  o.calculix_dir = std::filesystem::path(::testing::TempDir()) / "softgrasp_bench_ccx";
+  const ForcedLoad load = draw_forced_load(scene, w, 21, 0, 2, o.forces);
+  const FeatureTarget lf = forced_target(scene, load, TargetSource::kLibfem, o, 0);
+  const FeatureTarget cx = forced_target(scene, load, TargetSource::kCalculix, o, 0);
+  ASSERT_EQ(lf.size(), cx.size());
+  const Eigen::VectorXd dl = lf.displacement_stacked();
+  const Eigen::VectorXd dc = cx.displacement_stacked();
+  EXPECT_GT(dc.lpNorm<Eigen::Infinity>(), 0.003);
+  // Same law (Neo-Hookean), mesh and forces: within 1 % of the largest
+  // feature displacement (libfem vs ccx agree to 1e-3 in libfem's tests).
+  EXPECT_LT((dl - dc).lpNorm<Eigen::Infinity>(), 1e-2 * dc.lpNorm<Eigen::Infinity>());
+}
+
+TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
+  const fem::Scene scene = liver_with_candidates(4);
+  const BenchRun run = run_planner_bench(scene, quick(1, 3, 2));
+  std::ostringstream out;
+  write_bench_csv(out, run);
+  std::istringstream in(out.str());
+  std::string line;
+  std::vector<std::string> lines;
+  while (std::getline(in, line)) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_EQ(lines[0], kBenchCsvHeader);
+  const auto fields = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
+  EXPECT_EQ(fields(lines[0]), 28);
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    EXPECT_EQ(fields(lines[i]), 28) << lines[i];
+    EXPECT_EQ(lines[i].rfind(std::to_string(i - 1) + ",libfem,1,", 0), 0u) << lines[i];
+  }
+  std::ostringstream h;
+  write_history_csv(h, run);
+  const std::string history = h.str();
+  EXPECT_EQ(history.rfind(std::string(kHistoryCsvHeader) + "\n", 0), 0u);
+  // Every oracle run's history is there: rows = Σ (steps + 1).
+  std::size_t rows = 0;
+  for (const BenchTrial& t : run.trials) {
+    for (const OracleEntry& e : t.oracle) rows += e.history.size();
+  }
+  EXPECT_EQ(static_cast<std::size_t>(std::count(history.begin(), history.end(), '\n')), rows + 1);
+  const BenchSummary s = summarize(run);
+  EXPECT_NE(summary_json(s).find("\"reduction_over_distance\""), std::string::npos);
+  EXPECT_NE(summary_table({s}).find(run.label()), std::string::npos);
+}
+
+}  // namespace
+}  // namespace softgrasp::planner
