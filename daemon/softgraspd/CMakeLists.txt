@@ -5,10 +5,10 @@ if(NOT TARGET softgrasp_fem)
   message(STATUS "softgraspd: libfem not built; skipped")
   return()
 endif()
-add_library(softgraspd_core STATIC src/daemon.cpp)
+add_library(softgraspd_core STATIC src/daemon.cpp src/cell_runtime.cpp src/planning_worker.cpp)
 target_include_directories(softgraspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(softgraspd_core
-  PUBLIC softgrasp::rt softgrasp::fem softgrasp::messages
+  PUBLIC softgrasp::rt softgrasp::fem softgrasp::messages softgrasp::loop softgrasp::dds softgrasp::planner softgrasp::ipc
   PRIVATE fmt::fmt spdlog::spdlog Threads::Threads softgrasp_warnings)
 
 add_executable(softgraspd src/main.cpp)

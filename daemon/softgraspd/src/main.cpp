@@ -3,20 +3,57 @@
 // The only translation unit that includes CLI11. docs/daemon.md.
 
 #include <CLI/CLI.hpp>
+#include <signal.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "cell_runtime.hpp"
 #include "daemon.hpp"
+#include "dds/errors.hpp"
+#include "ipc/errors.hpp"
+#include "loop/control_cycle.hpp"
 #include "exit_codes.hpp"
 #include "libfem/errors.hpp"
 #include "rt/config_error.hpp"
 #include "rt/shutdown_signals.hpp"
 
+namespace {
+
+pid_t g_main_tid = 0;
+
+/// A library may start a thread before main() (one with an empty signal mask
+/// exists at startup: a BLAS/OpenMP pool); a process-directed SIGTERM could
+/// land there and kill the process by the default action. This handler
+/// only runs on such a thread (every other one blocks the signals): it
+/// re-directs the signal to the main thread, whose signalfd takes it.
+extern "C" void forward_to_main_thread(int sig) {
+  const int saved = errno;
+  (void)syscall(SYS_tgkill, getpid(), g_main_tid, sig);
+  errno = saved;
+}
+
+void forward_stray_shutdown_signals() {
+  g_main_tid = static_cast<pid_t>(syscall(SYS_gettid));
+  struct sigaction sa {};
+  sa.sa_handler = forward_to_main_thread;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  (void)sigaction(SIGTERM, &sa, nullptr);
+  (void)sigaction(SIGINT, &sa, nullptr);
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   using namespace softgrasp;
-  // First, before any thread exists: every thread inherits the blocked mask.
+  // First, before any thread we start exists: every thread inherits the blocked mask.
   rt::ShutdownSignals signals;
+  forward_stray_shutdown_signals();
 
   daemon::DaemonOptions options;
   bool check_only = false;
@@ -56,9 +93,28 @@ int main(int argc, char** argv) {
     return daemon::kExitOk;
   }
 
-  // Wiring point (lead): construct the control cycle and the DDS bridge from
-  // d.config() / d.scene() here, then d.set_tick_handler(...) and d.hooks().
+  // The cell: shm channels, DDS bridge, control cycle, planning thread.
+  std::unique_ptr<daemon::CellRuntime> cell;
   try {
+    cell = std::make_unique<daemon::CellRuntime>(d.config(), d.scene());
+  } catch (const dds::DdsConfigError& e) {
+    fmt::print(stderr, "softgraspd: invalid DDS config: {}\n", e.what());
+    return daemon::kExitBadConfig;
+  } catch (const ipc::ConfigError& e) {
+    fmt::print(stderr, "softgraspd: invalid channel config: {}\n", e.what());
+    return daemon::kExitBadConfig;
+  } catch (const loop::LoopConfigError& e) {
+    fmt::print(stderr, "softgraspd: invalid loop config: {}\n", e.what());
+    return daemon::kExitBadConfig;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "softgraspd: setup failed: {}\n", e.what());
+    return daemon::kExitRuntimeError;
+  }
+  d.set_tick_handler(*cell);
+  d.hooks().status_text = [&](const rt::LoopProgress& p) { return cell->status_text(p); };
+  d.hooks().on_shutdown = [&] { cell->shutdown(); };
+  try {
+    cell->start();
     return d.run(signals);
   } catch (const std::exception& e) {
     spdlog::critical("softgraspd: {}", e.what());

@@ -1,0 +1,193 @@
+#include "cell_runtime.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "ipc/segment_name.hpp"
+#include "loop/bounded_text.hpp"
+#include "planning_worker.hpp"
+
+namespace softgrasp::daemon {
+namespace {
+
+std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+bool swappable(messages::Mode mode) noexcept {
+  // The new cycle starts idle and holding: swap only while the gripper is
+  // not engaged with the task.
+  return mode == messages::Mode::kIdle || mode == messages::Mode::kPlanned;
+}
+
+}  // namespace
+
+CellRuntime::CellRuntime(const messages::CellConfig& config, const fem::Scene& scene)
+    : config_(config),
+      scene_(scene),
+      period_s_(1.0 / config.loop_rate_hz),
+      stats_period_ns_(seconds_to_ns(config.dds.stats_period_s)) {
+  const messages::ChannelNames& names = config.channels;
+  if (names.arm_state.empty() || names.arm_state.size() != names.gripper_command.size() ||
+      names.arm_state.size() > messages::kMaxArms) {
+    throw loop::LoopConfigError(fmt::format("{}: channels: expected 1..{} arms with one arm_state and one "
+                                            "gripper_command channel each, got {} and {}",
+                                            config.source_file, messages::kMaxArms, names.arm_state.size(),
+                                            names.gripper_command.size()));
+  }
+  // shm: readers tolerate absent producers (they report kAbsent until one
+  // appears); the daemon is the producer of the command rings.
+  ipc::ReaderOptions kp(ipc::segment_name(config.name, names.key_points));
+  kp.stale_after_ns = seconds_to_ns(config.safety.observation_timeout_s);
+  key_points_ = std::make_unique<ipc::LatestValueReader<ipc::KeyPointObservation>>(kp);
+  loop::LoopChannels lc;
+  lc.key_points = key_points_.get();
+  for (std::size_t a = 0; a < names.arm_state.size(); ++a) {
+    ipc::ReaderOptions ro(ipc::segment_name(config.name, names.arm_state[a]));
+    ro.stale_after_ns = seconds_to_ns(config.safety.arm_state_timeout_s);
+    arm_states_.push_back(std::make_unique<ipc::LatestValueReader<ipc::ArmState>>(ro));
+    ipc::WriterOptions wo(ipc::segment_name(config.name, names.gripper_command[a]));
+    wo.group = names.shm_group;
+    gripper_commands_.push_back(std::make_unique<ipc::RingWriter<ipc::GripperCommand>>(wo));
+    lc.arm_states[a] = arm_states_.back().get();
+    lc.gripper_commands[a] = gripper_commands_.back().get();
+  }
+
+  // DDS: the bridge owns the DDS threads; the queues are ours (heap: ~1 MB).
+  dds::ParticipantSettings ps;
+  ps.config_file = config.dds.config_file;
+  ps.domain_id = config.dds.domain_id;
+  participant_ = std::make_unique<dds::Participant>(ps);
+  channels_ = std::make_unique<dds::BridgeChannels>();
+  dds::BridgeSettings bs;
+  bs.topic_prefix = config.dds.topic_prefix;
+  bs.state_deadline_s = 10.0 * period_s_;
+  bs.stats_deadline_s = 3.0 * config.dds.stats_period_s;
+  bridge_ = std::make_unique<dds::DdsBridge>(*participant_, *channels_, bs);
+  spdlog::info("DDS: domain {} ({}), topic prefix '{}'", ps.domain_id, participant_->config_source(),
+               bs.topic_prefix);
+
+  // The loop reads commands from the bridge's slot; goals and plans come
+  // through the bundles (the planning thread converts them), samples are
+  // pushed here into the bridge's queues (their capacities are the bridge's).
+  lc.commands = &channels_->command;
+  io_ = std::make_unique<loop::LoopIo>(lc);
+
+  // Synchronous compliance refresh at ~50 Hz, not the asynchronous updater:
+  // in asynchronous mode the snapshot's age counts from the configuration it
+  // was computed at, and the cycle only publishes a new configuration when
+  // its model moves, so a cycle that enters manipulating more than
+  // max_compliance_age_s after its last model change holds for ever (seen in
+  // the e2e test; reported to daemon/loop). Synchronous refreshes keep the
+  // age ≤ sync_every_ticks periods.
+  loop::CycleConfig cycle_config = loop::cycle_config_from(config);
+  cycle_config.compliance = loop::ComplianceMode::kSynchronous;
+  cycle_config.sync_every_ticks = std::max(1, static_cast<int>(std::lround(config.loop_rate_hz / 50.0)));
+  planner_ = std::make_unique<PlanningWorker>(config, scene, cycle_config, exchange_, *channels_);
+  active_ = planner_->initial_bundle().release();
+  mode_ = static_cast<std::uint8_t>(active_->cycle->mode());
+}
+
+CellRuntime::~CellRuntime() {
+  shutdown();
+  planner_.reset();
+  delete active_;
+}
+
+void CellRuntime::start() {
+  if (started_) return;
+  started_ = true;
+  bridge_->start();
+  planner_->start();
+}
+
+void CellRuntime::shutdown() {
+  if (shut_down_) return;
+  shut_down_ = true;
+  // The loop thread has been joined: this thread is now the only producer.
+  if (has_last_output_) {
+    for (std::size_t a = 0; a < gripper_commands_.size(); ++a) {
+      ipc::GripperCommand hold = out_.commands[a];
+      hold.sequence += 1;
+      hold.mode = ipc::CommandMode::kHold;
+      hold.gripper = ipc::GripperAction::kKeep;
+      if (!gripper_commands_[a]->push(hold)) spdlog::error("final hold for arm {} not delivered (ring full)", a);
+    }
+    if (!channels_->tissue_state.try_push(out_.state, out_.state.time_ns)) spdlog::warn("final state dropped");
+    channels_->wakeup.notify();
+    spdlog::info("final state: mode {}, step {}, e_f {:.3g} m; hold commanded", loop::to_string(out_.state.mode),
+                 out_.state.step, out_.state.feature_error_m);
+  }
+  if (planner_) planner_->stop();
+  if (started_) bridge_->stop();
+}
+
+void CellRuntime::maybe_swap_() noexcept {
+  if (exchange_.pending.load(std::memory_order_acquire) == nullptr) return;
+  if (!swappable(active_->cycle->mode())) return;
+  if (exchange_.retired.load(std::memory_order_acquire) != nullptr) return;  // previous one not collected yet
+  CycleBundle* next = exchange_.pending.exchange(nullptr, std::memory_order_acq_rel);
+  if (next == nullptr) return;
+  exchange_.retired.store(active_, std::memory_order_release);
+  active_ = next;
+  swaps_.fetch_add(1, std::memory_order_relaxed);
+}
+
+rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
+  maybe_swap_();
+  io_->read(tick.now_ns, tick.consecutive_overruns, in_);
+  // Each command once: a cycle swapped in must not act again on the last one.
+  if (in_.command_sequence == command_seen_) {
+    in_.command = nullptr;
+    in_.command_sequence = 0;
+  } else {
+    command_seen_ = in_.command_sequence;
+  }
+  // The bundle's goal and plan: sequence 1 is new to the (fresh) cycle once.
+  in_.goal = active_->goal.get();
+  in_.goal_sequence = active_->goal ? 1 : 0;
+  in_.plan = active_->plan.get();
+  in_.plan_sequence = active_->plan ? 1 : 0;
+
+  loop::ControlCycle& cycle = *active_->cycle;
+  cycle.step(in_, out_);
+  io_->write(out_);
+  has_last_output_ = true;
+
+  if ((out_.flags & loop::flags::kPlanRequested) != 0) {
+    exchange_.plan_request_id.store(out_.has_reply ? out_.reply.request_id : 0, std::memory_order_relaxed);
+    exchange_.plan_requests.fetch_add(1, std::memory_order_release);
+  }
+  dds::BridgeChannels& ch = *channels_;
+  (void)ch.tissue_state.try_push(out_.state, out_.state.time_ns);
+  for (std::uint32_t t = 0; t < out_.transition_count; ++t) {
+    (void)ch.transitions.try_push(out_.transitions[t], out_.transitions[t].time_ns);
+  }
+  if (out_.has_reply) (void)ch.replies.try_push(out_.reply);
+  messages::CommandReply planner_reply;
+  // The planning thread's replies wait until the cycle they concern is in
+  // use, so an operator acting on "goal accepted" reaches that cycle.
+  if (exchange_.pending.load(std::memory_order_acquire) == nullptr) {
+    while (exchange_.replies.try_pop(planner_reply)) (void)ch.replies.try_push(planner_reply);
+  }
+  if (tick.now_ns >= next_stats_ns_ && tick.window != nullptr) {
+    if (next_stats_ns_ != 0) {
+      messages::LoopStatistics stats = tick.window->to_message(period_s_, tick.now_ns);
+      stats.overruns = tick.total_overruns;
+      (void)ch.loop_stats.try_push(stats, tick.now_ns);
+      tick.window->reset();
+    }
+    next_stats_ns_ = tick.now_ns + stats_period_ns_;
+  }
+  ch.wakeup.notify();
+  mode_.store(static_cast<std::uint8_t>(cycle.mode()), std::memory_order_relaxed);
+  return rt::TickAction::kContinue;
+}
+
+std::string CellRuntime::status_text(const rt::LoopProgress& progress) const {
+  return fmt::format("running at {} Hz, mode {}: {} ticks, {} overruns, {} cycle swaps", config_.loop_rate_hz,
+                     loop::to_string(mode()), progress.ticks, progress.overruns, swaps_.load());
+}
+
+}  // namespace softgrasp::daemon

@@ -1,0 +1,60 @@
+#pragma once
+// A ControlCycle with what it must be shown once (its goal in feature order,
+// its plan) and its ComplianceUpdater, and the lock-free hand-over of such
+// bundles between the planning thread (builds, and deletes retired ones) and
+// the loop thread (swaps one in while holding). A plan naming other grasp
+// nodes, or a goal naming other features, needs a new cycle
+// (control_cycle.hpp): that is why bundles exist.
+//
+// Ownership: whoever obtains a pointer from an atomic exchange owns it. The
+// loop never deletes (no deallocation on the RT thread): it parks the
+// replaced bundle in `retired`, and only swaps while `retired` is empty.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "libfem/scene.hpp"
+#include "loop/compliance_updater.hpp"
+#include "loop/control_cycle.hpp"
+#include "messages/in_process_queue.hpp"
+#include "messages/samples.hpp"
+
+namespace softgrasp::daemon {
+
+struct CycleBundle {
+  std::uint64_t serial = 0;
+  std::unique_ptr<loop::ControlCycle> cycle;
+  std::unique_ptr<loop::ComplianceUpdater> updater;  // declared after the cycle: destroyed first
+  std::unique_ptr<messages::Goal> goal;              // feature order; null: none
+  std::unique_ptr<messages::GraspPlan> plan;         // null: none
+  ~CycleBundle() {
+    if (updater) updater->stop();
+  }
+};
+
+/// Builds a bundle (allocates, throws loop::LoopConfigError / fem::InputError)
+/// and starts its updater thread at `factorization_priority` (best effort).
+[[nodiscard]] std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
+                                                       const loop::CycleConfig& config,
+                                                       const messages::RealtimeSettings& realtime,
+                                                       std::uint64_t serial);
+
+struct CycleExchange {
+  std::atomic<CycleBundle*> pending{nullptr};  ///< planning → loop
+  std::atomic<CycleBundle*> retired{nullptr};  ///< loop → planning (to delete)
+  /// Loop → planning: "plan the goal" (ControlCycle set flags::kPlanRequested).
+  std::atomic<std::uint64_t> plan_requests{0};
+  std::atomic<std::uint64_t> plan_request_id{0};
+  /// Planning → loop: replies the planning thread owes (goal accepted or
+  /// rejected, planning failed); the loop is the replies queue's one producer.
+  messages::InProcessQueue<messages::CommandReply, 16> replies;
+
+  ~CycleExchange() {
+    delete pending.exchange(nullptr);
+    delete retired.exchange(nullptr);
+  }
+};
+
+}  // namespace softgrasp::daemon

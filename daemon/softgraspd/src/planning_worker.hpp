@@ -1,0 +1,82 @@
+#pragma once
+// PlanningWorker: softgraspd's non-RT planning thread (docs/daemon.md).
+//
+//  - Goal (bridge goal slot, key points, cell frame = mesh frame): mapped to
+//    feature nodes (planner::key_point_target, closest vertex). Rejected
+//    (CommandReply with the goal's request id) when it has no key points
+//    (cloud goals are not handled by the daemon yet), the wrong arm count or
+//    method, or the planner refuses it. Accepted: a new cycle whose features
+//    are the goal's (grasp placeholder: the first candidates) is handed to
+//    the loop with the goal in feature order, and the goal is kept.
+//  - Plan request (the loop's cycle accepted a `plan` command): grasp
+//    selection for the kept goal with its method (default: the cell's
+//    control.default_method), the GraspPlan published through the bridge,
+//    and a new cycle for the chosen grasp nodes handed to the loop with the
+//    goal and the plan.
+//  - Deletes the bundles the loop retired.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "cycle_bundle.hpp"
+#include "dds/bridge.hpp"
+#include "libfem/scene.hpp"
+#include "loop/control_cycle.hpp"
+#include "messages/cell_config.hpp"
+#include "planner/targets.hpp"
+
+namespace softgrasp::daemon {
+
+class PlanningWorker {
+ public:
+  PlanningWorker(const messages::CellConfig& config, const fem::Scene& scene, const loop::CycleConfig& cycle_config,
+                 CycleExchange& exchange, dds::BridgeChannels& channels);
+  ~PlanningWorker();
+  PlanningWorker(const PlanningWorker&) = delete;
+  PlanningWorker& operator=(const PlanningWorker&) = delete;
+
+  void start();
+  void stop() noexcept;
+
+  /// The cycle softgraspd starts with: scene features, the first candidates as grasps.
+  [[nodiscard]] std::unique_ptr<CycleBundle> initial_bundle();
+
+ private:
+  void run_() noexcept;
+  void poll_once_();
+  void on_goal_(const messages::Goal& goal);
+  void on_plan_request_(std::uint64_t request_id);
+  void hand_over_(std::unique_ptr<CycleBundle> bundle);
+  void reply_(std::uint64_t request_id, bool accepted, const std::string& text) noexcept;
+  [[nodiscard]] std::vector<fem::Index> placeholder_grasps_(int arms) const;
+
+  const messages::CellConfig& config_;
+  const fem::Scene& scene_;
+  loop::CycleConfig cycle_config_;
+  CycleExchange& exchange_;
+  dds::BridgeChannels& channels_;
+  int num_arms_;
+
+  // planning thread only
+  std::uint64_t goal_seq_ = 0;
+  std::uint64_t plan_requests_seen_ = 0;
+  std::uint64_t next_serial_ = 1;
+  struct KeptGoal {
+    std::uint64_t request_id = 0;
+    int arms = 1;
+    std::string method;
+    planner::FeatureTarget target;
+    std::vector<fem::Index> feature_nodes;
+    std::unique_ptr<messages::Goal> in_feature_order;
+  };
+  std::optional<KeptGoal> goal_;
+
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+}  // namespace softgrasp::daemon

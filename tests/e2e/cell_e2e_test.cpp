@@ -1,0 +1,350 @@
+// End to end (issue 5, "Tests and benchmarks"): softgraspd + cell_sim_peer
+// (camera and arm on shm, a Neo-Hookean world) + this process as the DDS
+// operator/subscriber on loopback. Each test writes its own cell config
+// (unique cell name → unique shm segments; unique DDS topic prefix) into a
+// temp dir. Every wait is bounded; ChildProcess kills a child left running.
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <algorithm>
+#include <optional>
+#include <thread>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dds/endpoint.hpp"
+#include "dds/participant.hpp"
+#include "dds/sample_text.hpp"
+#include "dds/topic_traits.hpp"
+#include "ipc/segment_name.hpp"
+#include "messages/samples.hpp"
+#include "planner/key_points.hpp"
+#include "support/child_process.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+using namespace softgrasp;
+using dds::test::ChildProcess;
+using Clock = std::chrono::steady_clock;
+
+const std::string kSource = SOFTGRASP_SOURCE_DIR;
+const std::string kKeyPoints = kSource + "/config/targets/liver_lift_keypoints.csv";
+
+std::string text(const messages::BoundedText& t) { return std::string(dds::text_of(t)); }
+
+/// Replaces the value of the first line whose key (after indentation) is `key`.
+std::string replace_line(std::string yaml, const std::string& key, const std::string& value) {
+  std::size_t line = 0;
+  while (line < yaml.size()) {
+    const std::size_t end = std::min(yaml.find('\n', line), yaml.size());
+    const std::size_t first = yaml.find_first_not_of(' ', line);
+    if (first < end && yaml.compare(first, key.size() + 1, key + ":") == 0) {
+      yaml.replace(first, end - first, key + ": " + value);
+      return yaml;
+    }
+    line = end + 1;
+  }
+  throw std::runtime_error("mock_liver.yaml: no key " + key);
+}
+
+/// A cell config, shm names and DDS prefix unique to this test and process.
+struct TestCell {
+  fs::path dir;
+  std::string name;
+  fs::path config;
+  std::string prefix;
+
+  explicit TestCell(double rate_hz) {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    name = "e2e" + std::to_string(::getpid()) + "_" + info->name();
+    prefix = "t_" + name;
+    std::string tmpl = (fs::temp_directory_path() / "softgrasp-e2e-XXXXXX").string();
+    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp");
+    dir = tmpl;
+    std::ifstream in(kSource + "/config/cells/mock_liver.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string y = ss.str();
+    y = replace_line(y, "name", name);
+    y = replace_line(y, "scene", kSource + "/config/scenes/liver.yaml");
+    y = replace_line(y, "loop_rate_hz", std::to_string(rate_hz));
+    y = replace_line(y, "config_file", kSource + "/config/dds/loopback.xml");
+    y = replace_line(y, "topic_prefix", prefix);
+    y = replace_line(y, "stats_period_s", "0.5");
+    y = replace_line(y, "convergence_tolerance_m", "0.002");
+    y = replace_line(y, "stall_window_s", "6.0");
+    y = replace_line(y, "approach_speed_m_s", "0.03");
+    y = replace_line(y, "mlockall", "false");
+    config = dir / "cell.yaml";
+    std::ofstream(config) << y;
+  }
+  ~TestCell() {
+    // The daemon's command ring outlives it by design (a segment left behind
+    // shows readers a closed producer); the peer unlinks its own segments.
+    (void)ipc::unlink_segment(ipc::segment_name(name, "gripper_command"));
+    std::error_code ec;
+    fs::remove_all(dir, ec);
+  }
+};
+
+/// The operator side: goal/command writers, state/plan/reply readers.
+struct Operator {
+  dds::Participant participant;
+  dds::Writer<dds::GoalTopic> goals;
+  dds::Writer<dds::CommandTopic> commands;
+  dds::Reader<dds::CommandReplyTopic> replies;
+  dds::Reader<dds::GraspPlanTopic> plans;
+  dds::Reader<dds::TissueStateTopic> states;
+  dds::Reader<dds::ModeTransitionTopic> transitions;
+  dds::Reader<dds::LoopStatisticsTopic> stats;
+  std::vector<messages::ModeTransition> seen_transitions;
+  messages::TissueState last_state;
+  bool have_state = false;
+
+  explicit Operator(const std::string& prefix)
+      : participant(dds::ParticipantSettings{kSource + "/config/dds/loopback.xml", 0}),
+        goals(participant, prefix),
+        commands(participant, prefix),
+        replies(participant, prefix),
+        plans(participant, prefix),
+        states(participant, prefix),
+        transitions(participant, prefix),
+        stats(participant, prefix) {}
+
+  /// Drains transitions and states (keeps the last state).
+  void pump() {
+    messages::ModeTransition t;
+    while (transitions.take(t) == dds::TakeResult::kSample) {
+      std::fprintf(stderr, "[transition] %d -> %d: %s\n", static_cast<int>(t.from), static_cast<int>(t.to),
+                   text(t.reason).c_str());
+      seen_transitions.push_back(t);
+    }
+    auto s = std::make_unique<messages::TissueState>();
+    while (states.take(*s) == dds::TakeResult::kSample) {
+      last_state = *s;
+      have_state = true;
+    }
+  }
+  /// Waits for the reply to `id`; nullopt on timeout.
+  std::optional<messages::CommandReply> reply_to(std::uint64_t id, std::chrono::milliseconds timeout) {
+    const auto until = Clock::now() + timeout;
+    messages::CommandReply r;
+    while (Clock::now() < until) {
+      while (replies.take(r) == dds::TakeResult::kSample) {
+        std::fprintf(stderr, "[reply] %llu %s: %s\n", static_cast<unsigned long long>(r.request_id),
+                     r.accepted ? "accepted" : "rejected", text(r.reason).c_str());
+        if (r.request_id == id) return r;
+      }
+      pump();
+      (void)replies.wait(20ms);
+    }
+    return std::nullopt;
+  }
+  bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+    const auto until = Clock::now() + timeout;
+    while (Clock::now() < until) {
+      pump();
+      if (done()) return true;
+      std::this_thread::sleep_for(10ms);
+    }
+    pump();
+    return done();
+  }
+  bool mode_is(messages::Mode m) const { return have_state && last_state.mode == m; }
+  void command(std::uint64_t id, messages::CommandKind kind) {
+    messages::Command c;
+    c.request_id = id;
+    c.kind = kind;
+    ASSERT_EQ(commands.write(c), DDS_RETCODE_OK);
+  }
+};
+
+messages::Goal liver_goal(std::uint64_t id) {
+  auto g = messages::Goal{};
+  g.request_id = id;
+  g.arm_count = 1;
+  const std::vector<planner::KeyPoint> kps = planner::read_key_points(kKeyPoints);
+  g.key_point_count = static_cast<std::uint32_t>(kps.size());
+  for (std::size_t i = 0; i < kps.size(); ++i) {
+    g.key_point_current_m[i] = {kps[i].current.x(), kps[i].current.y(), kps[i].current.z()};
+    g.key_point_target_m[i] = {kps[i].target.x(), kps[i].target.y(), kps[i].target.z()};
+  }
+  return g;
+}
+
+struct Processes {
+  std::unique_ptr<ChildProcess> daemon;
+  std::unique_ptr<ChildProcess> peer;
+  ~Processes() {
+    if (peer) peer->terminate();
+    if (daemon) daemon->terminate();
+    if (daemon) (void)daemon->wait_exit(10s);
+    if (peer) (void)peer->wait_exit(5s);
+  }
+};
+
+void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra) {
+  p.daemon = std::make_unique<ChildProcess>(std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()});
+  std::vector<std::string> peer{CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene",
+                                kSource + "/config/scenes/liver.yaml", "--keypoints", kKeyPoints,
+                                "--duration", "110"};
+  peer.insert(peer.end(), peer_extra.begin(), peer_extra.end());
+  p.peer = std::make_unique<ChildProcess>(peer);
+  ASSERT_TRUE(p.daemon->started());
+  ASSERT_TRUE(p.peer->started());
+}
+
+std::shared_ptr<messages::GraspPlan> goal_and_plan(Operator& op) {
+  EXPECT_TRUE(op.goals.wait_for_readers(1, 30s)) << "softgraspd's goal reader never matched";
+  EXPECT_TRUE(op.commands.wait_for_readers(1, 30s));
+  // goal is reliable + volatile: a sample written before the daemon's reader
+  // has matched this writer (discovery is not symmetric in time) is lost, so
+  // give discovery a moment and resend if no reply comes.
+  std::this_thread::sleep_for(500ms);
+  std::optional<messages::CommandReply> goal_reply;
+  for (int attempt = 0; attempt < 3 && !goal_reply; ++attempt) {
+    EXPECT_EQ(op.goals.write(liver_goal(1)), DDS_RETCODE_OK);
+    goal_reply = op.reply_to(1, 10s);
+  }
+  EXPECT_TRUE(goal_reply && goal_reply->accepted) << "goal not accepted";
+  if (!goal_reply || !goal_reply->accepted) return nullptr;
+  op.command(2, messages::CommandKind::kPlan);
+  const auto plan_reply = op.reply_to(2, 20s);
+  EXPECT_TRUE(plan_reply && plan_reply->accepted) << (plan_reply ? text(plan_reply->reason) : "no reply to plan");
+  auto plan = std::make_shared<messages::GraspPlan>();
+  EXPECT_EQ(op.plans.take_within(*plan, 60s), dds::TakeResult::kSample) << "no GraspPlan";
+  EXPECT_EQ(plan->request_id, 2u);
+  EXPECT_EQ(plan->arm_count, 1u);
+  EXPECT_GT(plan->ranking_count, 0u);
+  EXPECT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kPlanned); }, 30s)) << "never planned";
+  return plan;
+}
+
+bool reached_manipulating(Operator& op, Processes& p) {
+  op.command(3, messages::CommandKind::kStart);
+  const auto r = op.reply_to(3, 10s);
+  EXPECT_TRUE(r && r->accepted) << (r ? text(r->reason) : "no reply to start");
+  const bool ok = op.wait_until([&] { return op.mode_is(messages::Mode::kManipulating) || op.mode_is(messages::Mode::kFault); }, 40s);
+  EXPECT_TRUE(ok && op.mode_is(messages::Mode::kManipulating))
+      << "mode " << static_cast<int>(op.last_state.mode) << "\npeer:\n" << p.peer->output();
+  return ok && op.mode_is(messages::Mode::kManipulating);
+}
+
+bool has_transition(const Operator& op, messages::Mode from, messages::Mode to, const std::string& needle) {
+  for (const auto& t : op.seen_transitions) {
+    if (t.from == from && t.to == to && text(t.reason).find(needle) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(CellE2E, GoalPlanManipulateConverges) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {});
+  const auto plan = goal_and_plan(op);
+  ASSERT_NE(plan, nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  // e_f at the start of manipulation: the first measured value.
+  double initial = -1.0;
+  ASSERT_TRUE(op.wait_until([&] {
+    if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
+    return initial > 0.0;
+  }, 10s));
+  const bool ended = op.wait_until([&] {
+    return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
+           op.mode_is(messages::Mode::kFault);
+  }, 50s);
+  const double final_error = op.last_state.feature_error_m;
+  std::fprintf(stderr, "[e2e] e_f %.3g m -> %.3g m, mode %d, ended %d\n", initial, final_error,
+               static_cast<int>(op.last_state.mode), ended);
+  EXPECT_NE(op.last_state.mode, messages::Mode::kFault);
+  if (op.last_state.mode == messages::Mode::kConverged) {
+    EXPECT_LE(final_error, 0.002);
+  } else {
+    // Not converged within the bound: the loop must at least have halved e_f.
+    EXPECT_LT(final_error, 0.5 * initial) << "e_f did not decrease by 2x";
+  }
+  // Loop statistics arrive (every stats_period_s).
+  messages::LoopStatistics stats;
+  EXPECT_EQ(op.stats.take_within(stats, 5s), dds::TakeResult::kSample);
+  EXPECT_GT(stats.steps, 0u);
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+TEST(CellE2E, StaleObservationHolds) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {"--stale-after-grasp", "1.0"});
+  ASSERT_NE(goal_and_plan(op), nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  EXPECT_TRUE(op.wait_until([&] {
+    return has_transition(op, messages::Mode::kManipulating, messages::Mode::kManipulating, "observation");
+  }, 20s)) << "no hold event for the stale observation";
+  std::this_thread::sleep_for(500ms);
+  op.pump();
+  EXPECT_EQ(op.last_state.mode, messages::Mode::kManipulating) << "a stale observation holds, it does not fault";
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+TEST(CellE2E, ArmFaultFaults) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {"--fault-after-grasp", "1.0"});
+  ASSERT_NE(goal_and_plan(op), nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  EXPECT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kFault); }, 20s));
+  EXPECT_TRUE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, "fault"));
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+TEST(CellE2E, BadGoalIsRejected) {
+  TestCell cell(100.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {});
+  ASSERT_TRUE(op.goals.wait_for_readers(1, 30s));
+  ASSERT_TRUE(op.commands.wait_for_readers(1, 30s));
+  std::this_thread::sleep_for(500ms);  // see goal_and_plan
+  messages::Goal empty;
+  empty.request_id = 7;
+  std::optional<messages::CommandReply> r;
+  for (int attempt = 0; attempt < 3 && !r; ++attempt) {
+    ASSERT_EQ(op.goals.write(empty), DDS_RETCODE_OK);
+    r = op.reply_to(7, 8s);
+  }
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->accepted);
+  EXPECT_NE(text(r->reason).find("no key points"), std::string::npos) << text(r->reason);
+
+  messages::Goal far = liver_goal(8);
+  far.key_point_current_m[0] = {1.0, 1.0, 1.0};  // a metre off the organ
+  ASSERT_EQ(op.goals.write(far), DDS_RETCODE_OK);
+  const auto r2 = op.reply_to(8, 20s);
+  ASSERT_TRUE(r2.has_value());
+  EXPECT_FALSE(r2->accepted) << text(r2->reason);
+  // Planning without an accepted goal is refused by the loop.
+  op.command(9, messages::CommandKind::kPlan);
+  const auto r3 = op.reply_to(9, 10s);
+  ASSERT_TRUE(r3.has_value());
+  EXPECT_FALSE(r3->accepted);
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+}  // namespace
