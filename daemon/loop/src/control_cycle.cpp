@@ -178,6 +178,7 @@ void ControlCycle::reset_model_(std::int64_t now_ns) noexcept {
     c.time_ns = now_ns;
     c.tick = step_;
     configurations_->publish();
+    last_published_config_tick_ = step_;
   }
 }
 

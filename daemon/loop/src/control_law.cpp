@@ -184,6 +184,7 @@ bool ControlCycle::control_step_(const CycleInputs& in, CycleOutputs& out) noexc
     c.time_ns = in.now_ns;
     c.tick = step_;
     configurations_->publish();
+    last_published_config_tick_ = step_;
   }
   return true;
 }

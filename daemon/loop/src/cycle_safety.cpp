@@ -91,7 +91,12 @@ void ControlCycle::check_faults_(const CycleInputs& in, CycleOutputs& out) noexc
 bool ControlCycle::hold_check_(const CycleInputs& in, CycleOutputs& out) noexcept {
   const bool hold_obs = !observation_ok_;
   const double age_s = 1e-9 * static_cast<double>(in.now_ns - snapshot_->config_time_ns);
-  const bool hold_comp = mode_ == Mode::kManipulating && age_s > config_.max_compliance_age_s;
+  // A snapshot of the newest configuration the cycle published is current
+  // however old: the model has not moved since, so W has nothing to lag
+  // behind (a cycle that waited in planned would otherwise hold for ever,
+  // since it publishes configurations only when its model moves).
+  const bool current = snapshot_->config_tick == last_published_config_tick_;
+  const bool hold_comp = mode_ == Mode::kManipulating && !current && age_s > config_.max_compliance_age_s;
   if (hold_obs != holding_observation_) {
     if (hold_obs) {
       const double obs_age = in.observation != nullptr ? 1e-9 * static_cast<double>(in.now_ns - in.observation->capture_time_ns) : 0.0;

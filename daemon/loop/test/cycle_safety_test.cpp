@@ -161,6 +161,20 @@ TEST(CycleSafety, StaleComplianceHolds) {
   EXPECT_TRUE(cell.saw("hold: compliance snapshot"));
 }
 
+TEST(CycleSafety, OldButCurrentComplianceDoesNotHold) {
+  // A snapshot of the configuration the model is still in is current, however
+  // long the cycle waited before manipulating: no hold on the first ticks.
+  CycleConfig config = test::quick_config();
+  config.compliance = ComplianceMode::kAsynchronous;  // no updater runs
+  config.max_compliance_age_s = 0.05;
+  FakeCell cell(config);
+  for (int k = 0; k < 100; ++k) cell.tick();  // 0.2 s idle, 4x the age limit
+  cell.to_manipulating();
+  ASSERT_EQ(cell.cycle.mode(), Mode::kManipulating);
+  EXPECT_EQ(cell.out->flags & flags::kHoldCompliance, 0u);
+  EXPECT_FALSE(cell.saw("hold: compliance snapshot"));
+}
+
 struct ArmFaultCase {
   const char* name;
   void (*inject)(FakeCell&);

@@ -178,6 +178,7 @@ class ControlCycle {
   const ComplianceSnapshot* snapshot_ = nullptr;
   ModelConfiguration sync_config_;
   int ticks_since_update_ = 0;
+  std::uint64_t last_published_config_tick_ = 0;  // tick of the newest configuration handed to the updater
   Eigen::Matrix3Xd positions_;      // controller model x (mesh frame)
   Eigen::VectorXd lambda_;          // Σ Δλ_g (N), 3 n_g
   Eigen::VectorXd dx_;              // eq. 9 increment, num_dofs
