@@ -2,6 +2,7 @@
 // and STATUS= on a fake NOTIFY_SOCKET, SIGTERM → exit 0, --duration stops.
 // Bounds here are generous timeouts that only catch hangs.
 
+#include <cctype>
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -167,9 +168,19 @@ class NotifySocket {
 };
 
 /// A cell config in `dir` on the shipped liver scene, with `extra` YAML appended.
+// Each test's cell gets its own name (the shm channels are named after it)
+// and DDS topic prefix, so tests running in parallel never share a channel
+// ("already has a live producer") or a topic.
 fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
-  return dir.write(name, "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
-                         "realtime: {policy: best_effort, mlockall: false}\n" + extra);
+  std::string unique = dir.path().filename().string();  // softgraspd-test-XXXXXX
+  for (char& ch : unique) {
+    if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
+  }
+  unique += "_" + std::to_string(::getpid());
+  return dir.write(name, "name: " + unique + "\n"
+                         "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+                         "realtime: {policy: best_effort, mlockall: false}\n"
+                         "dds: {topic_prefix: " + unique + "}\n" + extra);
 }
 
 TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
