@@ -74,16 +74,11 @@ CellRuntime::CellRuntime(const messages::CellConfig& config, const fem::Scene& s
   lc.commands = &channels_->command;
   io_ = std::make_unique<loop::LoopIo>(lc);
 
-  // Synchronous compliance refresh at ~50 Hz, not the asynchronous updater:
-  // in asynchronous mode the snapshot's age counts from the configuration it
-  // was computed at, and the cycle only publishes a new configuration when
-  // its model moves, so a cycle that enters manipulating more than
-  // max_compliance_age_s after its last model change holds for ever (seen in
-  // the e2e test; reported to daemon/loop). Synchronous refreshes keep the
-  // age ≤ sync_every_ticks periods.
+  // The refactorisation runs off the loop thread (one ComplianceUpdater per
+  // cycle, at realtime.factorization_priority); the loop takes the newest
+  // snapshot each tick (docs/loop.md, "Compliance snapshots").
   loop::CycleConfig cycle_config = loop::cycle_config_from(config);
-  cycle_config.compliance = loop::ComplianceMode::kSynchronous;
-  cycle_config.sync_every_ticks = std::max(1, static_cast<int>(std::lround(config.loop_rate_hz / 50.0)));
+  cycle_config.compliance = loop::ComplianceMode::kAsynchronous;
   planner_ = std::make_unique<PlanningWorker>(config, scene, cycle_config, exchange_, *channels_);
   active_ = planner_->initial_bundle().release();
   mode_ = static_cast<std::uint8_t>(active_->cycle->mode());
