@@ -85,6 +85,14 @@ struct TestCell {
     y = replace_line(y, "stall_window_s", "6.0");
     y = replace_line(y, "approach_speed_m_s", "0.03");
     y = replace_line(y, "mlockall", "false");
+    // The peer publishes arm state and key points at 100 Hz; the shipped
+    // 50 ms / 100 ms limits are for a real cell. On the shared 2-core CI VM
+    // whole-machine stalls of ~40 ms were seen (loop lateness max 42.7 ms),
+    // which made "arm state stale" fault a run whose subject was something
+    // else. These tests check the logic of each limit, not the VM's jitter;
+    // the stale-observation test stops the camera for far longer than this.
+    y = replace_line(y, "arm_state_timeout_s", "0.3");
+    y = replace_line(y, "observation_timeout_s", "0.3");
     config = dir / "cell.yaml";
     std::ofstream(config) << y;
   }
