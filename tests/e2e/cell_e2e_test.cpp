@@ -17,6 +17,7 @@
 #include <thread>
 #include <memory>
 #include <sstream>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -115,6 +116,7 @@ struct Operator {
   dds::Reader<dds::TissueStateTopic> states;
   dds::Reader<dds::ModeTransitionTopic> transitions;
   dds::Reader<dds::LoopStatisticsTopic> stats;
+  dds::Reader<dds::HealthTopic> health;
   std::vector<messages::ModeTransition> seen_transitions;
   messages::TissueState last_state;
   bool have_state = false;
@@ -127,7 +129,8 @@ struct Operator {
         plans(participant, prefix),
         states(participant, prefix),
         transitions(participant, prefix),
-        stats(participant, prefix) {}
+        stats(participant, prefix),
+        health(participant, prefix) {}
 
   /// Drains transitions and states (keeps the last state).
   void pump() {
@@ -287,6 +290,16 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   messages::LoopStatistics stats;
   EXPECT_EQ(op.stats.take_within(stats, 5s), dds::TakeResult::kSample);
   EXPECT_GT(stats.steps, 0u);
+  // Health of the daemon, the camera and the arm (every stats_period_s).
+  std::set<std::string> healthy;
+  messages::Health h;
+  const auto health_until = std::chrono::steady_clock::now() + 5s;
+  while (healthy.size() < 3 && std::chrono::steady_clock::now() < health_until) {
+    if (op.health.take_within(h, 1s) != dds::TakeResult::kSample) continue;
+    if (h.state == messages::HealthState::kOk) healthy.insert(std::string(h.component.chars.data()));
+  }
+  EXPECT_TRUE(healthy.contains("softgraspd") && healthy.contains("camera") && healthy.contains("arm0"))
+      << "healthy components seen: " << healthy.size();
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }

@@ -169,8 +169,11 @@ rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
   if (tick.now_ns >= next_stats_ns_ && tick.window != nullptr) {
     if (next_stats_ns_ != 0) {
       messages::LoopStatistics stats = tick.window->to_message(period_s_, tick.now_ns);
+      const std::uint64_t window_overruns = tick.total_overruns - overruns_at_last_stats_;
+      overruns_at_last_stats_ = tick.total_overruns;
       stats.overruns = tick.total_overruns;
       (void)ch.loop_stats.try_push(stats, tick.now_ns);
+      publish_health_(tick, window_overruns);
       tick.window->reset();
     }
     next_stats_ns_ = tick.now_ns + stats_period_ns_;
@@ -178,6 +181,60 @@ rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
   ch.wakeup.notify();
   mode_.store(static_cast<std::uint8_t>(cycle.mode()), std::memory_order_relaxed);
   return rt::TickAction::kContinue;
+}
+
+void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window_overruns) noexcept {
+  using messages::HealthState;
+  dds::BridgeChannels& ch = *channels_;
+  messages::Health h;
+  h.time_ns = tick.now_ns;
+  // The daemon: its mode and the loop's timing over the last window.
+  const messages::Mode mode = active_->cycle->mode();
+  loop::set_text(h.component, "softgraspd");
+  h.state = mode == messages::Mode::kFault ? HealthState::kError
+            : window_overruns > 0         ? HealthState::kWarning
+                                          : HealthState::kOk;
+  h.fault_codes = static_cast<std::uint32_t>(out_.flags);
+  loop::set_text(h.text, "mode %s, %llu overrun(s) in the last %.1f s", loop::to_string(mode),
+                 static_cast<unsigned long long>(window_overruns), config_.dds.stats_period_s);
+  (void)ch.health.try_push(h, tick.now_ns);
+  // The camera and the arms, as the loop sees their channels.
+  const auto device_state = [](loop::InputStatus s) {
+    switch (s) {
+      case loop::InputStatus::kFresh: return HealthState::kOk;
+      case loop::InputStatus::kStale: return HealthState::kStale;
+      case loop::InputStatus::kAbsent: return HealthState::kError;
+    }
+    return HealthState::kError;
+  };
+  h = messages::Health{};
+  h.time_ns = tick.now_ns;
+  loop::set_text(h.component, "camera");
+  h.state = device_state(in_.observation_status);
+  if (in_.observation != nullptr) {
+    loop::set_text(h.text, "key points %s, frame %llu, age %.1f ms", loop::to_string(in_.observation_status),
+                   static_cast<unsigned long long>(in_.observation->frame_id),
+                   1e-6 * static_cast<double>(tick.now_ns - in_.observation->capture_time_ns));
+  } else {
+    loop::set_text(h.text, "key points %s", loop::to_string(in_.observation_status));
+  }
+  (void)ch.health.try_push(h, tick.now_ns);
+  for (std::size_t a = 0; a < arm_states_.size() && a < loop::kMaxArms; ++a) {
+    h = messages::Health{};
+    h.time_ns = tick.now_ns;
+    loop::set_text(h.component, "arm%zu", a);
+    h.state = device_state(in_.arm_status[a]);
+    const ipc::ArmState* arm = in_.arm[a];
+    if (arm != nullptr) {
+      h.fault_codes = arm->fault_bits;
+      if (arm->fault_bits != 0 && h.state == HealthState::kOk) h.state = HealthState::kError;
+      loop::set_text(h.text, "state %s, fault bits 0x%x, driver state %u", loop::to_string(in_.arm_status[a]),
+                     arm->fault_bits, static_cast<unsigned>(arm->driver_state));
+    } else {
+      loop::set_text(h.text, "state %s", loop::to_string(in_.arm_status[a]));
+    }
+    (void)ch.health.try_push(h, tick.now_ns);
+  }
 }
 
 std::string CellRuntime::status_text(const rt::LoopProgress& progress) const {

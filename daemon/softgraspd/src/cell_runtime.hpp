@@ -61,6 +61,8 @@ class CellRuntime final : public rt::TickHandler {
 
  private:
   void maybe_swap_() noexcept;
+  /// Health of the daemon, the camera and each arm (every stats period).
+  void publish_health_(const rt::TickInfo& tick, std::uint64_t window_overruns) noexcept;
 
   const messages::CellConfig& config_;
   const fem::Scene& scene_;
@@ -85,6 +87,7 @@ class CellRuntime final : public rt::TickHandler {
   loop::CycleOutputs out_;
   std::uint64_t command_seen_ = 0;
   std::int64_t next_stats_ns_ = 0;
+  std::uint64_t overruns_at_last_stats_ = 0;
   std::atomic<std::uint8_t> mode_{0};
   std::atomic<std::uint64_t> swaps_{0};
   bool has_last_output_ = false;
