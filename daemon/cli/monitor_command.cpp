@@ -147,9 +147,11 @@ int run_monitor(const MonitorOptions& options) {
       }
       view.state_deadline_missed = states.deadline_missed_total();
       view.health_writers_alive = health.alive_writers();
-      // --once: wait for the state (the daemon publishes it every step) so
-      // the one block shows the mode, unless only health/stats exist.
-      if (!fresh || (options.once && !view.state && std::chrono::steady_clock::now() - start < seconds(1.0))) continue;
+      // --once: wait (up to 1 s) for the state (the daemon publishes it every
+      // step) and, when a health writer is alive, for its transient-local
+      // health samples, so the one block shows the mode and the health.
+      const bool incomplete = !view.state || (view.health_writers_alive > 0 && view.health.empty());
+      if (!fresh || (options.once && incomplete && std::chrono::steady_clock::now() - start < seconds(1.0))) continue;
       fresh = false;
       if (tty && blocks == 0) fmt::print("\x1b[H\x1b[2J");
       fmt::print("{}", render(view, options.dds, participant.config_source()));
