@@ -182,7 +182,8 @@ int run_bench_planner(const BenchPlannerOptions& options) {
           write_stream(options.out / (label + "_histories.csv"), run, planner::write_history_csv);
           summaries.push_back(planner::summarize(run));
           write_file(options.out / (label + "_summary.json"), planner::summary_json(summaries.back()) + "\n");
-          if (static_cast<int>(run.trials.size()) < bo.trials) {
+          // (A file target is one trial by construction, not a budget cut.)
+          if (source != planner::TargetSource::kFile && static_cast<int>(run.trials.size()) < bo.trials) {
             fmt::print(stderr, "softgrasp bench planner: {}: time budget of {:.0f} s spent: {} of {} targets run\n", what,
                        bo.time_budget_s, run.trials.size(), bo.trials);
           }
