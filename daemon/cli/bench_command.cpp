@@ -81,7 +81,8 @@ std::filesystem::path plot_script(const BenchPlannerOptions& options) {
 bool make_plots(const BenchPlannerOptions& options) {
   const std::filesystem::path script = plot_script(options);
   if (!std::filesystem::exists(script)) {
-    fmt::print(stderr, "softgrasp bench planner: no plots: {} not found (the CSV files are written)\n", script.string());
+    fmt::print(stderr, "softgrasp bench planner: no plots: {} not found (the CSV files are written)\n",
+               script.string());
     return false;
   }
   // The first python3 on PATH may be a private one (pyenv) without
@@ -95,9 +96,10 @@ bool make_plots(const BenchPlannerOptions& options) {
     }
   }
   if (python.empty()) {
-    fmt::print(stderr,
-               "softgrasp bench planner: no plots: python3 with matplotlib is missing (Debian: apt-get install "
-               "python3-matplotlib); the CSV files are written\n");
+    fmt::print(
+        stderr,
+        "softgrasp bench planner: no plots: python3 with matplotlib is missing (Debian: apt-get install "
+        "python3-matplotlib); the CSV files are written\n");
     return false;
   }
   const std::string cmd =
@@ -113,12 +115,15 @@ bool make_plots(const BenchPlannerOptions& options) {
 
 int run_bench_planner(const BenchPlannerOptions& options) {
   try {
-    if (options.trials < 1) throw fem::InputError(fmt::format("--trials {}: expected N >= 1", options.trials));
+    if (options.trials < 1)
+      throw fem::InputError(fmt::format("--trials {}: expected N >= 1", options.trials));
     if (options.dual_trials < 0) {
-      throw fem::InputError(fmt::format("--dual-trials {}: expected M >= 0 (0: as --trials)", options.dual_trials));
+      throw fem::InputError(
+          fmt::format("--dual-trials {}: expected M >= 0 (0: as --trials)", options.dual_trials));
     }
     if (options.first_trial < 0) throw fem::InputError("--first-trial: expected >= 0");
-    if (!(options.time_budget >= 0.0)) throw fem::InputError("--time-budget: expected seconds >= 0 (0: none)");
+    if (!(options.time_budget >= 0.0))
+      throw fem::InputError("--time-budget: expected seconds >= 0 (0: none)");
     const std::vector<int> arms = arms_list(options.arms);
     const std::vector<planner::TargetSource> sources =
         options.target_keypoints ? std::vector<planner::TargetSource>{planner::TargetSource::kFile}
@@ -126,9 +131,10 @@ int run_bench_planner(const BenchPlannerOptions& options) {
     const planner::ClosedLoopOptions loop = closed_loop_options(options.loop);
     for (const planner::TargetSource s : sources) {
       if (s == planner::TargetSource::kCalculix && !fem::calculix_available()) {
-        throw fem::InputError(fmt::format("--source calculix: the CalculiX executable '{}' was not found (set "
-                                          "SOFTGRASP_CCX or install calculix-ccx)",
-                                          fem::default_calculix_executable()));
+        throw fem::InputError(
+            fmt::format("--source calculix: the CalculiX executable '{}' was not found (set "
+                        "SOFTGRASP_CCX or install calculix-ccx)",
+                        fem::default_calculix_executable()));
       }
     }
     std::vector<std::filesystem::path> scenes = options.scenes;
@@ -153,7 +159,8 @@ int run_bench_planner(const BenchPlannerOptions& options) {
           const std::string what = fmt::format("{} {}-arm {}", scene.name, k, planner::to_string(source));
           if (source == planner::TargetSource::kFile) {
             const TargetInput input = load_target_input(scene, options.target_keypoints, std::nullopt);
-            fmt::print(stderr, "softgrasp bench planner: {}: {} ({} oracle runs) ...\n", what, input.target.source,
+            fmt::print(stderr, "softgrasp bench planner: {}: {} ({} oracle runs) ...\n", what,
+                       input.target.source,
                        k == 1 ? scene.candidate_nodes.size()
                               : scene.candidate_nodes.size() * (scene.candidate_nodes.size() - 1) / 2);
             std::fflush(stderr);
@@ -167,13 +174,14 @@ int run_bench_planner(const BenchPlannerOptions& options) {
             run.trials.push_back(planner::evaluate_target(scene, input.target, {}, bo));
             run.trials.back().source = source;
           } else {
-            fmt::print(stderr, "softgrasp bench planner: {}: {} targets, seed {}, oracle over every {} ...\n", what,
-                       bo.trials, bo.seed, k == 1 ? "candidate" : "pair");
+            fmt::print(stderr, "softgrasp bench planner: {}: {} targets, seed {}, oracle over every {} ...\n",
+                       what, bo.trials, bo.seed, k == 1 ? "candidate" : "pair");
             std::fflush(stderr);
             run = planner::run_planner_bench(scene, bo, [&](int done, int total, double ms) {
               const double eta = ms / done * (total - done) / 1000.0;
-              fmt::print(stderr, "softgrasp bench planner: {}: target {}/{}, {:.1f} s elapsed, ~{:.0f} s left\n", what,
-                         done, total, ms / 1000.0, eta);
+              fmt::print(stderr,
+                         "softgrasp bench planner: {}: target {}/{}, {:.1f} s elapsed, ~{:.0f} s left\n",
+                         what, done, total, ms / 1000.0, eta);
               std::fflush(stderr);
             });
           }
@@ -184,10 +192,12 @@ int run_bench_planner(const BenchPlannerOptions& options) {
           write_file(options.out / (label + "_summary.json"), planner::summary_json(summaries.back()) + "\n");
           // (A file target is one trial by construction, not a budget cut.)
           if (source != planner::TargetSource::kFile && static_cast<int>(run.trials.size()) < bo.trials) {
-            fmt::print(stderr, "softgrasp bench planner: {}: time budget of {:.0f} s spent: {} of {} targets run\n", what,
-                       bo.time_budget_s, run.trials.size(), bo.trials);
+            fmt::print(stderr,
+                       "softgrasp bench planner: {}: time budget of {:.0f} s spent: {} of {} targets run\n",
+                       what, bo.time_budget_s, run.trials.size(), bo.trials);
           }
-          fmt::print(stderr, "softgrasp bench planner: {}: wrote {}\n", what, (options.out / (label + ".csv")).string());
+          fmt::print(stderr, "softgrasp bench planner: {}: wrote {}\n", what,
+                     (options.out / (label + ".csv")).string());
         }
       }
     }
@@ -201,10 +211,11 @@ int run_bench_planner(const BenchPlannerOptions& options) {
     const std::string table = planner::summary_table(summaries);
     write_file(options.out / "summary.txt", table);
     fmt::print("{}", table);
-    fmt::print("agr.orc / agr.frc: planner's top-1 = oracle's best / = the forced node(s); reg<=1.05: share with "
-               "e_s(planner) <= 1.05 e_s(oracle); dist.orc: distance baseline = oracle; regret = e_s(planner) / "
-               "e_s(oracle); red.dist / red.orc: 1 - mean e_f(planner or oracle) / mean e_f(distance); plan: W + "
-               "selection + ranking; oracle: every closed loop of one target\n");
+    fmt::print(
+        "agr.orc / agr.frc: planner's top-1 = oracle's best / = the forced node(s); reg<=1.05: share with "
+        "e_s(planner) <= 1.05 e_s(oracle); dist.orc: distance baseline = oracle; regret = e_s(planner) / "
+        "e_s(oracle); red.dist / red.orc: 1 - mean e_f(planner or oracle) / mean e_f(distance); plan: W + "
+        "selection + ranking; oracle: every closed loop of one target\n");
     fmt::print("files in {}\n", options.out.string());
     if (!options.no_plots && make_plots(options)) fmt::print("plots in {} (*.png)\n", options.out.string());
     return kExitOk;

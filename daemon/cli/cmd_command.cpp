@@ -48,8 +48,8 @@ int run_cmd(const CmdOptions& options) {
     dds::Reader<dds::CommandReplyTopic> replies(participant, options.dds.prefix);
     dds::Writer<dds::CommandTopic> commands(participant, options.dds.prefix);
     if (!commands.wait_for_readers(1, until - std::chrono::steady_clock::now())) {
-      fmt::print(stderr, "softgrasp cmd: no daemon on '{}' within {} s ({})\n", commands.name(), options.timeout_s,
-                 participant.config_source());
+      fmt::print(stderr, "softgrasp cmd: no daemon on '{}' within {} s ({})\n", commands.name(),
+                 options.timeout_s, participant.config_source());
       return kExitTimeout;
     }
     messages::Command command;
@@ -70,7 +70,8 @@ int run_cmd(const CmdOptions& options) {
       }
       if (reply.request_id == command.request_id) break;  // older replies (transient local) are not ours
     }
-    fmt::print("{} {}: {}\n", options.command, reply.accepted ? "accepted" : "rejected", text_of(reply.reason));
+    fmt::print("{} {}: {}\n", options.command, reply.accepted ? "accepted" : "rejected",
+               text_of(reply.reason));
     return reply.accepted ? kExitOk : kExitFailed;
   } catch (const dds::DdsConfigError& e) {
     fmt::print(stderr, "softgrasp cmd: {}\n", e.what());

@@ -28,7 +28,8 @@ namespace {
 void fill_goal(const GoalOptions& options, messages::Goal& goal) {
   if (options.target_keypoints.has_value() == options.target_cloud.has_value()) {
     throw fem::InputError(
-        "expected exactly one target: --target-keypoints K.csv (x,y,z,tx,ty,tz per key point) or --target-cloud "
+        "expected exactly one target: --target-keypoints K.csv (x,y,z,tx,ty,tz per key point) or "
+        "--target-cloud "
         "C.ply|.pcd|.xyz");
   }
   if (options.arms < 1 || options.arms > static_cast<int>(messages::kMaxArms)) {
@@ -38,10 +39,12 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
   set_text(goal.method, options.method == "auto" ? std::string_view{} : std::string_view{options.method});
   if (options.target_keypoints) {
     const auto points = planner::read_key_points(*options.target_keypoints);
-    if (points.empty()) throw fem::InputError(fmt::format("{}: no key points", options.target_keypoints->string()));
+    if (points.empty())
+      throw fem::InputError(fmt::format("{}: no key points", options.target_keypoints->string()));
     if (points.size() > messages::kMaxFeatures) {
       throw fem::InputError(fmt::format("{}: {} key points, the goal topic carries at most {}",
-                                        options.target_keypoints->string(), points.size(), messages::kMaxFeatures));
+                                        options.target_keypoints->string(), points.size(),
+                                        messages::kMaxFeatures));
     }
     for (std::size_t i = 0; i < points.size(); ++i) {
       goal.key_point_current_m[i] = {points[i].current.x(), points[i].current.y(), points[i].current.z()};
@@ -64,7 +67,8 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
   }
   goal.cloud_count = kept;
   if (stride > 1) {
-    fmt::print(stderr, "softgrasp goal: {}: {} points thinned to {} (stride {}) for the goal topic's bound of {}\n",
+    fmt::print(stderr,
+               "softgrasp goal: {}: {} points thinned to {} (stride {}) for the goal topic's bound of {}\n",
                options.target_cloud->string(), n, kept, stride, messages::kMaxGoalPoints);
   }
 }
@@ -85,8 +89,8 @@ int run_goal(const GoalOptions& options) {
     const dds::Participant participant(dds::ParticipantSettings{options.dds.config, options.dds.domain});
     dds::Writer<dds::GoalTopic> goals(participant, options.dds.prefix);
     if (!goals.wait_for_readers(1, until - std::chrono::steady_clock::now())) {
-      fmt::print(stderr, "softgrasp goal: no daemon on '{}' within {} s ({})\n", goals.name(), options.timeout_s,
-                 participant.config_source());
+      fmt::print(stderr, "softgrasp goal: no daemon on '{}' within {} s ({})\n", goals.name(),
+                 options.timeout_s, participant.config_source());
       return kExitTimeout;
     }
     if (const dds_return_t rc = goals.write(*goal); rc != DDS_RETCODE_OK) {
@@ -94,15 +98,16 @@ int run_goal(const GoalOptions& options) {
       return kExitFailed;
     }
     if (!goals.wait_for_acks(until - std::chrono::steady_clock::now())) {
-      fmt::print(stderr, "softgrasp goal: the daemon did not acknowledge the goal within {} s\n", options.timeout_s);
+      fmt::print(stderr, "softgrasp goal: the daemon did not acknowledge the goal within {} s\n",
+                 options.timeout_s);
       return kExitTimeout;
     }
     if (goal->key_point_count > 0) {
-      fmt::print("goal {} sent: {} key point(s), {} arm(s), method {}\n", goal->request_id, goal->key_point_count,
-                 goal->arm_count, options.method);
+      fmt::print("goal {} sent: {} key point(s), {} arm(s), method {}\n", goal->request_id,
+                 goal->key_point_count, goal->arm_count, options.method);
     } else {
-      fmt::print("goal {} sent: {} cloud point(s), {} arm(s), method {}\n", goal->request_id, goal->cloud_count,
-                 goal->arm_count, options.method);
+      fmt::print("goal {} sent: {} cloud point(s), {} arm(s), method {}\n", goal->request_id,
+                 goal->cloud_count, goal->arm_count, options.method);
     }
     return kExitOk;
   } catch (const dds::DdsConfigError& e) {

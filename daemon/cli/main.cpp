@@ -7,14 +7,16 @@
 
 int main(int argc, char** argv) {
   using namespace softgrasp::cli;
-  CLI::App app{"softgrasp: grasp-point selection and soft-tissue manipulation by inverse FEM (offline tools)"};
+  CLI::App app{
+      "softgrasp: grasp-point selection and soft-tissue manipulation by inverse FEM (offline tools)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "softgrasp 0.1.0");
 
   MeshInfoOptions mesh_info;
   auto* mesh_info_cmd = app.add_subcommand(
       "mesh-info", "Print node/tetrahedron/surface counts, volume and element quality of a mesh");
-  mesh_info_cmd->add_option("MESH", mesh_info.mesh, "Mesh file: Gmsh .msh (2.2/4.1 ASCII) or TetGen .node/.ele")
+  mesh_info_cmd
+      ->add_option("MESH", mesh_info.mesh, "Mesh file: Gmsh .msh (2.2/4.1 ASCII) or TetGen .node/.ele")
       ->required();
 
   SolveOptions solve;
@@ -25,8 +27,7 @@ int main(int argc, char** argv) {
       ->add_option("--load", solve.loads,
                    "Nodal force TAG:FX,FY,FZ in newtons on the mesh node with that tag (repeatable)")
       ->required();
-  solve_cmd
-      ->add_option("--material", solve.material, "Override the scene's material model")
+  solve_cmd->add_option("--material", solve.material, "Override the scene's material model")
       ->check(CLI::IsMember({"linear", "corotational", "neohookean"}));
   solve_cmd->add_option("--out", solve.vtu_out, "Write the result as VTU (displacement, von Mises stress)");
   solve_cmd->add_option("--csv", solve.csv_out, "Write nodal displacements as CSV: tag,ux,uy,uz (m)");
@@ -39,58 +40,69 @@ int main(int argc, char** argv) {
                     "Material law of the simulated world (the controller uses the scene's)")
         ->check(CLI::IsMember({"linear", "corotational", "neohookean"}))
         ->capture_default_str();
-    cmd->add_option("--world-stiffness", loop.world_stiffness, "World Young's modulus as a multiple of the scene's")
+    cmd->add_option("--world-stiffness", loop.world_stiffness,
+                    "World Young's modulus as a multiple of the scene's")
         ->capture_default_str();
-    cmd->add_option("--max-steps", loop.max_steps, "Closed-loop step limit")
-        ->capture_default_str();
+    cmd->add_option("--max-steps", loop.max_steps, "Closed-loop step limit")->capture_default_str();
     cmd->add_option("--step-bound", loop.step_bound,
                     "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)")
         ->capture_default_str();
-    cmd->add_option("--controller-update", loop.controller_update,
-                    "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
+    cmd->add_option(
+           "--controller-update", loop.controller_update,
+           "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
         ->check(CLI::IsMember({"model", "world"}))
         ->capture_default_str();
   };
 
   PlanOptions plan;
   auto* plan_cmd = app.add_subcommand(
-      "plan", "Choose grasp points for a target by inverse FEM (paper eqs. 10-11); rank every candidate or pair");
+      "plan",
+      "Choose grasp points for a target by inverse FEM (paper eqs. 10-11); rank every candidate or pair");
   plan_cmd->add_option("--scene", plan.scene, "Scene YAML (config/scenes/*.yaml)")->required();
-  auto* plan_keys = plan_cmd->add_option("--target-keypoints", plan.target_keypoints,
-                                         "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
+  auto* plan_keys =
+      plan_cmd->add_option("--target-keypoints", plan.target_keypoints,
+                           "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
   auto* plan_cloud = plan_cmd->add_option("--target-cloud", plan.target_cloud,
                                           "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
   plan_keys->excludes(plan_cloud);
-  plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")
-      ->capture_default_str();
+  plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")->capture_default_str();
   plan_cmd
-      ->add_option("--method", plan.method,
-                   "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
-                   "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)")
+      ->add_option(
+          "--method", plan.method,
+          "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
+          "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)")
       ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
       ->capture_default_str();
-  plan_cmd->add_option("--refine", plan.refine,
-                       "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
-                       "grasp_nodes (0: off)")
+  plan_cmd
+      ->add_option(
+          "--refine", plan.refine,
+          "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
+          "grasp_nodes (0: off)")
       ->capture_default_str();
-  plan_cmd->add_option("--force-bound", plan.force_bound, "Per-candidate force bound |dlambda_i| <= F in N (0: none)")
+  plan_cmd
+      ->add_option("--force-bound", plan.force_bound,
+                   "Per-candidate force bound |dlambda_i| <= F in N (0: none)")
       ->capture_default_str();
   plan_cmd->add_option("--top", plan.top, "Ranking entries shown (human output; JSON lists all)")
       ->capture_default_str();
-  plan_cmd->add_flag("--json", plan.json, "JSON on stdout: grasp_nodes, ranking (best first), timing_ms, ...");
+  plan_cmd->add_flag("--json", plan.json,
+                     "JSON on stdout: grasp_nodes, ranking (best first), timing_ms, ...");
   add_loop_options(plan_cmd, plan.loop);
 
   SimulateOptions simulate;
   auto* sim_cmd = app.add_subcommand(
-      "simulate", "Closed-loop manipulation from given grasp points on a nonlinear FEM world (paper section 5.2)");
+      "simulate",
+      "Closed-loop manipulation from given grasp points on a nonlinear FEM world (paper section 5.2)");
   sim_cmd->add_option("--scene", simulate.scene, "Scene YAML (config/scenes/*.yaml)")->required();
   sim_cmd->add_option("--grasp", simulate.grasp, "Grasp node tag(s): TAG or TAG,TAG")->required();
-  auto* sim_keys = sim_cmd->add_option("--target-keypoints", simulate.target_keypoints,
-                                       "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
+  auto* sim_keys =
+      sim_cmd->add_option("--target-keypoints", simulate.target_keypoints,
+                          "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m, mesh frame)");
   auto* sim_cloud = sim_cmd->add_option("--target-cloud", simulate.target_cloud,
                                         "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
   sim_keys->excludes(sim_cloud);
-  sim_cmd->add_flag("--json", simulate.json, "JSON on stdout: error_history, terminal e_f / e_s, Chamfer, ...");
+  sim_cmd->add_flag("--json", simulate.json,
+                    "JSON on stdout: error_history, terminal e_f / e_s, Chamfer, ...");
   add_loop_options(sim_cmd, simulate.loop);
 
   BenchPlannerOptions bench;
@@ -105,12 +117,14 @@ int main(int argc, char** argv) {
   bench_planner_cmd->add_option("--trials", bench.trials, "Random targets per scene, arms and source")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
-  bench_planner_cmd->add_option("--dual-trials", bench.dual_trials,
-                                "Random targets for the dual-arm runs (190 closed loops each; 0: as --trials)")
+  bench_planner_cmd
+      ->add_option("--dual-trials", bench.dual_trials,
+                   "Random targets for the dual-arm runs (190 closed loops each; 0: as --trials)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  bench_planner_cmd->add_option("--first-trial", bench.first_trial,
-                                "Index of the first target (target i draws from seed and i; splits a run)")
+  bench_planner_cmd
+      ->add_option("--first-trial", bench.first_trial,
+                   "Index of the first target (target i draws from seed and i; splits a run)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   bench_planner_cmd->add_option("--seed", bench.seed, "Seed of the std::mt19937_64 force draws")
@@ -118,19 +132,21 @@ int main(int argc, char** argv) {
   bench_planner_cmd->add_option("--arms", bench.arms, "1 (single-arm), 2 (dual-arm) or both")
       ->check(CLI::IsMember({"1", "2", "both"}))
       ->capture_default_str();
-  auto* bench_source = bench_planner_cmd
-                           ->add_option("--source", bench.source,
-                                        "Who makes the targets: libfem, calculix (ccx NLGEOM, NEO HOOKE) or both")
-                           ->check(CLI::IsMember({"libfem", "calculix", "both"}))
-                           ->capture_default_str();
+  auto* bench_source =
+      bench_planner_cmd
+          ->add_option("--source", bench.source,
+                       "Who makes the targets: libfem, calculix (ccx NLGEOM, NEO HOOKE) or both")
+          ->check(CLI::IsMember({"libfem", "calculix", "both"}))
+          ->capture_default_str();
   bench_planner_cmd
       ->add_option("--target-keypoints", bench.target_keypoints,
                    "Evaluate this key-point CSV target instead of random ones (planner, distance, oracle)")
       ->excludes(bench_source);
   bench_planner_cmd->add_option("--out", bench.out, "Output directory")->capture_default_str();
   bench_planner_cmd
-      ->add_option("--time-budget", bench.time_budget,
-                   "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)")
+      ->add_option(
+          "--time-budget", bench.time_budget,
+          "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call scripts/plot_planner_bench.py");
@@ -143,12 +159,13 @@ int main(int argc, char** argv) {
     cmd->add_option("--dds-config", dds.config,
                     "Cyclone DDS XML (default: $CYCLONEDDS_URI; config/dds/loopback.xml for a local cell)");
     cmd->add_option("--domain", dds.domain, "DDS domain id")->capture_default_str();
-    cmd->add_option("--prefix", dds.prefix, "Topic prefix (the daemon's dds.topic_prefix)")->capture_default_str();
+    cmd->add_option("--prefix", dds.prefix, "Topic prefix (the daemon's dds.topic_prefix)")
+        ->capture_default_str();
   };
 
   MonitorOptions monitor;
-  auto* monitor_cmd =
-      app.add_subcommand("monitor", "Live view of the daemon over DDS: mode, errors, loop statistics, health, plan");
+  auto* monitor_cmd = app.add_subcommand(
+      "monitor", "Live view of the daemon over DDS: mode, errors, loop statistics, health, plan");
   add_dds_options(monitor_cmd, monitor.dds);
   monitor_cmd->add_flag("--once", monitor.once, "Print one view and exit");
   monitor_cmd->add_option("--count", monitor.count, "Print N views and exit (0: until Ctrl-C)")
@@ -167,7 +184,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   GoalOptions goal;
-  auto* goal_cmd = app.add_subcommand("goal", "Send a manipulation goal (target key points or cloud) over DDS");
+  auto* goal_cmd =
+      app.add_subcommand("goal", "Send a manipulation goal (target key points or cloud) over DDS");
   add_dds_options(goal_cmd, goal.dds);
   auto* goal_keys = goal_cmd->add_option("--target-keypoints", goal.target_keypoints,
                                          "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m)");
@@ -178,7 +196,8 @@ int main(int argc, char** argv) {
   goal_cmd->add_option("--method", goal.method, "Selection method for the daemon's planner")
       ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
       ->capture_default_str();
-  goal_cmd->add_option("--timeout", goal.timeout_s, "Seconds to wait for the daemon to take it (exit 5 without)")
+  goal_cmd
+      ->add_option("--timeout", goal.timeout_s, "Seconds to wait for the daemon to take it (exit 5 without)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
 

@@ -38,18 +38,18 @@ struct View {
   std::map<std::string, messages::Health, std::less<>> health;
   std::uint32_t state_deadline_missed = 0;
   std::uint32_t health_writers_alive = 0;
-  [[nodiscard]] bool empty() const {
-    return !state && !stats && !transition && !plan && health.empty();
-  }
+  [[nodiscard]] bool empty() const { return !state && !stats && !transition && !plan && health.empty(); }
 };
 
 std::string render(const View& v, const DdsCliOptions& dds, const std::string& source) {
-  std::string out = fmt::format("softgrasp monitor  prefix {}  domain {}  ({})\n", dds.prefix, dds.domain, source);
+  std::string out =
+      fmt::format("softgrasp monitor  prefix {}  domain {}  ({})\n", dds.prefix, dds.domain, source);
   if (v.state) {
     const auto& s = *v.state;
-    out += fmt::format("mode  {:<13} step {:<9} e_f {:.3f} mm  e_s {:.3g} m^2  Chamfer {:.3f} mm  W age {:.3f} s\n",
-                       mode_name(s.mode), s.step, s.feature_error_m * 1e3, s.shape_error_m2, s.chamfer_m * 1e3,
-                       s.compliance_age_s);
+    out += fmt::format(
+        "mode  {:<13} step {:<9} e_f {:.3f} mm  e_s {:.3g} m^2  Chamfer {:.3f} mm  W age {:.3f} s\n",
+        mode_name(s.mode), s.step, s.feature_error_m * 1e3, s.shape_error_m2, s.chamfer_m * 1e3,
+        s.compliance_age_s);
     std::string nodes;
     for (std::uint32_t a = 0; a < s.arm_count && a < messages::kMaxArms; ++a) {
       nodes += fmt::format("{}{} -> ({:.4f}, {:.4f}, {:.4f}) m", a == 0 ? "" : "; ", s.grasp_nodes[a],
@@ -60,8 +60,8 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
     out += "mode  (no tissue state yet)\n";
   }
   if (v.transition) {
-    out += fmt::format("last transition  {} -> {}: {}\n", mode_name(v.transition->from), mode_name(v.transition->to),
-                       text_of(v.transition->reason));
+    out += fmt::format("last transition  {} -> {}: {}\n", mode_name(v.transition->from),
+                       mode_name(v.transition->to), text_of(v.transition->reason));
   }
   if (v.stats) {
     const auto& l = *v.stats;
@@ -85,7 +85,8 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
     }
     out += fmt::format("plan  request {}  method {}  grasp {}  predicted e_f {:.3f} mm  ({:.1f} ms)\n",
                        v.plan->request_id, text_of(v.plan->method), nodes,
-                       v.plan->ranking_count > 0 ? v.plan->ranking[0].predicted_error * 1e3 : 0.0, v.plan->total_ms);
+                       v.plan->ranking_count > 0 ? v.plan->ranking[0].predicted_error * 1e3 : 0.0,
+                       v.plan->total_ms);
   }
   if (v.state_deadline_missed > 0) {
     out += fmt::format("warning: tissue_state deadline missed {} time(s) (daemon silent or overloaded)\n",
@@ -118,7 +119,8 @@ int run_monitor(const MonitorOptions& options) {
     int printed = 0;
     bool fresh = false;
     while (g_interrupted == 0) {
-      if (options.timeout_s > 0 && std::chrono::steady_clock::now() - start >= seconds(options.timeout_s)) break;
+      if (options.timeout_s > 0 && std::chrono::steady_clock::now() - start >= seconds(options.timeout_s))
+        break;
       (void)states.wait(refresh);
       while (states.take(*state) == dds::TakeResult::kSample) {
         if (!view.state) view.state = std::make_unique<messages::TissueState>();
@@ -151,7 +153,8 @@ int run_monitor(const MonitorOptions& options) {
       // step) and, when a health writer is alive, for its transient-local
       // health samples, so the one block shows the mode and the health.
       const bool incomplete = !view.state || (view.health_writers_alive > 0 && view.health.empty());
-      if (!fresh || (options.once && incomplete && std::chrono::steady_clock::now() - start < seconds(1.0))) continue;
+      if (!fresh || (options.once && incomplete && std::chrono::steady_clock::now() - start < seconds(1.0)))
+        continue;
       fresh = false;
       if (tty && blocks == 0) fmt::print("\x1b[H\x1b[2J");
       fmt::print("{}", render(view, options.dds, participant.config_source()));
@@ -160,7 +163,8 @@ int run_monitor(const MonitorOptions& options) {
       if (blocks > 0 && ++printed >= blocks) return kExitOk;
     }
     if (view.empty()) {
-      fmt::print(stderr, "softgrasp monitor: nothing received on '{}/...' ({})\n", prefix, participant.config_source());
+      fmt::print(stderr, "softgrasp monitor: nothing received on '{}/...' ({})\n", prefix,
+                 participant.config_source());
       return kExitTimeout;
     }
     if (blocks > 0 && printed < blocks) return kExitTimeout;

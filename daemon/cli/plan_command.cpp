@@ -32,9 +32,12 @@ std::vector<std::int64_t> as_ints(const std::vector<fem::Tag>& tags) { return {t
 
 std::string_view score_unit(planner::GraspMethod m) {
   switch (m) {
-    case planner::GraspMethod::kPaper: return "N (sum of |dlambda|)";
-    case planner::GraspMethod::kDistance: return "m (displacement)";
-    default: return "m^2 (predicted e_f)";
+    case planner::GraspMethod::kPaper:
+      return "N (sum of |dlambda|)";
+    case planner::GraspMethod::kDistance:
+      return "m (displacement)";
+    default:
+      return "m^2 (predicted e_f)";
   }
 }
 
@@ -58,7 +61,8 @@ void write_json(const fem::Scene& scene, const TargetInput& input, const planner
   j.key("predicted_error").value(plan.chosen.predicted_error);
   j.key("predicted_mean_error").value(plan.predicted_mean_error);
   j.key("initial_error").value(plan.initial_error);
-  j.key("delta_lambda_N").numbers({plan.delta_lambda.data(), static_cast<std::size_t>(plan.delta_lambda.size())});
+  j.key("delta_lambda_N")
+      .numbers({plan.delta_lambda.data(), static_cast<std::size_t>(plan.delta_lambda.size())});
   j.key("ranking").begin_array();
   for (const planner::RankedGrasp& r : plan.ranking) {
     j.begin_object();
@@ -106,37 +110,46 @@ void write_human(const fem::Scene& scene, const TargetInput& input, const planne
   fmt::print("target      {}\n", describe_target(input));
   fmt::print("method      {} (k = {}), {} subsets evaluated\n", planner::to_string(plan.method), plan.arms,
              plan.subsets_evaluated);
-  fmt::print("grasp       node{} {}: predicted e_f = {:.4g} m^2 (e_s = {:.4g} m^2; no grasp: e_f = {:.4g} m^2)\n",
-             plan.arms > 1 ? "s" : "", tags_text(plan.chosen.tags), plan.chosen.predicted_error,
-             plan.predicted_mean_error, plan.initial_error);
+  fmt::print(
+      "grasp       node{} {}: predicted e_f = {:.4g} m^2 (e_s = {:.4g} m^2; no grasp: e_f = {:.4g} m^2)\n",
+      plan.arms > 1 ? "s" : "", tags_text(plan.chosen.tags), plan.chosen.predicted_error,
+      plan.predicted_mean_error, plan.initial_error);
   for (int g = 0; g < plan.arms; ++g) {
-    fmt::print("            force at {}: ({:+.4g}, {:+.4g}, {:+.4g}) N\n", plan.chosen.tags[static_cast<std::size_t>(g)],
-               plan.delta_lambda[3 * g], plan.delta_lambda[3 * g + 1], plan.delta_lambda[3 * g + 2]);
+    fmt::print("            force at {}: ({:+.4g}, {:+.4g}, {:+.4g}) N\n",
+               plan.chosen.tags[static_cast<std::size_t>(g)], plan.delta_lambda[3 * g],
+               plan.delta_lambda[3 * g + 1], plan.delta_lambda[3 * g + 2]);
   }
   for (const std::string& n : plan.notes) fmt::print("note        {}\n", n);
-  const std::size_t shown = std::min<std::size_t>(plan.ranking.size(), static_cast<std::size_t>(std::max(top, 1)));
+  const std::size_t shown =
+      std::min<std::size_t>(plan.ranking.size(), static_cast<std::size_t>(std::max(top, 1)));
   fmt::print("ranking     top {} of {} (score: {})\n", shown, plan.ranking.size(), score_unit(plan.method));
   fmt::print("            {:>4}  {:<12} {:>16} {:>14}\n", "#", "nodes", "predicted e_f", "score");
   for (std::size_t i = 0; i < shown; ++i) {
     const planner::RankedGrasp& r = plan.ranking[i];
-    fmt::print("            {:>4}  {:<12} {:>16.4e} {:>14.4e}\n", i + 1, tags_text(r.tags), r.predicted_error, r.score);
+    fmt::print("            {:>4}  {:<12} {:>16.4e} {:>14.4e}\n", i + 1, tags_text(r.tags), r.predicted_error,
+               r.score);
   }
   if (refined != nullptr) {
-    fmt::print("refined     best {} re-ranked by closed-loop simulation (terminal e_f):\n", refined->entries.size());
-    fmt::print("            {:>4}  {:<12} {:>16} {:>16} {:>6} {:>6}  {}\n", "#", "nodes", "simulated e_f", "predicted e_f",
-               "linear", "steps", "stop");
+    fmt::print("refined     best {} re-ranked by closed-loop simulation (terminal e_f):\n",
+               refined->entries.size());
+    fmt::print("            {:>4}  {:<12} {:>16} {:>16} {:>6} {:>6}  {}\n", "#", "nodes", "simulated e_f",
+               "predicted e_f", "linear", "steps", "stop");
     for (std::size_t i = 0; i < refined->entries.size(); ++i) {
       const planner::RefinedEntry& e = refined->entries[i];
-      fmt::print("            {:>4}  {:<12} {:>16.4e} {:>16.4e} {:>6} {:>6}  {}\n", i + 1, tags_text(e.grasp.tags),
-                 e.simulated_error, e.grasp.predicted_error, e.selection_rank + 1, e.steps, planner::to_string(e.stop));
+      fmt::print("            {:>4}  {:<12} {:>16.4e} {:>16.4e} {:>6} {:>6}  {}\n", i + 1,
+                 tags_text(e.grasp.tags), e.simulated_error, e.grasp.predicted_error, e.selection_rank + 1,
+                 e.steps, planner::to_string(e.stop));
     }
-    fmt::print("chosen      node{} {} (after refinement)\n", plan.arms > 1 ? "s" : "", tags_text(refined->chosen.tags));
+    fmt::print("chosen      node{} {} (after refinement)\n", plan.arms > 1 ? "s" : "",
+               tags_text(refined->chosen.tags));
   }
-  fmt::print("timing      planning {:.3f} ms (compliance {:.3f}, selection {:.3f}, ranking {:.3f}); setup {:.1f} ms; "
-             "target {:.1f} ms{}\n",
-             plan.timing.planning_ms, plan.timing.compliance_ms, plan.timing.selection_ms, plan.timing.ranking_ms,
-             plan.timing.setup_ms, input.target.diagnostics.elapsed_ms,
-             refined != nullptr ? fmt::format("; refinement {:.0f} ms", refined->elapsed_ms) : std::string());
+  fmt::print(
+      "timing      planning {:.3f} ms (compliance {:.3f}, selection {:.3f}, ranking {:.3f}); setup {:.1f} "
+      "ms; "
+      "target {:.1f} ms{}\n",
+      plan.timing.planning_ms, plan.timing.compliance_ms, plan.timing.selection_ms, plan.timing.ranking_ms,
+      plan.timing.setup_ms, input.target.diagnostics.elapsed_ms,
+      refined != nullptr ? fmt::format("; refinement {:.0f} ms", refined->elapsed_ms) : std::string());
 }
 
 }  // namespace
@@ -148,10 +161,12 @@ int run_plan(const PlanOptions& options) {
     so.arms = options.arms;
     so.method = planner::grasp_method_from_string(options.method, "--method");
     so.force_bound = options.force_bound;
-    if (options.refine < 0) throw fem::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
+    if (options.refine < 0)
+      throw fem::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
     if (options.top < 1) throw fem::InputError(fmt::format("--top {}: expected N >= 1", options.top));
     if (!(options.force_bound >= 0.0)) {
-      throw fem::InputError(fmt::format("--force-bound {}: expected a force >= 0 N (0: none)", options.force_bound));
+      throw fem::InputError(
+          fmt::format("--force-bound {}: expected a force >= 0 N (0: none)", options.force_bound));
     }
     const planner::ClosedLoopOptions loop = closed_loop_options(options.loop);
 
@@ -163,10 +178,11 @@ int run_plan(const PlanOptions& options) {
       planner::RefinementOptions ro;
       ro.count = options.refine;
       ro.loop = loop;
-      refined = planner::refine_plan(scene, input.target, plan, ro, input.cloud_or_null(), [](int done, int total) {
-        fmt::print(stderr, "softgrasp plan: refinement: simulated {}/{}\n", done, total);
-        std::fflush(stderr);
-      });
+      refined =
+          planner::refine_plan(scene, input.target, plan, ro, input.cloud_or_null(), [](int done, int total) {
+            fmt::print(stderr, "softgrasp plan: refinement: simulated {}/{}\n", done, total);
+            std::fflush(stderr);
+          });
     }
     const planner::RefinedPlan* r = options.refine > 0 ? &refined : nullptr;
     if (options.json) {

@@ -47,7 +47,8 @@ int run_simulate(const SimulateOptions& options) {
     std::fflush(stderr);
     const planner::ClosedLoopResult r =
         planner::simulate_closed_loop(scene, input.target, grasp, loop, input.cloud_or_null());
-    const bool ok = r.stop != planner::LoopStop::kWorldFailed && r.stop != planner::LoopStop::kControllerFailed;
+    const bool ok =
+        r.stop != planner::LoopStop::kWorldFailed && r.stop != planner::LoopStop::kControllerFailed;
     if (!ok) fmt::print(stderr, "softgrasp simulate: {}: {}\n", planner::to_string(r.stop), r.message);
 
     const double nf = static_cast<double>(r.num_features);
@@ -74,7 +75,8 @@ int run_simulate(const SimulateOptions& options) {
       j.key("steps").value(r.steps);
       j.key("stop").value(planner::to_string(r.stop));
       j.key("message").value(r.message);
-      j.key("grasp_travel_m").numbers({r.grasp_travel.data(), static_cast<std::size_t>(r.grasp_travel.size())});
+      j.key("grasp_travel_m")
+          .numbers({r.grasp_travel.data(), static_cast<std::size_t>(r.grasp_travel.size())});
       j.key("timing_ms").begin_object();
       j.key("total").value(r.elapsed_ms);
       j.key("controller").value(r.controller_ms);
@@ -89,22 +91,27 @@ int run_simulate(const SimulateOptions& options) {
       fmt::print("target      {}\n", describe_target(input));
       fmt::print("grasp       node{} {}\n", grasp.size() > 1 ? "s" : "", tags_text(r.grasp_tags));
       fmt::print("world       {} (E = {:.4g} x scene), controller {} with the {} update\n",
-                 fem::to_string(loop.world_material), loop.world_stiffness_scale, fem::to_string(scene.material.model),
+                 fem::to_string(loop.world_material), loop.world_stiffness_scale,
+                 fem::to_string(scene.material.model),
                  loop.update == planner::ControllerUpdate::kModelPropagation ? "eq. 9" : "world-position");
       fmt::print("history     {:>5} {:>14} {:>14}\n", "step", "e_f (m^2)", "e_s (m^2)");
       for (std::size_t k = 0; k < r.error_history.size(); ++k) {
         fmt::print("            {:>5} {:>14.4e} {:>14.4e}\n", k, r.error_history[k], r.error_history[k] / nf);
       }
       fmt::print("stop        {} after {} steps: {}\n", planner::to_string(r.stop), r.steps, r.message);
-      fmt::print("terminal    e_f = {:.4e} m^2, e_s = {:.4e} m^2 (initial e_f = {:.4e} m^2, best {:.4e} at step {})\n",
-                 r.terminal_error, r.terminal_mean_error, r.initial_error, r.best_error, r.best_step);
-      fmt::print("chamfer     {:.4g} -> {:.4g} m ({})\n", r.chamfer_initial.distance, r.chamfer_terminal.distance,
-                 r.chamfer_against_cloud ? "world surface vs target cloud" : "feature points vs their targets");
+      fmt::print(
+          "terminal    e_f = {:.4e} m^2, e_s = {:.4e} m^2 (initial e_f = {:.4e} m^2, best {:.4e} at step "
+          "{})\n",
+          r.terminal_error, r.terminal_mean_error, r.initial_error, r.best_error, r.best_step);
+      fmt::print(
+          "chamfer     {:.4g} -> {:.4g} m ({})\n", r.chamfer_initial.distance, r.chamfer_terminal.distance,
+          r.chamfer_against_cloud ? "world surface vs target cloud" : "feature points vs their targets");
       std::string travel;
-      for (Eigen::Index i = 0; i < r.grasp_travel.size(); ++i) travel += fmt::format("{}{:+.4g}", i ? ", " : "", r.grasp_travel[i]);
+      for (Eigen::Index i = 0; i < r.grasp_travel.size(); ++i)
+        travel += fmt::format("{}{:+.4g}", i ? ", " : "", r.grasp_travel[i]);
       fmt::print("travel      ({}) m\n", travel);
-      fmt::print("timing      {:.0f} ms (controller {:.1f} ms, world {:.0f} ms, {} Newton iterations)\n", r.elapsed_ms,
-                 r.controller_ms, r.world_ms, r.world_newton_iterations);
+      fmt::print("timing      {:.0f} ms (controller {:.1f} ms, world {:.0f} ms, {} Newton iterations)\n",
+                 r.elapsed_ms, r.controller_ms, r.world_ms, r.world_newton_iterations);
     }
     return ok ? kExitOk : kExitFailed;
   } catch (const fem::InputError& e) {

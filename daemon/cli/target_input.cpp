@@ -11,7 +11,8 @@ TargetInput load_target_input(const fem::Scene& scene, const std::optional<std::
                               const std::optional<std::filesystem::path>& cloud) {
   if (keypoints.has_value() == cloud.has_value()) {
     throw fem::InputError(
-        "expected exactly one target: --target-keypoints K.csv (x,y,z,tx,ty,tz per key point) or --target-cloud "
+        "expected exactly one target: --target-keypoints K.csv (x,y,z,tx,ty,tz per key point) or "
+        "--target-cloud "
         "C.ply|.pcd|.xyz");
   }
   TargetInput in;
@@ -31,11 +32,12 @@ std::string describe_target(const TargetInput& input) {
     return fmt::format("{}: {} key point(s) -> {} feature point(s), largest motion {:.4g} m", t.source,
                        t.diagnostics.key_points, t.size(), t.max_displacement());
   }
-  return fmt::format("{}: {} cloud points, registered in {} iterations ({}), Chamfer {:.4g} -> {:.4g} m; {} feature "
-                     "points, largest motion {:.4g} m",
-                     t.source, t.diagnostics.cloud_points, t.diagnostics.registration_iterations,
-                     planner::to_string(t.diagnostics.registration_stop), t.diagnostics.chamfer_before.distance,
-                     t.diagnostics.chamfer_after.distance, t.size(), t.max_displacement());
+  return fmt::format(
+      "{}: {} cloud points, registered in {} iterations ({}), Chamfer {:.4g} -> {:.4g} m; {} feature "
+      "points, largest motion {:.4g} m",
+      t.source, t.diagnostics.cloud_points, t.diagnostics.registration_iterations,
+      planner::to_string(t.diagnostics.registration_stop), t.diagnostics.chamfer_before.distance,
+      t.diagnostics.chamfer_after.distance, t.size(), t.max_displacement());
 }
 
 }  // namespace softgrasp::cli

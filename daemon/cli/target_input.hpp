@@ -4,7 +4,6 @@
 // FeatureTarget, plus the cloud itself (the target shape for Chamfer).
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <optional>
 #include <string>

@@ -14,7 +14,6 @@
 // as a rate = achieved FLOP/s).
 
 #include <benchmark/benchmark.h>
-
 #include <cholmod.h>
 
 #include <algorithm>
@@ -61,7 +60,8 @@ TetMesh load_mesh(const CaseSpec& spec, std::vector<Index>& fixed) {
     fixed = mesh.node_groups.at("zmin");
     return mesh;
   }
-  TetMesh mesh = read_mesh(std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config" / "scenes" / spec.mesh_file);
+  TetMesh mesh =
+      read_mesh(std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config" / "scenes" / spec.mesh_file);
   fixed = mesh.node_groups.at(spec.fixed_group);
   return mesh;
 }
@@ -69,8 +69,8 @@ TetMesh load_mesh(const CaseSpec& spec, std::vector<Index>& fixed) {
 Fixture& fixture(const CaseSpec& spec) {
   static std::map<std::string, Fixture> cache;
   const std::string key = spec.name + "/" + std::to_string(static_cast<int>(spec.ordering)) + "/" +
-                          std::to_string(static_cast<int>(spec.numeric)) + "/" + std::to_string(spec.grasps) + "/" +
-                          std::to_string(static_cast<int>(spec.full_response));
+                          std::to_string(static_cast<int>(spec.numeric)) + "/" + std::to_string(spec.grasps) +
+                          "/" + std::to_string(static_cast<int>(spec.full_response));
   auto it = cache.find(key);
   if (it != cache.end()) return it->second;
   std::vector<Index> fixed;
@@ -94,9 +94,11 @@ Fixture& fixture(const CaseSpec& spec) {
   const std::vector<Index> feat = farthest_point_sampling(model.mesh().nodes, rest_pool, kFeatures);
   std::vector<ConstraintPoint> grasps;
   std::vector<ConstraintPoint> features;
-  for (std::size_t k = 0; k < static_cast<std::size_t>(spec.grasps); ++k) grasps.push_back(ConstraintPoint::at_node(cand[k]));
+  for (std::size_t k = 0; k < static_cast<std::size_t>(spec.grasps); ++k)
+    grasps.push_back(ConstraintPoint::at_node(cand[k]));
   for (Index n : feat) features.push_back(ConstraintPoint::at_node(n));
-  f.compliance = std::make_unique<Compliance>(model, *f.ws, features, grasps, ComplianceOptions{spec.full_response});
+  f.compliance =
+      std::make_unique<Compliance>(model, *f.ws, features, grasps, ComplianceOptions{spec.full_response});
   // A deformed state: lift the first grasp point by 5 × 4 mm through eq. 9.
   Eigen::VectorXd dd = Eigen::VectorXd::Zero(3 * spec.grasps);
   dd[2] = 4e-3;
@@ -131,7 +133,8 @@ void bm_factorize(benchmark::State& state, const CaseSpec& spec) {
     benchmark::DoNotOptimize(factorize(*f.model, *f.ws));
   }
   set_common_counters(state, f);
-  state.counters["flops"] = benchmark::Counter(f.ws->solver().factor_flops(), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(f.ws->solver().factor_flops(), benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The 3·n_g solves alone (into the compliance's own buffers' shapes).
@@ -150,8 +153,8 @@ void bm_solves(benchmark::State& state, const CaseSpec& spec) {
   set_common_counters(state, f);
   // Forward + backward: 2 flops per entry of L per right-hand side, each way
   // (64 columns after padding to a multiple of 8).
-  state.counters["flops"] = benchmark::Counter(4.0 * f.ws->solver().nnz_l() * 64.0,
-                                               benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(4.0 * f.ws->solver().nnz_l() * 64.0, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 // The same 60 solves through cholmod_solve2 (allocates per call), for comparison.
@@ -168,8 +171,8 @@ void bm_solves_cholmod(benchmark::State& state, const CaseSpec& spec) {
     benchmark::ClobberMemory();
   }
   set_common_counters(state, f);
-  state.counters["flops"] = benchmark::Counter(4.0 * f.ws->solver().nnz_l() * nrhs,
-                                               benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["flops"] =
+      benchmark::Counter(4.0 * f.ws->solver().nnz_l() * nrhs, benchmark::Counter::kIsIterationInvariantRate);
 }
 
 void bm_compliance(benchmark::State& state, const CaseSpec& spec) {
@@ -246,10 +249,12 @@ const std::vector<CaseSpec>& cases() {
 }
 
 int register_all() {
-  auto reg = [](const std::string& name, void (*fn)(benchmark::State&, const CaseSpec&), const CaseSpec& spec) {
+  auto reg = [](const std::string& name, void (*fn)(benchmark::State&, const CaseSpec&),
+                const CaseSpec& spec) {
     benchmark::RegisterBenchmark(name.c_str(), [fn, spec](benchmark::State& st) { fn(st, spec); })
         ->Unit(benchmark::kMicrosecond)
-        ->ComputeStatistics("max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
+        ->ComputeStatistics(
+            "max", [](const std::vector<double>& v) { return *std::max_element(v.begin(), v.end()); });
   };
   // The parts and the whole kernel (n_g = 20 candidates, n_f = 75 features).
   for (const CaseSpec& c : cases()) {

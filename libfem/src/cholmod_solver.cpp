@@ -1,6 +1,8 @@
 #include "libfem/cholmod_solver.hpp"
 
+#include <cholmod.h>
 #include <dlfcn.h>
+#include <fmt/format.h>
 #include <sys/mman.h>
 
 #include <algorithm>
@@ -9,9 +11,6 @@
 #include <cstring>
 #include <mutex>
 #include <vector>
-
-#include <cholmod.h>
-#include <fmt/format.h>
 
 #include "dense_blas.hpp"
 #include "libfem/errors.hpp"
@@ -205,7 +204,7 @@ struct CholmodSolver::Impl {
   std::vector<double> inv;              // column-major nscol × nscol, upper part zero
   std::vector<double> tmp;              // copy buffer for the inverse products
   // Solve workspace.
-  std::vector<double> e;       // ld × max_below
+  std::vector<double> e;  // ld × max_below
   std::array<RhsSlot, 4> slots{};
   int next_evict = 0;
   // kCholmod arena.
@@ -275,22 +274,23 @@ FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
       const int pdi1 = pdi + lpos[static_cast<std::size_t>(d)];
       int pdi2 = pdi1;
       while (pdi2 < pdend && ls[pdi2] < k2) ++pdi2;
-      const int ndrow1 = pdi2 - pdi1;   // rows of d inside k1..k2−1
-      const int ndrow2 = pdend - pdi1;  // rows of d from there on
-        const double* ld1 = lx + px[d] + (pdi1 - pdi);  // L_d(rows pdi1.., :)
+      const int ndrow1 = pdi2 - pdi1;                 // rows of d inside k1..k2−1
+      const int ndrow2 = pdend - pdi1;                // rows of d from there on
+      const double* ld1 = lx + px[d] + (pdi1 - pdi);  // L_d(rows pdi1.., :)
       double* cbuf = c.data();
       // C (ndrow2 × ndrow1) = L_d(pdi1:pdend, :) L_d(pdi1:pdi2, :)ᵀ. Small
       // updates: one dgemm for all of it (its upper triangle is not used;
       // OpenBLAS's small-matrix dgemm beats dsyrk by far there). Large ones:
       // dsyrk for the diagonal block, dgemm below it (half the flops there).
       if (ndrow1 < 64) {
-        f.dgemm("N", "T", &ndrow2, &ndrow1, &ndcol, &one, ld1, &ndrow, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
+        f.dgemm("N", "T", &ndrow2, &ndrow1, &ndcol, &one, ld1, &ndrow, ld1, &ndrow, &zero, cbuf, &ndrow2, 1,
+                1);
       } else {
         const int ndrow3 = ndrow2 - ndrow1;
         f.dsyrk("L", "N", &ndrow1, &ndcol, &one, ld1, &ndrow, &zero, cbuf, &ndrow2, 1, 1);
         if (ndrow3 > 0) {
-          f.dgemm("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld1 + ndrow1, &ndrow, ld1, &ndrow, &zero, cbuf + ndrow1,
-                  &ndrow2, 1, 1);
+          f.dgemm("N", "T", &ndrow3, &ndrow1, &ndcol, &one, ld1 + ndrow1, &ndrow, ld1, &ndrow, &zero,
+                  cbuf + ndrow1, &ndrow2, 1, 1);
         }
       }
       // Scatter-subtract through the relative map (row of d -> row of s).
@@ -337,10 +337,12 @@ FactorStatus CholmodSolver::Impl::numeric_softgrasp(const double* ax) noexcept {
       if (nbelow > 0) {
         double* t = tmp.data();
         for (int j = 0; j < nscol; ++j) {
-          std::memcpy(t + static_cast<std::size_t>(j) * nbelow, block + static_cast<std::size_t>(j) * nsrow + nscol,
+          std::memcpy(t + static_cast<std::size_t>(j) * nbelow,
+                      block + static_cast<std::size_t>(j) * nsrow + nscol,
                       sizeof(double) * static_cast<std::size_t>(nbelow));
         }
-        f.dgemm("N", "T", &nbelow, &nscol, &nscol, &one, t, &nbelow, li, &nscol, &zero, block + nscol, &nsrow, 1, 1);
+        f.dgemm("N", "T", &nbelow, &nscol, &nscol, &one, t, &nbelow, li, &nscol, &zero, block + nscol, &nsrow,
+                1, 1);
       }
     } else if (nbelow > 0) {
       f.dtrsm("R", "L", "T", "N", &nbelow, &nscol, &one, block, &nsrow, block + nscol, &nsrow, 1, 1, 1, 1);
@@ -405,7 +407,7 @@ FactorStatus CholmodSolver::Impl::numeric_cholmod(double* ax) noexcept {
 
 // Yᵀ (ld × n, in place) ← (L Lᵀ)⁻¹ applied to each of its ld rows.
 bool CholmodSolver::Impl::solve_in_place(double* yt, int ld, const int* fwd, int nfwd, const int* bwd,
-                                          int nbwd) noexcept {
+                                         int nbwd) noexcept {
   if (!factorized || ld <= 0 || ld % 8 != 0 ||
       static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, max_below)) > e.size() ||
       static_cast<std::size_t>(ld) * kInverseMaxCols > tmp.size()) {
@@ -429,7 +431,8 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld, const int* fwd, int
     const std::size_t io = inv_offset[static_cast<std::size_t>(k)];
     if (io != kNoInverse) {  // Y1ᵀ ← Y1ᵀ L11⁻ᵀ
       std::memcpy(tmp.data(), y1, sizeof(double) * stride * static_cast<std::size_t>(nscol));
-      f.dgemm("N", "T", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, y1, &ld, 1, 1);
+      f.dgemm("N", "T", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, y1, &ld,
+              1, 1);
     } else {
       f.dtrsm("R", "L", "T", "N", &ld, &nscol, &one, lk, &nsrow, y1, &ld, 1, 1, 1, 1);
     }
@@ -455,8 +458,8 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld, const int* fwd, int
     if (nbelow > 0) {
       const int* rows = ls + pi[k] + nscol;
       for (int i = 0; i < nbelow; ++i) {
-        std::memcpy(ebuf + static_cast<std::size_t>(i) * stride, yt + static_cast<std::size_t>(rows[i]) * stride,
-                    sizeof(double) * stride);
+        std::memcpy(ebuf + static_cast<std::size_t>(i) * stride,
+                    yt + static_cast<std::size_t>(rows[i]) * stride, sizeof(double) * stride);
       }
       // X1ᵀ −= X2ᵀ L21 ("N","N" with M = ld, a multiple of 8: no small-kernel malloc).
       f.dgemm("N", "N", &ld, &nscol, &nbelow, &minus_one, ebuf, &ld, lk + nscol, &nsrow, &one, x1, &ld, 1, 1);
@@ -464,7 +467,8 @@ bool CholmodSolver::Impl::solve_in_place(double* yt, int ld, const int* fwd, int
     const std::size_t io = inv_offset[static_cast<std::size_t>(k)];
     if (io != kNoInverse) {  // X1ᵀ ← X1ᵀ L11⁻¹ ("N","N" with M = ld, a multiple of 8)
       std::memcpy(tmp.data(), x1, sizeof(double) * stride * static_cast<std::size_t>(nscol));
-      f.dgemm("N", "N", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, x1, &ld, 1, 1);
+      f.dgemm("N", "N", &ld, &nscol, &nscol, &one, tmp.data(), &ld, inv.data() + io, &nscol, &zero, x1, &ld,
+              1, 1);
     } else {
       f.dtrsm("R", "L", "N", "N", &ld, &nscol, &one, lk, &nsrow, x1, &ld, 1, 1, 1, 1);
     }
@@ -479,12 +483,14 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   if (options.single_threaded) make_single_threaded();
   const Blas& f = blas();
   if (!f.complete()) {
-    throw InputError("CholmodSolver: BLAS/LAPACK (dgemm_, dtrsm_, dsyrk_, dpotrf_, dpotrs_) not found in the process");
+    throw InputError(
+        "CholmodSolver: BLAS/LAPACK (dgemm_, dtrsm_, dsyrk_, dpotrf_, dpotrs_) not found in the process");
   }
   if (n <= 0 || col_ptr.size() != static_cast<std::size_t>(n) + 1 ||
       static_cast<std::size_t>(col_ptr.back()) != row_idx.size()) {
-    throw InputError(fmt::format("CholmodSolver: inconsistent CSC pattern (n = {}, {} column pointers, {} rows)", n,
-                                 col_ptr.size(), row_idx.size()));
+    throw InputError(
+        fmt::format("CholmodSolver: inconsistent CSC pattern (n = {}, {} column pointers, {} rows)", n,
+                    col_ptr.size(), row_idx.size()));
   }
   Impl& s = *impl_;
   s.n = n;
@@ -599,14 +605,16 @@ bool CholmodSolver::solve_transposed(double* bt, int ld, const Plan& plan) noexc
                                plan.backward.data(), static_cast<int>(plan.backward.size()));
 }
 
-CholmodSolver::Plan CholmodSolver::plan(std::span<const int> rhs_dofs, std::span<const int> result_dofs) const {
+CholmodSolver::Plan CholmodSolver::plan(std::span<const int> rhs_dofs,
+                                        std::span<const int> result_dofs) const {
   const Impl& s = *impl_;
   auto closure = [&](std::span<const int> dofs) {
     std::vector<char> mark(static_cast<std::size_t>(s.nsuper), 0);
     for (int dof : dofs) {
-      if (dof < 0 || dof >= s.n) throw InputError(fmt::format("CholmodSolver::plan: DOF {} out of range", dof));
-      for (int k = s.super_map[static_cast<std::size_t>(dof)]; k != kEmpty && mark[static_cast<std::size_t>(k)] == 0;
-           k = s.parent(k)) {
+      if (dof < 0 || dof >= s.n)
+        throw InputError(fmt::format("CholmodSolver::plan: DOF {} out of range", dof));
+      for (int k = s.super_map[static_cast<std::size_t>(dof)];
+           k != kEmpty && mark[static_cast<std::size_t>(k)] == 0; k = s.parent(k)) {
         mark[static_cast<std::size_t>(k)] = 1;
       }
     }
@@ -666,7 +674,8 @@ bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
       row[r] = b[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)];
     }
   }
-  if (!s.solve_in_place(yt, slot->ld, s.all_forward.data(), s.nsuper, s.all_backward.data(), s.nsuper)) return false;
+  if (!s.solve_in_place(yt, slot->ld, s.all_forward.data(), s.nsuper, s.all_backward.data(), s.nsuper))
+    return false;
   for (int r = 0; r < nrhs; ++r) {
     double* col = x + static_cast<std::size_t>(r) * static_cast<std::size_t>(n);
     for (int j = 0; j < n; ++j) col[j] = yt[static_cast<std::size_t>(j) * ld + static_cast<std::size_t>(r)];
@@ -678,7 +687,8 @@ void CholmodSolver::prepare_solve(int nrhs) {
   Impl& s = *impl_;
   if (nrhs <= 0) throw InputError("CholmodSolver::prepare_solve: nrhs must be positive");
   const int ld = padded_rhs_count(nrhs);
-  const std::size_t e_needed = static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, s.max_below));
+  const std::size_t e_needed =
+      static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, s.max_below));
   if (s.e.size() < e_needed) s.e.assign(e_needed, 0.0);
   const std::size_t tmp_needed = static_cast<std::size_t>(ld) * kInverseMaxCols;
   if (s.tmp.size() < tmp_needed) s.tmp.assign(tmp_needed, 0.0);
@@ -718,9 +728,7 @@ double CholmodSolver::nnz_l() const { return impl_->lnz; }
 int CholmodSolver::num_supernodes() const { return impl_->nsuper; }
 int CholmodSolver::failed_column() const { return impl_->failed_column; }
 std::size_t CholmodSolver::arena_fallbacks() const { return impl_->arena.fallbacks; }
-std::span<const double> CholmodSolver::factor_values() const {
-  return {impl_->lx, impl_->L->xsize};
-}
+std::span<const double> CholmodSolver::factor_values() const { return {impl_->lx, impl_->L->xsize}; }
 
 int openblas_parallel_build() {
   using GetInt = int (*)();

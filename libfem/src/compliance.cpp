@@ -1,9 +1,9 @@
 #include "libfem/compliance.hpp"
 
+#include <fmt/format.h>
+
 #include <cmath>
 #include <string>
-
-#include <fmt/format.h>
 
 #include "dense_blas.hpp"
 #include "libfem/errors.hpp"
@@ -11,7 +11,8 @@
 namespace softgrasp::fem {
 namespace {
 
-void check_points(const Model& model, const std::vector<ConstraintPoint>& points, const char* what, bool must_be_free) {
+void check_points(const Model& model, const std::vector<ConstraintPoint>& points, const char* what,
+                  bool must_be_free) {
   const TetMesh& mesh = model.mesh();
   const std::string source = mesh.source.empty() ? std::string("mesh") : mesh.source;
   for (std::size_t p = 0; p < points.size(); ++p) {
@@ -21,8 +22,8 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
       const double w = points[p].weights[k];
       if (node < 0) continue;
       if (node >= model.num_nodes()) {
-        throw InputError(fmt::format("{}: {} point {} refers to node index {} (the mesh has {} nodes)", source, what,
-                                     p, node, model.num_nodes()));
+        throw InputError(fmt::format("{}: {} point {} refers to node index {} (the mesh has {} nodes)",
+                                     source, what, p, node, model.num_nodes()));
       }
       if (!std::isfinite(w)) {
         throw InputError(fmt::format("{}: {} point {} has a non-finite weight", source, what, p));
@@ -30,15 +31,18 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
       if (w == 0.0) continue;
       any = true;
       if (must_be_free && model.is_constrained(node)) {
-        const Tag tag = static_cast<std::size_t>(node) < mesh.node_tags.size() ? mesh.node_tags[static_cast<std::size_t>(node)]
-                                                                                : static_cast<Tag>(node + 1);
-        throw InputError(fmt::format(
-            "{}: {} point {} lies on node {} (tag {}), which is fixed or has a prescribed displacement; a grasp "
-            "point must be free to move",
-            source, what, p, node, tag));
+        const Tag tag = static_cast<std::size_t>(node) < mesh.node_tags.size()
+                            ? mesh.node_tags[static_cast<std::size_t>(node)]
+                            : static_cast<Tag>(node + 1);
+        throw InputError(
+            fmt::format("{}: {} point {} lies on node {} (tag {}), which is fixed or has a prescribed "
+                        "displacement; a grasp "
+                        "point must be free to move",
+                        source, what, p, node, tag));
       }
     }
-    if (!any) throw InputError(fmt::format("{}: {} point {} has no node with a non-zero weight", source, what, p));
+    if (!any)
+      throw InputError(fmt::format("{}: {} point {} has no node with a non-zero weight", source, what, p));
   }
 }
 
@@ -172,8 +176,8 @@ StepStatus Compliance::apply_force_increment(const Model& model, Workspace& ws,
   return apply_current_increment(model, ws);
 }
 
-StepStatus Compliance::apply_grasp_displacement(const Model& model, Workspace& ws,
-                                                const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept {
+StepStatus Compliance::apply_grasp_displacement(
+    const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept {
   if (&model != model_ || &ws.model() != model_) return StepStatus::kWrongModel;
   if (delta_grasp.size() != delta_lambda_.size()) return StepStatus::kInvalidArgument;
   const StepStatus s = solve_grasp_compliance(delta_grasp, delta_lambda_);
@@ -188,7 +192,8 @@ StepStatus Compliance::apply_current_increment(const Model& model, Workspace& ws
   } else {
     update_rhs_t_.setZero();
     for (const RhsEntry& e : rhs_entries_) update_rhs_t_(0, e.dof) += e.weight * delta_lambda_[e.row];
-    if (!ws.solver().solve_transposed(update_rhs_t_.data(), static_cast<int>(update_rhs_t_.rows()), update_plan_)) {
+    if (!ws.solver().solve_transposed(update_rhs_t_.data(), static_cast<int>(update_rhs_t_.rows()),
+                                      update_plan_)) {
       return StepStatus::kSolveFailed;
     }
     delta_x_ = update_rhs_t_.row(0).transpose();

@@ -8,18 +8,19 @@
 
 namespace softgrasp::fem::detail {
 
-using DgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const double*, const double*,
-                         const int*, const double*, const int*, const double*, double*, const int*, std::size_t,
-                         std::size_t);
-using DtrsmFn = void (*)(const char*, const char*, const char*, const char*, const int*, const int*, const double*,
-                         const double*, const int*, double*, const int*, std::size_t, std::size_t, std::size_t,
-                         std::size_t);
-using DsyrkFn = void (*)(const char*, const char*, const int*, const int*, const double*, const double*, const int*,
-                         const double*, double*, const int*, std::size_t, std::size_t);
+using DgemmFn = void (*)(const char*, const char*, const int*, const int*, const int*, const double*,
+                         const double*, const int*, const double*, const int*, const double*, double*,
+                         const int*, std::size_t, std::size_t);
+using DtrsmFn = void (*)(const char*, const char*, const char*, const char*, const int*, const int*,
+                         const double*, const double*, const int*, double*, const int*, std::size_t,
+                         std::size_t, std::size_t, std::size_t);
+using DsyrkFn = void (*)(const char*, const char*, const int*, const int*, const double*, const double*,
+                         const int*, const double*, double*, const int*, std::size_t, std::size_t);
 using DpotrfFn = void (*)(const char*, const int*, double*, const int*, int*, std::size_t);
-using DtrtriFn = void (*)(const char*, const char*, const int*, double*, const int*, int*, std::size_t, std::size_t);
-using DpotrsFn = void (*)(const char*, const int*, const int*, const double*, const int*, double*, const int*, int*,
+using DtrtriFn = void (*)(const char*, const char*, const int*, double*, const int*, int*, std::size_t,
                           std::size_t);
+using DpotrsFn = void (*)(const char*, const int*, const int*, const double*, const int*, double*, const int*,
+                          int*, std::size_t);
 
 struct Blas {
   DgemmFn dgemm = nullptr;
@@ -29,8 +30,8 @@ struct Blas {
   DpotrsFn dpotrs = nullptr;
   DtrtriFn dtrtri = nullptr;
   [[nodiscard]] bool complete() const {
-    return dgemm != nullptr && dtrsm != nullptr && dsyrk != nullptr && dpotrf != nullptr && dpotrs != nullptr &&
-           dtrtri != nullptr;
+    return dgemm != nullptr && dtrsm != nullptr && dsyrk != nullptr && dpotrf != nullptr &&
+           dpotrs != nullptr && dtrtri != nullptr;
   }
 };
 

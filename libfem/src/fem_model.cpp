@@ -1,13 +1,13 @@
 #include "libfem/fem_model.hpp"
 
+#include <cholmod.h>
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
 #include <utility>
-
-#include <cholmod.h>
-#include <fmt/format.h>
 
 #include "libfem/errors.hpp"
 
@@ -83,7 +83,8 @@ struct OrderingResult {
 // analysis with that permutation plus its elimination-tree postorder. The
 // postorder keeps each node's three DOFs together (they form a chain in the
 // elimination tree); if it ever did not, the unpostordered permutation is used.
-OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<int>>& adj, const std::string& source) {
+OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<int>>& adj,
+                                const std::string& source) {
   const int n = static_cast<int>(adj.size());
   SetupCommon common;
   cholmod_common* c = common.get();
@@ -96,13 +97,16 @@ OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<in
   } else if (which == Ordering::kNestedDissection) {
     std::vector<int> cparent(static_cast<std::size_t>(n));
     std::vector<int> cmember(static_cast<std::size_t>(n));
-    ok = cholmod_nested_dissection(&node_graph.view, nullptr, 0, perm.data(), cparent.data(), cmember.data(), c) >= 0;
+    ok = cholmod_nested_dissection(&node_graph.view, nullptr, 0, perm.data(), cparent.data(), cmember.data(),
+                                   c) >= 0;
   } else {
     ok = cholmod_amd(&node_graph.view, nullptr, 0, perm.data(), c);
   }
   if (!ok || c->status < CHOLMOD_OK) {
     throw InputError(fmt::format("{}: CHOLMOD {} ordering failed (status {})", source,
-                                 which == Ordering::kMetis ? "METIS" : which == Ordering::kAmd ? "AMD" : "NESDIS",
+                                 which == Ordering::kMetis ? "METIS"
+                                 : which == Ordering::kAmd ? "AMD"
+                                                           : "NESDIS",
                                  c->status));
   }
 
@@ -110,7 +114,8 @@ OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<in
   build_upper_pattern(adj, 3, dof_graph);
   std::vector<int> dof_perm(static_cast<std::size_t>(3 * n));
   for (int k = 0; k < n; ++k) {
-    for (int d = 0; d < 3; ++d) dof_perm[static_cast<std::size_t>(3 * k + d)] = 3 * perm[static_cast<std::size_t>(k)] + d;
+    for (int d = 0; d < 3; ++d)
+      dof_perm[static_cast<std::size_t>(3 * k + d)] = 3 * perm[static_cast<std::size_t>(k)] + d;
   }
   OrderingResult result;
   result.ordering = which;
@@ -153,7 +158,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
   neo_hookean_ = neo_hookean_constants(material_);
   const Index n = mesh_.num_nodes();
   const std::string& source = mesh_.source.empty() ? std::string("mesh") : mesh_.source;
-  if (n == 0 || mesh_.num_tets() == 0) throw InputError(fmt::format("{}: the mesh has no tetrahedra", source));
+  if (n == 0 || mesh_.num_tets() == 0)
+    throw InputError(fmt::format("{}: the mesh has no tetrahedra", source));
 
   std::vector<char> constrained(static_cast<std::size_t>(n), 0);
   for (Index c : constrained_nodes) {
@@ -186,9 +192,10 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
       }
     }
     if (!spans_plane) {
-      throw InputError(fmt::format(
-          "{}: the {} constrained node(s) do not remove rigid-body motion (need at least 3 nodes not on one line)",
-          source, constrained_nodes_.size()));
+      throw InputError(
+          fmt::format("{}: the {} constrained node(s) do not remove rigid-body motion (need at least 3 nodes "
+                      "not on one line)",
+                      source, constrained_nodes_.size()));
     }
   }
 
@@ -200,7 +207,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     for (int a = 0; a < 4; ++a) {
       const Index v = mesh_.tets[t][static_cast<std::size_t>(a)];
       if (v < 0 || v >= n) {
-        throw InputError(fmt::format("{}: tetrahedron {} refers to node index {} out of range", source, t, v));
+        throw InputError(
+            fmt::format("{}: tetrahedron {} refers to node index {} out of range", source, t, v));
       }
       X.col(a) = mesh_.nodes.col(v);
     }
@@ -225,7 +233,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
       free_natural.push_back(i);
     }
   }
-  if (free_natural.empty()) throw InputError(fmt::format("{}: every node is constrained; nothing to solve", source));
+  if (free_natural.empty())
+    throw InputError(fmt::format("{}: every node is constrained; nothing to solve", source));
   const int nf = static_cast<int>(free_natural.size());
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(nf));
   for (const auto& tet : mesh_.tets) {
@@ -248,7 +257,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
   const std::vector<Ordering> candidates =
       options.ordering == Ordering::kAuto
           ? std::vector<Ordering>{Ordering::kAmd, Ordering::kMetis, Ordering::kNestedDissection}
-                                          : std::vector<Ordering>{options.ordering};
+          : std::vector<Ordering>{options.ordering};
   for (Ordering o : candidates) {
     OrderingResult r = analyse_ordering(o, adj, source);
     if (r.flops < best.flops) best = std::move(r);
@@ -318,7 +327,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
         s.col = static_cast<std::uint8_t>(a_is_row ? b : a);
         const int row_node = (a_is_row ? pa : pb) / 3;
         const int col_node = (a_is_row ? pb : pa) / 3;
-        for (int d = 0; d < 3; ++d) s.pos[static_cast<std::size_t>(d)] = block_position(row_node, col_node, d);
+        for (int d = 0; d < 3; ++d)
+          s.pos[static_cast<std::size_t>(d)] = block_position(row_node, col_node, d);
         scatter_.push_back(s);
       }
     }

@@ -108,8 +108,8 @@ inline double fused_linear(const Model& model, Index t, const TetRestData& rest,
 // Fused Neo-Hookean element (see neo_hookean_element for the formulas).
 // Returns false for det F ≤ 0.
 inline bool fused_neo_hookean(const Model& model, Index t, const TetRestData& rest, const Matrix34d& xe,
-                              const NeoHookeanConstants& c, bool with_stiffness, double* values, Matrix34d& fe,
-                              double& energy) {
+                              const NeoHookeanConstants& c, bool with_stiffness, double* values,
+                              Matrix34d& fe, double& energy) {
   const Eigen::Matrix3d F = xe * rest.grad.transpose();
   Eigen::Matrix3d cof;
   cof.col(0) = F.col(1).cross(F.col(2));
@@ -218,7 +218,8 @@ std::string_view to_string(StepStatus status) {
   return "unknown";
 }
 
-StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness, CorotationalTangent tangent) noexcept {
+StepStatus assemble(const Model& model, Workspace& ws, bool with_stiffness,
+                    CorotationalTangent tangent) noexcept {
   if (&ws.model() != &model) return StepStatus::kWrongModel;
   switch (model.material().model) {
     case MaterialModel::kLinear:
@@ -244,7 +245,8 @@ StepStatus factorize(const Model& model, Workspace& ws) noexcept {
   return StepStatus::kFactorizationFailed;
 }
 
-void gather_free(const Model& model, const Eigen::Matrix3Xd& nodal, Eigen::Ref<Eigen::VectorXd> reduced) noexcept {
+void gather_free(const Model& model, const Eigen::Matrix3Xd& nodal,
+                 Eigen::Ref<Eigen::VectorXd> reduced) noexcept {
   const std::vector<Index>& free_nodes = model.free_nodes();
   for (std::size_t k = 0; k < free_nodes.size(); ++k) {
     reduced.segment<3>(static_cast<Eigen::Index>(3 * k)) = nodal.col(free_nodes[k]);

@@ -1,7 +1,6 @@
 // Queries on a surface: closest point / node, farthest-point sampling.
 
 #include <Eigen/Geometry>
-
 #include <cstddef>
 #include <limits>
 
@@ -19,8 +18,8 @@ void check_positions(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x) {
 
 }  // namespace
 
-Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                          const Eigen::Vector3d& c) {
+Eigen::Vector3d closest_point_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                          const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
   const Eigen::Vector3d ab = b - a;
   const Eigen::Vector3d ac = c - a;
   const Eigen::Vector3d ap = p - a;
@@ -108,7 +107,8 @@ Index closest_surface_node(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x
   return best;
 }
 
-std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x, std::span<const Index> pool, int count) {
+std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x, std::span<const Index> pool,
+                                           int count) {
   SOFTGRASP_FEM_INVARIANT(count > 0 && static_cast<std::size_t>(count) <= pool.size());
   for (Index v : pool) SOFTGRASP_FEM_INVARIANT(v >= 0 && v < x.cols());
 

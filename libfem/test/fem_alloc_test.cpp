@@ -28,9 +28,11 @@ Scene box_scene() {
   s.mesh = make_box_mesh(10, 8, 5, 0.10, 0.08, 0.05);  // 2400 tets
   s.fixed = s.mesh.node_groups.at("zmin");
   const std::vector<Index>& top = s.mesh.node_groups.at("zmax");
-  for (std::size_t k = 0; k < 20; ++k) s.grasps.push_back(ConstraintPoint::at_node(top[(k * 37) % top.size()]));
+  for (std::size_t k = 0; k < 20; ++k)
+    s.grasps.push_back(ConstraintPoint::at_node(top[(k * 37) % top.size()]));
   const std::vector<Index>& side = s.mesh.node_groups.at("xmax");
-  for (std::size_t k = 0; k < 60; ++k) s.features.push_back(ConstraintPoint::at_node(side[(k * 7) % side.size()]));
+  for (std::size_t k = 0; k < 60; ++k)
+    s.features.push_back(ConstraintPoint::at_node(side[(k * 7) % side.size()]));
   for (std::size_t k = 0; k < 15; ++k) {
     ConstraintPoint p;
     p.nodes = {top[k], top[k + 1], top[k + 12]};
@@ -103,7 +105,8 @@ INSTANTIATE_TEST_SUITE_P(Fem, FemAllocation,
                                            AllocCase{MaterialModel::kCorotational, false},
                                            AllocCase{MaterialModel::kNeoHookean, true}),
                          [](const ::testing::TestParamInfo<AllocCase>& p) {
-                           return std::string(to_string(p.param.law)) + (p.param.full_response ? "" : "_partial");
+                           return std::string(to_string(p.param.law)) +
+                                  (p.param.full_response ? "" : "_partial");
                          });
 
 }  // namespace

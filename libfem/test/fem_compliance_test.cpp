@@ -93,8 +93,8 @@ TEST(FemCompliance, JacobianEqualsAPrescribedGraspSolve) {
     df.segment<3>(3 * f) = r.displacement.col(box.feature_nodes[static_cast<std::size_t>(f)]);
   }
   const Eigen::VectorXd predicted = c.jacobian() * dg;
-  EXPECT_LT((predicted - df).norm(), 1e-9 * df.norm()) << "J dg = " << predicted.head(6).transpose()
-                                                        << "\nsolve = " << df.head(6).transpose();
+  EXPECT_LT((predicted - df).norm(), 1e-9 * df.norm())
+      << "J dg = " << predicted.head(6).transpose() << "\nsolve = " << df.head(6).transpose();
 }
 
 // With the consistent Neo-Hookean tangent at a deformed state, J is the

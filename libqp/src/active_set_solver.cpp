@@ -1,14 +1,13 @@
-#include <libqp/active_set_solver.hpp>
-
-#include "dense_linalg.hpp"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <libqp/active_set_solver.hpp>
 #include <stdexcept>
 #include <string>
+
+#include "dense_linalg.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -41,7 +40,9 @@ constexpr double kDependencyResidual = 1e-9;
 
 }  // namespace
 
-ActiveSetSolver::ActiveSetSolver(const QpDimensions& dims, const Settings& settings) { setup(dims, settings); }
+ActiveSetSolver::ActiveSetSolver(const QpDimensions& dims, const Settings& settings) {
+  setup(dims, settings);
+}
 
 ActiveSetSolver::ActiveSetSolver(const QpProblem& problem, const Settings& settings) {
   setup(problem.dimensions(), settings);
@@ -50,10 +51,12 @@ ActiveSetSolver::ActiveSetSolver(const QpProblem& problem, const Settings& setti
 
 void ActiveSetSolver::setup(const QpDimensions& dims, const Settings& settings) {
   if (dims.n < 1)
-    throw std::invalid_argument("libqp::ActiveSetSolver::setup: n must be >= 1, got " + std::to_string(dims.n));
+    throw std::invalid_argument("libqp::ActiveSetSolver::setup: n must be >= 1, got " +
+                                std::to_string(dims.n));
   if (dims.m_ineq < 0 || dims.m_eq < 0)
-    throw std::invalid_argument("libqp::ActiveSetSolver::setup: constraint counts must be >= 0, got m_ineq = " +
-                                std::to_string(dims.m_ineq) + ", m_eq = " + std::to_string(dims.m_eq));
+    throw std::invalid_argument(
+        "libqp::ActiveSetSolver::setup: constraint counts must be >= 0, got m_ineq = " +
+        std::to_string(dims.m_ineq) + ", m_eq = " + std::to_string(dims.m_eq));
   settings_ = settings;
   n_ = dims.n;
   mi_ = dims.m_ineq;
@@ -80,8 +83,8 @@ void ActiveSetSolver::setup(const QpDimensions& dims, const Settings& settings) 
   active_.assign(static_cast<std::size_t>(n_), Active{0, 1.0, false});
   q_count_ = 0;
 
-  for (Eigen::VectorXd* v : {&e_, &x_, &x0_, &c_eff_, &x_center_, &d_, &np_, &v_, &z_, &w_, &rho_vec_, &r_vec_, &tmp_q_,
-                             &resid_, &y_box_})
+  for (Eigen::VectorXd* v : {&e_, &x_, &x0_, &c_eff_, &x_center_, &d_, &np_, &v_, &z_, &w_, &rho_vec_,
+                             &r_vec_, &tmp_q_, &resid_, &y_box_})
     *v = Eigen::VectorXd::Zero(n_);
   qff_ = Eigen::MatrixXd::Zero(n_, n_);
   pd_rhs_ = Eigen::VectorXd::Zero(n_);
@@ -121,7 +124,8 @@ bool ActiveSetSolver::accept(Field field) {
   return true;
 }
 
-bool ActiveSetSolver::check_bounds(Field field, const char* what, const Eigen::Ref<const Eigen::VectorXd>& lower,
+bool ActiveSetSolver::check_bounds(Field field, const char* what,
+                                   const Eigen::Ref<const Eigen::VectorXd>& lower,
                                    const Eigen::Ref<const Eigen::VectorXd>& upper) {
   for (Index i = 0; i < lower.size(); ++i) {
     const double l = lower(i), u = upper(i);
@@ -154,7 +158,8 @@ bool ActiveSetSolver::update(const QpProblem& p) {
 bool ActiveSetSolver::update_q(const Eigen::Ref<const Eigen::MatrixXd>& q) {
   if (!is_setup_) return false;
   if (q.rows() != n_ || q.cols() != n_)
-    return fail(Field::q, "Q must be n x n = %lld x %lld", static_cast<long long>(n_), static_cast<long long>(n_));
+    return fail(Field::q, "Q must be n x n = %lld x %lld", static_cast<long long>(n_),
+                static_cast<long long>(n_));
   // One pass over the lower triangle: finiteness and symmetry, the latter
   // relative to sqrt(|Q_ii Q_jj|) (which bounds |Q_ij| for a PSD matrix).
   for (Index j = 0; j < n_; ++j) {
@@ -164,7 +169,8 @@ bool ActiveSetSolver::update_q(const Eigen::Ref<const Eigen::MatrixXd>& q) {
       const double a = q(i, j), b = q(j, i);
       if (!std::isfinite(a)) return fail(Field::q, "Q(%lld, %lld) is not finite", i, j);
       if (!std::isfinite(b)) return fail(Field::q, "Q(%lld, %lld) is not finite", j, i);
-      if (std::abs(a - b) > kSymmetryTolerance * (std::sqrt(djj * std::abs(q(i, i))) + std::abs(a) + std::abs(b)))
+      if (std::abs(a - b) >
+          kSymmetryTolerance * (std::sqrt(djj * std::abs(q(i, i))) + std::abs(a) + std::abs(b)))
         return fail(Field::q, "Q is not symmetric: Q(%lld, %lld) != Q(j, i)", i, j);
     }
   }
@@ -194,12 +200,14 @@ bool ActiveSetSolver::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& low
   return accept(Field::bounds);
 }
 
-bool ActiveSetSolver::update_ineq(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::VectorXd>& lower,
+bool ActiveSetSolver::update_ineq(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                                  const Eigen::Ref<const Eigen::VectorXd>& lower,
                                   const Eigen::Ref<const Eigen::VectorXd>& upper) {
   if (!is_setup_) return false;
   if (a.rows() != mi_ || a.cols() != n_)
     return fail(Field::ineq, "A_ineq must be m_ineq x n = %lld x %lld", mi_, n_);
-  if (auto [i, j] = first_non_finite(a); i >= 0) return fail(Field::ineq, "A_ineq(%lld, %lld) is not finite", i, j);
+  if (auto [i, j] = first_non_finite(a); i >= 0)
+    return fail(Field::ineq, "A_ineq(%lld, %lld) is not finite", i, j);
   if (!update_ineq_bounds(lower, upper)) return false;
   at_ineq_ = a.transpose();
   for (Index j = 0; j < mi_; ++j) row_norm_(n_ + j) = at_ineq_.col(j).norm();
@@ -219,10 +227,13 @@ bool ActiveSetSolver::update_ineq_bounds(const Eigen::Ref<const Eigen::VectorXd>
   return accept(Field::ineq);
 }
 
-bool ActiveSetSolver::update_eq(const Eigen::Ref<const Eigen::MatrixXd>& a, const Eigen::Ref<const Eigen::VectorXd>& b) {
+bool ActiveSetSolver::update_eq(const Eigen::Ref<const Eigen::MatrixXd>& a,
+                                const Eigen::Ref<const Eigen::VectorXd>& b) {
   if (!is_setup_) return false;
-  if (a.rows() != me_ || a.cols() != n_) return fail(Field::eq, "A_eq must be m_eq x n = %lld x %lld", me_, n_);
-  if (auto [i, j] = first_non_finite(a); i >= 0) return fail(Field::eq, "A_eq(%lld, %lld) is not finite", i, j);
+  if (a.rows() != me_ || a.cols() != n_)
+    return fail(Field::eq, "A_eq must be m_eq x n = %lld x %lld", me_, n_);
+  if (auto [i, j] = first_non_finite(a); i >= 0)
+    return fail(Field::eq, "A_eq(%lld, %lld) is not finite", i, j);
   if (!update_eq_rhs(b)) return false;
   at_eq_ = a.transpose();
   for (Index j = 0; j < me_; ++j) row_norm_(n_ + mi_ + j) = at_eq_.col(j).norm();
@@ -246,7 +257,8 @@ void ActiveSetSolver::reset_warm_start() {
 }
 
 bool ActiveSetSolver::set_warm_start(std::span<const ActiveState> box, std::span<const ActiveState> ineq) {
-  if (!is_setup_ || box.size() != static_cast<std::size_t>(n_) || ineq.size() != static_cast<std::size_t>(mi_))
+  if (!is_setup_ || box.size() != static_cast<std::size_t>(n_) ||
+      ineq.size() != static_cast<std::size_t>(mi_))
     return false;
   std::copy(box.begin(), box.end(), seed_.begin());
   std::copy(ineq.begin(), ineq.end(), seed_.begin() + n_);
@@ -293,11 +305,12 @@ void ActiveSetSolver::solve_q(Eigen::Ref<Eigen::VectorXd> v, int first_nonzero) 
 
 bool ActiveSetSolver::factorize() {
   max_diag_q_ = q_.diagonal().maxCoeff();
-  if (const Index i = [&] {
-        for (Index k = 0; k < n_; ++k)
-          if (q_(k, k) < 0.0) return k;
-        return Index{-1};
-      }();
+  if (const Index i =
+          [&] {
+            for (Index k = 0; k < n_; ++k)
+              if (q_(k, k) < 0.0) return k;
+            return Index{-1};
+          }();
       i >= 0) {
     std::snprintf(message_.data(), message_.size(), "Q is not positive semidefinite: Q(%lld, %lld) = %g < 0",
                   static_cast<long long>(i), static_cast<long long>(i), q_(i, i));
@@ -445,16 +458,21 @@ void ActiveSetSolver::build_working_set() {
   for (int row = 0; row < n_ + mi_; ++row)
     if (is_equality_row(row)) try_append(row, 1.0, true);
   const ActiveState* seed = nullptr;
-  if (have_seed_) seed = seed_.data();
-  else if (settings_.warm_start && last_solved_) seed = state_.data();
+  if (have_seed_)
+    seed = seed_.data();
+  else if (settings_.warm_start && last_solved_)
+    seed = state_.data();
   if (seed != nullptr) {
     for (int row = 0; row < n_ + mi_; ++row) {
       const ActiveState s = seed[row];
-      if (s == ActiveState::inactive || in_set_[static_cast<std::size_t>(row)] || is_equality_row(row)) continue;
+      if (s == ActiveState::inactive || in_set_[static_cast<std::size_t>(row)] || is_equality_row(row))
+        continue;
       const double lo = row < n_ ? lower_(row) : lower_ineq_(row - n_);
       const double hi = row < n_ ? upper_(row) : upper_ineq_(row - n_);
-      if (s == ActiveState::lower && std::isfinite(lo)) try_append(row, 1.0, false);
-      else if (s == ActiveState::upper && std::isfinite(hi)) try_append(row, -1.0, false);
+      if (s == ActiveState::lower && std::isfinite(lo))
+        try_append(row, 1.0, false);
+      else if (s == ActiveState::upper && std::isfinite(hi))
+        try_append(row, -1.0, false);
     }
   }
   have_seed_ = false;
@@ -575,9 +593,12 @@ void ActiveSetSolver::write_primal_certificate(double sign_p, int row_p) {
   y_ineq_.setZero();
   y_eq_.setZero();
   auto set_y = [&](int row, double value) {
-    if (row < n_) y_box_(row) += value;
-    else if (row < n_ + mi_) y_ineq_(row - n_) += value;
-    else y_eq_(row - n_ - mi_) += value;
+    if (row < n_)
+      y_box_(row) += value;
+    else if (row < n_ + mi_)
+      y_ineq_(row - n_) += value;
+    else
+      y_eq_(row - n_ - mi_) += value;
   };
   set_y(row_p, -sign_p);
   for (int j = 0; j < q_count_; ++j) {
@@ -626,7 +647,8 @@ Status ActiveSetSolver::run_dual_active_set(double t_start, int& iterations, int
     double u_p = 0.0;
     for (;;) {
       if (++iterations > max_iterations) return Status::max_iterations;
-      if (settings_.time_limit > 0.0 && now_seconds() - t_start > settings_.time_limit) return Status::time_limit;
+      if (settings_.time_limit > 0.0 && now_seconds() - t_start > settings_.time_limit)
+        return Status::time_limit;
       compute_step(np_v, true);
       const int q = q_count_;
       const bool dependent = is_dependent(np_v);
@@ -690,9 +712,12 @@ void ActiveSetSolver::extract_multipliers() {
   for (int j = 0; j < q_count_; ++j) {
     const Active& a = active_[static_cast<std::size_t>(j)];
     const double y = -a.sign * u_(j);
-    if (a.row < n_) y_box_(a.row) = y;
-    else if (a.row < n_ + mi_) y_ineq_(a.row - n_) = y;
-    else y_eq_(a.row - n_ - mi_) = y;
+    if (a.row < n_)
+      y_box_(a.row) = y;
+    else if (a.row < n_ + mi_)
+      y_ineq_(a.row - n_) = y;
+    else
+      y_eq_(a.row - n_ - mi_) = y;
   }
 }
 
@@ -785,13 +810,18 @@ bool ActiveSetSolver::solve_box_pdas(double t_start, int& iterations) {
       // count as active: deciding them by rounding makes the guess flip
       // between iterations and never settle.
       std::int8_t s = 0;
-      if (lo == hi) s = 2;
-      else if (hi < kInf && y_box_(i) + gamma * (x_(i) - hi) > -gamma * (ea + er * std::abs(hi))) s = 1;
-      else if (lo > -kInf && y_box_(i) + gamma * (x_(i) - lo) < gamma * (ea + er * std::abs(lo))) s = -1;
+      if (lo == hi)
+        s = 2;
+      else if (hi < kInf && y_box_(i) + gamma * (x_(i) - hi) > -gamma * (ea + er * std::abs(hi)))
+        s = 1;
+      else if (lo > -kInf && y_box_(i) + gamma * (x_(i) - lo) < gamma * (ea + er * std::abs(lo)))
+        s = -1;
       pd_set_[static_cast<std::size_t>(i)] = s;
       changed = changed || s != pd_prev_[static_cast<std::size_t>(i)];
-      if (s == 0) free_idx_[static_cast<std::size_t>(nf++)] = static_cast<int>(i);
-      else x_(i) = s == 1 ? hi : lo;
+      if (s == 0)
+        free_idx_[static_cast<std::size_t>(nf++)] = static_cast<int>(i);
+      else
+        x_(i) = s == 1 ? hi : lo;
     }
     if (!changed && it > 0) {
       // Fixed point of the guess: accept if x is feasible and y has the right signs.
@@ -799,10 +829,13 @@ bool ActiveSetSolver::solve_box_pdas(double t_start, int& iterations) {
       for (Eigen::Index i = 0; i < n && ok; ++i) {
         const std::int8_t s = pd_set_[static_cast<std::size_t>(i)];
         const double tol_y = ea + er * std::abs(c_(i));
-        if (s == 0) ok = x_(i) >= lower_(i) - (ea + er * std::abs(lower_(i))) &&
-                         x_(i) <= upper_(i) + (ea + er * std::abs(upper_(i)));
-        else if (s == 1) ok = y_box_(i) >= -tol_y;
-        else if (s == -1) ok = y_box_(i) <= tol_y;
+        if (s == 0)
+          ok = x_(i) >= lower_(i) - (ea + er * std::abs(lower_(i))) &&
+               x_(i) <= upper_(i) + (ea + er * std::abs(upper_(i)));
+        else if (s == 1)
+          ok = y_box_(i) >= -tol_y;
+        else if (s == -1)
+          ok = y_box_(i) <= tol_y;
       }
       if (!ok) return false;
       std::fill(state_.begin(), state_.end(), ActiveState::inactive);
@@ -861,8 +894,7 @@ SolveResult ActiveSetSolver::solve() {
     return finish(Status::invalid_input, message_.data(), t_start);
   }
   result_.regularized = rho_ > 0.0;
-  const int max_iterations =
-      settings_.max_iterations > 0 ? settings_.max_iterations : 20 * total_rows_ + 100;
+  const int max_iterations = settings_.max_iterations > 0 ? settings_.max_iterations : 20 * total_rows_ + 100;
 
   if (!settings_.warm_start) {
     last_solved_ = false;
@@ -894,18 +926,23 @@ SolveResult ActiveSetSolver::solve() {
     // Hand over to Goldfarb-Idnani, seeded with the last guess.
     for (Eigen::Index i = 0; i < n_; ++i) {
       const std::int8_t s = pd_set_[static_cast<std::size_t>(i)];
-      seed_[static_cast<std::size_t>(i)] = s == 1 ? ActiveState::upper : s == -1 ? ActiveState::lower : ActiveState::inactive;
+      seed_[static_cast<std::size_t>(i)] = s == 1    ? ActiveState::upper
+                                           : s == -1 ? ActiveState::lower
+                                                     : ActiveState::inactive;
     }
     have_seed_ = true;
   }
-  if (structure_changed_ || have_seed_ || !settings_.warm_start || !active_set_still_valid()) build_working_set();
+  if (structure_changed_ || have_seed_ || !settings_.warm_start || !active_set_still_valid())
+    build_working_set();
   if (skipped_ > 0) {
     for (auto& f : in_set_)
       if (f == kSkipped) f = 0;
     skipped_ = 0;
   }
-  if (!(rho_ > 0.0 && settings_.warm_start && last_solved_)) x_center_.setZero();
-  else x_center_ = x_;
+  if (!(rho_ > 0.0 && settings_.warm_start && last_solved_))
+    x_center_.setZero();
+  else
+    x_center_ = x_;
 
   Status status = Status::solved;
   Residuals res{};
@@ -954,7 +991,9 @@ SolveResult ActiveSetSolver::solve() {
       const bool loose = res.primal <= settings_.eps_inaccurate * (1.0 + res.primal_scale) &&
                          res.dual <= settings_.eps_inaccurate * (1.0 + res.dual_scale);
       status = strict ? Status::solved : loose ? Status::solved_inaccurate : Status::numerical_error;
-      message = strict ? "solved" : loose ? "solved to eps_inaccurate only" : "residuals exceed eps_inaccurate";
+      message = strict  ? "solved"
+                : loose ? "solved to eps_inaccurate only"
+                        : "residuals exceed eps_inaccurate";
       result_.primal_residual = res.primal;
       result_.dual_residual = res.dual;
       resid_.noalias() = q_ * x_;
@@ -968,8 +1007,10 @@ SolveResult ActiveSetSolver::solve() {
       compute_residuals(res);
       result_.primal_residual = res.primal;
       result_.dual_residual = res.dual;
-      if (status == Status::time_limit) message = "time limit reached";
-      else if (message == std::string_view("solved")) message = "iteration limit reached";
+      if (status == Status::time_limit)
+        message = "time limit reached";
+      else if (message == std::string_view("solved"))
+        message = "iteration limit reached";
       break;
     case Status::primal_infeasible:
       message = "primal infeasible: y holds a Farkas certificate";
@@ -987,7 +1028,8 @@ SolveResult ActiveSetSolver::solve() {
     case Status::numerical_error:
       message = "working-set factor lost positive definiteness";
       break;
-    default: break;
+    default:
+      break;
   }
   return finish(status, message, t_start);
 }

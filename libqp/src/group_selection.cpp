@@ -1,15 +1,14 @@
-#include <libqp/group_selection.hpp>
-
-#include "dense_linalg.hpp"
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <libqp/group_selection.hpp>
 #include <limits>
 #include <stdexcept>
 #include <string>
+
+#include "dense_linalg.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -66,10 +65,14 @@ void solve_upper3(const Mat3& l, double* b) {
 
 std::string_view to_string(SelectionMethod method) noexcept {
   switch (method) {
-    case SelectionMethod::automatic: return "automatic";
-    case SelectionMethod::exact: return "exact";
-    case SelectionMethod::greedy_swap: return "greedy_swap";
-    case SelectionMethod::paper_top_norm: return "paper_top_norm";
+    case SelectionMethod::automatic:
+      return "automatic";
+    case SelectionMethod::exact:
+      return "exact";
+    case SelectionMethod::greedy_swap:
+      return "greedy_swap";
+    case SelectionMethod::paper_top_norm:
+      return "paper_top_norm";
   }
   return "unknown";
 }
@@ -103,7 +106,7 @@ struct GroupSelector::Impl {
 
   // Incremental factor of the current subset (levels 0..k-1).
   std::vector<int> level_group;
-  std::vector<Mat3> lblk;   // [level * k + col]
+  std::vector<Mat3> lblk;  // [level * k + col]
   std::vector<Vec3> yblk;
   std::vector<double> fpart;  // fpart[l] = sum of ||y||^2 over levels < l
   std::vector<double> best_f;
@@ -168,11 +171,13 @@ struct GroupSelector::Impl {
     for (int a = 0; a < level; ++a) {
       Mat3 lrow = block(gr, level_group[static_cast<std::size_t>(a)]);
       for (int b = 0; b < a; ++b)
-        lrow.noalias() -= lblk[row + static_cast<std::size_t>(b)] *
-                          lblk[static_cast<std::size_t>(a) * static_cast<std::size_t>(k) + static_cast<std::size_t>(b)]
-                              .transpose();
+        lrow.noalias() -=
+            lblk[row + static_cast<std::size_t>(b)] *
+            lblk[static_cast<std::size_t>(a) * static_cast<std::size_t>(k) + static_cast<std::size_t>(b)]
+                .transpose();
       // lrow <- lrow L_aa^{-T}: each row r solves L_aa z = lrow(r, :)^T.
-      const Mat3& laa = lblk[static_cast<std::size_t>(a) * static_cast<std::size_t>(k) + static_cast<std::size_t>(a)];
+      const Mat3& laa =
+          lblk[static_cast<std::size_t>(a) * static_cast<std::size_t>(k) + static_cast<std::size_t>(a)];
       for (int r = 0; r < 3; ++r) {
         double v[3] = {lrow(r, 0), lrow(r, 1), lrow(r, 2)};
         solve_lower3(laa, v);
@@ -199,11 +204,13 @@ struct GroupSelector::Impl {
       double v[3] = {yblk[static_cast<std::size_t>(l)](0), yblk[static_cast<std::size_t>(l)](1),
                      yblk[static_cast<std::size_t>(l)](2)};
       for (int b = l + 1; b < count; ++b) {
-        const Mat3& lb = lblk[static_cast<std::size_t>(b) * static_cast<std::size_t>(k) + static_cast<std::size_t>(l)];
+        const Mat3& lb =
+            lblk[static_cast<std::size_t>(b) * static_cast<std::size_t>(k) + static_cast<std::size_t>(l)];
         for (int i = 0; i < 3; ++i)
           for (int j = 0; j < 3; ++j) v[i] -= lb(j, i) * x[3 * b + j];
       }
-      solve_upper3(lblk[static_cast<std::size_t>(l) * static_cast<std::size_t>(k) + static_cast<std::size_t>(l)], v);
+      solve_upper3(
+          lblk[static_cast<std::size_t>(l) * static_cast<std::size_t>(k) + static_cast<std::size_t>(l)], v);
       x[3 * l] = v[0];
       x[3 * l + 1] = v[1];
       x[3 * l + 2] = v[2];
@@ -270,7 +277,8 @@ struct GroupSelector::Impl {
     }
     if (f < best_value) {
       best_value = f;
-      for (int l = 0; l < k; ++l) best_subset[static_cast<std::size_t>(l)] = level_group[static_cast<std::size_t>(l)];
+      for (int l = 0; l < k; ++l)
+        best_subset[static_cast<std::size_t>(l)] = level_group[static_cast<std::size_t>(l)];
     }
   }
 
@@ -346,7 +354,8 @@ struct GroupSelector::Impl {
       chosen[static_cast<std::size_t>(swap_pos)] = swap_g;
       current = swap_value;
     }
-    for (int l = 0; l < k; ++l) best_subset[static_cast<std::size_t>(l)] = chosen[static_cast<std::size_t>(l)];
+    for (int l = 0; l < k; ++l)
+      best_subset[static_cast<std::size_t>(l)] = chosen[static_cast<std::size_t>(l)];
     best_value = current;
   }
 
@@ -428,8 +437,9 @@ GroupSelector::GroupSelector(const SelectionDimensions& dims, const SelectionSet
 
 void GroupSelector::setup(const SelectionDimensions& dims, const SelectionSettings& settings) {
   if (dims.rows < 1 || dims.groups < 1)
-    throw std::invalid_argument("libqp::GroupSelector::setup: rows and groups must be >= 1 (got rows = " +
-                                std::to_string(dims.rows) + ", groups = " + std::to_string(dims.groups) + ")");
+    throw std::invalid_argument(
+        "libqp::GroupSelector::setup: rows and groups must be >= 1 (got rows = " + std::to_string(dims.rows) +
+        ", groups = " + std::to_string(dims.groups) + ")");
   if (dims.k < 1 || dims.k > dims.groups)
     throw std::invalid_argument("libqp::GroupSelector::setup: k must be in [1, groups = " +
                                 std::to_string(dims.groups) + "], got " + std::to_string(dims.k));
@@ -500,8 +510,9 @@ bool GroupSelector::update_w(const Eigen::Ref<const Eigen::MatrixXd>& w) {
   Impl& p = *impl_;
   p.w_ok = false;
   if (w.rows() != p.m || w.cols() != 3 * p.n) {
-    std::snprintf(p.msg.data(), p.msg.size(), "W must be %lld x %lld (got %lld x %lld)", static_cast<long long>(p.m),
-                  static_cast<long long>(3 * p.n), static_cast<long long>(w.rows()), static_cast<long long>(w.cols()));
+    std::snprintf(p.msg.data(), p.msg.size(), "W must be %lld x %lld (got %lld x %lld)",
+                  static_cast<long long>(p.m), static_cast<long long>(3 * p.n),
+                  static_cast<long long>(w.rows()), static_cast<long long>(w.cols()));
     return false;
   }
   for (Index j = 0; j < w.cols(); ++j)
@@ -522,8 +533,8 @@ bool GroupSelector::update_e(const Eigen::Ref<const Eigen::VectorXd>& e) {
   Impl& p = *impl_;
   p.e_ok = false;
   if (e.size() != p.m) {
-    std::snprintf(p.msg.data(), p.msg.size(), "e must have %lld entries (got %lld)", static_cast<long long>(p.m),
-                  static_cast<long long>(e.size()));
+    std::snprintf(p.msg.data(), p.msg.size(), "e must have %lld entries (got %lld)",
+                  static_cast<long long>(p.m), static_cast<long long>(e.size()));
     return false;
   }
   for (Index i = 0; i < e.size(); ++i)
@@ -543,13 +554,15 @@ bool GroupSelector::update_bounds(const Eigen::Ref<const Eigen::VectorXd>& lower
   Impl& p = *impl_;
   p.b_ok = false;
   if (lower.size() != 3 * p.n || upper.size() != 3 * p.n) {
-    std::snprintf(p.msg.data(), p.msg.size(), "bounds must have 3n = %lld entries", static_cast<long long>(3 * p.n));
+    std::snprintf(p.msg.data(), p.msg.size(), "bounds must have 3n = %lld entries",
+                  static_cast<long long>(3 * p.n));
     return false;
   }
   for (Index i = 0; i < lower.size(); ++i)
     if (std::isnan(lower(i)) || std::isnan(upper(i)) || lower(i) > upper(i) || lower(i) == kInf ||
         upper(i) == -kInf) {
-      std::snprintf(p.msg.data(), p.msg.size(), "bounds of entry %lld are NaN or empty", static_cast<long long>(i));
+      std::snprintf(p.msg.data(), p.msg.size(), "bounds of entry %lld are NaN or empty",
+                    static_cast<long long>(i));
       return false;
     }
   p.lower = lower;
@@ -594,10 +607,18 @@ SelectionResult GroupSelector::select() {
 
   bool ok = true;
   switch (p.method) {
-    case SelectionMethod::exact: p.run_exact(); break;
-    case SelectionMethod::greedy_swap: p.run_greedy_swap(); break;
-    case SelectionMethod::paper_top_norm: ok = p.run_paper(); break;
-    case SelectionMethod::automatic: ok = false; break;
+    case SelectionMethod::exact:
+      p.run_exact();
+      break;
+    case SelectionMethod::greedy_swap:
+      p.run_greedy_swap();
+      break;
+    case SelectionMethod::paper_top_norm:
+      ok = p.run_paper();
+      break;
+    case SelectionMethod::automatic:
+      ok = false;
+      break;
   }
   if (!ok || p.failed) {
     r.status = Status::numerical_error;
@@ -619,7 +640,8 @@ SelectionResult GroupSelector::select() {
     RankEntry& re = p.ranking[static_cast<std::size_t>(gr)];
     re.group = static_cast<int>(gr);
     re.objective = p.best_f[static_cast<std::size_t>(gr)];
-    re.score = p.method == SelectionMethod::paper_top_norm ? p.score[static_cast<std::size_t>(gr)] : re.objective;
+    re.score =
+        p.method == SelectionMethod::paper_top_norm ? p.score[static_cast<std::size_t>(gr)] : re.objective;
   }
   if (p.method == SelectionMethod::paper_top_norm) {
     std::sort(p.ranking.begin(), p.ranking.end(), [](const RankEntry& a, const RankEntry& b) {

@@ -1,7 +1,6 @@
-#include <libqp/kkt_check.hpp>
-
 #include <algorithm>
 #include <cmath>
+#include <libqp/kkt_check.hpp>
 
 namespace softgrasp::qp {
 namespace {
@@ -10,11 +9,15 @@ namespace {
 void check_row(double value, double lo, double hi, double y, double scale, KktReport& r) {
   r.primal_feasibility = std::max({r.primal_feasibility, (lo - value) / scale, (value - hi) / scale});
   if (y > 0.0) {
-    if (!std::isfinite(hi)) r.dual_feasibility = std::max(r.dual_feasibility, y / scale);
-    else r.complementarity = std::max(r.complementarity, y * std::abs(hi - value) / scale);
+    if (!std::isfinite(hi))
+      r.dual_feasibility = std::max(r.dual_feasibility, y / scale);
+    else
+      r.complementarity = std::max(r.complementarity, y * std::abs(hi - value) / scale);
   } else if (y < 0.0) {
-    if (!std::isfinite(lo)) r.dual_feasibility = std::max(r.dual_feasibility, -y / scale);
-    else r.complementarity = std::max(r.complementarity, -y * std::abs(value - lo) / scale);
+    if (!std::isfinite(lo))
+      r.dual_feasibility = std::max(r.dual_feasibility, -y / scale);
+    else
+      r.complementarity = std::max(r.complementarity, -y * std::abs(value - lo) / scale);
   }
 }
 
@@ -62,8 +65,10 @@ InfeasibilityReport check_primal_infeasibility(const QpProblem& p, const Eigen::
   const Eigen::VectorXd cty = y_box + p.a_ineq.transpose() * y_ineq + p.a_eq.transpose() * y_eq;
   // Relative to the size of the terms summed.
   double term = 0.0;
-  for (Eigen::Index j = 0; j < y_ineq.size(); ++j) term = std::max(term, std::abs(y_ineq(j)) * p.a_ineq.row(j).norm());
-  for (Eigen::Index j = 0; j < y_eq.size(); ++j) term = std::max(term, std::abs(y_eq(j)) * p.a_eq.row(j).norm());
+  for (Eigen::Index j = 0; j < y_ineq.size(); ++j)
+    term = std::max(term, std::abs(y_ineq(j)) * p.a_ineq.row(j).norm());
+  for (Eigen::Index j = 0; j < y_eq.size(); ++j)
+    term = std::max(term, std::abs(y_eq(j)) * p.a_eq.row(j).norm());
   term = std::max(term, inf_norm(y_box));
   r.ct_y = inf_norm(cty) / term;
   double support = 0.0;
@@ -71,11 +76,15 @@ InfeasibilityReport check_primal_infeasibility(const QpProblem& p, const Eigen::
   // weight (below 1e-12 ||y||) is ignored.
   auto side = [&](double y, double lo, double hi) {
     if (y > 0.0) {
-      if (std::isfinite(hi)) support += y * hi;
-      else if (y > 1e-12 * yn) r.uses_infinite_bound = true;
+      if (std::isfinite(hi))
+        support += y * hi;
+      else if (y > 1e-12 * yn)
+        r.uses_infinite_bound = true;
     } else if (y < 0.0) {
-      if (std::isfinite(lo)) support += y * lo;
-      else if (-y > 1e-12 * yn) r.uses_infinite_bound = true;
+      if (std::isfinite(lo))
+        support += y * lo;
+      else if (-y > 1e-12 * yn)
+        r.uses_infinite_bound = true;
     }
   };
   for (Eigen::Index i = 0; i < y_box.size(); ++i) side(y_box(i), p.lower(i), p.upper(i));
@@ -103,8 +112,10 @@ UnboundednessReport check_dual_infeasibility(const QpProblem& p, const Eigen::Ve
   };
   for (Eigen::Index i = 0; i < d.size(); ++i) row(d(i), p.lower(i), p.upper(i), 1.0);
   const Eigen::VectorXd ad = p.a_ineq * d, aed = p.a_eq * d;
-  for (Eigen::Index j = 0; j < ad.size(); ++j) row(ad(j), p.lower_ineq(j), p.upper_ineq(j), p.a_ineq.row(j).norm());
-  for (Eigen::Index j = 0; j < aed.size(); ++j) cone = std::max(cone, std::abs(aed(j)) / (std::max(p.a_eq.row(j).norm(), 1e-300) * dn));
+  for (Eigen::Index j = 0; j < ad.size(); ++j)
+    row(ad(j), p.lower_ineq(j), p.upper_ineq(j), p.a_ineq.row(j).norm());
+  for (Eigen::Index j = 0; j < aed.size(); ++j)
+    cone = std::max(cone, std::abs(aed(j)) / (std::max(p.a_eq.row(j).norm(), 1e-300) * dn));
   r.cone = cone;
   return r;
 }

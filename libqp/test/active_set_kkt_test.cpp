@@ -4,16 +4,15 @@
 // checked independently against the problem data (kkt_check.hpp); every
 // infeasibility or unboundedness verdict must come with a valid certificate.
 
-#include "qp_test_support.hpp"
-
-#include <libqp/active_set_solver.hpp>
-#include <libqp/kkt_check.hpp>
-
 #include <fmt/core.h>
 #include <gtest/gtest.h>
 
 #include <array>
+#include <libqp/active_set_solver.hpp>
+#include <libqp/kkt_check.hpp>
 #include <map>
+
+#include "qp_test_support.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -31,13 +30,20 @@ struct Tally {
 
 std::string_view family_name(Family f) {
   switch (f) {
-    case Family::feasible_pd: return "feasible_pd";
-    case Family::feasible_psd: return "feasible_psd";
-    case Family::degenerate: return "degenerate";
-    case Family::redundant_eq: return "redundant_eq";
-    case Family::infeasible: return "infeasible";
-    case Family::unbounded: return "unbounded";
-    case Family::lp_box: return "lp_box";
+    case Family::feasible_pd:
+      return "feasible_pd";
+    case Family::feasible_psd:
+      return "feasible_psd";
+    case Family::degenerate:
+      return "degenerate";
+    case Family::redundant_eq:
+      return "redundant_eq";
+    case Family::infeasible:
+      return "infeasible";
+    case Family::unbounded:
+      return "unbounded";
+    case Family::lp_box:
+      return "lp_box";
   }
   return "?";
 }
@@ -54,7 +60,8 @@ void check_one(Family family, const testing::Generated& g, Tally& tally, const s
   const bool expect_unbounded = family == Family::unbounded;
   if (expect_infeasible) {
     ASSERT_EQ(r.status, Status::primal_infeasible) << label << ": " << r.message;
-    const InfeasibilityReport cert = check_primal_infeasibility(p, solver.y_box(), solver.y_ineq(), solver.y_eq());
+    const InfeasibilityReport cert =
+        check_primal_infeasibility(p, solver.y_box(), solver.y_ineq(), solver.y_eq());
     EXPECT_TRUE(cert.ok(kCertTol)) << label << " ct_y=" << cert.ct_y << " support=" << cert.support
                                    << " inf_bound=" << cert.uses_infinite_bound;
     return;
@@ -62,14 +69,16 @@ void check_one(Family family, const testing::Generated& g, Tally& tally, const s
   if (expect_unbounded) {
     ASSERT_EQ(r.status, Status::dual_infeasible) << label << ": " << r.message;
     const UnboundednessReport cert = check_dual_infeasibility(p, solver.x());
-    EXPECT_TRUE(cert.ok(kCertTol)) << label << " qd=" << cert.qd << " cd=" << cert.cd << " cone=" << cert.cone;
+    EXPECT_TRUE(cert.ok(kCertTol)) << label << " qd=" << cert.qd << " cd=" << cert.cd
+                                   << " cone=" << cert.cone;
     return;
   }
-  ASSERT_EQ(r.status, Status::solved) << label << ": " << r.message << " (primal " << r.primal_residual << ", dual "
-                                      << r.dual_residual << ")";
+  ASSERT_EQ(r.status, Status::solved) << label << ": " << r.message << " (primal " << r.primal_residual
+                                      << ", dual " << r.dual_residual << ")";
   const KktReport k = check_kkt(p, solver.x(), solver.y_box(), solver.y_ineq(), solver.y_eq());
-  EXPECT_TRUE(k.ok(kKktTol)) << label << " stationarity=" << k.stationarity << " primal=" << k.primal_feasibility
-                             << " dual=" << k.dual_feasibility << " compl=" << k.complementarity;
+  EXPECT_TRUE(k.ok(kKktTol)) << label << " stationarity=" << k.stationarity
+                             << " primal=" << k.primal_feasibility << " dual=" << k.dual_feasibility
+                             << " compl=" << k.complementarity;
   EXPECT_NEAR(r.objective, p.objective(solver.x()), 1e-9 * (1.0 + std::abs(r.objective))) << label;
 }
 
@@ -78,10 +87,13 @@ void run_family(Family family, int seeds_per_size, Tally& tally) {
   for (const Eigen::Index n : sizes) {
     for (int seed = 0; seed < seeds_per_size; ++seed) {
       testing::Rng rng(static_cast<std::uint64_t>(1000003 * n + 7919 * seed + static_cast<int>(family)));
-      const Eigen::Index mi = static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 1.5 * static_cast<double>(n)));
-      const Eigen::Index me = static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 0.5 * static_cast<double>(n)));
-      const auto g = testing::generate(family, n, family == Family::infeasible ? std::max<Eigen::Index>(mi, 1) : mi,
-                                       family == Family::redundant_eq ? std::max<Eigen::Index>(me, 1) : me, rng);
+      const Eigen::Index mi =
+          static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 1.5 * static_cast<double>(n)));
+      const Eigen::Index me =
+          static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 0.5 * static_cast<double>(n)));
+      const auto g =
+          testing::generate(family, n, family == Family::infeasible ? std::max<Eigen::Index>(mi, 1) : mi,
+                            family == Family::redundant_eq ? std::max<Eigen::Index>(me, 1) : me, rng);
       const std::string label = fmt::format("{} n={} mi={} me={} seed={}", family_name(family), n,
                                             g.problem.a_ineq.rows(), g.problem.a_eq.rows(), seed);
       check_one(family, g, tally, label);
@@ -91,8 +103,8 @@ void run_family(Family family, int seeds_per_size, Tally& tally) {
 }
 
 void report(Family family, const Tally& t) {
-  std::string s = fmt::format("[libqp] {}: {} problems, mean {:.1f} iterations;", family_name(family), t.problems,
-                              static_cast<double>(t.iterations) / std::max(t.problems, 1));
+  std::string s = fmt::format("[libqp] {}: {} problems, mean {:.1f} iterations;", family_name(family),
+                              t.problems, static_cast<double>(t.iterations) / std::max(t.problems, 1));
   for (const auto& [status, count] : t.statuses) s += fmt::format(" {}={}", to_string(status), count);
   fmt::print("{}\n", s);
 }
@@ -138,17 +150,21 @@ TEST(KktBoxOnly, FastPathSatisfiesKktAndAgreesWithDualActiveSet) {
       ASSERT_EQ(r.status, Status::solved) << label << " " << r.message;
       ASSERT_EQ(ref.status, Status::solved) << label << " " << ref.message;
       const KktReport k = check_kkt(p, solver.x(), solver.y_box(), solver.y_ineq(), solver.y_eq());
-      EXPECT_TRUE(k.ok(kKktTol)) << label << " stationarity=" << k.stationarity << " primal=" << k.primal_feasibility
-                                 << " dual=" << k.dual_feasibility << " compl=" << k.complementarity;
-      EXPECT_LT((solver.x() - reference.x()).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + reference.x().lpNorm<Eigen::Infinity>()))
+      EXPECT_TRUE(k.ok(kKktTol)) << label << " stationarity=" << k.stationarity
+                                 << " primal=" << k.primal_feasibility << " dual=" << k.dual_feasibility
+                                 << " compl=" << k.complementarity;
+      EXPECT_LT((solver.x() - reference.x()).lpNorm<Eigen::Infinity>(),
+                1e-7 * (1.0 + reference.x().lpNorm<Eigen::Infinity>()))
           << label;
       ++problems;
       fast += r.box_path;
       iterations += r.iterations;
     }
   }
-  fmt::print("[libqp] box-only: {} problems, {} by the primal-dual path (mean {:.1f} iterations), rest by fallback\n",
-             problems, fast, static_cast<double>(iterations) / problems);
+  fmt::print(
+      "[libqp] box-only: {} problems, {} by the primal-dual path (mean {:.1f} iterations), rest by "
+      "fallback\n",
+      problems, fast, static_cast<double>(iterations) / problems);
   EXPECT_GT(fast * 10, problems * 9);
 }
 

@@ -2,19 +2,17 @@
 // bounded), the paper's rule against a direct dense solve, the fallback's
 // regret against exact enumeration (printed), and the real-time contract.
 
-#include "selection_test_support.hpp"
-
-#include <libqp/group_selection.hpp>
-
-#include "softgrasp_test/alloc_counter.hpp"
-
 #include <fmt/core.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <libqp/group_selection.hpp>
 #include <limits>
 #include <stdexcept>
+
+#include "selection_test_support.hpp"
+#include "softgrasp_test/alloc_counter.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -47,8 +45,9 @@ TEST(GroupSelection, ExactAgreesWithBruteForce) {
     if (k > n) continue;
     const Eigen::Index m = seed % 4 == 0 ? 3 * k - 1 : 12 + seed % 30;  // includes 3k > m (rank deficient)
     const double ridge = seed % 2 == 0 ? 0.0 : 0.1;
-    const SelectionInstance s = seed % 3 == 0 ? testing::kernel_instance(std::max<Eigen::Index>(m, 3), n, k, rng)
-                                              : testing::gaussian_instance(m, n, k, rng);
+    const SelectionInstance s = seed % 3 == 0
+                                    ? testing::kernel_instance(std::max<Eigen::Index>(m, 3), n, k, rng)
+                                    : testing::gaussian_instance(m, n, k, rng);
     SelectionSettings settings;
     settings.method = SelectionMethod::exact;
     settings.ridge = ridge;
@@ -61,7 +60,8 @@ TEST(GroupSelection, ExactAgreesWithBruteForce) {
     testing::for_each_subset(n, k, [&](const std::vector<int>& sub) {
       const double f = testing::brute_fit(s, sub, ridge);
       best = std::min(best, f);
-      for (int g : sub) best_g[static_cast<std::size_t>(g)] = std::min(best_g[static_cast<std::size_t>(g)], f);
+      for (int g : sub)
+        best_g[static_cast<std::size_t>(g)] = std::min(best_g[static_cast<std::size_t>(g)], f);
     });
     const double tol = 1e-8 * (1.0 + s.e.squaredNorm());
     EXPECT_NEAR(r.objective, best, tol) << "seed " << seed;
@@ -124,11 +124,13 @@ TEST(GroupSelection, BoundedExactAgreesWithBruteForceQp) {
       ASSERT_TRUE(ref.feasible);
       const double f = ref.objective + s.e.squaredNorm();
       best = std::min(best, f);
-      for (int g : sub) best_g[static_cast<std::size_t>(g)] = std::min(best_g[static_cast<std::size_t>(g)], f);
+      for (int g : sub)
+        best_g[static_cast<std::size_t>(g)] = std::min(best_g[static_cast<std::size_t>(g)], f);
     });
     const double tol = 1e-8 * (1.0 + s.e.squaredNorm());
     EXPECT_NEAR(r.objective, best, tol) << seed;
-    for (const RankEntry& re : r.ranking) EXPECT_NEAR(re.objective, best_g[static_cast<std::size_t>(re.group)], tol);
+    for (const RankEntry& re : r.ranking)
+      EXPECT_NEAR(re.objective, best_g[static_cast<std::size_t>(re.group)], tol);
     for (std::size_t i = 0; i < r.x.size(); ++i) {
       const int g = r.groups[i / 3];
       EXPECT_GE(r.x[i], lo(3 * g + static_cast<Eigen::Index>(i % 3)) - 1e-12);
@@ -179,45 +181,46 @@ TEST(GroupSelection, FallbackRegretAgainstExact) {
     }
   };
   for (const int n : {20, 40}) {
-  for (const int family : {0, 1, 2}) {  // gaussian W, kernel W, kernel W with an unstructured e
-    const bool kernel = family > 0;
-    for (const int k : {2, 3}) {
-      Stats greedy, paper;
-      for (int seed = 0; seed < 40; ++seed) {
-        Rng rng(static_cast<std::uint64_t>(seed) * 7u + static_cast<std::uint64_t>(k) + static_cast<std::uint64_t>(family) * 1000u +
-                static_cast<std::uint64_t>(n) * 100000u);
-        const Eigen::Index m = kernel ? 75 : 45;
-        SelectionInstance s =
-            kernel ? testing::kernel_instance(m, n, k, rng) : testing::gaussian_instance(m, n, k, rng);
-        if (family == 2) s.e = testing::gaussian_vector(m, rng);  // no planted k-group structure
-        SelectionSettings st;
-        st.method = SelectionMethod::exact;
-        const double f_exact = make_selector(s, k, st).select().objective;
-        st.method = SelectionMethod::greedy_swap;
-        const SelectionResult rg = make_selector(s, k, st).select();
-        st.method = SelectionMethod::paper_top_norm;
-        st.ridge = 0.0;
-        const SelectionResult rp = make_selector(s, k, st).select();
-        const double ee = s.e.squaredNorm();
-        ASSERT_GE(rg.objective, f_exact - 1e-9 * ee);
-        ASSERT_GE(rp.objective, f_exact - 1e-9 * ee);
-        greedy.add(rg.objective, f_exact, ee);
-        paper.add(rp.objective, f_exact, ee);
+    for (const int family : {0, 1, 2}) {  // gaussian W, kernel W, kernel W with an unstructured e
+      const bool kernel = family > 0;
+      for (const int k : {2, 3}) {
+        Stats greedy, paper;
+        for (int seed = 0; seed < 40; ++seed) {
+          Rng rng(static_cast<std::uint64_t>(seed) * 7u + static_cast<std::uint64_t>(k) +
+                  static_cast<std::uint64_t>(family) * 1000u + static_cast<std::uint64_t>(n) * 100000u);
+          const Eigen::Index m = kernel ? 75 : 45;
+          SelectionInstance s =
+              kernel ? testing::kernel_instance(m, n, k, rng) : testing::gaussian_instance(m, n, k, rng);
+          if (family == 2) s.e = testing::gaussian_vector(m, rng);  // no planted k-group structure
+          SelectionSettings st;
+          st.method = SelectionMethod::exact;
+          const double f_exact = make_selector(s, k, st).select().objective;
+          st.method = SelectionMethod::greedy_swap;
+          const SelectionResult rg = make_selector(s, k, st).select();
+          st.method = SelectionMethod::paper_top_norm;
+          st.ridge = 0.0;
+          const SelectionResult rp = make_selector(s, k, st).select();
+          const double ee = s.e.squaredNorm();
+          ASSERT_GE(rg.objective, f_exact - 1e-9 * ee);
+          ASSERT_GE(rp.objective, f_exact - 1e-9 * ee);
+          greedy.add(rg.objective, f_exact, ee);
+          paper.add(rp.objective, f_exact, ee);
+        }
+        const char* fam = family == 0 ? "gaussian" : family == 1 ? "kernel" : "kernel, random e";
+        fmt::print(
+            "[libqp] regret vs exact ({} W, n={}, k={}, {} instances): greedy_swap optimal {}/{}, "
+            "mean {:.2e}, max {:.2e}; paper_top_norm optimal {}/{}, mean {:.2e}, max {:.2e} "
+            "(regret = (f - f_exact) / ||e||^2)\n",
+            fam, n, k, greedy.cases, greedy.optimal, greedy.cases, greedy.sum / greedy.cases, greedy.worst,
+            paper.optimal, paper.cases, paper.sum / paper.cases, paper.worst);
+        // Regression guards for the heuristic, set from the measured figures:
+        // with a planted k-group target it finds the optimum almost always; with
+        // an unstructured target (the hard case: it was 65-88 % when measured)
+        // at least half the time. Mean regret stays below 2 % of ||e||^2.
+        EXPECT_GE(greedy.optimal * 10, greedy.cases * (family == 2 ? 5 : 8)) << fam << " k=" << k;
+        EXPECT_LE(greedy.sum / greedy.cases, 0.02) << fam << " k=" << k;
       }
-      const char* fam = family == 0 ? "gaussian" : family == 1 ? "kernel" : "kernel, random e";
-      fmt::print("[libqp] regret vs exact ({} W, n={}, k={}, {} instances): greedy_swap optimal {}/{}, "
-                 "mean {:.2e}, max {:.2e}; paper_top_norm optimal {}/{}, mean {:.2e}, max {:.2e} "
-                 "(regret = (f - f_exact) / ||e||^2)\n",
-                 fam, n, k, greedy.cases, greedy.optimal, greedy.cases, greedy.sum / greedy.cases, greedy.worst,
-                 paper.optimal, paper.cases, paper.sum / paper.cases, paper.worst);
-      // Regression guards for the heuristic, set from the measured figures:
-      // with a planted k-group target it finds the optimum almost always; with
-      // an unstructured target (the hard case: it was 65-88 % when measured)
-      // at least half the time. Mean regret stays below 2 % of ||e||^2.
-      EXPECT_GE(greedy.optimal * 10, greedy.cases * (family == 2 ? 5 : 8)) << fam << " k=" << k;
-      EXPECT_LE(greedy.sum / greedy.cases, 0.02) << fam << " k=" << k;
     }
-  }
   }
 }
 
@@ -285,10 +288,11 @@ TEST(GroupSelection, SelectDoesNotAllocate) {
     int k;
     bool bounded;
   };
-  for (const Case c : {Case{SelectionMethod::exact, 1, false}, Case{SelectionMethod::exact, 2, false},
-                       Case{SelectionMethod::exact, 2, true}, Case{SelectionMethod::greedy_swap, 3, false},
-                       Case{SelectionMethod::greedy_swap, 2, true}, Case{SelectionMethod::paper_top_norm, 2, false},
-                       Case{SelectionMethod::paper_top_norm, 1, true}}) {
+  for (const Case c :
+       {Case{SelectionMethod::exact, 1, false}, Case{SelectionMethod::exact, 2, false},
+        Case{SelectionMethod::exact, 2, true}, Case{SelectionMethod::greedy_swap, 3, false},
+        Case{SelectionMethod::greedy_swap, 2, true}, Case{SelectionMethod::paper_top_norm, 2, false},
+        Case{SelectionMethod::paper_top_norm, 1, true}}) {
     SelectionSettings st;
     st.method = c.method;
     st.bounded = c.bounded;

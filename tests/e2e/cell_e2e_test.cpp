@@ -7,18 +7,18 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <algorithm>
-#include <optional>
-#include <thread>
 #include <memory>
-#include <sstream>
+#include <optional>
 #include <set>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "dds/endpoint.hpp"
@@ -205,10 +205,11 @@ struct Processes {
 };
 
 void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra) {
-  p.daemon = std::make_unique<ChildProcess>(std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()});
-  std::vector<std::string> peer{CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene",
-                                kSource + "/config/scenes/liver.yaml", "--keypoints", kKeyPoints,
-                                "--duration", "110"};
+  p.daemon = std::make_unique<ChildProcess>(
+      std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()});
+  std::vector<std::string> peer{
+      CELL_SIM_PEER_PATH, "--cell",   cell.name,    "--scene", kSource + "/config/scenes/liver.yaml",
+      "--keypoints",      kKeyPoints, "--duration", "110"};
   peer.insert(peer.end(), peer_extra.begin(), peer_extra.end());
   p.peer = std::make_unique<ChildProcess>(peer);
   ASSERT_TRUE(p.daemon->started());
@@ -231,7 +232,8 @@ std::shared_ptr<messages::GraspPlan> goal_and_plan(Operator& op) {
   if (!goal_reply || !goal_reply->accepted) return nullptr;
   op.command(2, messages::CommandKind::kPlan);
   const auto plan_reply = op.reply_to(2, 20s);
-  EXPECT_TRUE(plan_reply && plan_reply->accepted) << (plan_reply ? text(plan_reply->reason) : "no reply to plan");
+  EXPECT_TRUE(plan_reply && plan_reply->accepted)
+      << (plan_reply ? text(plan_reply->reason) : "no reply to plan");
   auto plan = std::make_shared<messages::GraspPlan>();
   EXPECT_EQ(op.plans.take_within(*plan, 60s), dds::TakeResult::kSample) << "no GraspPlan";
   EXPECT_EQ(plan->request_id, 2u);
@@ -245,9 +247,11 @@ bool reached_manipulating(Operator& op, Processes& p) {
   op.command(3, messages::CommandKind::kStart);
   const auto r = op.reply_to(3, 10s);
   EXPECT_TRUE(r && r->accepted) << (r ? text(r->reason) : "no reply to start");
-  const bool ok = op.wait_until([&] { return op.mode_is(messages::Mode::kManipulating) || op.mode_is(messages::Mode::kFault); }, 40s);
+  const bool ok = op.wait_until(
+      [&] { return op.mode_is(messages::Mode::kManipulating) || op.mode_is(messages::Mode::kFault); }, 40s);
   EXPECT_TRUE(ok && op.mode_is(messages::Mode::kManipulating))
-      << "mode " << static_cast<int>(op.last_state.mode) << "\npeer:\n" << p.peer->output();
+      << "mode " << static_cast<int>(op.last_state.mode) << "\npeer:\n"
+      << p.peer->output();
   return ok && op.mode_is(messages::Mode::kManipulating);
 }
 
@@ -268,14 +272,18 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   ASSERT_TRUE(reached_manipulating(op, p));
   // e_f at the start of manipulation: the first measured value.
   double initial = -1.0;
-  ASSERT_TRUE(op.wait_until([&] {
-    if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
-    return initial > 0.0;
-  }, 10s));
-  const bool ended = op.wait_until([&] {
-    return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
-           op.mode_is(messages::Mode::kFault);
-  }, 50s);
+  ASSERT_TRUE(op.wait_until(
+      [&] {
+        if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
+        return initial > 0.0;
+      },
+      10s));
+  const bool ended = op.wait_until(
+      [&] {
+        return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
+               op.mode_is(messages::Mode::kFault);
+      },
+      50s);
   const double final_error = op.last_state.feature_error_m;
   std::fprintf(stderr, "[e2e] e_f %.3g m -> %.3g m, mode %d, ended %d\n", initial, final_error,
                static_cast<int>(op.last_state.mode), ended);
@@ -311,12 +319,17 @@ TEST(CellE2E, StaleObservationHolds) {
   start(p, cell, {"--stale-after-grasp", "1.0"});
   ASSERT_NE(goal_and_plan(op), nullptr);
   ASSERT_TRUE(reached_manipulating(op, p));
-  EXPECT_TRUE(op.wait_until([&] {
-    return has_transition(op, messages::Mode::kManipulating, messages::Mode::kManipulating, "observation");
-  }, 20s)) << "no hold event for the stale observation";
+  EXPECT_TRUE(op.wait_until(
+      [&] {
+        return has_transition(op, messages::Mode::kManipulating, messages::Mode::kManipulating,
+                              "observation");
+      },
+      20s))
+      << "no hold event for the stale observation";
   std::this_thread::sleep_for(500ms);
   op.pump();
-  EXPECT_EQ(op.last_state.mode, messages::Mode::kManipulating) << "a stale observation holds, it does not fault";
+  EXPECT_EQ(op.last_state.mode, messages::Mode::kManipulating)
+      << "a stale observation holds, it does not fault";
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }

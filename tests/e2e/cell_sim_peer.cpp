@@ -50,7 +50,8 @@ void on_signal(int) { g_stop = true; }
 
 struct Options {
   std::string cell, scene, keypoints;
-  std::string key_points_channel = "keypoints", arm_channel = "arm_state", command_channel = "gripper_command";
+  std::string key_points_channel = "keypoints", arm_channel = "arm_state",
+              command_channel = "gripper_command";
   double rate_hz = 100.0;
   double duration_s = 60.0;
   double max_speed_m_s = 0.05;
@@ -69,15 +70,24 @@ bool parse(int argc, char** argv, Options& o) {
       if (i + 1 >= argc) throw std::runtime_error(a + ": value expected");
       return argv[++i];
     };
-    if (a == "--cell") o.cell = next();
-    else if (a == "--scene") o.scene = next();
-    else if (a == "--keypoints") o.keypoints = next();
-    else if (a == "--rate") o.rate_hz = std::stod(next());
-    else if (a == "--duration") o.duration_s = std::stod(next());
-    else if (a == "--max-speed") o.max_speed_m_s = std::stod(next());
-    else if (a == "--grasp-radius") o.grasp_radius_m = std::stod(next());
-    else if (a == "--stale-after-grasp") o.stale_after_grasp_s = std::stod(next());
-    else if (a == "--fault-after-grasp") o.fault_after_grasp_s = std::stod(next());
+    if (a == "--cell")
+      o.cell = next();
+    else if (a == "--scene")
+      o.scene = next();
+    else if (a == "--keypoints")
+      o.keypoints = next();
+    else if (a == "--rate")
+      o.rate_hz = std::stod(next());
+    else if (a == "--duration")
+      o.duration_s = std::stod(next());
+    else if (a == "--max-speed")
+      o.max_speed_m_s = std::stod(next());
+    else if (a == "--grasp-radius")
+      o.grasp_radius_m = std::stod(next());
+    else if (a == "--stale-after-grasp")
+      o.stale_after_grasp_s = std::stod(next());
+    else if (a == "--fault-after-grasp")
+      o.fault_after_grasp_s = std::stod(next());
     else if (a == "--start") {
       o.start.x() = std::stod(next());
       o.start.y() = std::stod(next());
@@ -92,7 +102,7 @@ bool parse(int argc, char** argv, Options& o) {
 /// What the arm thread shares with the camera thread.
 struct Shared {
   std::mutex mutex;
-  std::optional<fem::Index> grasp_node;  // set once grasped
+  std::optional<fem::Index> grasp_node;                          // set once grasped
   Eigen::Vector3d grasp_displacement = Eigen::Vector3d::Zero();  // gripper − gripper at closing [m]
   Clock::time_point grasped_at;
 };
@@ -105,7 +115,8 @@ void camera_main(const Options& o, const fem::Scene& scene, const std::vector<fe
   auto obs = std::make_unique<ipc::KeyPointObservation>();
   obs->count = static_cast<std::uint32_t>(feature_nodes.size());
   for (std::size_t i = 0; i < feature_nodes.size(); ++i) {
-    obs->key_points[i].id = static_cast<std::uint32_t>(scene.mesh.node_tags[static_cast<std::size_t>(feature_nodes[i])]);
+    obs->key_points[i].id =
+        static_cast<std::uint32_t>(scene.mesh.node_tags[static_cast<std::size_t>(feature_nodes[i])]);
     obs->key_points[i].valid = 1;
   }
   std::unique_ptr<planner::TissueWorld> world;
@@ -163,7 +174,8 @@ int run(const Options& o) {
   ipc::WriterOptions wo(ipc::segment_name(o.cell, o.arm_channel));
   wo.unlink_on_close = true;
   ipc::LatestValueWriter<ipc::ArmState> arm_out(wo);
-  ipc::RingReader<ipc::GripperCommand> commands(ipc::ReaderOptions(ipc::segment_name(o.cell, o.command_channel)));
+  ipc::RingReader<ipc::GripperCommand> commands(
+      ipc::ReaderOptions(ipc::segment_name(o.cell, o.command_channel)));
 
   Shared shared;
   std::thread camera([&] { camera_main(o, scene, feature_nodes, shared); });
@@ -179,7 +191,8 @@ int run(const Options& o) {
   Clock::time_point closing_since;
   const double dt = 1.0 / o.rate_hz;
   const auto period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s));
+  const auto end =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.duration_s));
   auto next = Clock::now();
   std::uint64_t commands_seen = 0;
   while (!g_stop && Clock::now() < end) {
@@ -189,15 +202,18 @@ int run(const Options& o) {
       arm.last_command_sequence = c.sequence;
       if (arm.driver_state == ipc::DriverState::kFault) continue;
       if (c.mode == ipc::CommandMode::kMove) {
-        target_position = c.reference == ipc::PoseReference::kAbsolute
-                              ? Eigen::Vector3d(c.position_m.x, c.position_m.y, c.position_m.z)
-                              : target_position + Eigen::Vector3d(c.position_m.x, c.position_m.y, c.position_m.z);
+        target_position =
+            c.reference == ipc::PoseReference::kAbsolute
+                ? Eigen::Vector3d(c.position_m.x, c.position_m.y, c.position_m.z)
+                : target_position + Eigen::Vector3d(c.position_m.x, c.position_m.y, c.position_m.z);
         arm.driver_state = ipc::DriverState::kMoving;
       } else {
         target_position = position;
-        arm.driver_state = c.mode == ipc::CommandMode::kHold ? ipc::DriverState::kHolding : ipc::DriverState::kQuickStopped;
+        arm.driver_state =
+            c.mode == ipc::CommandMode::kHold ? ipc::DriverState::kHolding : ipc::DriverState::kQuickStopped;
       }
-      if (c.gripper == ipc::GripperAction::kClose && !closing && arm.grasp_state != ipc::GraspState::kGrasped) {
+      if (c.gripper == ipc::GripperAction::kClose && !closing &&
+          arm.grasp_state != ipc::GraspState::kGrasped) {
         closing = true;
         closing_since = Clock::now();
         arm.grasp_state = ipc::GraspState::kClosing;
@@ -257,7 +273,8 @@ int run(const Options& o) {
   }
   g_stop = true;
   camera.join();
-  std::fprintf(stderr, "cell_sim_peer: done, %llu commands\n", static_cast<unsigned long long>(commands_seen));
+  std::fprintf(stderr, "cell_sim_peer: done, %llu commands\n",
+               static_cast<unsigned long long>(commands_seen));
   return 0;
 }
 

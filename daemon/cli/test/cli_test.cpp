@@ -77,7 +77,8 @@ double json_number(const std::string& json, const std::string& key) {
 TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
   const CliRun r = run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --json", "plan");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("grasp_nodes":\s*\[\s*284\s*\])re"))) << r.out.substr(0, 600);
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("grasp_nodes":\s*\[\s*284\s*\])re")))
+      << r.out.substr(0, 600);
 
   const std::size_t begin = r.out.find("\"ranking\"");
   ASSERT_NE(begin, std::string::npos);
@@ -86,23 +87,26 @@ TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
   ASSERT_EQ(scene.candidate_nodes.size(), 20u);
   int entries = 0;
   const std::regex entry_re(R"re("nodes":\s*\[)re");
-  for (auto it = std::sregex_iterator(ranking.begin(), ranking.end(), entry_re);
-       it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(ranking.begin(), ranking.end(), entry_re); it != std::sregex_iterator();
+       ++it) {
     ++entries;
   }
   EXPECT_EQ(entries, 20);
   for (const softgrasp::fem::Tag tag : scene.tags_of(scene.candidate_nodes)) {
-    EXPECT_TRUE(std::regex_search(ranking, std::regex("\"nodes\":\\s*\\[\\s*" + std::to_string(tag) + "\\s*\\]")))
+    EXPECT_TRUE(
+        std::regex_search(ranking, std::regex("\"nodes\":\\s*\\[\\s*" + std::to_string(tag) + "\\s*\\]")))
         << "candidate " << tag << " missing from the ranking";
   }
   // Best first: the first ranking entry is the chosen node.
-  EXPECT_TRUE(std::regex_search(ranking, std::regex(R"re(^"ranking":\s*\[\s*\{\s*"nodes":\s*\[\s*284\s*\])re")))
+  EXPECT_TRUE(
+      std::regex_search(ranking, std::regex(R"re(^"ranking":\s*\[\s*\{\s*"nodes":\s*\[\s*284\s*\])re")))
       << ranking.substr(0, 200);
 }
 
 TEST(CliSimulate, JsonReportsAHistoryAndALowerTerminalError) {
-  const CliRun r = run("simulate --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --grasp 284 --json",
-                    "simulate");
+  const CliRun r =
+      run("simulate --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --grasp 284 --json",
+          "simulate");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("\"error_history\""), std::string::npos);
   const double initial = json_number(r.out, "initial_error");
@@ -116,22 +120,25 @@ TEST(CliPlan, BadTargetIsANonZeroExitNamingTheFile) {
   const fs::path dir = scratch("bad_target");
   const fs::path bad = dir / "bad_keypoints.csv";
   std::ofstream(bad) << "x,y,z,tx,ty,tz\n0.1,0.05,nan,0.1,0.05,0.04\n";
-  const CliRun r = run("plan --scene '" + kScene + "' --target-keypoints '" + bad.string() + "' --json", "bad");
+  const CliRun r =
+      run("plan --scene '" + kScene + "' --target-keypoints '" + bad.string() + "' --json", "bad");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("bad_keypoints.csv"), std::string::npos) << r.err;
   EXPECT_EQ(r.out.find("grasp_nodes"), std::string::npos) << "no plan on a bad target";
 
-  const CliRun missing = run("plan --scene '" + kScene + "' --target-keypoints '" + (dir / "nope.csv").string() + "'",
-                          "missing");
+  const CliRun missing = run(
+      "plan --scene '" + kScene + "' --target-keypoints '" + (dir / "nope.csv").string() + "'", "missing");
   EXPECT_NE(missing.exit_code, 0);
   EXPECT_NE(missing.err.find("nope.csv"), std::string::npos) << missing.err;
 }
 
 TEST(CliBench, PlannerTwoTrialsWritesItsCsvAndSummary) {
   const fs::path out = scratch("bench");
-  const CliRun r = run("bench planner --scene '" + kScene + "' --trials 2 --arms 1 --source libfem --seed 7 --no-plots "
-                    "--out '" + out.string() + "'",
-                    "bench");
+  const CliRun r = run("bench planner --scene '" + kScene +
+                           "' --trials 2 --arms 1 --source libfem --seed 7 --no-plots "
+                           "--out '" +
+                           out.string() + "'",
+                       "bench");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("target 2/2"), std::string::npos) << "progress on stderr: " << r.err;
   EXPECT_NE(r.out.find("liver_1arm_libfem"), std::string::npos) << "summary table: " << r.out;
@@ -156,7 +163,8 @@ TEST(CliBench, PlannerTwoTrialsWritesItsCsvAndSummary) {
 TEST(CliBench, HelpListsTheProtocolOptions) {
   const CliRun r = run("bench planner --help", "help");
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* option : {"--scene", "--trials", "--seed", "--arms", "--source", "--out", "--dual-trials"}) {
+  for (const char* option :
+       {"--scene", "--trials", "--seed", "--arms", "--source", "--out", "--dual-trials"}) {
     EXPECT_NE(r.out.find(option), std::string::npos) << option;
   }
 }

@@ -11,8 +11,10 @@
 // reports too). `direct` writes from the ping thread itself (no bridge
 // hop): the difference to `bridge` is the cost of the publisher thread's
 // wake-up, the rest is this DDS layer + Cyclone. `bridge-fifo` asks for
-// SCHED_FIFO 10 on the publisher thread (as a daemon may configure it). Prints p50/p90/p99/max in microseconds. scripts/bench-dds.sh
-// runs this beside ddsperf with the same config file.
+// SCHED_FIFO 10 on the publisher thread (as a daemon may configure it). Prints p50/p90/p99/max in
+// microseconds. scripts/bench-dds.sh runs this beside ddsperf with the same config file.
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
@@ -24,8 +26,6 @@
 #include <string_view>
 #include <thread>
 #include <vector>
-
-#include <fmt/format.h>
 
 #include "dds/bridge.hpp"
 #include "dds/endpoint.hpp"
@@ -42,14 +42,14 @@ void on_signal(int /*signal*/) { g_stop = 1; }
 // XCDR1 size of a TissueState with n features and 2 arms [bytes] (for
 // running ddsperf at the same payload size).
 std::size_t serialized_size(std::size_t n) {
-  std::size_t s = 8 + 8 + 4;                // time, step, mode
-  s += 4 + 24 * n;                          // positions (length at offset 20, doubles 8-aligned at 24)
-  s += 4;                                   // targets' length
-  s = (s + 7) / 8 * 8 + 24 * n;             // targets
-  s += 24;                                  // e_f, e_s, Chamfer
-  s += 4 + 2 * 4;                           // grasp nodes
-  s += 4;                                   // last command's length
-  s = (s + 7) / 8 * 8 + 2 * 24 + 8;         // last command, compliance age
+  std::size_t s = 8 + 8 + 4;         // time, step, mode
+  s += 4 + 24 * n;                   // positions (length at offset 20, doubles 8-aligned at 24)
+  s += 4;                            // targets' length
+  s = (s + 7) / 8 * 8 + 24 * n;      // targets
+  s += 24;                           // e_f, e_s, Chamfer
+  s += 4 + 2 * 4;                    // grasp nodes
+  s += 4;                            // last command's length
+  s = (s + 7) / 8 * 8 + 2 * 24 + 8;  // last command, compliance age
   return s;
 }
 
@@ -151,7 +151,8 @@ int run_ping(const std::string& config, const std::string& prefix, int roundtrip
   const double p99 = percentile(v, 0.99);
   const double mx = *std::max_element(one_way_us.begin(), one_way_us.end());
   fmt::print("softgrasp tissue_state ({} path, best effort): features {} size {} B roundtrips {} lost {}\n",
-             direct ? "direct" : (bridge && bridge->publisher_realtime() ? "bridge, publisher SCHED_FIFO 10" : "bridge"),
+             direct ? "direct"
+                    : (bridge && bridge->publisher_realtime() ? "bridge, publisher SCHED_FIFO 10" : "bridge"),
              state->feature_count, serialized_size(state->feature_count), one_way_us.size(), lost);
   fmt::print("one-way latency [us]: p50 {:.1f} p90 {:.1f} p99 {:.1f} max {:.1f}\n", p50, p90, p99, mx);
   return 0;
@@ -163,10 +164,10 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (argc < 4) {
-    std::fprintf(stderr,
-                 "usage: dds_latency_bench pong CONFIG PREFIX [SECONDS]\n"
-                 "       dds_latency_bench ping CONFIG PREFIX [ROUNDTRIPS] [FEATURES] [bridge|bridge-fifo|direct]\n"
-                 );
+    std::fprintf(
+        stderr,
+        "usage: dds_latency_bench pong CONFIG PREFIX [SECONDS]\n"
+        "       dds_latency_bench ping CONFIG PREFIX [ROUNDTRIPS] [FEATURES] [bridge|bridge-fifo|direct]\n");
     return 2;
   }
   const std::string mode = argv[1];

@@ -27,7 +27,8 @@ struct DdsBridge::Scratch {
 DdsBridge::DdsBridge(const Participant& participant, BridgeChannels& channels, const BridgeSettings& settings)
     : channels_(channels),
       settings_(settings),
-      state_writer_(participant, settings.topic_prefix, with_deadline(TopicId::kTissueState, settings.state_deadline_s)),
+      state_writer_(participant, settings.topic_prefix,
+                    with_deadline(TopicId::kTissueState, settings.state_deadline_s)),
       transition_writer_(participant, settings.topic_prefix),
       plan_writer_(participant, settings.topic_prefix),
       stats_writer_(participant, settings.topic_prefix,

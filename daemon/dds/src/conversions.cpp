@@ -265,7 +265,8 @@ bool from_wire(const softgrasp_msg_Goal& in, messages::Goal& out) noexcept {
   }
   out.key_point_count = n;
   const std::uint32_t c = clamp_count(in.cloud._length, messages::kMaxGoalPoints, fits);
-  for (std::uint32_t i = 0; i < c; ++i) out.cloud[i] = {in.cloud._buffer[i].x, in.cloud._buffer[i].y, in.cloud._buffer[i].z};
+  for (std::uint32_t i = 0; i < c; ++i)
+    out.cloud[i] = {in.cloud._buffer[i].x, in.cloud._buffer[i].y, in.cloud._buffer[i].z};
   out.cloud_count = c;
   return fits;
 }

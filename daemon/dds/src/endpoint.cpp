@@ -14,15 +14,15 @@ Entity create_topic(const Participant& participant, const dds_topic_descriptor_t
 Entity create_writer(const Participant& participant, const Entity& topic, const std::string& name,
                      const TopicQos& qos) {
   const QosPtr q = make_qos(qos);
-  return Entity(
-      check(dds_create_writer(participant.handle(), topic.get(), q.get(), nullptr), "dds_create_writer", "topic " + name));
+  return Entity(check(dds_create_writer(participant.handle(), topic.get(), q.get(), nullptr),
+                      "dds_create_writer", "topic " + name));
 }
 
 Entity create_reader(const Participant& participant, const Entity& topic, const std::string& name,
                      const TopicQos& qos) {
   const QosPtr q = make_qos(qos);
-  return Entity(
-      check(dds_create_reader(participant.handle(), topic.get(), q.get(), nullptr), "dds_create_reader", "topic " + name));
+  return Entity(check(dds_create_reader(participant.handle(), topic.get(), q.get(), nullptr),
+                      "dds_create_reader", "topic " + name));
 }
 
 bool wait_matched(dds_entity_t entity, bool writer, std::uint32_t n, std::chrono::nanoseconds timeout) {

@@ -10,7 +10,8 @@ std::string retcode_text(dds_return_t code) {
 }
 
 DdsError::DdsError(std::string_view call, std::string_view subject, dds_return_t code)
-    : std::runtime_error(fmt::format("DDS: {} failed for {}: {} ({})", call, subject, retcode_text(code), code)),
+    : std::runtime_error(
+          fmt::format("DDS: {} failed for {}: {} ({})", call, subject, retcode_text(code), code)),
       code_(code) {}
 
 dds_return_t check(dds_return_t code, std::string_view call, std::string_view subject) {

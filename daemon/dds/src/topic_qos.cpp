@@ -27,9 +27,10 @@ std::string topic_name(std::string_view prefix, const TopicQos& qos) {
 
 QosPtr make_qos(const TopicQos& qos) {
   QosPtr q(dds_create_qos());
-  dds_qset_reliability(q.get(),
-                       qos.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
-                       DDS_MSECS(100));
+  dds_qset_reliability(
+      q.get(),
+      qos.reliability == Reliability::kReliable ? DDS_RELIABILITY_RELIABLE : DDS_RELIABILITY_BEST_EFFORT,
+      DDS_MSECS(100));
   dds_qset_durability(q.get(), qos.durability == Durability::kTransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                              : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, qos.history_depth);

@@ -19,7 +19,8 @@ static_assert(sizeof(std::atomic<std::uint32_t>) == sizeof(std::uint32_t));
 
 void Wakeup::notify() noexcept {
   sequence_.fetch_add(1, std::memory_order_seq_cst);
-  if (sleepers_.load(std::memory_order_seq_cst) != 0) (void)futex(&sequence_, FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
+  if (sleepers_.load(std::memory_order_seq_cst) != 0)
+    (void)futex(&sequence_, FUTEX_WAKE_PRIVATE, INT_MAX, nullptr);
 }
 
 void Wakeup::wait_for(std::uint32_t seen, std::chrono::nanoseconds timeout) noexcept {
@@ -30,7 +31,8 @@ void Wakeup::wait_for(std::uint32_t seen, std::chrono::nanoseconds timeout) noex
   sleepers_.fetch_add(1, std::memory_order_seq_cst);
   // FUTEX_WAIT returns at once if the word no longer equals `seen`: a
   // notify() between sequence() and here is never lost.
-  if (sequence_.load(std::memory_order_seq_cst) == seen) (void)futex(&sequence_, FUTEX_WAIT_PRIVATE, seen, &ts);
+  if (sequence_.load(std::memory_order_seq_cst) == seen)
+    (void)futex(&sequence_, FUTEX_WAIT_PRIVATE, seen, &ts);
   sleepers_.fetch_sub(1, std::memory_order_seq_cst);
 }
 

@@ -123,12 +123,15 @@ void timed_ticks(benchmark::State& state, Rig& rig) {
   }
   if (rig.cycle.mode() != messages::Mode::kManipulating) state.SkipWithError("left manipulating mode");
   std::sort(us.begin(), us.end());
-  const auto pct = [&](double p) { return us.empty() ? 0.0 : us[static_cast<std::size_t>(p * (us.size() - 1))]; };
+  const auto pct = [&](double p) {
+    return us.empty() ? 0.0 : us[static_cast<std::size_t>(p * (us.size() - 1))];
+  };
   state.counters["p50_us"] = pct(0.50);
   state.counters["p99_us"] = pct(0.99);
   state.counters["max_us"] = us.empty() ? 0.0 : us.back();
-  state.counters["swaps_per_1k"] =
-      1000.0 * static_cast<double>(rig.cycle.counters().compliance_swaps - swaps0) / static_cast<double>(us.size());
+  state.counters["swaps_per_1k"] = 1000.0 *
+                                   static_cast<double>(rig.cycle.counters().compliance_swaps - swaps0) /
+                                   static_cast<double>(us.size());
 }
 
 void BM_StepSyncEveryTick(benchmark::State& state) {
@@ -166,7 +169,9 @@ void BM_StepAsyncPaced(benchmark::State& state) {
   }
   updater.stop();
   std::sort(us.begin(), us.end());
-  const auto pct = [&](double p) { return us.empty() ? 0.0 : us[static_cast<std::size_t>(p * (us.size() - 1))]; };
+  const auto pct = [&](double p) {
+    return us.empty() ? 0.0 : us[static_cast<std::size_t>(p * (us.size() - 1))];
+  };
   state.counters["p50_us"] = pct(0.50);
   state.counters["p99_us"] = pct(0.99);
   state.counters["max_us"] = us.empty() ? 0.0 : us.back();

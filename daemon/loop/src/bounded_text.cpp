@@ -21,14 +21,22 @@ std::string_view view(const messages::BoundedText& text) noexcept {
 const char* to_string(messages::Mode mode) noexcept {
   using messages::Mode;
   switch (mode) {
-    case Mode::kIdle: return "idle";
-    case Mode::kPlanned: return "planned";
-    case Mode::kApproaching: return "approaching";
-    case Mode::kManipulating: return "manipulating";
-    case Mode::kConverged: return "converged";
-    case Mode::kStalled: return "stalled";
-    case Mode::kPaused: return "paused";
-    case Mode::kFault: return "fault";
+    case Mode::kIdle:
+      return "idle";
+    case Mode::kPlanned:
+      return "planned";
+    case Mode::kApproaching:
+      return "approaching";
+    case Mode::kManipulating:
+      return "manipulating";
+    case Mode::kConverged:
+      return "converged";
+    case Mode::kStalled:
+      return "stalled";
+    case Mode::kPaused:
+      return "paused";
+    case Mode::kFault:
+      return "fault";
   }
   return "unknown";
 }
@@ -36,13 +44,20 @@ const char* to_string(messages::Mode mode) noexcept {
 const char* to_string(messages::CommandKind kind) noexcept {
   using messages::CommandKind;
   switch (kind) {
-    case CommandKind::kPlan: return "plan";
-    case CommandKind::kStart: return "start";
-    case CommandKind::kPause: return "pause";
-    case CommandKind::kResume: return "resume";
-    case CommandKind::kStop: return "stop";
-    case CommandKind::kAbort: return "abort";
-    case CommandKind::kReset: return "reset";
+    case CommandKind::kPlan:
+      return "plan";
+    case CommandKind::kStart:
+      return "start";
+    case CommandKind::kPause:
+      return "pause";
+    case CommandKind::kResume:
+      return "resume";
+    case CommandKind::kStop:
+      return "stop";
+    case CommandKind::kAbort:
+      return "abort";
+    case CommandKind::kReset:
+      return "reset";
   }
   return "unknown";
 }

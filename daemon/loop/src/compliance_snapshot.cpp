@@ -6,7 +6,9 @@ namespace softgrasp::loop {
 
 ComplianceEngine::ComplianceEngine(const fem::Model& model, std::vector<fem::ConstraintPoint> features,
                                    std::vector<fem::ConstraintPoint> grasps)
-    : model_(&model), workspace_(model), compliance_(model, workspace_, std::move(features), std::move(grasps)) {
+    : model_(&model),
+      workspace_(model),
+      compliance_(model, workspace_, std::move(features), std::move(grasps)) {
   const Eigen::Index ng = 3 * compliance_.num_grasps();
   unit_ = Eigen::VectorXd::Zero(ng);
   column_ = Eigen::VectorXd::Zero(ng);
@@ -29,7 +31,8 @@ void ComplianceEngine::size(ModelConfiguration& c) const {
   c.tick = 0;
 }
 
-fem::StepStatus ComplianceEngine::compute(const ModelConfiguration& config, ComplianceSnapshot& out) noexcept {
+fem::StepStatus ComplianceEngine::compute(const ModelConfiguration& config,
+                                          ComplianceSnapshot& out) noexcept {
   out.valid = false;
   if (config.positions.cols() != workspace_.positions().cols()) return fem::StepStatus::kInvalidArgument;
   workspace_.positions() = config.positions;  // same size: no allocation

@@ -8,7 +8,8 @@ namespace softgrasp::loop {
 ComplianceUpdater::ComplianceUpdater(ComplianceLink link, UpdaterOptions options)
     : link_(std::move(link)), options_(std::move(options)) {
   if (link_.model == nullptr || link_.configurations == nullptr || link_.snapshots == nullptr) {
-    throw std::invalid_argument("ComplianceUpdater: the link is incomplete (use ControlCycle::compliance_link())");
+    throw std::invalid_argument(
+        "ComplianceUpdater: the link is incomplete (use ControlCycle::compliance_link())");
   }
   engine_ = std::make_unique<ComplianceEngine>(*link_.model, link_.features, link_.grasps);
 }

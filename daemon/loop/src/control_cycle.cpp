@@ -31,9 +31,12 @@ void require(bool ok, const std::string& what) {
 
 const char* to_string(InputStatus status) noexcept {
   switch (status) {
-    case InputStatus::kFresh: return "fresh";
-    case InputStatus::kStale: return "stale";
-    case InputStatus::kAbsent: return "absent";
+    case InputStatus::kFresh:
+      return "fresh";
+    case InputStatus::kStale:
+      return "stale";
+    case InputStatus::kAbsent:
+      return "absent";
   }
   return "?";
 }
@@ -64,7 +67,8 @@ ControlCycle::ControlCycle(const fem::Scene& scene, const CycleSetup& setup, con
   require(s.observation_timeout_s > 0.0, "safety.observation_timeout_s: expected > 0 s");
   require(s.arm_state_timeout_s > 0.0, "safety.arm_state_timeout_s: expected > 0 s");
   for (int d = 0; d < 3; ++d) {
-    require(s.workspace_min_m[d] < s.workspace_max_m[d], "safety.workspace: expected min < max on every axis");
+    require(s.workspace_min_m[d] < s.workspace_max_m[d],
+            "safety.workspace: expected min < max on every axis");
   }
   require(c.convergence_tolerance_m > 0.0, "control.convergence_tolerance_m: expected > 0 m");
   require(c.stall_window_s > 0.0, "control.stall_window_s: expected > 0 s");
@@ -76,7 +80,8 @@ ControlCycle::ControlCycle(const fem::Scene& scene, const CycleSetup& setup, con
   require(config.damping >= 0.0, "damping: expected >= 0");
   require(!setup.grasp_nodes.empty() && setup.grasp_nodes.size() <= kMaxArms,
           "grasp_nodes: expected 1 or 2 grasp nodes (one per arm)");
-  const std::vector<fem::Index>& feature_nodes = setup.feature_nodes.empty() ? scene.feature_nodes : setup.feature_nodes;
+  const std::vector<fem::Index>& feature_nodes =
+      setup.feature_nodes.empty() ? scene.feature_nodes : setup.feature_nodes;
   require(!feature_nodes.empty() && feature_nodes.size() <= messages::kMaxFeatures,
           "feature_nodes: expected 1.." + std::to_string(messages::kMaxFeatures) + " feature nodes");
   const auto check_node = [&](fem::Index n, const char* what) {
@@ -97,7 +102,8 @@ ControlCycle::ControlCycle(const fem::Scene& scene, const CycleSetup& setup, con
   for (std::size_t i = 0; i < feature_nodes.size(); ++i) {
     check_node(feature_nodes[i], "feature_nodes");
     features_.push_back(fem::ConstraintPoint::at_node(feature_nodes[i]));
-    const auto id = static_cast<std::uint32_t>(scene.mesh.node_tags[static_cast<std::size_t>(feature_nodes[i])]);
+    const auto id =
+        static_cast<std::uint32_t>(scene.mesh.node_tags[static_cast<std::size_t>(feature_nodes[i])]);
     feature_ids_.push_back(id);
     id_to_feature_.emplace_back(id, static_cast<int>(i));
   }
@@ -117,7 +123,8 @@ ControlCycle::ControlCycle(const fem::Scene& scene, const CycleSetup& setup, con
   const fem::StepStatus st = engine_->compute(sync_config_, sync_snapshot_);
   require(st == fem::StepStatus::kOk,
           "the controller's model at rest: compliance failed: " + std::string(fem::to_string(st)));
-  configurations_ = std::make_unique<ConfigurationExchange>([this](ModelConfiguration& m) { engine_->size(m); });
+  configurations_ =
+      std::make_unique<ConfigurationExchange>([this](ModelConfiguration& m) { engine_->size(m); });
   snapshots_ = std::make_unique<SnapshotExchange>([this](ComplianceSnapshot& m) { m = sync_snapshot_; });
   snapshot_ = config.compliance == ComplianceMode::kAsynchronous ? &snapshots_->front() : &sync_snapshot_;
 
@@ -158,7 +165,9 @@ Eigen::Vector3d ControlCycle::grasp_point_cell(int a) const noexcept {
   return grasps_[static_cast<std::size_t>(a)].position(positions_) + to_eigen(config_.mesh_to_cell_m);
 }
 
-Eigen::Vector3d ControlCycle::predicted_grasp_force(int a) const noexcept { return lambda_.segment<3>(3 * a); }
+Eigen::Vector3d ControlCycle::predicted_grasp_force(int a) const noexcept {
+  return lambda_.segment<3>(3 * a);
+}
 
 void ControlCycle::reset_model_(std::int64_t now_ns) noexcept {
   positions_ = model_->mesh().nodes;
@@ -203,9 +212,14 @@ void ControlCycle::step(const CycleInputs& in, CycleOutputs& out) noexcept {
   handle_command_(in, out);
   check_faults_(in, out);
   switch (mode_) {
-    case Mode::kApproaching: approach_tick_(in, out); break;
-    case Mode::kManipulating: manipulate_tick_(in, out); break;
-    default: break;  // hold
+    case Mode::kApproaching:
+      approach_tick_(in, out);
+      break;
+    case Mode::kManipulating:
+      manipulate_tick_(in, out);
+      break;
+    default:
+      break;  // hold
   }
   write_commands_(in, out);
   fill_state_(in, out);
@@ -231,7 +245,8 @@ void ControlCycle::begin_outputs_(const CycleInputs&, CycleOutputs& out) noexcep
   gripper_action_ = ipc::GripperAction::kKeep;
 }
 
-bool ControlCycle::transition_(Event event, std::int64_t now_ns, CycleOutputs& out, const char* format, ...) noexcept {
+bool ControlCycle::transition_(Event event, std::int64_t now_ns, CycleOutputs& out, const char* format,
+                               ...) noexcept {
   const std::optional<Mode> next = next_mode(mode_, event, paused_from_);
   if (!next) return false;
   if (out.transition_count < kMaxTransitionsPerTick) {

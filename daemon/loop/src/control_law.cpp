@@ -41,8 +41,8 @@ void ControlCycle::refresh_compliance_(const CycleInputs& in, CycleOutputs& out)
   out.flags |= flags::kComplianceUpdated;
   if (st != fem::StepStatus::kOk) {
     const std::string_view what = fem::to_string(st);
-    (void)transition_(Event::kFault, in.now_ns, out, "model update failed: %.*s", static_cast<int>(what.size()),
-                      what.data());
+    (void)transition_(Event::kFault, in.now_ns, out, "model update failed: %.*s",
+                      static_cast<int>(what.size()), what.data());
   }
 }
 
@@ -160,7 +160,8 @@ bool ControlCycle::control_step_(const CycleInputs& in, CycleOutputs& out) noexc
   }
   dlambda_.noalias() = snap.w_gg_inverse * u_;
   for (int a = 0; a < num_arms_; ++a) {
-    const double sf = max_scale_in_ball(lambda_.segment<3>(3 * a), dlambda_.segment<3>(3 * a), s.max_grasp_force_n);
+    const double sf =
+        max_scale_in_ball(lambda_.segment<3>(3 * a), dlambda_.segment<3>(3 * a), s.max_grasp_force_n);
     if (sf < 1.0) {
       scale = std::min(scale, sf);
       out.flags |= flags::kForceLimited;

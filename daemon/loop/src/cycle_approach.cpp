@@ -61,10 +61,12 @@ void ControlCycle::approach_tick_(const CycleInputs& in, CycleOutputs& out) noex
   if (all_grasped) {
     (void)transition_(Event::kGrasped, in.now_ns, out, "grasp confirmed at node %u%s", grasp_ids_[0],
                       num_arms_ > 1 ? " (and the others)" : "");
-    for (int a = 0; a < num_arms_; ++a) grasp_at_close_[static_cast<std::size_t>(a)] = setpoint_[static_cast<std::size_t>(a)];
+    for (int a = 0; a < num_arms_; ++a)
+      grasp_at_close_[static_cast<std::size_t>(a)] = setpoint_[static_cast<std::size_t>(a)];
     travel_.setZero();
     lambda_.setZero();
-    best_rms_ = window_start_best_ = measured_rms_ >= 0.0 ? measured_rms_ : std::numeric_limits<double>::infinity();
+    best_rms_ = window_start_best_ =
+        measured_rms_ >= 0.0 ? measured_rms_ : std::numeric_limits<double>::infinity();
     window_elapsed_s_ = 0.0;
     arm_command_ = ArmCommand::kHold;
     gripper_action_ = ipc::GripperAction::kKeep;

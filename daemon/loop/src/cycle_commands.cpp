@@ -24,7 +24,8 @@ void ControlCycle::handle_goal_(const CycleInputs& in, CycleOutputs& out) noexce
   const auto id = static_cast<unsigned long long>(g.request_id);
   if (g.key_point_count != features_.size()) {
     note_(in.now_ns, out,
-          "goal %llu rejected: %u key points, the loop's model has %zu features (scene order; convert other goals "
+          "goal %llu rejected: %u key points, the loop's model has %zu features (scene order; convert other "
+          "goals "
           "with the planner)",
           id, g.key_point_count, features_.size());
     return;
@@ -55,10 +56,12 @@ void ControlCycle::handle_plan_(const CycleInputs& in, CycleOutputs& out) noexce
   const messages::GraspPlan& p = *in.plan;
   const auto id = static_cast<unsigned long long>(p.request_id);
   bool same = p.arm_count == static_cast<std::uint32_t>(num_arms_);
-  for (int a = 0; same && a < num_arms_; ++a) same = p.chosen_nodes[static_cast<std::size_t>(a)] == grasp_ids_[static_cast<std::size_t>(a)];
+  for (int a = 0; same && a < num_arms_; ++a)
+    same = p.chosen_nodes[static_cast<std::size_t>(a)] == grasp_ids_[static_cast<std::size_t>(a)];
   if (!same) {
-    note_(in.now_ns, out, "plan %llu rejected: its grasp nodes differ from the loop's model (node %u): needs a new cycle",
-          id, grasp_ids_[0]);
+    note_(in.now_ns, out,
+          "plan %llu rejected: its grasp nodes differ from the loop's model (node %u): needs a new cycle", id,
+          grasp_ids_[0]);
     return;
   }
   if (mode_ != Mode::kIdle && mode_ != Mode::kPlanned) {
@@ -113,7 +116,8 @@ void ControlCycle::handle_command_(const CycleInputs& in, CycleOutputs& out) noe
       if (!transition_(Event::kResume, in.now_ns, out, "operator resume (request %llu)", id)) return refuse();
       break;
     case CommandKind::kStop:
-      if (!transition_(Event::kStop, in.now_ns, out, "operator stop (request %llu): holding, task dropped", id)) {
+      if (!transition_(Event::kStop, in.now_ns, out, "operator stop (request %llu): holding, task dropped",
+                       id)) {
         return refuse();
       }
       goal_set_ = plan_accepted_ = false;
@@ -124,7 +128,8 @@ void ControlCycle::handle_command_(const CycleInputs& in, CycleOutputs& out) noe
       reset_model_(in.now_ns);
       break;
     case CommandKind::kAbort:
-      if (!transition_(Event::kAbort, in.now_ns, out, "operator abort (request %llu): quick stop", id)) return refuse();
+      if (!transition_(Event::kAbort, in.now_ns, out, "operator abort (request %llu): quick stop", id))
+        return refuse();
       quick_stop_pending_ = true;
       break;
   }

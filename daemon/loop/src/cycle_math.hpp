@@ -2,7 +2,6 @@
 // Small helpers of the cycle's sources (private).
 
 #include <Eigen/Core>
-
 #include <algorithm>
 #include <cmath>
 
@@ -29,12 +28,18 @@ inline double ms(double s) noexcept { return 1e3 * s; }
 
 inline const char* grasp_state_name(ipc::GraspState s) noexcept {
   switch (s) {
-    case ipc::GraspState::kUnknown: return "unknown";
-    case ipc::GraspState::kOpen: return "open";
-    case ipc::GraspState::kClosing: return "closing";
-    case ipc::GraspState::kGrasped: return "grasped";
-    case ipc::GraspState::kClosedEmpty: return "closed_empty";
-    case ipc::GraspState::kOpening: return "opening";
+    case ipc::GraspState::kUnknown:
+      return "unknown";
+    case ipc::GraspState::kOpen:
+      return "open";
+    case ipc::GraspState::kClosing:
+      return "closing";
+    case ipc::GraspState::kGrasped:
+      return "grasped";
+    case ipc::GraspState::kClosedEmpty:
+      return "closed_empty";
+    case ipc::GraspState::kOpening:
+      return "opening";
   }
   return "?";
 }

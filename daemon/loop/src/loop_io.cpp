@@ -80,13 +80,16 @@ void LoopIo::write(const CycleOutputs& out) noexcept {
     auto* ring = ch_.gripper_commands[a];
     if (ring != nullptr && !ring->push(out.commands[a])) ++counters_.commands_dropped;
   }
-  if (ch_.states != nullptr && !ch_.states->try_push(out.state, out.state.time_ns)) ++counters_.states_dropped;
+  if (ch_.states != nullptr && !ch_.states->try_push(out.state, out.state.time_ns))
+    ++counters_.states_dropped;
   for (std::uint32_t t = 0; t < out.transition_count; ++t) {
-    if (ch_.transitions != nullptr && !ch_.transitions->try_push(out.transitions[t], out.transitions[t].time_ns)) {
+    if (ch_.transitions != nullptr &&
+        !ch_.transitions->try_push(out.transitions[t], out.transitions[t].time_ns)) {
       ++counters_.transitions_dropped;
     }
   }
-  if (out.has_reply && ch_.replies != nullptr && !ch_.replies->try_push(out.reply)) ++counters_.replies_dropped;
+  if (out.has_reply && ch_.replies != nullptr && !ch_.replies->try_push(out.reply))
+    ++counters_.replies_dropped;
 }
 
 }  // namespace softgrasp::loop

@@ -10,8 +10,8 @@ constexpr std::uint16_t bit(Mode m) { return static_cast<std::uint16_t>(1u << st
 constexpr std::uint16_t kAll = bit(Mode::kIdle) | bit(Mode::kPlanned) | bit(Mode::kApproaching) |
                                bit(Mode::kManipulating) | bit(Mode::kConverged) | bit(Mode::kStalled) |
                                bit(Mode::kPaused) | bit(Mode::kFault);
-constexpr std::uint16_t kEngaged = bit(Mode::kApproaching) | bit(Mode::kManipulating) | bit(Mode::kConverged) |
-                                   bit(Mode::kStalled) | bit(Mode::kPaused);
+constexpr std::uint16_t kEngaged = bit(Mode::kApproaching) | bit(Mode::kManipulating) |
+                                   bit(Mode::kConverged) | bit(Mode::kStalled) | bit(Mode::kPaused);
 
 struct Rule {
   Event event;
@@ -32,7 +32,8 @@ constexpr std::array kTransitionTable{
     Rule{Event::kResume, bit(Mode::kPaused), Mode::kManipulating, true},
     Rule{Event::kStop, static_cast<std::uint16_t>(kEngaged | bit(Mode::kPlanned)), Mode::kIdle, false},
     Rule{Event::kReset,
-         bit(Mode::kIdle) | bit(Mode::kPlanned) | bit(Mode::kConverged) | bit(Mode::kStalled) | bit(Mode::kFault),
+         bit(Mode::kIdle) | bit(Mode::kPlanned) | bit(Mode::kConverged) | bit(Mode::kStalled) |
+             bit(Mode::kFault),
          Mode::kIdle, false},
     Rule{Event::kAbort, static_cast<std::uint16_t>(kAll & ~bit(Mode::kFault)), Mode::kFault, false},
     Rule{Event::kFault, static_cast<std::uint16_t>(kAll & ~bit(Mode::kFault)), Mode::kFault, false},
@@ -42,17 +43,28 @@ constexpr std::array kTransitionTable{
 
 const char* to_string(Event event) noexcept {
   switch (event) {
-    case Event::kTaskReady: return "task_ready";
-    case Event::kStart: return "start";
-    case Event::kGrasped: return "grasped";
-    case Event::kConverged: return "converged";
-    case Event::kStalled: return "stalled";
-    case Event::kPause: return "pause";
-    case Event::kResume: return "resume";
-    case Event::kStop: return "stop";
-    case Event::kReset: return "reset";
-    case Event::kAbort: return "abort";
-    case Event::kFault: return "fault";
+    case Event::kTaskReady:
+      return "task_ready";
+    case Event::kStart:
+      return "start";
+    case Event::kGrasped:
+      return "grasped";
+    case Event::kConverged:
+      return "converged";
+    case Event::kStalled:
+      return "stalled";
+    case Event::kPause:
+      return "pause";
+    case Event::kResume:
+      return "resume";
+    case Event::kStop:
+      return "stop";
+    case Event::kReset:
+      return "reset";
+    case Event::kAbort:
+      return "abort";
+    case Event::kFault:
+      return "fault";
   }
   return "unknown";
 }

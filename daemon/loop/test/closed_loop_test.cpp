@@ -7,13 +7,14 @@
 // force on the grasp candidate. Reaches converged with the RMS feature error
 // below tolerance; a camera outage mid-run holds; an arm fault faults.
 
+#include "planner/closed_loop.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "loop/compliance_updater.hpp"
 #include "loop_test_support.hpp"
-#include "planner/closed_loop.hpp"
 #include "planner/synthetic_target.hpp"
 
 namespace softgrasp::loop {
@@ -59,7 +60,8 @@ struct WorldCell {
 
   double true_rms() const {
     double sum = 0.0;
-    for (const auto& f : target.target.features) sum += (world->positions().col(f.node) - f.target).squaredNorm();
+    for (const auto& f : target.target.features)
+      sum += (world->positions().col(f.node) - f.target).squaredNorm();
     return std::sqrt(sum / static_cast<double>(target.target.features.size()));
   }
 
@@ -97,7 +99,8 @@ TEST(CycleClosedLoop, ConvergesOnTheLiverAgainstANeoHookeanWorld) {
   WorldCell w(closed_loop_config());
   ASSERT_NO_FATAL_FAILURE(w.start());
   EXPECT_GT(w.initial_rms, 1e-3);
-  for (int k = 0; k < 1500 && w.cell.cycle.mode() == Mode::kManipulating; ++k) ASSERT_NO_FATAL_FAILURE(w.tick());
+  for (int k = 0; k < 1500 && w.cell.cycle.mode() == Mode::kManipulating; ++k)
+    ASSERT_NO_FATAL_FAILURE(w.tick());
   ASSERT_EQ(w.cell.cycle.mode(), Mode::kConverged) << w.cell.last_reason();
   std::printf("[ closed loop ] %d ticks of 10 ms; true RMS feature error %.3f mm -> %.3f mm; %s\n", w.ticks,
               1e3 * w.initial_rms, 1e3 * w.true_rms(), w.cell.last_reason().c_str());
@@ -143,7 +146,8 @@ TEST(CycleClosedLoop, CameraOutageMidRunHoldsThenConverges) {
   EXPECT_EQ(w.cell.cycle.mode(), Mode::kManipulating);
   EXPECT_TRUE(w.cell.saw("hold: observation"));
   w.camera_on = true;
-  for (int k = 0; k < 1500 && w.cell.cycle.mode() == Mode::kManipulating; ++k) ASSERT_NO_FATAL_FAILURE(w.tick());
+  for (int k = 0; k < 1500 && w.cell.cycle.mode() == Mode::kManipulating; ++k)
+    ASSERT_NO_FATAL_FAILURE(w.tick());
   EXPECT_TRUE(w.cell.saw("resume: observation fresh"));
   ASSERT_EQ(w.cell.cycle.mode(), Mode::kConverged) << w.cell.last_reason();
 }

@@ -3,12 +3,13 @@
 // for the configurations the loop publishes, and the cycle swaps them in
 // and reports their age.
 
+#include "loop/compliance_updater.hpp"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <thread>
 
-#include "loop/compliance_updater.hpp"
 #include "loop/triple_buffer.hpp"
 #include "loop_test_support.hpp"
 
@@ -83,8 +84,8 @@ TEST(ComplianceUpdater, ThreadPublishesSnapshotsTheCycleSwapsIn) {
   // Tick (0.5 ms apart) until a snapshot was swapped in and 100 ticks ran;
   // a generous wall-clock cap for a loaded machine (no timing assert).
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  for (int k = 0; (k < 100 || cell.cycle.counters().compliance_swaps == 0) &&
-                  std::chrono::steady_clock::now() < give_up;
+  for (int k = 0;
+       (k < 100 || cell.cycle.counters().compliance_swaps == 0) && std::chrono::steady_clock::now() < give_up;
        ++k) {
     cell.tick();
     std::this_thread::sleep_for(std::chrono::microseconds(500));

@@ -21,7 +21,8 @@ TEST(CycleModes, NominalPathEmitsEveryTransitionWithItsReason) {
   EXPECT_EQ(cell.out->commands[0].mode, ipc::CommandMode::kHold);  // idle: hold every tick
   cell.to_manipulating();
   // The arm was commanded towards the grasp point at bounded speed, then closed.
-  EXPECT_NEAR((FakeCell::to_eig(cell.arm.gripper_position_m) - cell.cycle.grasp_point_cell(0)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((FakeCell::to_eig(cell.arm.gripper_position_m) - cell.cycle.grasp_point_cell(0)).norm(), 0.0,
+              1e-9);
   EXPECT_TRUE(cell.saw("goal 1 accepted"));
   EXPECT_TRUE(cell.saw("ready"));
   EXPECT_TRUE(cell.saw("operator start"));
@@ -111,7 +112,9 @@ struct CommandCase {
 
 void reach(FakeCell& cell, Mode m) {
   switch (m) {
-    case Mode::kIdle: cell.tick(); return;
+    case Mode::kIdle:
+      cell.tick();
+      return;
     case Mode::kPlanned:
       cell.send_goal({0, 0, 0.005});
       cell.send_plan();
@@ -122,7 +125,9 @@ void reach(FakeCell& cell, Mode m) {
       cell.send(CommandKind::kStart);
       cell.tick();
       return;
-    case Mode::kManipulating: cell.to_manipulating(); return;
+    case Mode::kManipulating:
+      cell.to_manipulating();
+      return;
     case Mode::kPaused:
       cell.to_manipulating();
       cell.send(CommandKind::kPause);
@@ -177,14 +182,16 @@ INSTANTIATE_TEST_SUITE_P(
         CommandCase{"PauseManipulating", Mode::kManipulating, CommandKind::kPause, Mode::kPaused, true},
         CommandCase{"PauseInIdle", Mode::kIdle, CommandKind::kPause, Mode::kIdle, false},
         CommandCase{"ResumeFromPaused", Mode::kPaused, CommandKind::kResume, Mode::kManipulating, true},
-        CommandCase{"ResumeInManipulating", Mode::kManipulating, CommandKind::kResume, Mode::kManipulating, false},
+        CommandCase{"ResumeInManipulating", Mode::kManipulating, CommandKind::kResume, Mode::kManipulating,
+                    false},
         CommandCase{"StopManipulating", Mode::kManipulating, CommandKind::kStop, Mode::kIdle, true},
         CommandCase{"StopPaused", Mode::kPaused, CommandKind::kStop, Mode::kIdle, true},
         CommandCase{"StopConverged", Mode::kConverged, CommandKind::kStop, Mode::kIdle, true},
         CommandCase{"StopInFault", Mode::kFault, CommandKind::kStop, Mode::kFault, false},
         CommandCase{"ResetFault", Mode::kFault, CommandKind::kReset, Mode::kIdle, true},
         CommandCase{"ResetConverged", Mode::kConverged, CommandKind::kReset, Mode::kIdle, true},
-        CommandCase{"ResetManipulating", Mode::kManipulating, CommandKind::kReset, Mode::kManipulating, false},
+        CommandCase{"ResetManipulating", Mode::kManipulating, CommandKind::kReset, Mode::kManipulating,
+                    false},
         CommandCase{"AbortManipulating", Mode::kManipulating, CommandKind::kAbort, Mode::kFault, true},
         CommandCase{"AbortApproaching", Mode::kApproaching, CommandKind::kAbort, Mode::kFault, true},
         CommandCase{"AbortInFault", Mode::kFault, CommandKind::kAbort, Mode::kFault, false}),
@@ -274,17 +281,21 @@ TEST(CycleSetupErrors, NameTheFieldAndWhatWasExpected) {
     return std::string("(no error)");
   };
   const CycleConfig ok = test::quick_config();
-  EXPECT_NE(message(CycleSetup{{scene.fixed_nodes[0]}, {}}, ok).find("grasp_nodes: node tag"), std::string::npos);
-  EXPECT_NE(message(CycleSetup{{scene.candidate_nodes[0], scene.candidate_nodes[1], scene.candidate_nodes[2]}, {}}, ok)
-                .find("expected 1 or 2 grasp nodes"),
+  EXPECT_NE(message(CycleSetup{{scene.fixed_nodes[0]}, {}}, ok).find("grasp_nodes: node tag"),
             std::string::npos);
+  EXPECT_NE(
+      message(CycleSetup{{scene.candidate_nodes[0], scene.candidate_nodes[1], scene.candidate_nodes[2]}, {}},
+              ok)
+          .find("expected 1 or 2 grasp nodes"),
+      std::string::npos);
   CycleConfig bad = ok;
   bad.safety.max_grasp_force_n = 0.0;
   EXPECT_NE(message(CycleSetup{{scene.candidate_nodes[0]}, {}}, bad).find("safety.max_grasp_force_n"),
             std::string::npos);
   bad = ok;
   bad.safety.workspace_min_m[1] = 2.0;
-  EXPECT_NE(message(CycleSetup{{scene.candidate_nodes[0]}, {}}, bad).find("safety.workspace"), std::string::npos);
+  EXPECT_NE(message(CycleSetup{{scene.candidate_nodes[0]}, {}}, bad).find("safety.workspace"),
+            std::string::npos);
 }
 
 }  // namespace

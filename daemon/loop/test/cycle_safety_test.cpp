@@ -22,7 +22,7 @@ TEST(CycleSafety, StepAndSpeedBoundPerTick) {
   CycleConfig config = test::quick_config();
   config.safety.max_gripper_speed_m_s = 0.01;  // 20 µm per 2 ms tick
   FakeCell cell(config);
-  cell.to_manipulating({0.0, 0.0, 0.02});      // far target: the bound is active
+  cell.to_manipulating({0.0, 0.0, 0.02});  // far target: the bound is active
   Eigen::Vector3d last = commanded(cell);
   int limited = 0;
   for (int k = 0; k < 50; ++k) {
@@ -213,8 +213,10 @@ INSTANTIATE_TEST_SUITE_P(
                      "arm 0 state too old"},
         ArmFaultCase{"GraspLost", [](FakeCell& c) { c.arm.grasp_state = ipc::GraspState::kOpen; },
                      "grasp lost: arm 0 reports open"},
-        ArmFaultCase{"Overruns", [](FakeCell& c) { c.overruns = 11; }, "persistent overruns: 11 in a row > 10"},
-        ArmFaultCase{"CommandRingFull", [](FakeCell& c) { c.command_drops = 1; }, "gripper command ring full"}),
+        ArmFaultCase{"Overruns", [](FakeCell& c) { c.overruns = 11; },
+                     "persistent overruns: 11 in a row > 10"},
+        ArmFaultCase{"CommandRingFull", [](FakeCell& c) { c.command_drops = 1; },
+                     "gripper command ring full"}),
     [](const ::testing::TestParamInfo<ArmFaultCase>& i) { return std::string(i.param.name); });
 
 TEST(CycleSafety, OverrunsBelowTheLimitDoNotFault) {

@@ -3,14 +3,14 @@
 // ring, samples in the queues, slots are delivered by sequence, and read()
 // / write() allocate nothing.
 
-#include <gtest/gtest.h>
+#include "loop/loop_io.hpp"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <string>
 
 #include "ipc/segment_name.hpp"
-#include "loop/loop_io.hpp"
 #include "softgrasp_test/alloc_counter.hpp"
 
 namespace softgrasp::loop {

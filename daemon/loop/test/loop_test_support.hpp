@@ -8,7 +8,6 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
-
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -167,7 +166,8 @@ struct FakeCell {
 
   [[nodiscard]] std::string last_reason() const {
     if (!replies.empty() && !replies.back().accepted) return std::string(view(replies.back().reason));
-    return transitions.empty() ? std::string("(no transition)") : std::string(view(transitions.back().reason));
+    return transitions.empty() ? std::string("(no transition)")
+                               : std::string(view(transitions.back().reason));
   }
   /// True if some recorded transition's reason contains `text`.
   [[nodiscard]] bool saw(const std::string& text) const {

@@ -1,11 +1,11 @@
 // The transition table, checked exhaustively: for every (mode, event) the
 // expected next mode or "not allowed", written out independently here.
 
+#include "loop/mode_machine.hpp"
+
 #include <gtest/gtest.h>
 
 #include <optional>
-
-#include "loop/mode_machine.hpp"
 
 namespace softgrasp::loop {
 namespace {
@@ -35,12 +35,13 @@ const Row kExpected[] = {
 };
 
 TEST(ModeMachine, EveryModeAndEventAsDocumented) {
-  const M modes[] = {M::kIdle, M::kPlanned, M::kApproaching, M::kManipulating,
-                     M::kConverged, M::kStalled, M::kPaused, M::kFault};
+  const M modes[] = {M::kIdle,      M::kPlanned, M::kApproaching, M::kManipulating,
+                     M::kConverged, M::kStalled, M::kPaused,      M::kFault};
   int checked = 0;
   for (const Row& r : kExpected) {
-    const std::optional<M> expected[] = {r.from_idle, r.from_planned, r.from_approaching, r.from_manipulating,
-                                         r.from_converged, r.from_stalled, r.from_paused, r.from_fault};
+    const std::optional<M> expected[] = {r.from_idle,         r.from_planned,   r.from_approaching,
+                                         r.from_manipulating, r.from_converged, r.from_stalled,
+                                         r.from_paused,       r.from_fault};
     for (int m = 0; m < 8; ++m) {
       const std::optional<M> got = next_mode(modes[m], r.event, M::kApproaching);
       EXPECT_EQ(got, expected[m]) << "event " << to_string(r.event) << " from mode " << m;

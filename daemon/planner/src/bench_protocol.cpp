@@ -7,8 +7,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 
 #include "libfem/calculix.hpp"
@@ -71,15 +71,18 @@ std::string BenchRun::label() const {
   return fmt::format("{}_{}arm_{}", scene_name, arms, to_string(source));
 }
 
-BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target, const std::vector<int>& forced,
-                           const BenchOptions& options) {
+BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
+                           const std::vector<int>& forced, const BenchOptions& options) {
   const int n_c = static_cast<int>(scene.candidate_nodes.size());
   if (options.arms != 1 && options.arms != 2) {
     throw PlannerError(fmt::format("bench: arms {}: the exhaustive oracle supports 1 or 2", options.arms));
   }
   BenchTrial trial;
   trial.forced = sorted(forced);
-  for (const int c : trial.forced) trial.forced_tags.push_back(scene.mesh.node_tags[static_cast<std::size_t>(scene.candidate_nodes.at(static_cast<std::size_t>(c)))]);
+  for (const int c : trial.forced)
+    trial.forced_tags.push_back(
+        scene.mesh
+            .node_tags[static_cast<std::size_t>(scene.candidate_nodes.at(static_cast<std::size_t>(c)))]);
   trial.max_feature_displacement = target.max_displacement();
 
   // Planner: W for every candidate at rest + selection + ranking. The
@@ -144,14 +147,16 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
     for (const int c : trial.forced) {
       const fem::Index node = scene.candidate_nodes[static_cast<std::size_t>(c)];
       for (const FeaturePoint& f : target.features) {
-        if (f.node == node) trial.forced_displacement = std::max(trial.forced_displacement, f.displacement().norm());
+        if (f.node == node)
+          trial.forced_displacement = std::max(trial.forced_displacement, f.displacement().norm());
       }
     }
   }
   return trial;
 }
 
-BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options, const BenchProgress& progress) {
+BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
+                           const BenchProgress& progress) {
   if (options.trials < 1) throw PlannerError(fmt::format("bench: trials {}: expected >= 1", options.trials));
   if (options.first_trial < 0) throw PlannerError("bench: first trial must be >= 0");
   BenchRun run;
@@ -168,7 +173,8 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
   std::vector<fem::ConstraintPoint> features;
   for (const fem::Index n : scene.feature_nodes) features.push_back(fem::ConstraintPoint::at_node(n));
   CandidateCompliance rest(scene, features);
-  if (rest.compute_at_rest() != fem::StepStatus::kOk) throw PlannerError("bench: the compliance at rest failed");
+  if (rest.compute_at_rest() != fem::StepStatus::kOk)
+    throw PlannerError("bench: the compliance at rest failed");
 
   run.requested_trials = options.trials;
   for (int i = 0; i < options.trials; ++i) {

@@ -28,7 +28,9 @@ double mean(const std::vector<double>& v) {
   return s / static_cast<double>(v.size());
 }
 
-std::string set_label(const BenchTrial& t, const std::vector<int>& set) { return tags_label(t.entry(set).tags); }
+std::string set_label(const BenchTrial& t, const std::vector<int>& set) {
+  return tags_label(t.entry(set).tags);
+}
 
 std::string forces_text(const std::vector<Eigen::Vector3d>& forces) {
   std::string s;
@@ -91,7 +93,8 @@ BenchSummary summarize(const BenchRun& run) {
   s.planner_mean_error = mean(pe);
   s.distance_mean_error = mean(de);
   s.oracle_mean_error = mean(oe);
-  s.reduction_over_distance = s.distance_mean_error > 0.0 ? 1.0 - s.planner_mean_error / s.distance_mean_error : 0.0;
+  s.reduction_over_distance =
+      s.distance_mean_error > 0.0 ? 1.0 - s.planner_mean_error / s.distance_mean_error : 0.0;
   s.oracle_reduction_over_distance =
       s.distance_mean_error > 0.0 ? 1.0 - s.oracle_mean_error / s.distance_mean_error : 0.0;
   s.planning_ms_median = percentile(plan_ms, 0.5);
@@ -118,15 +121,16 @@ void write_bench_csv(std::ostream& out, const BenchRun& run) {
     const double forced_es = t.forced.empty() ? std::nan("") : t.entry(t.forced).terminal_mean_error;
     int failed = 0;
     for (const OracleEntry& e : t.oracle) failed += !e.ok;
-    out << fmt::format("{},{},{},{},{},{},{:.6g},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6g},{:.6g},"
-                       "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f}\n",
-                       t.index, to_string(t.source), run.arms, t.forced.empty() ? "" : set_label(t, t.forced),
-                       forces_text(t.forces), t.retries, t.max_feature_displacement, set_label(t, t.planner_choice),
-                       set_label(t, t.distance_choice), set_label(t, t.oracle_best), p.terminal_mean_error,
-                       d.terminal_mean_error, o.terminal_mean_error, forced_es, p.terminal_error, d.terminal_error,
-                       o.terminal_error, t.planner_regret(), t.distance_regret(), t.planner_oracle_rank,
-                       t.distance_oracle_rank, t.planner_predicted_error, t.planning_ms, t.oracle_ms, t.target_ms,
-                       t.oracle.size(), failed, t.planning_cpu_ms);
+    out << fmt::format(
+        "{},{},{},{},{},{},{:.6g},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6g},{:.6g},"
+        "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f}\n",
+        t.index, to_string(t.source), run.arms, t.forced.empty() ? "" : set_label(t, t.forced),
+        forces_text(t.forces), t.retries, t.max_feature_displacement, set_label(t, t.planner_choice),
+        set_label(t, t.distance_choice), set_label(t, t.oracle_best), p.terminal_mean_error,
+        d.terminal_mean_error, o.terminal_mean_error, forced_es, p.terminal_error, d.terminal_error,
+        o.terminal_error, t.planner_regret(), t.distance_regret(), t.planner_oracle_rank,
+        t.distance_oracle_rank, t.planner_predicted_error, t.planning_ms, t.oracle_ms, t.target_ms,
+        t.oracle.size(), failed, t.planning_cpu_ms);
   }
 }
 
@@ -184,14 +188,16 @@ std::string summary_json(const BenchSummary& s) {
 }
 
 std::string summary_table(const std::vector<BenchSummary>& summaries) {
-  std::string t = fmt::format("{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>10}\n",
-                              "run", "N", "agr.orc", "agr.frc", "reg<=1.05", "dist.orc", "regret.md", "regret.95", "red.dist",
-                              "red.orc", "plan.md", "plan.p99", "cpu.md", "oracle.md");
+  std::string t =
+      fmt::format("{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>10}\n",
+                  "run", "N", "agr.orc", "agr.frc", "reg<=1.05", "dist.orc", "regret.md", "regret.95",
+                  "red.dist", "red.orc", "plan.md", "plan.p99", "cpu.md", "oracle.md");
   for (const BenchSummary& s : summaries) {
     const std::string n = s.trials == s.requested_trials ? fmt::format("{}", s.trials)
                                                          : fmt::format("{}/{}", s.trials, s.requested_trials);
     t += fmt::format(
-        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% {:>7.3f}ms "
+        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% "
+        "{:>7.3f}ms "
         "{:>7.3f}ms {:>7.3f}ms {:>8.0f}ms\n",
         s.label, n, 100.0 * s.planner_oracle_agreement, 100.0 * s.planner_forced_agreement,
         100.0 * s.planner_regret_within_5pct, 100.0 * s.distance_oracle_agreement, s.planner_regret_median,

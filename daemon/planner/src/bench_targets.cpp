@@ -16,9 +16,12 @@ namespace softgrasp::planner {
 
 std::string_view to_string(TargetSource source) {
   switch (source) {
-    case TargetSource::kLibfem: return "libfem";
-    case TargetSource::kCalculix: return "calculix";
-    case TargetSource::kFile: return "file";
+    case TargetSource::kLibfem:
+      return "libfem";
+    case TargetSource::kCalculix:
+      return "calculix";
+    case TargetSource::kFile:
+      return "file";
   }
   return "?";
 }
@@ -29,15 +32,18 @@ std::optional<TargetSource> parse_target_source(std::string_view name) {
   return std::nullopt;
 }
 
-ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc, std::uint64_t seed, int index,
-                            int arms, const ForceDraw& draw) {
+ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc, std::uint64_t seed,
+                            int index, int arms, const ForceDraw& draw) {
   const int n_c = static_cast<int>(scene.candidate_nodes.size());
   if (arms < 1 || arms > n_c) throw PlannerError(fmt::format("bench: arms {}: expected 1..{}", arms, n_c));
   if (w_cc.rows() != 3 * n_c || w_cc.cols() != 3 * n_c) {
-    throw PlannerError(fmt::format("bench: W_cc is {}x{}, expected {}x{}", w_cc.rows(), w_cc.cols(), 3 * n_c, 3 * n_c));
+    throw PlannerError(
+        fmt::format("bench: W_cc is {}x{}, expected {}x{}", w_cc.rows(), w_cc.cols(), 3 * n_c, 3 * n_c));
   }
-  if (!(draw.min_displacement_fraction > 0.0) || draw.max_displacement_fraction < draw.min_displacement_fraction) {
-    throw PlannerError("bench: force draw: expected 0 < min_displacement_fraction <= max_displacement_fraction");
+  if (!(draw.min_displacement_fraction > 0.0) ||
+      draw.max_displacement_fraction < draw.min_displacement_fraction) {
+    throw PlannerError(
+        "bench: force draw: expected 0 < min_displacement_fraction <= max_displacement_fraction");
   }
   // Trial `index` has its own generator: the draws depend on (seed, index)
   // only, not on the source or on the trials before it.
@@ -58,7 +64,8 @@ ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc
   load.candidates.assign(pool.begin(), pool.begin() + arms);
   std::sort(load.candidates.begin(), load.candidates.end());
   std::normal_distribution<double> normal(0.0, 1.0);
-  std::uniform_real_distribution<double> fraction(draw.min_displacement_fraction, draw.max_displacement_fraction);
+  std::uniform_real_distribution<double> fraction(draw.min_displacement_fraction,
+                                                  draw.max_displacement_fraction);
   for (const int c : load.candidates) {
     Eigen::Vector3d n;
     do {
@@ -79,9 +86,11 @@ FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load, Tar
   material.model = fem::MaterialModel::kNeoHookean;
   std::vector<fem::NodalForce> forces;
   for (std::size_t i = 0; i < load.candidates.size(); ++i) {
-    forces.push_back({scene.candidate_nodes.at(static_cast<std::size_t>(load.candidates[i])), load.forces[i]});
+    forces.push_back(
+        {scene.candidate_nodes.at(static_cast<std::size_t>(load.candidates[i])), load.forces[i]});
   }
-  if (source == TargetSource::kFile) throw PlannerError("bench: a forced target needs source libfem or calculix");
+  if (source == TargetSource::kFile)
+    throw PlannerError("bench: a forced target needs source libfem or calculix");
   if (source == TargetSource::kLibfem) {
     SyntheticTarget t = make_synthetic_target(scene, forces, material, {}, options.forces.load_steps);
     t.target.source = fmt::format("bench target {} (libfem, neohookean)", index);
@@ -90,7 +99,8 @@ FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load, Tar
   fem::CalculixCase c;
   c.material = material;
   c.fixed_nodes = scene.fixed_nodes;
-  for (const fem::NodalForce& f : forces) c.nodal_forces[scene.mesh.node_tags[static_cast<std::size_t>(f.node)]] = f.force;
+  for (const fem::NodalForce& f : forces)
+    c.nodal_forces[scene.mesh.node_tags[static_cast<std::size_t>(f.node)]] = f.force;
   c.step.nonlinear = true;
   const std::string job = fmt::format("{}_t{}", scene.name, index);
   const fem::CalculixSolution s = fem::solve_with_calculix(options.calculix_dir / job, "job", scene.mesh, c);

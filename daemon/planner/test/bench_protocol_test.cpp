@@ -5,6 +5,8 @@
 // libfem make the same target from the same forces; the CSV files have the
 // documented format.
 
+#include "planner/bench_protocol.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -12,7 +14,6 @@
 #include <string>
 
 #include "libfem/calculix.hpp"
-#include "planner/bench_protocol.hpp"
 #include "planner/candidate_compliance.hpp"
 #include "selection_test_support.hpp"
 
@@ -77,8 +78,9 @@ TEST(BenchProtocol, DualArmOnSixCandidatesPlannerPairIsNearTheOracle) {
     EXPECT_EQ(t.planner_ranking.size(), 15u);
     ASSERT_EQ(t.forced.size(), 2u);
     EXPECT_LT(t.forced[0], t.forced[1]);
-    EXPECT_LE(t.planner_regret(), 1.05) << "trial " << t.index << ": planner " << tags_label(t.planner_entry().tags)
-                                        << ", oracle " << tags_label(t.oracle_entry().tags);
+    EXPECT_LE(t.planner_regret(), 1.05)
+        << "trial " << t.index << ": planner " << tags_label(t.planner_entry().tags) << ", oracle "
+        << tags_label(t.oracle_entry().tags);
     EXPECT_GE(t.distance_regret(), 1.0);
   }
 }

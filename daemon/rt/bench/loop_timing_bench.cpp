@@ -11,12 +11,12 @@
 // stack prefault, 1 ns timer slack, SCHED_OTHER; best_effort / enforce =
 // apply_realtime with that policy (SCHED_FIFO when permitted).
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 #include <sys/utsname.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
 #include <memory>
@@ -71,8 +71,8 @@ RateResult run_rate(const Options& o, double rate_hz) {
   rt::MonotonicClock clock;
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
   const auto ticks = static_cast<std::uint64_t>(std::llround(o.duration_s * rate_hz));
-  auto runner = std::make_unique<rt::LoopRunner>(clock, rt::LoopRunnerOptions{.period_ns = period_ns,
-                                                                             .max_ticks = ticks});
+  auto runner = std::make_unique<rt::LoopRunner>(
+      clock, rt::LoopRunnerOptions{.period_ns = period_ns, .max_ticks = ticks});
   const auto work_ns = static_cast<std::int64_t>(o.work_us * 1000.0);
   rt::FunctionTickHandler handler([&](const rt::TickInfo& t) {
     // Busy for work_ns from the wake-up: a stand-in for the control cycle.
@@ -85,7 +85,8 @@ RateResult run_rate(const Options& o, double rate_hz) {
   std::thread loop([&] {
     if (o.realtime != "off") {
       messages::RealtimeSettings s;
-      s.policy = o.realtime == "enforce" ? messages::RealtimePolicy::kEnforce : messages::RealtimePolicy::kBestEffort;
+      s.policy = o.realtime == "enforce" ? messages::RealtimePolicy::kEnforce
+                                         : messages::RealtimePolicy::kBestEffort;
       s.priority = o.priority;
       s.cpu = o.cpu;
       s.mlockall = !o.no_mlockall;
@@ -116,14 +117,20 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"loop_timing_bench: LoopRunner timing at fixed rates with a synthetic busy workload"};
   app.add_option("--rates", o.rates, "Loop rates [Hz]")->delimiter(',')->capture_default_str();
-  app.add_option("--duration", o.duration_s, "Seconds per rate")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--work-us", o.work_us, "Busy work per tick [us]")->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--duration", o.duration_s, "Seconds per rate")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app.add_option("--work-us", o.work_us, "Busy work per tick [us]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_option("--realtime", o.realtime,
                  "off: plain thread; no_fifo: best_effort with SCHED_FIFO refused; best_effort / enforce: "
                  "apply_realtime first")
       ->check(CLI::IsMember({"off", "no_fifo", "best_effort", "enforce"}))
       ->capture_default_str();
-  app.add_option("--priority", o.priority, "SCHED_FIFO priority")->check(CLI::Range(1, 99))->capture_default_str();
+  app.add_option("--priority", o.priority, "SCHED_FIFO priority")
+      ->check(CLI::Range(1, 99))
+      ->capture_default_str();
   app.add_option("--cpu", o.cpu, "CPU to pin the loop thread to (-1: not pinned)")->capture_default_str();
   app.add_flag("--no-mlockall", o.no_mlockall, "Do not mlockall");
   CLI11_PARSE(app, argc, argv);
@@ -143,7 +150,8 @@ int main(int argc, char** argv) {
     try {
       const RateResult r = run_rate(o, rate);
       const auto& s = r.summary;
-      fmt::print("{:>5.0f}Hz {:>5.0f}us {:>8} | {:>26} | {:>26} | {:>8} {:>6} {:>7}\n", rate, 1e6 / rate, s.ticks,
+      fmt::print("{:>5.0f}Hz {:>5.0f}us {:>8} | {:>26} | {:>26} | {:>8} {:>6} {:>7}\n", rate, 1e6 / rate,
+                 s.ticks,
                  fmt::format("{} / {} / {} / {}", us(s.execution.p50_ns), us(s.execution.p99_ns),
                              us(s.execution.p999_ns), us(s.execution.max_ns)),
                  fmt::format("{} / {} / {} / {}", us(s.lateness.p50_ns), us(s.lateness.p99_ns),

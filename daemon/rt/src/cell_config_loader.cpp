@@ -33,8 +33,8 @@ long long integer_in(const YamlReader& r, const YAML::Node& n, const std::string
 }
 
 /// A path relative to the cell file's directory (absolute paths stay), which must exist.
-std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::string& key, const fs::path& cell,
-                          std::string_view what) {
+std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::string& key,
+                          const fs::path& cell, std::string_view what) {
   const std::string given = r.text(n, key, what);
   fs::path p(given);
   if (p.is_relative()) p = cell.parent_path() / p;
@@ -59,7 +59,8 @@ std::vector<std::string> channel_list(const YamlReader& r, const YAML::Node& n, 
   if (n.IsScalar()) {
     out.push_back(r.text(n, key, what));
   } else if (n.IsSequence() && n.size() >= 1 && n.size() <= messages::kMaxArms) {
-    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(r.text(n[i], fmt::format("{}[{}]", key, i), "a channel name"));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(r.text(n[i], fmt::format("{}[{}]", key, i), "a channel name"));
   } else {
     r.fail(key, n, fmt::format("expected {}, got {}", what, YamlReader::describe(n)));
   }
@@ -67,10 +68,14 @@ std::vector<std::string> channel_list(const YamlReader& r, const YAML::Node& n, 
 }
 
 void parse_channels(const YamlReader& r, const YAML::Node& n, messages::ChannelNames& c) {
-  const auto e = r.entries(n, "channels", {"key_points", "cloud", "arm_state", "gripper_command", "shm_group"});
-  if (auto it = e.find("key_points"); it != e.end()) c.key_points = r.text(it->second, "channels.key_points", "a channel name");
-  if (auto it = e.find("cloud"); it != e.end()) c.cloud = r.text(it->second, "channels.cloud", "a channel name");
-  if (auto it = e.find("arm_state"); it != e.end()) c.arm_state = channel_list(r, it->second, "channels.arm_state");
+  const auto e =
+      r.entries(n, "channels", {"key_points", "cloud", "arm_state", "gripper_command", "shm_group"});
+  if (auto it = e.find("key_points"); it != e.end())
+    c.key_points = r.text(it->second, "channels.key_points", "a channel name");
+  if (auto it = e.find("cloud"); it != e.end())
+    c.cloud = r.text(it->second, "channels.cloud", "a channel name");
+  if (auto it = e.find("arm_state"); it != e.end())
+    c.arm_state = channel_list(r, it->second, "channels.arm_state");
   if (auto it = e.find("gripper_command"); it != e.end()) {
     c.gripper_command = channel_list(r, it->second, "channels.gripper_command");
   }
@@ -85,12 +90,13 @@ void parse_channels(const YamlReader& r, const YAML::Node& n, messages::ChannelN
 }
 
 void parse_safety(const YamlReader& r, const YAML::Node& n, messages::SafetyLimits& s) {
-  const auto e = r.entries(n, "safety",
-                           {"max_gripper_speed_m_s", "max_step_m", "max_displacement_m", "workspace_min_m",
-                            "workspace_max_m", "max_grasp_force_n", "observation_timeout_s",
-                            "arm_state_timeout_s", "max_consecutive_overruns"});
+  const auto e = r.entries(
+      n, "safety",
+      {"max_gripper_speed_m_s", "max_step_m", "max_displacement_m", "workspace_min_m", "workspace_max_m",
+       "max_grasp_force_n", "observation_timeout_s", "arm_state_timeout_s", "max_consecutive_overruns"});
   const auto pos = [&](const char* key, double& out, std::string_view unit) {
-    if (auto it = e.find(key); it != e.end()) out = positive(r, it->second, fmt::format("safety.{}", key), unit);
+    if (auto it = e.find(key); it != e.end())
+      out = positive(r, it->second, fmt::format("safety.{}", key), unit);
   };
   pos("max_gripper_speed_m_s", s.max_gripper_speed_m_s, "m/s");
   if (auto it = e.find("max_step_m"); it != e.end()) {
@@ -101,14 +107,16 @@ void parse_safety(const YamlReader& r, const YAML::Node& n, messages::SafetyLimi
     }
   }
   pos("max_displacement_m", s.max_displacement_m, "m");
-  if (auto it = e.find("workspace_min_m"); it != e.end()) read_vec3(r, it->second, "safety.workspace_min_m", s.workspace_min_m);
-  if (auto it = e.find("workspace_max_m"); it != e.end()) read_vec3(r, it->second, "safety.workspace_max_m", s.workspace_max_m);
+  if (auto it = e.find("workspace_min_m"); it != e.end())
+    read_vec3(r, it->second, "safety.workspace_min_m", s.workspace_min_m);
+  if (auto it = e.find("workspace_max_m"); it != e.end())
+    read_vec3(r, it->second, "safety.workspace_max_m", s.workspace_max_m);
   for (int i = 0; i < 3; ++i) {
     if (!(s.workspace_min_m[i] < s.workspace_max_m[i])) {
       const YAML::Node at = e.contains("workspace_max_m") ? e.at("workspace_max_m") : n;
       r.fail("safety.workspace_max_m", at,
-             fmt::format("expected workspace_max_m > workspace_min_m on every axis, axis {}: {} <= {}", "xyz"[i],
-                         s.workspace_max_m[i], s.workspace_min_m[i]));
+             fmt::format("expected workspace_max_m > workspace_min_m on every axis, axis {}: {} <= {}",
+                         "xyz"[i], s.workspace_max_m[i], s.workspace_min_m[i]));
     }
   }
   pos("max_grasp_force_n", s.max_grasp_force_n, "N");
@@ -127,7 +135,8 @@ void parse_control(const YamlReader& r, const YAML::Node& n, messages::ControlSe
   if (auto it = e.find("convergence_tolerance_m"); it != e.end()) {
     c.convergence_tolerance_m = positive(r, it->second, "control.convergence_tolerance_m", "m");
   }
-  if (auto it = e.find("stall_window_s"); it != e.end()) c.stall_window_s = positive(r, it->second, "control.stall_window_s", "s");
+  if (auto it = e.find("stall_window_s"); it != e.end())
+    c.stall_window_s = positive(r, it->second, "control.stall_window_s", "s");
   if (auto it = e.find("stall_min_decrease"); it != e.end()) {
     c.stall_min_decrease = r.number(it->second, "control.stall_min_decrease");
     if (!(c.stall_min_decrease >= 0.0 && c.stall_min_decrease < 1.0)) {
@@ -143,13 +152,15 @@ void parse_control(const YamlReader& r, const YAML::Node& n, messages::ControlSe
     c.default_method = r.text(it->second, "control.default_method", kMethods);
     if (c.default_method != "auto" && c.default_method != "exact" && c.default_method != "sparse" &&
         c.default_method != "paper" && c.default_method != "distance") {
-      r.fail("control.default_method", it->second, fmt::format("expected {}, got '{}'", kMethods, c.default_method));
+      r.fail("control.default_method", it->second,
+             fmt::format("expected {}, got '{}'", kMethods, c.default_method));
     }
   }
 }
 
 void parse_realtime(const YamlReader& r, const YAML::Node& n, messages::RealtimeSettings& rt) {
-  const auto e = r.entries(n, "realtime", {"policy", "priority", "cpu", "mlockall", "factorization_priority"});
+  const auto e =
+      r.entries(n, "realtime", {"policy", "priority", "cpu", "mlockall", "factorization_priority"});
   if (auto it = e.find("policy"); it != e.end()) {
     const std::string p = r.text(it->second, "realtime.policy", "enforce or best_effort");
     if (p == "enforce") {
@@ -174,8 +185,8 @@ void parse_realtime(const YamlReader& r, const YAML::Node& n, messages::Realtime
   if (rt.factorization_priority >= rt.priority) {
     const YAML::Node at = e.contains("factorization_priority") ? e.at("factorization_priority") : n;
     r.fail("realtime.factorization_priority", at,
-           fmt::format("expected a priority below the loop's (realtime.priority = {}) or 0, got {}", rt.priority,
-                       rt.factorization_priority));
+           fmt::format("expected a priority below the loop's (realtime.priority = {}) or 0, got {}",
+                       rt.priority, rt.factorization_priority));
   }
 }
 
@@ -193,7 +204,8 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, m
     for (char ch : d.topic_prefix) {
       const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
                       ch == '_' || ch == '/';
-      if (!ok) r.fail("dds.topic_prefix", it->second, fmt::format("expected {}, got '{}'", kWhat, d.topic_prefix));
+      if (!ok)
+        r.fail("dds.topic_prefix", it->second, fmt::format("expected {}, got '{}'", kWhat, d.topic_prefix));
     }
   }
   if (auto it = e.find("stats_period_s"); it != e.end()) {
@@ -210,20 +222,22 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
     r.fail("(yaml)", fmt::format("not valid YAML: {} (line {})", e.msg, e.mark.line + 1));
   }
   if (!root.IsDefined() || root.IsNull()) r.fail("(top level)", "empty file (expected at least 'scene:')");
-  const auto e = r.entries(root, "",
-                           {"name", "description", "scene", "loop_rate_hz", "channels", "safety", "control",
-                            "realtime", "dds"});
+  const auto e = r.entries(
+      root, "",
+      {"name", "description", "scene", "loop_rate_hz", "channels", "safety", "control", "realtime", "dds"});
   CellConfig c;
   c.source_file = path.string();
   c.name = path.stem().string();
   if (auto it = e.find("name"); it != e.end()) c.name = r.text(it->second, "name", "a cell name");
-  if (auto it = e.find("description"); it != e.end()) c.description = r.text_or_empty(it->second, "description", "text");
+  if (auto it = e.find("description"); it != e.end())
+    c.description = r.text_or_empty(it->second, "description", "text");
   if (!e.contains("scene")) r.fail("scene", root, "missing (expected the scene YAML, relative to this file)");
   c.scene_file = existing_path(r, e.at("scene"), "scene", path, "scene file");
   if (auto it = e.find("loop_rate_hz"); it != e.end()) {
     c.loop_rate_hz = r.number(it->second, "loop_rate_hz");
     if (!(c.loop_rate_hz > 0.0 && c.loop_rate_hz <= 10000.0)) {
-      r.fail("loop_rate_hz", it->second, fmt::format("expected a rate in (0, 10000] Hz, got {}", c.loop_rate_hz));
+      r.fail("loop_rate_hz", it->second,
+             fmt::format("expected a rate in (0, 10000] Hz, got {}", c.loop_rate_hz));
     }
   }
   if (auto it = e.find("channels"); it != e.end()) parse_channels(r, it->second, c.channels);
@@ -250,6 +264,8 @@ CellConfig load_cell_config(const fs::path& path) {
   return parse(text.str(), path);
 }
 
-CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) { return parse(yaml_text, path); }
+CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) {
+  return parse(yaml_text, path);
+}
 
 }  // namespace softgrasp::rt

@@ -100,9 +100,9 @@ bool RealtimeReport::all_applied() const {
 }
 
 std::string RealtimeReport::summary() const {
-  return fmt::format("{}; {}; {}; {}; {}", describe(scheduler, "SCHED_FIFO"), describe(affinity, "cpu affinity"),
-                     describe(memory_lock, "mlockall"), describe(stack, "stack prefault"),
-                     describe(timer_slack, "timer slack"));
+  return fmt::format("{}; {}; {}; {}; {}", describe(scheduler, "SCHED_FIFO"),
+                     describe(affinity, "cpu affinity"), describe(memory_lock, "mlockall"),
+                     describe(stack, "stack prefault"), describe(timer_slack, "timer slack"));
 }
 
 RealtimeReport apply_realtime(const messages::RealtimeSettings& settings, RealtimeSystem& system) {
@@ -117,8 +117,8 @@ RealtimeReport apply_realtime(const messages::RealtimeSettings& settings, Realti
     settle(report.affinity, system.set_affinity(settings.cpu), fmt::format("cpu affinity {}", settings.cpu),
            settings.policy);
   }
-  settle(report.timer_slack, system.set_timer_slack(kTimerSlackNs), fmt::format("timer slack {} ns", kTimerSlackNs),
-         settings.policy);
+  settle(report.timer_slack, system.set_timer_slack(kTimerSlackNs),
+         fmt::format("timer slack {} ns", kTimerSlackNs), settings.policy);
   settle(report.scheduler, system.set_fifo_scheduler(settings.priority),
          fmt::format("SCHED_FIFO priority {}", settings.priority), settings.policy);
   spdlog::info("realtime: {}", report.summary());
@@ -135,8 +135,8 @@ StepResult apply_worker_priority(int priority, messages::RealtimePolicy policy, 
   if (priority <= 0) {
     settle(step, system.set_other_scheduler(), "SCHED_OTHER (worker)", policy);
   } else {
-    settle(step, system.set_fifo_scheduler(priority), fmt::format("SCHED_FIFO priority {} (worker)", priority),
-           policy);
+    settle(step, system.set_fifo_scheduler(priority),
+           fmt::format("SCHED_FIFO priority {} (worker)", priority), policy);
   }
   return step;
 }

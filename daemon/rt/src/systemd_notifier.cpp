@@ -40,7 +40,9 @@ bool SystemdNotifier::notify(std::string_view state) {
 }
 
 bool SystemdNotifier::ready() { return notify("READY=1"); }
-bool SystemdNotifier::status(std::string_view text) { return notify(std::string("STATUS=") + std::string(text)); }
+bool SystemdNotifier::status(std::string_view text) {
+  return notify(std::string("STATUS=") + std::string(text));
+}
 bool SystemdNotifier::watchdog() { return notify("WATCHDOG=1"); }
 bool SystemdNotifier::stopping() { return notify("STOPPING=1"); }
 

@@ -125,11 +125,13 @@ bool YamlReader::boolean(const YAML::Node& n, const std::string& key) const {
 }
 
 std::string YamlReader::text(const YAML::Node& n, const std::string& key, std::string_view what) const {
-  if (!n.IsScalar() || n.Scalar().empty()) fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
+  if (!n.IsScalar() || n.Scalar().empty())
+    fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
   return n.Scalar();
 }
 
-std::string YamlReader::text_or_empty(const YAML::Node& n, const std::string& key, std::string_view what) const {
+std::string YamlReader::text_or_empty(const YAML::Node& n, const std::string& key,
+                                      std::string_view what) const {
   if (n.IsNull()) return {};
   if (!n.IsScalar()) fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
   return n.Scalar();

@@ -138,8 +138,8 @@ TEST_F(CellConfigTest, ASingleChannelNameIsAOneArmList) {
 struct BadCase {
   const char* name;
   std::string yaml;
-  const char* key;       ///< the key path the message must name
-  const char* expected;  ///< a fragment of "what was expected"
+  const char* key;          ///< the key path the message must name
+  const char* expected;     ///< a fragment of "what was expected"
   bool standalone = false;  ///< the whole file (else appended to a valid `scene:` line)
 };
 
@@ -156,14 +156,16 @@ TEST_P(BadCellConfig, NamesFileKeyAndExpectation) {
 INSTANTIATE_TEST_SUITE_P(
     EachField, BadCellConfig,
     ::testing::Values(
-        BadCase{"policy", "realtime: {policy: fast}\n", "realtime.policy", "expected enforce or best_effort, got 'fast'"},
+        BadCase{"policy", "realtime: {policy: fast}\n", "realtime.policy",
+                "expected enforce or best_effort, got 'fast'"},
         BadCase{"priority_high", "realtime: {priority: 120}\n", "realtime.priority", "an integer in [1, 99]"},
         BadCase{"priority_text", "realtime: {priority: high}\n", "realtime.priority", "got 'high'"},
         BadCase{"cpu", "realtime: {cpu: -2}\n", "realtime.cpu", "an integer in [-1, 1023]"},
         BadCase{"mlockall", "realtime: {mlockall: maybe}\n", "realtime.mlockall", "expected true or false"},
         BadCase{"factorization_above_loop", "realtime: {priority: 50, factorization_priority: 60}\n",
                 "realtime.factorization_priority", "below the loop's"},
-        BadCase{"realtime_unknown", "realtime: {polcy: enforce}\n", "realtime.polcy", "did you mean 'policy'"},
+        BadCase{"realtime_unknown", "realtime: {polcy: enforce}\n", "realtime.polcy",
+                "did you mean 'policy'"},
         BadCase{"top_unknown", "loop_rate: 500\n", "loop_rate", "unknown key"},
         BadCase{"duplicate", "loop_rate_hz: 500\nloop_rate_hz: 400\n", "loop_rate_hz", "duplicate key"},
         BadCase{"rate_zero", "loop_rate_hz: 0\n", "loop_rate_hz", "expected a rate in (0, 10000] Hz"},
@@ -172,30 +174,36 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"scene_not_found", "scene: nowhere.yaml\n", "scene", "not found", true},
         BadCase{"scene_list", "scene: [a, b]\n", "scene", "expected scene file", true},
         BadCase{"channels_not_map", "channels: 3\n", "channels", "expected a mapping"},
-        BadCase{"channels_empty_name", "channels: {key_points: ''}\n", "channels.key_points", "a channel name"},
+        BadCase{"channels_empty_name", "channels: {key_points: ''}\n", "channels.key_points",
+                "a channel name"},
         BadCase{"channels_too_many", "channels: {arm_state: [a, b, c], gripper_command: [x, y, z]}\n",
                 "channels.arm_state", "1 to 2 channel names"},
         BadCase{"channels_mismatch", "channels: {arm_state: [a, b]}\n", "channels.gripper_command",
                 "one gripper command channel per arm state channel"},
-        BadCase{"speed", "safety: {max_gripper_speed_m_s: -1}\n", "safety.max_gripper_speed_m_s", "> 0 (m/s)"},
+        BadCase{"speed", "safety: {max_gripper_speed_m_s: -1}\n", "safety.max_gripper_speed_m_s",
+                "> 0 (m/s)"},
         BadCase{"step", "safety: {max_step_m: -0.1}\n", "safety.max_step_m", ">= 0"},
         BadCase{"displacement", "safety: {max_displacement_m: 0}\n", "safety.max_displacement_m", "> 0 (m)"},
-        BadCase{"workspace_len", "safety: {workspace_min_m: [0, 0]}\n", "safety.workspace_min_m", "3 numbers"},
+        BadCase{"workspace_len", "safety: {workspace_min_m: [0, 0]}\n", "safety.workspace_min_m",
+                "3 numbers"},
         BadCase{"workspace_item", "safety: {workspace_max_m: [1, x, 1]}\n", "safety.workspace_max_m[1]",
                 "finite number"},
         BadCase{"workspace_order", "safety: {workspace_min_m: [0, 0, 0], workspace_max_m: [1, 1, 0]}\n",
                 "safety.workspace_max_m", "axis z"},
         BadCase{"force", "safety: {max_grasp_force_n: 0}\n", "safety.max_grasp_force_n", "> 0 (N)"},
-        BadCase{"obs_timeout", "safety: {observation_timeout_s: -1}\n", "safety.observation_timeout_s", "> 0 (s)"},
+        BadCase{"obs_timeout", "safety: {observation_timeout_s: -1}\n", "safety.observation_timeout_s",
+                "> 0 (s)"},
         BadCase{"arm_timeout", "safety: {arm_state_timeout_s: 0}\n", "safety.arm_state_timeout_s", "> 0 (s)"},
         BadCase{"overruns", "safety: {max_consecutive_overruns: 0}\n", "safety.max_consecutive_overruns",
                 "an integer in [1, 1000000]"},
         BadCase{"overruns_fraction", "safety: {max_consecutive_overruns: 2.5}\n",
                 "safety.max_consecutive_overruns", "got '2.5'"},
         BadCase{"safety_unknown", "safety: {max_speed: 1}\n", "safety.max_speed", "unknown key"},
-        BadCase{"tolerance", "control: {convergence_tolerance_m: 0}\n", "control.convergence_tolerance_m", "> 0"},
+        BadCase{"tolerance", "control: {convergence_tolerance_m: 0}\n", "control.convergence_tolerance_m",
+                "> 0"},
         BadCase{"stall_window", "control: {stall_window_s: -2}\n", "control.stall_window_s", "> 0 (s)"},
-        BadCase{"stall_decrease", "control: {stall_min_decrease: 1.5}\n", "control.stall_min_decrease", "[0, 1)"},
+        BadCase{"stall_decrease", "control: {stall_min_decrease: 1.5}\n", "control.stall_min_decrease",
+                "[0, 1)"},
         BadCase{"approach", "control: {approach_speed_m_s: 0}\n", "control.approach_speed_m_s", "> 0 (m/s)"},
         BadCase{"method", "control: {default_method: best}\n", "control.default_method",
                 "expected auto, exact, sparse, paper or distance, got 'best'"},

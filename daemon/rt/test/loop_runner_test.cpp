@@ -45,7 +45,8 @@ TEST(PeriodicSchedule, OverrunSkipsToTheNextReleaseKeepingPhase) {
 /// Works for `work[tick]` ns (0 past the end) on the fake clock, records what it saw.
 class ScriptedHandler final : public TickHandler {
  public:
-  ScriptedHandler(ManualClock& clock, std::vector<std::int64_t> work) : clock_(clock), work_(std::move(work)) {
+  ScriptedHandler(ManualClock& clock, std::vector<std::int64_t> work)
+      : clock_(clock), work_(std::move(work)) {
     seen_.reserve(1000);
   }
   TickAction on_tick(const TickInfo& tick) noexcept override {
@@ -63,7 +64,7 @@ class ScriptedHandler final : public TickHandler {
 
 TEST(LoopRunner, RecordsLatenessAndExecutionTime) {
   ManualClock clock(kStart);
-  clock.set_wake_delay(7'000);  // every wake-up 7 µs late
+  clock.set_wake_delay(7'000);                                             // every wake-up 7 µs late
   ScriptedHandler handler(clock, std::vector<std::int64_t>(10, 250'000));  // 250 µs of work
   auto runner = std::make_unique<LoopRunner>(clock, LoopRunnerOptions{.period_ns = kPeriod, .max_ticks = 10});
   runner->run(handler);
@@ -73,7 +74,8 @@ TEST(LoopRunner, RecordsLatenessAndExecutionTime) {
     const TickInfo& t = handler.seen()[i];
     EXPECT_EQ(t.tick, i);
     EXPECT_EQ(t.period_index, i);
-    EXPECT_EQ(t.deadline_ns, kStart + static_cast<std::int64_t>(i + 1) * kPeriod);  // first release one period in
+    EXPECT_EQ(t.deadline_ns,
+              kStart + static_cast<std::int64_t>(i + 1) * kPeriod);  // first release one period in
     EXPECT_EQ(t.lateness_ns, 7'000);
     EXPECT_EQ(t.now_ns, t.deadline_ns + 7'000);
   }
@@ -147,7 +149,8 @@ TEST(LoopRunner, LateWakeUpPastTheNextReleaseIsAnOverrun) {
 
 TEST(LoopRunner, HandlerCanStopTheLoop) {
   ManualClock clock(kStart);
-  FunctionTickHandler handler([](const TickInfo& t) { return t.tick == 4 ? TickAction::kStop : TickAction::kContinue; });
+  FunctionTickHandler handler(
+      [](const TickInfo& t) { return t.tick == 4 ? TickAction::kStop : TickAction::kContinue; });
   auto runner = std::make_unique<LoopRunner>(clock, LoopRunnerOptions{.period_ns = kPeriod});
   runner->run(handler);
   EXPECT_EQ(runner->progress().ticks, 5u);
@@ -204,7 +207,8 @@ TEST(LoopRunner, TicksDoNotAllocate) {
     clock.advance(t.tick % 7 == 0 ? 1'500'000 : 100'000);  // some overruns too
     return TickAction::kContinue;
   });
-  auto runner = std::make_unique<LoopRunner>(clock, LoopRunnerOptions{.period_ns = kPeriod, .max_ticks = 10'000});
+  auto runner =
+      std::make_unique<LoopRunner>(clock, LoopRunnerOptions{.period_ns = kPeriod, .max_ticks = 10'000});
   softgrasp_test::AllocationCounter counter;
   runner->run(handler);
   EXPECT_EQ(counter.allocations(), 0u);

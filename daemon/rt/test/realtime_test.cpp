@@ -14,9 +14,9 @@
 namespace softgrasp::rt {
 namespace {
 
-using ::testing::HasSubstr;
 using messages::RealtimePolicy;
 using messages::RealtimeSettings;
+using ::testing::HasSubstr;
 
 /// Records the calls; each returns the errno configured for it.
 class FakeSystem final : public RealtimeSystem {

@@ -7,7 +7,8 @@
 namespace softgrasp::rt {
 namespace {
 
-LoopProgress at(std::uint64_t ticks, std::uint32_t consecutive = 0, std::uint64_t episodes = 0, bool running = true) {
+LoopProgress at(std::uint64_t ticks, std::uint32_t consecutive = 0, std::uint64_t episodes = 0,
+                bool running = true) {
   LoopProgress p;
   p.ticks = ticks;
   p.consecutive_overruns = consecutive;

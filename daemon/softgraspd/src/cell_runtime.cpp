@@ -31,10 +31,10 @@ CellRuntime::CellRuntime(const messages::CellConfig& config, const fem::Scene& s
   const messages::ChannelNames& names = config.channels;
   if (names.arm_state.empty() || names.arm_state.size() != names.gripper_command.size() ||
       names.arm_state.size() > messages::kMaxArms) {
-    throw loop::LoopConfigError(fmt::format("{}: channels: expected 1..{} arms with one arm_state and one "
-                                            "gripper_command channel each, got {} and {}",
-                                            config.source_file, messages::kMaxArms, names.arm_state.size(),
-                                            names.gripper_command.size()));
+    throw loop::LoopConfigError(fmt::format(
+        "{}: channels: expected 1..{} arms with one arm_state and one "
+        "gripper_command channel each, got {} and {}",
+        config.source_file, messages::kMaxArms, names.arm_state.size(), names.gripper_command.size()));
   }
   // shm: readers tolerate absent producers (they report kAbsent until one
   // appears); the daemon is the producer of the command rings.
@@ -107,12 +107,14 @@ void CellRuntime::shutdown() {
       hold.sequence += 1;
       hold.mode = ipc::CommandMode::kHold;
       hold.gripper = ipc::GripperAction::kKeep;
-      if (!gripper_commands_[a]->push(hold)) spdlog::error("final hold for arm {} not delivered (ring full)", a);
+      if (!gripper_commands_[a]->push(hold))
+        spdlog::error("final hold for arm {} not delivered (ring full)", a);
     }
-    if (!channels_->tissue_state.try_push(out_.state, out_.state.time_ns)) spdlog::warn("final state dropped");
+    if (!channels_->tissue_state.try_push(out_.state, out_.state.time_ns))
+      spdlog::warn("final state dropped");
     channels_->wakeup.notify();
-    spdlog::info("final state: mode {}, step {}, e_f {:.3g} m; hold commanded", loop::to_string(out_.state.mode),
-                 out_.state.step, out_.state.feature_error_m);
+    spdlog::info("final state: mode {}, step {}, e_f {:.3g} m; hold commanded",
+                 loop::to_string(out_.state.mode), out_.state.step, out_.state.feature_error_m);
   }
   if (planner_) planner_->stop();
   if (started_) bridge_->stop();
@@ -192,8 +194,8 @@ void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window
   const messages::Mode mode = active_->cycle->mode();
   loop::set_text(h.component, "softgraspd");
   h.state = mode == messages::Mode::kFault ? HealthState::kError
-            : window_overruns > 0         ? HealthState::kWarning
-                                          : HealthState::kOk;
+            : window_overruns > 0          ? HealthState::kWarning
+                                           : HealthState::kOk;
   h.fault_codes = static_cast<std::uint32_t>(out_.flags);
   loop::set_text(h.text, "mode %s, %llu overrun(s) in the last %.1f s", loop::to_string(mode),
                  static_cast<unsigned long long>(window_overruns), config_.dds.stats_period_s);
@@ -201,9 +203,12 @@ void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window
   // The camera and the arms, as the loop sees their channels.
   const auto device_state = [](loop::InputStatus s) {
     switch (s) {
-      case loop::InputStatus::kFresh: return HealthState::kOk;
-      case loop::InputStatus::kStale: return HealthState::kStale;
-      case loop::InputStatus::kAbsent: return HealthState::kError;
+      case loop::InputStatus::kFresh:
+        return HealthState::kOk;
+      case loop::InputStatus::kStale:
+        return HealthState::kStale;
+      case loop::InputStatus::kAbsent:
+        return HealthState::kError;
     }
     return HealthState::kError;
   };

@@ -53,8 +53,8 @@ class LoopThreadGuard {
 std::string us(std::int64_t ns) { return fmt::format("{:.1f}", static_cast<double>(ns) / 1000.0); }
 
 void log_statistics(const rt::TimingSummary& s, double rate_hz) {
-  spdlog::info("loop statistics at {} Hz: {} ticks, {} overruns ({} periods skipped, at most {} in a row)", rate_hz,
-               s.ticks, s.overruns, s.missed_periods, s.max_consecutive_overruns);
+  spdlog::info("loop statistics at {} Hz: {} ticks, {} overruns ({} periods skipped, at most {} in a row)",
+               rate_hz, s.ticks, s.overruns, s.missed_periods, s.max_consecutive_overruns);
   spdlog::info("  wake-up lateness [us]: p50 {} p99 {} p99.9 {} max {}", us(s.lateness.p50_ns),
                us(s.lateness.p99_ns), us(s.lateness.p999_ns), us(s.lateness.max_ns));
   spdlog::info("  execution time   [us]: p50 {} p99 {} p99.9 {} max {}", us(s.execution.p50_ns),
@@ -85,10 +85,12 @@ int Daemon::run(rt::ShutdownSignals& signals) {
   loop_options.period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
   loop_options.persistent_overrun_threshold = config_.safety.max_consecutive_overruns;
   if (options_.duration_s) {
-    loop_options.max_ticks = std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(*options_.duration_s * rate)));
+    loop_options.max_ticks =
+        std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(*options_.duration_s * rate)));
   }
   rt::MonotonicClock clock;
-  auto runner = std::make_unique<rt::LoopRunner>(clock, loop_options);  // ~140 KB of statistics: heap, not stack
+  auto runner =
+      std::make_unique<rt::LoopRunner>(clock, loop_options);  // ~140 KB of statistics: heap, not stack
 
   // The loop thread: realtime setup first (scheduling and affinity are per
   // thread), reported back through the promise, then the loop.
@@ -127,13 +129,15 @@ int Daemon::run(rt::ShutdownSignals& signals) {
   }
   rt::SystemdNotifier notifier;
   const auto status_of = [&](const rt::LoopProgress& p) {
-    return hooks_.status_text ? hooks_.status_text(p)
-                              : fmt::format("running at {} Hz: {} ticks, {} overruns", rate, p.ticks, p.overruns);
+    return hooks_.status_text
+               ? hooks_.status_text(p)
+               : fmt::format("running at {} Hz: {} ticks, {} overruns", rate, p.ticks, p.overruns);
   };
   notifier.ready();
   notifier.status(status_of(runner->progress()));
-  spdlog::info("softgraspd ready: loop at {} Hz{}", rate,
-               options_.duration_s ? fmt::format(", stopping after {} s", *options_.duration_s) : std::string());
+  spdlog::info(
+      "softgraspd ready: loop at {} Hz{}", rate,
+      options_.duration_s ? fmt::format(", stopping after {} s", *options_.duration_s) : std::string());
   if (hooks_.on_ready) hooks_.on_ready();
 
   // Supervise: signals, watchdog, status. The gate is consulted once per pet

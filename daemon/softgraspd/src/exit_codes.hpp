@@ -4,7 +4,7 @@
 
 namespace softgrasp::daemon {
 
-inline constexpr int kExitOk = 0;              ///< normal stop (SIGTERM/SIGINT, --duration), or --check-config passed
+inline constexpr int kExitOk = 0;  ///< normal stop (SIGTERM/SIGINT, --duration), or --check-config passed
 inline constexpr int kExitRuntimeError = 1;    ///< unexpected failure while running
 inline constexpr int kExitBadConfig = 2;       ///< cell config or scene invalid; nothing was started
 inline constexpr int kExitRealtimeFailed = 3;  ///< realtime.policy: enforce and a realtime setting failed

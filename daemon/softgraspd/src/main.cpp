@@ -2,23 +2,23 @@
 //   softgraspd --config cell.yaml [--check-config] [--duration S] [--log-level L]
 // The only translation unit that includes CLI11. docs/daemon.md.
 
-#include <CLI/CLI.hpp>
+#include <fmt/format.h>
 #include <signal.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <cerrno>
-#include <fmt/format.h>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "cell_runtime.hpp"
 #include "daemon.hpp"
 #include "dds/errors.hpp"
-#include "ipc/errors.hpp"
-#include "loop/control_cycle.hpp"
 #include "exit_codes.hpp"
+#include "ipc/errors.hpp"
 #include "libfem/errors.hpp"
+#include "loop/control_cycle.hpp"
 #include "rt/config_error.hpp"
 #include "rt/shutdown_signals.hpp"
 
@@ -61,7 +61,8 @@ int main(int argc, char** argv) {
   double duration_s = 0.0;
   CLI::App app{"softgraspd: fixed-rate soft-tissue manipulation control daemon (docs/daemon.md)"};
   app.add_option("--config", options.config_path, "Cell config YAML (config/cells/*.yaml)")->required();
-  app.add_flag("--check-config", check_only, "Validate the cell config and its scene, then exit (0 ok, 2 invalid)");
+  app.add_flag("--check-config", check_only,
+               "Validate the cell config and its scene, then exit (0 ok, 2 invalid)");
   app.add_option("--duration", duration_s, "Stop by itself after S seconds (tests, benchmarks)")
       ->check(CLI::PositiveNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error or off")

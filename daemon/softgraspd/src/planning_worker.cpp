@@ -27,7 +27,8 @@ void set_text(messages::BoundedText& out, std::string_view text) noexcept {
 }
 
 std::int64_t now_ns() noexcept {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -40,8 +41,8 @@ std::string text_of(const messages::BoundedText& t) {
 }  // namespace
 
 std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
-                                         const loop::CycleConfig& config, const messages::RealtimeSettings& realtime,
-                                         std::uint64_t serial) {
+                                         const loop::CycleConfig& config,
+                                         const messages::RealtimeSettings& realtime, std::uint64_t serial) {
   auto bundle = std::make_unique<CycleBundle>();
   bundle->serial = serial;
   bundle->cycle = std::make_unique<loop::ControlCycle>(scene, setup, config);
@@ -57,7 +58,8 @@ std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::Cy
       }
       (void)policy;
     };
-    bundle->updater = std::make_unique<loop::ComplianceUpdater>(bundle->cycle->compliance_link(), std::move(options));
+    bundle->updater =
+        std::make_unique<loop::ComplianceUpdater>(bundle->cycle->compliance_link(), std::move(options));
     bundle->updater->start();
   }
   return bundle;
@@ -77,8 +79,8 @@ PlanningWorker::~PlanningWorker() { stop(); }
 
 std::vector<fem::Index> PlanningWorker::placeholder_grasps_(int arms) const {
   if (static_cast<int>(scene_.candidate_nodes.size()) < arms) {
-    throw loop::LoopConfigError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms", scene_.name,
-                                            scene_.candidate_nodes.size(), arms));
+    throw loop::LoopConfigError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms",
+                                            scene_.name, scene_.candidate_nodes.size(), arms));
   }
   return {scene_.candidate_nodes.begin(), scene_.candidate_nodes.begin() + arms};
 }
@@ -148,8 +150,9 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     reply_(id, false, fmt::format("goal rejected: {}", why));
   };
   if (goal.key_point_count == 0) {
-    return reject(goal.cloud_count > 0 ? "point-cloud goals are not handled by softgraspd yet (send key points)"
-                                       : "no key points");
+    return reject(goal.cloud_count > 0
+                      ? "point-cloud goals are not handled by softgraspd yet (send key points)"
+                      : "no key points");
   }
   if (goal.key_point_count > messages::kMaxFeatures) return reject("too many key points");
   if (goal.arm_count < 1 || static_cast<int>(goal.arm_count) != num_arms_) {
@@ -234,9 +237,11 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
   set_text(m.method, planner::to_string(plan.method));
   m.arm_count = static_cast<std::uint32_t>(plan.arms);
   for (int a = 0; a < plan.arms && a < static_cast<int>(messages::kMaxArms); ++a) {
-    m.chosen_nodes[static_cast<std::size_t>(a)] = static_cast<std::uint32_t>(plan.chosen.tags[static_cast<std::size_t>(a)]);
+    m.chosen_nodes[static_cast<std::size_t>(a)] =
+        static_cast<std::uint32_t>(plan.chosen.tags[static_cast<std::size_t>(a)]);
   }
-  m.ranking_count = static_cast<std::uint32_t>(std::min<std::size_t>(plan.ranking.size(), messages::kMaxRanking));
+  m.ranking_count =
+      static_cast<std::uint32_t>(std::min<std::size_t>(plan.ranking.size(), messages::kMaxRanking));
   for (std::uint32_t r = 0; r < m.ranking_count; ++r) {
     const planner::RankedGrasp& g = plan.ranking[r];
     for (std::size_t a = 0; a < g.tags.size() && a < messages::kMaxArms; ++a) {
@@ -260,7 +265,8 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
   m.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   bundle->goal = std::make_unique<messages::Goal>(*goal_->in_feature_order);
   bundle->plan = std::make_unique<messages::GraspPlan>(m);
-  if (!channels_.plans.try_push(m, m.time_ns)) spdlog::warn("plan {}: DDS queue full, not published", request_id);
+  if (!channels_.plans.try_push(m, m.time_ns))
+    spdlog::warn("plan {}: DDS queue full, not published", request_id);
   channels_.wakeup.notify();
   spdlog::info("plan {}: method {}, grasp node(s) {}, predicted e_f {:.4g} m^2, {:.1f} ms", request_id,
                planner::to_string(plan.method), fmt::join(plan.chosen.tags, ","), plan.chosen.predicted_error,

@@ -33,8 +33,9 @@ namespace softgrasp::daemon {
 
 class PlanningWorker {
  public:
-  PlanningWorker(const messages::CellConfig& config, const fem::Scene& scene, const loop::CycleConfig& cycle_config,
-                 CycleExchange& exchange, dds::BridgeChannels& channels);
+  PlanningWorker(const messages::CellConfig& config, const fem::Scene& scene,
+                 const loop::CycleConfig& cycle_config, CycleExchange& exchange,
+                 dds::BridgeChannels& channels);
   ~PlanningWorker();
   PlanningWorker(const PlanningWorker&) = delete;
   PlanningWorker& operator=(const PlanningWorker&) = delete;

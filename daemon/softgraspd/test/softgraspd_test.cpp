@@ -2,7 +2,6 @@
 // and STATUS= on a fake NOTIFY_SOCKET, SIGTERM → exit 0, --duration stops.
 // Bounds here are generous timeouts that only catch hangs.
 
-#include <cctype>
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -14,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -75,7 +75,8 @@ class Daemon {
     argv.push_back(nullptr);
     std::vector<std::string> env_store;
     for (char** e = environ; *e != nullptr; ++e) {
-      if (std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0 && std::strncmp(*e, "WATCHDOG_", 9) != 0) env_store.emplace_back(*e);
+      if (std::strncmp(*e, "NOTIFY_SOCKET=", 14) != 0 && std::strncmp(*e, "WATCHDOG_", 9) != 0)
+        env_store.emplace_back(*e);
     }
     if (!notify_socket.empty()) env_store.push_back("NOTIFY_SOCKET=" + notify_socket);
     std::vector<char*> envp;
@@ -147,7 +148,8 @@ class NotifySocket {
   NotifySocket& operator=(const NotifySocket&) = delete;
   [[nodiscard]] const fs::path& path() const { return path_; }
   /// Messages until one contains `what` (true) or `timeout` passes (false).
-  bool wait_for(const std::string& what, std::chrono::milliseconds timeout, std::vector<std::string>* seen = nullptr) {
+  bool wait_for(const std::string& what, std::chrono::milliseconds timeout,
+                std::vector<std::string>* seen = nullptr) {
     const auto end = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < end) {
       pollfd p{fd_, POLLIN, 0};
@@ -177,10 +179,13 @@ fs::path write_cell(const TempDir& dir, const std::string& extra, const std::str
     if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
   }
   unique += "_" + std::to_string(::getpid());
-  return dir.write(name, "name: " + unique + "\n"
-                         "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
-                         "realtime: {policy: best_effort, mlockall: false}\n"
-                         "dds: {topic_prefix: " + unique + "}\n" + extra);
+  return dir.write(name, "name: " + unique +
+                             "\n"
+                             "scene: " SOFTGRASP_SOURCE_DIR
+                             "/config/scenes/liver.yaml\n"
+                             "realtime: {policy: best_effort, mlockall: false}\n"
+                             "dds: {topic_prefix: " +
+                             unique + "}\n" + extra);
 }
 
 TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
@@ -194,19 +199,23 @@ TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
 
 TEST(SoftgraspdCheckConfig, BadKeyExitsTwoNamingFileAndKey) {
   TempDir dir;
-  const fs::path cell = dir.write("bad.yaml", "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+  const fs::path cell = dir.write("bad.yaml", "scene: " SOFTGRASP_SOURCE_DIR
+                                              "/config/scenes/liver.yaml\n"
                                               "realtime:\n  policy: fast\n");
   Daemon d(dir, {"--config", cell.string(), "--check-config"});
   EXPECT_EQ(d.wait(60s), 2);
-  EXPECT_THAT(d.err(), HasSubstr(cell.string() + ": realtime.policy: expected enforce or best_effort, got 'fast'"));
+  EXPECT_THAT(d.err(),
+              HasSubstr(cell.string() + ": realtime.policy: expected enforce or best_effort, got 'fast'"));
   EXPECT_EQ(d.out(), "");
 }
 
 TEST(SoftgraspdCheckConfig, BadSceneExitsTwoNamingTheScene) {
   TempDir dir;
-  const fs::path scene = dir.write("scene.yaml", "mesh: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.msh\n"
-                                                 "material: {model: rubber, young_modulus: 1e5, poisson_ratio: 0.3}\n"
-                                                 "fixed: {physical_group: fixed}\ncandidates: {auto: 5}\nfeatures: {auto: 10}\n");
+  const fs::path scene = dir.write(
+      "scene.yaml", "mesh: " SOFTGRASP_SOURCE_DIR
+                    "/config/scenes/liver.msh\n"
+                    "material: {model: rubber, young_modulus: 1e5, poisson_ratio: 0.3}\n"
+                    "fixed: {physical_group: fixed}\ncandidates: {auto: 5}\nfeatures: {auto: 10}\n");
   const fs::path cell = dir.write("cell.yaml", "scene: scene.yaml\n");
   Daemon d(dir, {"--config", cell.string(), "--check-config"});
   EXPECT_EQ(d.wait(60s), 2);
@@ -272,7 +281,8 @@ TEST(SoftgraspdRun, EnforceFailureExitsThreeBeforeReady) {
   // No machine has CPU 1000, so pinning fails whatever the privileges.
   TempDir dir;
   NotifySocket sock(dir.path() / "notify.sock");
-  const fs::path cell = dir.write("cell.yaml", "scene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\n"
+  const fs::path cell = dir.write("cell.yaml", "scene: " SOFTGRASP_SOURCE_DIR
+                                               "/config/scenes/liver.yaml\n"
                                                "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n");
   Daemon d(dir, {"--config", cell.string()}, sock.path().string());
   EXPECT_EQ(d.wait(60s), 3) << d.err();

@@ -16,7 +16,6 @@
 // solves; X is kept for (9).
 
 #include <Eigen/Core>
-
 #include <array>
 #include <span>
 #include <vector>
@@ -78,13 +77,13 @@ class Compliance {
   /// Eq. 9 with the X of the last compute(): x ← x + K⁻¹ H_gᵀ Δλ_g.
   /// `delta_lambda` has 3·n_g entries (N), else kInvalidArgument.
   /// Allocation-free.
-  [[nodiscard]] StepStatus apply_force_increment(const Model& model, Workspace& ws,
-                             const Eigen::Ref<const Eigen::VectorXd>& delta_lambda) noexcept;
+  [[nodiscard]] StepStatus apply_force_increment(
+      const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& delta_lambda) noexcept;
   /// Position control of the grasp points: Δλ_g = W_gg⁻¹ Δδ_g (Δδ_g in m,
   /// 3·n_g entries), then eq. 9. The grasp points then move by Δδ_g and the
   /// features by J Δδ_g (to first order). Allocation-free.
-  [[nodiscard]] StepStatus apply_grasp_displacement(const Model& model, Workspace& ws,
-                                const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept;
+  [[nodiscard]] StepStatus apply_grasp_displacement(
+      const Model& model, Workspace& ws, const Eigen::Ref<const Eigen::VectorXd>& delta_grasp) noexcept;
 
   [[nodiscard]] int num_features() const { return static_cast<int>(features_.size()); }
   [[nodiscard]] int num_grasps() const { return static_cast<int>(grasps_.size()); }
@@ -122,8 +121,8 @@ class Compliance {
   std::vector<ConstraintPoint> features_;
   std::vector<ConstraintPoint> grasps_;
   struct RhsEntry {
-    int row;     // 0..3 n_g − 1
-    int dof;     // DOF of the model
+    int row;  // 0..3 n_g − 1
+    int dof;  // DOF of the model
     double weight;
   };
   std::vector<RhsEntry> rhs_entries_;  // the non-zeros of H_gᵀ

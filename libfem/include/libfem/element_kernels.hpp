@@ -18,7 +18,6 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>  // cross(): defined here, not in Eigen/Core
 #include <Eigen/LU>
-
 #include <cmath>
 #include <limits>
 
@@ -149,7 +148,8 @@ enum class CorotationalTangent {
 /// `rotation`; `energy` (optional) gets V (μ ε:ε + λ/2 tr(ε)²) (J), of which f
 /// is the exact gradient (the polar R makes the ∂R/∂x contribution to f vanish).
 inline void corotational_element(const TetRestData& rest, const Matrix34d& x, const LameParameters& p,
-                                 Eigen::Matrix3d& rotation, Matrix34d& f, Matrix12d* K, double* energy = nullptr,
+                                 Eigen::Matrix3d& rotation, Matrix34d& f, Matrix12d* K,
+                                 double* energy = nullptr,
                                  CorotationalTangent tangent = CorotationalTangent::kSofa) {
   const Eigen::Matrix3d F = deformation_gradient(rest, x);
   const Eigen::Matrix3d R = polar_rotation(F);
@@ -190,8 +190,7 @@ inline void corotational_element(const TetRestData& rest, const Matrix34d& x, co
           const Eigen::Vector3d w = A_inv * rest.grad.col(b).cross(R.row(k).transpose());
           for (int a = 0; a < 4; ++a) {
             const Eigen::Vector3d ga = rest.grad.col(a);
-            const Eigen::Vector3d d =
-                w.cross(sg.col(a)) - p.mu * (w.cross(ug.col(a)) - U * w.cross(ga));
+            const Eigen::Vector3d d = w.cross(sg.col(a)) - p.mu * (w.cross(ug.col(a)) - U * w.cross(ga));
             K->block<3, 1>(3 * a, 3 * b + k) += rest.volume * (R * d);
           }
         }
@@ -210,7 +209,8 @@ inline void corotational_element(const TetRestData& rest, const Matrix34d& x, co
 }
 
 /// Neo-Hookean strain-energy density W(F) (J/m^3); +inf for det F ≤ 0.
-[[nodiscard]] inline double neo_hookean_energy_density(const Eigen::Matrix3d& F, const NeoHookeanConstants& c) {
+[[nodiscard]] inline double neo_hookean_energy_density(const Eigen::Matrix3d& F,
+                                                       const NeoHookeanConstants& c) {
   const double J = F.determinant();
   if (!(J > 0.0)) return std::numeric_limits<double>::infinity();
   const double i1bar = std::pow(J, -2.0 / 3.0) * F.squaredNorm();
@@ -265,9 +265,10 @@ inline bool neo_hookean_element(const TetRestData& rest, const Matrix34d& x, con
         const Eigen::Vector3d pb = pg.col(b);
         const Eigen::Vector3d qa = qg.col(a_);
         const Eigen::Vector3d qb = qg.col(b);
-        const Eigen::Matrix3d block = c1 * rest.grad.col(a_).dot(rest.grad.col(b)) * Eigen::Matrix3d::Identity() +
-                                      c2 * (pa * qb.transpose() + qa * pb.transpose()) + c3 * qa * qb.transpose() +
-                                      c4 * qb * qa.transpose();
+        const Eigen::Matrix3d block =
+            c1 * rest.grad.col(a_).dot(rest.grad.col(b)) * Eigen::Matrix3d::Identity() +
+            c2 * (pa * qb.transpose() + qa * pb.transpose()) + c3 * qa * qb.transpose() +
+            c4 * qb * qa.transpose();
         K->block<3, 3>(3 * a_, 3 * b) = block;
         if (b != a_) K->block<3, 3>(3 * b, 3 * a_) = block.transpose();
       }
@@ -279,7 +280,8 @@ inline bool neo_hookean_element(const TetRestData& rest, const Matrix34d& x, con
 /// Cauchy stress σ (Pa) of the element at positions x, for any law:
 /// linear σ(sym(F) − I); corotational R σ(sym(RᵀF) − I) Rᵀ; Neo-Hookean
 /// P Fᵀ / J. Returns a NaN matrix for an inverted Neo-Hookean element.
-[[nodiscard]] Eigen::Matrix3d cauchy_stress(const TetRestData& rest, const Matrix34d& x, const MaterialParams& m);
+[[nodiscard]] Eigen::Matrix3d cauchy_stress(const TetRestData& rest, const Matrix34d& x,
+                                            const MaterialParams& m);
 
 /// von Mises equivalent stress sqrt(3/2 s:s), s = dev(σ) (Pa).
 [[nodiscard]] inline double von_mises(const Eigen::Matrix3d& sigma) {

@@ -3,7 +3,6 @@
 // exactly one tetrahedron, oriented outward.
 
 #include <Eigen/Core>
-
 #include <array>
 #include <span>
 #include <vector>
@@ -71,7 +70,7 @@ struct SurfacePoint {
 /// points in the order chosen, without repeats if `pool` has none.
 /// Requires 0 < count <= pool.size() and pool indices < x.cols() (checked:
 /// a violation is a caller bug and aborts; validate user input first).
-[[nodiscard]] std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x, std::span<const Index> pool,
-                                                         int count);
+[[nodiscard]] std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x,
+                                                         std::span<const Index> pool, int count);
 
 }  // namespace softgrasp::fem

@@ -52,13 +52,12 @@
 // Real-time contract: setup() allocates for (m, n, k, method); update_*()
 // and select() allocate nothing and never throw.
 
-#include <libqp/active_set_solver.hpp>
-#include <libqp/settings.hpp>
-#include <libqp/status.hpp>
-
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <libqp/active_set_solver.hpp>
+#include <libqp/settings.hpp>
+#include <libqp/status.hpp>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -78,11 +77,11 @@ struct SelectionDimensions {
 
 struct SelectionSettings {
   SelectionMethod method = SelectionMethod::automatic;
-  double ridge = 0.0;                     ///< >= 0, weight of ||x||^2 (units of W^2).
-  bool bounded = false;                   ///< Apply update_bounds() boxes to each group's x.
+  double ridge = 0.0;                         ///< >= 0, weight of ||x||^2 (units of W^2).
+  bool bounded = false;                       ///< Apply update_bounds() boxes to each group's x.
   std::uint64_t max_enumeration = 2'000'000;  ///< automatic: exact if C(n, k) <= this.
-  int max_swap_sweeps = 50;               ///< greedy_swap: swap passes at most.
-  Settings qp{};                          ///< Settings of the bounded sub-QPs.
+  int max_swap_sweeps = 50;                   ///< greedy_swap: swap passes at most.
+  Settings qp{};                              ///< Settings of the bounded sub-QPs.
 };
 
 struct RankEntry {
@@ -94,13 +93,13 @@ struct RankEntry {
 struct SelectionResult {
   Status status = Status::invalid_input;
   SelectionMethod method = SelectionMethod::automatic;  ///< The method actually run.
-  std::span<const int> groups;      ///< Chosen groups, ascending.
-  std::span<const double> x;        ///< 3k forces of the chosen groups, in groups order.
-  double objective = 0.0;           ///< f(chosen) = ||W_S x - e||^2 + ridge ||x||^2.
-  double residual = 0.0;            ///< ||W_S x - e||_2, computed explicitly.
-  std::span<const RankEntry> ranking;  ///< All n candidates (see the header comment).
+  std::span<const int> groups;                          ///< Chosen groups, ascending.
+  std::span<const double> x;                            ///< 3k forces of the chosen groups, in groups order.
+  double objective = 0.0;                               ///< f(chosen) = ||W_S x - e||^2 + ridge ||x||^2.
+  double residual = 0.0;                                ///< ||W_S x - e||_2, computed explicitly.
+  std::span<const RankEntry> ranking;                   ///< All n candidates (see the header comment).
   std::uint64_t subsets_evaluated = 0;
-  double solve_time = 0.0;          ///< s.
+  double solve_time = 0.0;  ///< s.
   std::string_view message;
 };
 

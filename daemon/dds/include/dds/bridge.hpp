@@ -58,11 +58,12 @@ struct BridgeSettings {
 
 /// Counters (any thread may read; relaxed).
 struct BridgeCounters {
-  std::atomic<std::uint64_t> written{0};        ///< samples written, all topics
-  std::atomic<std::uint64_t> write_errors{0};   ///< dds_write failures
-  std::atomic<std::uint64_t> goals{0};          ///< goals handed to the slot
-  std::atomic<std::uint64_t> commands{0};       ///< commands handed to the slot
-  std::atomic<std::uint64_t> rejected{0};       ///< inbound samples cut or out of range (still handed on for goals)
+  std::atomic<std::uint64_t> written{0};       ///< samples written, all topics
+  std::atomic<std::uint64_t> write_errors{0};  ///< dds_write failures
+  std::atomic<std::uint64_t> goals{0};         ///< goals handed to the slot
+  std::atomic<std::uint64_t> commands{0};      ///< commands handed to the slot
+  std::atomic<std::uint64_t> rejected{
+      0};  ///< inbound samples cut or out of range (still handed on for goals)
 };
 
 class DdsBridge {

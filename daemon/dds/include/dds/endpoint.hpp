@@ -59,7 +59,9 @@ class Writer {
     return dds_write(writer_.get(), &wire_->sample);
   }
   /// Writes a ready C sample (the benchmark's echo path).
-  dds_return_t write_c(const typename Topic::CSample& sample) noexcept { return dds_write(writer_.get(), &sample); }
+  dds_return_t write_c(const typename Topic::CSample& sample) noexcept {
+    return dds_write(writer_.get(), &sample);
+  }
 
   /// Matched readers now.
   [[nodiscard]] std::uint32_t matched() const noexcept {
@@ -73,8 +75,8 @@ class Writer {
   /// Reliable topics: waits until every matched reader acknowledged what
   /// was written (the CLI before it exits). False on timeout.
   bool wait_for_acks(std::chrono::nanoseconds timeout) const noexcept {
-    return dds_wait_for_acks(writer_.get(), static_cast<dds_duration_t>(std::max<std::int64_t>(timeout.count(), 0))) ==
-           DDS_RETCODE_OK;
+    return dds_wait_for_acks(writer_.get(), static_cast<dds_duration_t>(std::max<std::int64_t>(
+                                                timeout.count(), 0))) == DDS_RETCODE_OK;
   }
   [[nodiscard]] std::uint64_t clamped() const noexcept { return clamped_; }
   [[nodiscard]] const std::string& name() const noexcept { return name_; }
@@ -91,10 +93,10 @@ class Writer {
 };
 
 enum class TakeResult : std::uint8_t {
-  kSample,     ///< `out` holds a sample (check truncated() for bound cuts)
-  kNone,       ///< nothing to take
-  kNoData,     ///< an instance state change without data (dispose, not-alive)
-  kError,      ///< dds_take failed
+  kSample,  ///< `out` holds a sample (check truncated() for bound cuts)
+  kNone,    ///< nothing to take
+  kNoData,  ///< an instance state change without data (dispose, not-alive)
+  kError,   ///< dds_take failed
 };
 
 template <class Topic>
@@ -106,7 +108,8 @@ class Reader {
         topic_(detail::create_topic(participant, Topic::descriptor(), name_, topic_qos(Topic::kId))),
         reader_(detail::create_reader(participant, topic_, name_, qos)),
         waitset_(check(dds_create_waitset(participant.handle()), "dds_create_waitset", name_)),
-        condition_(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "dds_create_readcondition", name_)) {
+        condition_(check(dds_create_readcondition(reader_.get(), DDS_ANY_STATE), "dds_create_readcondition",
+                         name_)) {
     check(dds_waitset_attach(waitset_.get(), condition_.get(), 0), "dds_waitset_attach", name_);
   }
   Reader(const Reader&) = delete;

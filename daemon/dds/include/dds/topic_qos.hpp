@@ -14,13 +14,13 @@
 //  - goal, command: reliable, volatile (a late joiner must not act on an old
 //    command).
 
+#include <dds/dds.h>
+
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <string_view>
-
-#include <dds/dds.h>
 
 namespace softgrasp::dds {
 
@@ -43,20 +43,22 @@ struct TopicQos {
   std::string_view suffix;  ///< topic name = prefix + "/" + suffix
   Reliability reliability;
   Durability durability;
-  std::int32_t history_depth;   ///< keep-last N
-  double deadline_s;            ///< 0: none [s]
-  double liveliness_lease_s;    ///< automatic liveliness lease; 0: infinite [s]
+  std::int32_t history_depth;  ///< keep-last N
+  double deadline_s;           ///< 0: none [s]
+  double liveliness_lease_s;   ///< automatic liveliness lease; 0: infinite [s]
 };
 
 inline constexpr std::array<TopicQos, 8> kTopicTable = {{
     {TopicId::kTissueState, "tissue_state", Reliability::kBestEffort, Durability::kVolatile, 1, 0.1, 0.0},
-    {TopicId::kModeTransition, "mode_transition", Reliability::kReliable, Durability::kTransientLocal, 16, 0.0, 0.0},
+    {TopicId::kModeTransition, "mode_transition", Reliability::kReliable, Durability::kTransientLocal, 16,
+     0.0, 0.0},
     {TopicId::kGraspPlan, "grasp_plan", Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0},
     {TopicId::kLoopStatistics, "loop_stats", Reliability::kBestEffort, Durability::kVolatile, 1, 3.0, 0.0},
     {TopicId::kHealth, "health", Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 3.0},
     {TopicId::kGoal, "goal", Reliability::kReliable, Durability::kVolatile, 1, 0.0, 0.0},
     {TopicId::kCommand, "command", Reliability::kReliable, Durability::kVolatile, 16, 0.0, 0.0},
-    {TopicId::kCommandReply, "command_reply", Reliability::kReliable, Durability::kTransientLocal, 16, 0.0, 0.0},
+    {TopicId::kCommandReply, "command_reply", Reliability::kReliable, Durability::kTransientLocal, 16, 0.0,
+     0.0},
 }};
 
 /// The table row of `id`.

@@ -2,10 +2,9 @@
 // test peer in fake-daemon mode on a unique topic prefix). Every process
 // wait is bounded.
 
-#include <unistd.h>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -20,8 +19,8 @@ namespace softgrasp::dds {
 namespace {
 
 using namespace std::chrono_literals;
-using ::testing::HasSubstr;
 using test::ChildProcess;
+using ::testing::HasSubstr;
 
 class CliDds : public ::testing::Test {
  protected:
@@ -43,7 +42,8 @@ class CliDds : public ::testing::Test {
   Run softgrasp(std::vector<std::string> args, const std::string& prefix = {}) const {
     std::vector<std::string> argv = {SOFTGRASP_BINARY};
     argv.insert(argv.end(), args.begin(), args.end());
-    argv.insert(argv.end(), {"--dds-config", test::loopback_config(), "--prefix", prefix.empty() ? prefix_ : prefix});
+    argv.insert(argv.end(),
+                {"--dds-config", test::loopback_config(), "--prefix", prefix.empty() ? prefix_ : prefix});
     ChildProcess p(argv);
     const int code = p.wait_exit(60s);
     return {code, p.output()};
@@ -85,14 +85,16 @@ TEST_F(CliDds, GoalFromKeyPointsReachesTheDaemon) {
     if (!line.empty() && line[0] != '#') ++rows;
   }
   ASSERT_GT(rows, 0);
-  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--arms", "2", "--method", "exact", "--timeout", "20"});
+  const Run r =
+      softgrasp({"goal", "--target-keypoints", csv, "--arms", "2", "--method", "exact", "--timeout", "20"});
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(daemon_->wait_for_output("key_points=" + std::to_string(rows), 10s)) << daemon_->output();
   EXPECT_THAT(daemon_->output(), HasSubstr("arms=2 method=exact"));
 }
 
 TEST_F(CliDds, GoalFromACloudIsThinnedToTheTopicBound) {
-  const std::string ply = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_cloud.ply";  // 6000 points
+  const std::string ply =
+      std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_cloud.ply";  // 6000 points
   const Run r = softgrasp({"goal", "--target-cloud", ply, "--timeout", "20"});
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(daemon_->wait_for_output("cloud=3000", 10s)) << daemon_->output();
@@ -138,7 +140,8 @@ TEST_F(CliDds, MonitorWithNothingToSeeTimesOut) {
 }
 
 TEST_F(CliDds, MissingDdsConfigIsAnInputError) {
-  ChildProcess p({SOFTGRASP_BINARY, "cmd", "stop", "--dds-config", "/nonexistent/cyclone.xml", "--timeout", "1"});
+  ChildProcess p(
+      {SOFTGRASP_BINARY, "cmd", "stop", "--dds-config", "/nonexistent/cyclone.xml", "--timeout", "1"});
   EXPECT_EQ(p.wait_exit(30s), 3);
 }
 

@@ -33,7 +33,8 @@ void on_signal(int /*signal*/) { g_stop = 1; }
 using dds::set_text;
 
 std::int64_t now_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::steady_clock::now().time_since_epoch())
       .count();
 }
 
@@ -127,7 +128,8 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
       messages::CommandReply reply;
       reply.request_id = command.request_id;
       reply.accepted = command.kind != messages::CommandKind::kResume;
-      set_text(reply.reason, reply.accepted ? std::string(dds::command_name(command.kind)) + " accepted" : "not paused");
+      set_text(reply.reason,
+               reply.accepted ? std::string(dds::command_name(command.kind)) + " accepted" : "not paused");
       (void)channels->replies.try_push(reply);
       std::printf("command id=%llu kind=%s\n", static_cast<unsigned long long>(command.request_id),
                   std::string(dds::command_name(command.kind)).c_str());
@@ -135,8 +137,8 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
     }
     if (channels->goal.sequence() != goal_seq && channels->goal.read(*goal, &goal_seq)) {
       std::printf("goal id=%llu arms=%u method=%s key_points=%u cloud=%u first_target_z=%.6f\n",
-                  static_cast<unsigned long long>(goal->request_id), goal->arm_count, goal->method.chars.data(),
-                  goal->key_point_count, goal->cloud_count,
+                  static_cast<unsigned long long>(goal->request_id), goal->arm_count,
+                  goal->method.chars.data(), goal->key_point_count, goal->cloud_count,
                   goal->key_point_count > 0 ? goal->key_point_target_m[0].z
                                             : (goal->cloud_count > 0 ? double{goal->cloud[0].z_m} : 0.0));
       std::fflush(stdout);

@@ -51,7 +51,8 @@ class ChildProcess {
   bool wait_for_output(const std::string& needle, std::chrono::milliseconds timeout) {
     const auto until = std::chrono::steady_clock::now() + timeout;
     while (output_.find(needle) == std::string::npos) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(until - std::chrono::steady_clock::now());
       if (left.count() <= 0) return false;
       if (!pump(static_cast<int>(left.count()))) return output_.find(needle) != std::string::npos;
     }

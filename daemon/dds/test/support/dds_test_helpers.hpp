@@ -2,9 +2,8 @@
 // Helpers of the DDS tests: a topic prefix unique per test and process (so
 // parallel ctest runs never cross-talk), the loopback config, bounded text.
 
-#include <unistd.h>
-
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <string>
 #include <string_view>

@@ -1,13 +1,14 @@
 // DdsBridge: the publisher thread drains the loop's queues in order; the
 // command thread hands goals and commands to the loop's slots; stop() joins.
 
+#include "dds/bridge.hpp"
+
 #include <gtest/gtest.h>
 
 #include <memory>
 #include <thread>
 #include <vector>
 
-#include "dds/bridge.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {
@@ -59,7 +60,8 @@ TEST_F(Bridge, PublisherDrainsTheStateQueueInOrder) {
 
   std::vector<std::uint64_t> steps;
   auto out = std::make_unique<messages::TissueState>();
-  while (steps.size() < kCount && reader.take_within(*out, 5s) == TakeResult::kSample) steps.push_back(out->step);
+  while (steps.size() < kCount && reader.take_within(*out, 5s) == TakeResult::kSample)
+    steps.push_back(out->step);
   ASSERT_EQ(steps.size(), kCount);
   for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_EQ(steps[i], i + 1);
   EXPECT_TRUE(channels_->tissue_state.try_pop(*out) == false);  // drained

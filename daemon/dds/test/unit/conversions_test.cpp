@@ -1,11 +1,12 @@
 // messages:: <-> idl C types, both directions, bounds respected.
 
+#include "dds/conversions.hpp"
+
 #include <gtest/gtest.h>
 
 #include <memory>
 #include <vector>
 
-#include "dds/conversions.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {

@@ -1,6 +1,8 @@
 // Writer/Reader per topic in one process: round trips, QoS behaviour
 // (transient-local late joiners, deadline missed, liveliness).
 
+#include "dds/endpoint.hpp"
+
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -8,7 +10,6 @@
 #include <string>
 #include <thread>
 
-#include "dds/endpoint.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {
@@ -27,7 +28,8 @@ class Endpoints : public ::testing::Test {
 // Writes until the reader has a sample (a best-effort first sample can
 // race the match), bounded.
 template <class Topic>
-bool deliver(Writer<Topic>& w, Reader<Topic>& r, const typename Topic::Sample& in, typename Topic::Sample& out) {
+bool deliver(Writer<Topic>& w, Reader<Topic>& r, const typename Topic::Sample& in,
+             typename Topic::Sample& out) {
   if (!w.wait_for_readers(1, 10s) || !r.wait_for_writers(1, 10s)) return false;
   for (int attempt = 0; attempt < 50; ++attempt) {
     if (w.write(in) != DDS_RETCODE_OK) return false;
@@ -222,7 +224,8 @@ TEST_F(Endpoints, HealthWriterIsAliveWhileItExists) {
   EXPECT_EQ(r.alive_writers(), 1u);
   w.reset();
   const auto until2 = std::chrono::steady_clock::now() + 5s;
-  while (r.alive_writers() != 0 && std::chrono::steady_clock::now() < until2) std::this_thread::sleep_for(5ms);
+  while (r.alive_writers() != 0 && std::chrono::steady_clock::now() < until2)
+    std::this_thread::sleep_for(5ms);
   EXPECT_EQ(r.alive_writers(), 0u);
 }
 

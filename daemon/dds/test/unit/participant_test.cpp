@@ -1,11 +1,12 @@
 // Participant setup: the loopback config works and stays on 127.0.0.1;
 // a missing or invalid config is a clear DdsConfigError.
 
-#include <dds/dds.h>
-#include <unistd.h>
+#include "dds/participant.hpp"
 
+#include <dds/dds.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -17,7 +18,6 @@
 
 #include "dds/endpoint.hpp"
 #include "dds/errors.hpp"
-#include "dds/participant.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {
@@ -59,7 +59,8 @@ TEST(Participant, MissingConfigFileNamesTheFile) {
 }
 
 TEST(Participant, InvalidConfigFileIsRejectedWithTheFileName) {
-  const auto bad = temp_file("bad_cyclone.xml", "<CycloneDDS><Domain><NoSuchElement>1</NoSuchElement></Domain></CycloneDDS>");
+  const auto bad = temp_file("bad_cyclone.xml",
+                             "<CycloneDDS><Domain><NoSuchElement>1</NoSuchElement></Domain></CycloneDDS>");
   try {
     Participant p({bad.string(), 4});
     FAIL() << "expected DdsConfigError";
@@ -107,9 +108,11 @@ TEST(Participant, SetupErrorsNameTheTopic) {
 // UDP socket of ours is bound to a non-loopback address. (Cyclone 0.10
 // binds its receive sockets to the wildcard address; docs/topics.md.)
 TEST(Participant, LoopbackConfigStaysOnLoopback) {
-  const auto trace = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_cdds_trace.log");
-  const std::string config = "file://" + test::loopback_config() + ",<Tracing><Verbosity>config</Verbosity><OutputFile>" +
-                             trace.string() + "</OutputFile></Tracing>";
+  const auto trace =
+      std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_cdds_trace.log");
+  const std::string config = "file://" + test::loopback_config() +
+                             ",<Tracing><Verbosity>config</Verbosity><OutputFile>" + trace.string() +
+                             "</OutputFile></Tracing>";
   constexpr dds_domainid_t kDomain = 17;  // its own domain: other tests use 0
   const dds_entity_t domain = dds_create_domain(kDomain, config.c_str());
   ASSERT_GT(domain, 0) << retcode_text(domain);
@@ -138,7 +141,8 @@ TEST(Participant, LoopbackConfigStaysOnLoopback) {
   const std::string peers = m[1];
   const std::regex any_address("udp/([0-9.]+):");
   int count = 0;
-  for (auto it = std::sregex_iterator(peers.begin(), peers.end(), any_address); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(peers.begin(), peers.end(), any_address); it != std::sregex_iterator();
+       ++it) {
     EXPECT_EQ((*it)[1].str(), "127.0.0.1");
     ++count;
   }

@@ -1,8 +1,8 @@
+#include "dds/sample_text.hpp"
+
 #include <gtest/gtest.h>
 
 #include <string>
-
-#include "dds/sample_text.hpp"
 
 namespace softgrasp::dds {
 namespace {

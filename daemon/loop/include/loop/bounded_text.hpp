@@ -10,7 +10,8 @@
 namespace softgrasp::loop {
 
 /// Formats into `text` (vsnprintf into the fixed array; no heap).
-void set_text(messages::BoundedText& text, const char* format, ...) noexcept __attribute__((format(printf, 2, 3)));
+void set_text(messages::BoundedText& text, const char* format, ...) noexcept
+    __attribute__((format(printf, 2, 3)));
 
 /// The text as a view (up to the NUL).
 [[nodiscard]] std::string_view view(const messages::BoundedText& text) noexcept;

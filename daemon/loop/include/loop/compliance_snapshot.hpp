@@ -16,7 +16,6 @@
 // engine per thread. compute() is allocation-free and never throws.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <vector>
 
@@ -35,14 +34,14 @@ struct ModelConfiguration {
 };
 
 struct ComplianceSnapshot {
-  Eigen::MatrixXd w_fg;          ///< W_fg (m/N), 3 n_f × 3 n_g
-  Eigen::MatrixXd w_gg;          ///< W_gg (m/N), 3 n_g × 3 n_g
-  Eigen::MatrixXd w_gg_inverse;  ///< W_gg⁻¹ (N/m): Δλ_g = W_gg⁻¹ Δδ_g
-  Eigen::MatrixXd jacobian;      ///< J = W_fg W_gg⁻¹ (dimensionless), 3 n_f × 3 n_g
-  Eigen::MatrixXd response_t;    ///< Xᵀ, X = K⁻¹ H_gᵀ (m/N): 3 n_g × num_dofs
+  Eigen::MatrixXd w_fg;             ///< W_fg (m/N), 3 n_f × 3 n_g
+  Eigen::MatrixXd w_gg;             ///< W_gg (m/N), 3 n_g × 3 n_g
+  Eigen::MatrixXd w_gg_inverse;     ///< W_gg⁻¹ (N/m): Δλ_g = W_gg⁻¹ Δδ_g
+  Eigen::MatrixXd jacobian;         ///< J = W_fg W_gg⁻¹ (dimensionless), 3 n_f × 3 n_g
+  Eigen::MatrixXd response_t;       ///< Xᵀ, X = K⁻¹ H_gᵀ (m/N): 3 n_g × num_dofs
   std::int64_t config_time_ns = 0;  ///< ModelConfiguration::time_ns it was computed at [ns]
   std::uint64_t config_tick = 0;
-  std::uint64_t serial = 0;      ///< +1 per computed snapshot (per engine)
+  std::uint64_t serial = 0;  ///< +1 per computed snapshot (per engine)
   bool valid = false;
 };
 

@@ -65,9 +65,13 @@ class ComplianceUpdater {
   /// if a snapshot was published.
   bool run_once() noexcept;
 
-  [[nodiscard]] std::uint64_t published() const noexcept { return published_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t published() const noexcept {
+    return published_.load(std::memory_order_relaxed);
+  }
   [[nodiscard]] std::uint64_t failures() const noexcept { return failures_.load(std::memory_order_relaxed); }
-  [[nodiscard]] fem::StepStatus last_status() const noexcept { return last_status_.load(std::memory_order_relaxed); }
+  [[nodiscard]] fem::StepStatus last_status() const noexcept {
+    return last_status_.load(std::memory_order_relaxed);
+  }
 
  private:
   void run_() noexcept;

@@ -24,7 +24,6 @@
 // loop thread by the daemon, swapped in while holding).
 
 #include <Eigen/Core>
-
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -62,12 +61,12 @@ struct CycleConfig {
   messages::SafetyLimits safety;
   messages::ControlSettings control;
   ComplianceMode compliance = ComplianceMode::kSynchronous;
-  int sync_every_ticks = 1;               ///< synchronous mode: ticks between updates (≥ 1)
-  double max_compliance_age_s = 0.5;      ///< older snapshot while manipulating → hold [s]
-  double damping = 1e-3;                  ///< ρ in the QP (dimensionless; as planner::ControllerSettings)
-  double approach_tolerance_m = 5e-4;     ///< arm within this of the grasp point → close [m]
-  double grasp_timeout_s = 5.0;           ///< closing without kGrasped for this long → fault [s]
-  ipc::Vec3 mesh_to_cell_m{};             ///< cell-frame position of the mesh origin (translation only) [m]
+  int sync_every_ticks = 1;            ///< synchronous mode: ticks between updates (≥ 1)
+  double max_compliance_age_s = 0.5;   ///< older snapshot while manipulating → hold [s]
+  double damping = 1e-3;               ///< ρ in the QP (dimensionless; as planner::ControllerSettings)
+  double approach_tolerance_m = 5e-4;  ///< arm within this of the grasp point → close [m]
+  double grasp_timeout_s = 5.0;        ///< closing without kGrasped for this long → fault [s]
+  ipc::Vec3 mesh_to_cell_m{};          ///< cell-frame position of the mesh origin (translation only) [m]
   qp::Settings qp{};
 };
 
@@ -179,25 +178,26 @@ class ControlCycle {
   ModelConfiguration sync_config_;
   int ticks_since_update_ = 0;
   std::uint64_t last_published_config_tick_ = 0;  // tick of the newest configuration handed to the updater
-  Eigen::Matrix3Xd positions_;      // controller model x (mesh frame)
-  Eigen::VectorXd lambda_;          // Σ Δλ_g (N), 3 n_g
-  Eigen::VectorXd dx_;              // eq. 9 increment, num_dofs
+  Eigen::Matrix3Xd positions_;                    // controller model x (mesh frame)
+  Eigen::VectorXd lambda_;                        // Σ Δλ_g (N), 3 n_g
+  Eigen::VectorXd dx_;                            // eq. 9 increment, num_dofs
 
   // QP and control buffers
   std::unique_ptr<qp::ActiveSetSolver> qp_;
   Eigen::MatrixXd q_;
   Eigen::VectorXd c_, lower_, upper_, u_, dlambda_;
-  Eigen::VectorXd error_;           // δ_f^r − δ̂_f, 3 n_f (mesh frame)
-  Eigen::VectorXd target_;          // δ_f^r, 3 n_f (mesh frame)
-  Eigen::VectorXd measured_;        // last valid measurement per feature, 3 n_f (mesh frame)
+  Eigen::VectorXd error_;                 // δ_f^r − δ̂_f, 3 n_f (mesh frame)
+  Eigen::VectorXd target_;                // δ_f^r, 3 n_f (mesh frame)
+  Eigen::VectorXd measured_;              // last valid measurement per feature, 3 n_f (mesh frame)
   Eigen::VectorXd model_at_measurement_;  // model's feature positions when it was measured
   std::vector<std::uint8_t> measured_valid_;
-  Eigen::VectorXd travel_;          // δ_g − δ_g(closing), 3 n_g [m]
-  std::array<Eigen::Vector3d, kMaxArms> setpoint_{};       // commanded gripper position, cell frame
+  Eigen::VectorXd travel_;                                  // δ_g − δ_g(closing), 3 n_g [m]
+  std::array<Eigen::Vector3d, kMaxArms> setpoint_{};        // commanded gripper position, cell frame
   std::array<Eigen::Vector3d, kMaxArms> grasp_at_close_{};  // setpoint when the grasp closed, cell frame
   std::array<Eigen::Vector3d, kMaxArms> approach_target_{};
-  std::array<ipc::Quaternion, kMaxArms> orientation_{};       // held through the task (position control only)
-  std::array<std::int8_t, 3 * kMaxArms> workspace_side_{};    // QP bound from the workspace box: -1 lower, +1 upper
+  std::array<ipc::Quaternion, kMaxArms> orientation_{};  // held through the task (position control only)
+  std::array<std::int8_t, 3 * kMaxArms>
+      workspace_side_{};  // QP bound from the workspace box: -1 lower, +1 upper
 
   // mode machine
   Mode mode_ = Mode::kIdle;

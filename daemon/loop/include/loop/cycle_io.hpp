@@ -61,17 +61,17 @@ struct CycleInputs {
 /// that changed a command is never silent: it shows here (and the counters
 /// in ControlCycle::counters()).
 namespace flags {
-inline constexpr std::uint32_t kStepLimited = 1u << 0;         ///< per-tick step / speed bound scaled the step
-inline constexpr std::uint32_t kDisplacementLimited = 1u << 1; ///< max displacement from the grasp point
-inline constexpr std::uint32_t kWorkspaceLimited = 1u << 2;    ///< workspace box bound active in the QP
-inline constexpr std::uint32_t kForceLimited = 1u << 3;        ///< predicted grasp force bound scaled the step
-inline constexpr std::uint32_t kHoldObservation = 1u << 4;     ///< holding: observation stale/absent/old
-inline constexpr std::uint32_t kHoldCompliance = 1u << 5;      ///< holding: compliance snapshot too old
-inline constexpr std::uint32_t kComplianceSwapped = 1u << 6;   ///< a newer snapshot was taken this tick
-inline constexpr std::uint32_t kComplianceUpdated = 1u << 7;   ///< synchronous update ran this tick
-inline constexpr std::uint32_t kPlanRequested = 1u << 8;       ///< the planner thread should plan the goal
-inline constexpr std::uint32_t kNewFrame = 1u << 9;            ///< a new camera frame was used
-inline constexpr std::uint32_t kArmNotReady = 1u << 10;        ///< (idle/planned) an arm is stale/absent/faulted
+inline constexpr std::uint32_t kStepLimited = 1u << 0;  ///< per-tick step / speed bound scaled the step
+inline constexpr std::uint32_t kDisplacementLimited = 1u << 1;  ///< max displacement from the grasp point
+inline constexpr std::uint32_t kWorkspaceLimited = 1u << 2;     ///< workspace box bound active in the QP
+inline constexpr std::uint32_t kForceLimited = 1u << 3;       ///< predicted grasp force bound scaled the step
+inline constexpr std::uint32_t kHoldObservation = 1u << 4;    ///< holding: observation stale/absent/old
+inline constexpr std::uint32_t kHoldCompliance = 1u << 5;     ///< holding: compliance snapshot too old
+inline constexpr std::uint32_t kComplianceSwapped = 1u << 6;  ///< a newer snapshot was taken this tick
+inline constexpr std::uint32_t kComplianceUpdated = 1u << 7;  ///< synchronous update ran this tick
+inline constexpr std::uint32_t kPlanRequested = 1u << 8;      ///< the planner thread should plan the goal
+inline constexpr std::uint32_t kNewFrame = 1u << 9;           ///< a new camera frame was used
+inline constexpr std::uint32_t kArmNotReady = 1u << 10;  ///< (idle/planned) an arm is stale/absent/faulted
 }  // namespace flags
 
 inline constexpr std::uint32_t kMaxTransitionsPerTick = 4;

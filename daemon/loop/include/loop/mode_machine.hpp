@@ -15,24 +15,25 @@ namespace softgrasp::loop {
 using messages::Mode;
 
 enum class Event : std::uint8_t {
-  kTaskReady,   ///< a goal and an accepted plan are both present
-  kStart,       ///< operator: start
-  kGrasped,     ///< every arm reports kGrasped after closing
-  kConverged,   ///< measured RMS feature error ≤ tolerance
-  kStalled,     ///< no progress over the stall window
-  kPause,       ///< operator: pause
-  kResume,      ///< operator: resume (back to the mode paused from)
-  kStop,        ///< operator: stop (hold, drop the task)
-  kReset,       ///< operator: reset (clear a fault or a finished task)
-  kAbort,       ///< operator: abort (quick-stop, fault)
-  kFault,       ///< a safety check failed (reason says which)
+  kTaskReady,  ///< a goal and an accepted plan are both present
+  kStart,      ///< operator: start
+  kGrasped,    ///< every arm reports kGrasped after closing
+  kConverged,  ///< measured RMS feature error ≤ tolerance
+  kStalled,    ///< no progress over the stall window
+  kPause,      ///< operator: pause
+  kResume,     ///< operator: resume (back to the mode paused from)
+  kStop,       ///< operator: stop (hold, drop the task)
+  kReset,      ///< operator: reset (clear a fault or a finished task)
+  kAbort,      ///< operator: abort (quick-stop, fault)
+  kFault,      ///< a safety check failed (reason says which)
 };
 
 [[nodiscard]] const char* to_string(Event event) noexcept;
 
 /// Where `event` leads from `from`; kResume leads to `paused_from`.
 /// nullopt: not allowed in `from`.
-[[nodiscard]] std::optional<Mode> next_mode(Mode from, Event event, Mode paused_from = Mode::kManipulating) noexcept;
+[[nodiscard]] std::optional<Mode> next_mode(Mode from, Event event,
+                                            Mode paused_from = Mode::kManipulating) noexcept;
 
 /// Modes in which the gripper is engaged with the task (approach or
 /// grasp): arm, overrun and command-ring checks fault in these.

@@ -34,7 +34,8 @@ class TripleBuffer {
   [[nodiscard]] T& back() noexcept { return values_[back_]; }
   /// Makes back() the newest value; the writer gets a new back().
   void publish() noexcept {
-    const std::uint8_t old = middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
+    const std::uint8_t old =
+        middle_.exchange(static_cast<std::uint8_t>(back_ | kFresh), std::memory_order_acq_rel);
     back_ = old & kIndexMask;
     published_.fetch_add(1, std::memory_order_relaxed);
   }
@@ -53,7 +54,9 @@ class TripleBuffer {
   [[nodiscard]] T& front_mutable() noexcept { return values_[front_]; }
 
   /// Values published so far (any thread; informational).
-  [[nodiscard]] std::uint64_t published() const noexcept { return published_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t published() const noexcept {
+    return published_.load(std::memory_order_relaxed);
+  }
 
   /// Setup only (no concurrent access): all three values, e.g. to seed them.
   [[nodiscard]] std::array<T, 3>& all_for_setup() noexcept { return values_; }
@@ -62,8 +65,8 @@ class TripleBuffer {
   static constexpr std::uint8_t kIndexMask = 0x3;
   static constexpr std::uint8_t kFresh = 0x4;
   std::array<T, 3> values_{};
-  std::uint8_t back_ = 0;                    // writer's
-  std::uint8_t front_ = 1;                   // reader's
+  std::uint8_t back_ = 0;   // writer's
+  std::uint8_t front_ = 1;  // reader's
   alignas(64) std::atomic<std::uint8_t> middle_{2};
   alignas(64) std::atomic<std::uint64_t> published_{0};
 };

@@ -17,22 +17,22 @@ enum class RealtimePolicy : std::uint8_t {
 
 struct RealtimeSettings {
   RealtimePolicy policy = RealtimePolicy::kBestEffort;
-  int priority = 80;      ///< SCHED_FIFO priority of the loop thread, 1..99
-  int cpu = -1;           ///< CPU the loop thread is pinned to; -1: not pinned
-  bool mlockall = true;   ///< lock current and future pages
+  int priority = 80;                ///< SCHED_FIFO priority of the loop thread, 1..99
+  int cpu = -1;                     ///< CPU the loop thread is pinned to; -1: not pinned
+  bool mlockall = true;             ///< lock current and future pages
   int factorization_priority = 40;  ///< SCHED_FIFO priority of the refactorisation thread; 0: SCHED_OTHER
 };
 
 /// Safety limits the loop enforces every tick (never skipped silently).
 struct SafetyLimits {
-  double max_gripper_speed_m_s = 0.01;      ///< |commanded velocity| bound [m/s]
-  double max_step_m = 0.0;                  ///< per-tick displacement bound [m]; 0: speed × period
-  double max_displacement_m = 0.05;         ///< |gripper - grasp point at closing| bound [m]
-  double workspace_min_m[3] = {-1, -1, -1}; ///< workspace box, cell frame [m]
-  double workspace_max_m[3] = {1, 1, 1};    ///< [m]
-  double max_grasp_force_n = 5.0;           ///< bound on the predicted grasp force |λ_g| [N]
-  double observation_timeout_s = 0.1;       ///< older observation → hold [s]
-  double arm_state_timeout_s = 0.05;        ///< older arm state → fault [s]
+  double max_gripper_speed_m_s = 0.01;          ///< |commanded velocity| bound [m/s]
+  double max_step_m = 0.0;                      ///< per-tick displacement bound [m]; 0: speed × period
+  double max_displacement_m = 0.05;             ///< |gripper - grasp point at closing| bound [m]
+  double workspace_min_m[3] = {-1, -1, -1};     ///< workspace box, cell frame [m]
+  double workspace_max_m[3] = {1, 1, 1};        ///< [m]
+  double max_grasp_force_n = 5.0;               ///< bound on the predicted grasp force |λ_g| [N]
+  double observation_timeout_s = 0.1;           ///< older observation → hold [s]
+  double arm_state_timeout_s = 0.05;            ///< older arm state → fault [s]
   std::uint32_t max_consecutive_overruns = 10;  ///< more in a row → fault
 };
 
@@ -47,7 +47,7 @@ struct ControlSettings {
 struct ChannelNames {
   std::string key_points = "keypoints";
   std::string cloud = "cloud";
-  std::vector<std::string> arm_state = {"arm_state"};           ///< one per arm
+  std::vector<std::string> arm_state = {"arm_state"};              ///< one per arm
   std::vector<std::string> gripper_command = {"gripper_command"};  ///< one per arm
   std::string shm_group;  ///< group owning the segments ("" = the process's group)
 };

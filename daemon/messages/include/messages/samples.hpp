@@ -18,11 +18,11 @@ namespace softgrasp::messages {
 
 using ipc::Vec3;
 
-inline constexpr std::uint32_t kMaxFeatures = 128;    ///< = ipc KeyPointObservation::kMaxKeyPoints
+inline constexpr std::uint32_t kMaxFeatures = 128;  ///< = ipc KeyPointObservation::kMaxKeyPoints
 inline constexpr std::uint32_t kMaxArms = 2;
-inline constexpr std::uint32_t kMaxRanking = 256;     ///< ranking entries kept in a plan (k=2 of 20: 190)
-inline constexpr std::uint32_t kMaxTextLength = 160;  ///< bytes incl. the terminating NUL
-inline constexpr std::uint32_t kMaxGoalPoints = 4096; ///< goal point cloud points (bounded topic)
+inline constexpr std::uint32_t kMaxRanking = 256;      ///< ranking entries kept in a plan (k=2 of 20: 190)
+inline constexpr std::uint32_t kMaxTextLength = 160;   ///< bytes incl. the terminating NUL
+inline constexpr std::uint32_t kMaxGoalPoints = 4096;  ///< goal point cloud points (bounded topic)
 
 /// A NUL-terminated bounded string (no allocation).
 struct BoundedText {
@@ -56,9 +56,9 @@ struct TissueState {
   std::uint32_t feature_count = 0;
   std::array<Vec3, kMaxFeatures> feature_positions_m{};  ///< observed [m], cell frame
   std::array<Vec3, kMaxFeatures> feature_targets_m{};    ///< goal [m], cell frame
-  double feature_error_m = 0.0;                ///< e_f: RMS feature distance [m]
-  double shape_error_m2 = 0.0;                 ///< e_s (paper eq. 15) [m^2]
-  double chamfer_m = 0.0;                      ///< Chamfer distance, 0 if no cloud [m]
+  double feature_error_m = 0.0;                          ///< e_f: RMS feature distance [m]
+  double shape_error_m2 = 0.0;                           ///< e_s (paper eq. 15) [m^2]
+  double chamfer_m = 0.0;                                ///< Chamfer distance, 0 if no cloud [m]
   std::uint32_t arm_count = 0;
   std::array<std::uint32_t, kMaxArms> grasp_nodes{};  ///< mesh node tags
   std::array<Vec3, kMaxArms> last_command_m{};        ///< last commanded gripper positions [m]
@@ -78,8 +78,8 @@ struct GraspPlan {
   std::array<std::uint32_t, kMaxArms> chosen_nodes{};
   std::uint32_t ranking_count = 0;
   std::array<GraspPlanEntry, kMaxRanking> ranking{};  ///< best first
-  double compliance_ms = 0.0;  ///< W for all candidates [ms]
-  double selection_ms = 0.0;   ///< selection QP(s) [ms]
+  double compliance_ms = 0.0;                         ///< W for all candidates [ms]
+  double selection_ms = 0.0;                          ///< selection QP(s) [ms]
   double total_ms = 0.0;
 };
 
@@ -88,8 +88,8 @@ struct LoopStatistics {
   std::int64_t time_ns = 0;
   double period_s = 0.0;  ///< configured period [s]
   std::uint64_t steps = 0;
-  std::uint64_t overruns = 0;  ///< total since start
-  double exec_p50_s = 0.0, exec_p99_s = 0.0, exec_max_s = 0.0;          ///< execution time [s]
+  std::uint64_t overruns = 0;                                               ///< total since start
+  double exec_p50_s = 0.0, exec_p99_s = 0.0, exec_max_s = 0.0;              ///< execution time [s]
   double lateness_p50_s = 0.0, lateness_p99_s = 0.0, lateness_max_s = 0.0;  ///< wake-up lateness [s]
 };
 

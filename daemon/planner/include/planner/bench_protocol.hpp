@@ -21,7 +21,6 @@
 // for bad options and fem::CalculixError when ccx fails.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <filesystem>
 #include <functional>
@@ -206,15 +205,15 @@ struct ForcedLoad {
   std::vector<int> candidates;
   std::vector<Eigen::Vector3d> forces;
 };
-[[nodiscard]] ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc, std::uint64_t seed,
-                                          int index, int arms, const ForceDraw& draw);
+[[nodiscard]] ForcedLoad draw_forced_load(const fem::Scene& scene, const Eigen::MatrixXd& w_cc,
+                                          std::uint64_t seed, int index, int arms, const ForceDraw& draw);
 
 /// The target of a forced load by `source` (Neo-Hookean, the scene's E and
 /// ν, NLGEOM for ccx), with the scene's feature nodes as features (current =
 /// rest). Throws PlannerError if the forward solve does not converge and
 /// fem::CalculixError if ccx fails.
-[[nodiscard]] FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load, TargetSource source,
-                                          const BenchOptions& options, int index);
+[[nodiscard]] FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load,
+                                          TargetSource source, const BenchOptions& options, int index);
 
 /// Planner, distance and exhaustive oracle on one target (k = target arms).
 /// `forced` may be empty (a user's target: agreement with it is then false).

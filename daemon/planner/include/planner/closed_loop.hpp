@@ -29,7 +29,6 @@
 // simulator side (it may allocate: it is not the controller).
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <span>
 #include <string>
@@ -125,9 +124,9 @@ class GraspController {
   std::unique_ptr<qp::ActiveSetSolver> qp_;
   ControllerSettings settings_;
   double step_bound_ = 0.0;
-  Eigen::VectorXd error_;    // δ_f^r − δ_f
-  Eigen::MatrixXd q_;        // Jᵀ J + ρ I
-  Eigen::VectorXd c_;        // −Jᵀ e
+  Eigen::VectorXd error_;  // δ_f^r − δ_f
+  Eigen::MatrixXd q_;      // Jᵀ J + ρ I
+  Eigen::VectorXd c_;      // −Jᵀ e
   Eigen::VectorXd lower_, upper_;
   Eigen::VectorXd delta_, travel_;
   Eigen::VectorXd residual_;
@@ -141,8 +140,9 @@ class GraspController {
 /// displacements), solved to static equilibrium after each move.
 class TissueWorld {
  public:
-  TissueWorld(const fem::TetMesh& mesh, const fem::MaterialParams& material, std::span<const fem::Index> fixed_nodes,
-              std::span<const fem::Index> grasp_nodes, const fem::StaticSettings& settings = {});
+  TissueWorld(const fem::TetMesh& mesh, const fem::MaterialParams& material,
+              std::span<const fem::Index> fixed_nodes, std::span<const fem::Index> grasp_nodes,
+              const fem::StaticSettings& settings = {});
   TissueWorld(TissueWorld&&) noexcept;
   TissueWorld& operator=(TissueWorld&&) noexcept;
   ~TissueWorld();

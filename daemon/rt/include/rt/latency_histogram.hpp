@@ -22,10 +22,10 @@ namespace softgrasp::rt {
 
 class LatencyHistogram {
  public:
-  static constexpr std::uint32_t kLinearBuckets = 512;     ///< 1 µs buckets below 512 µs
-  static constexpr std::uint32_t kSubBuckets = 256;        ///< buckets per doubling above
-  static constexpr std::uint32_t kLinearBits = 9;          ///< 2^9 = 512
-  static constexpr std::uint32_t kMaxBits = 24;            ///< range: 2^24 µs
+  static constexpr std::uint32_t kLinearBuckets = 512;  ///< 1 µs buckets below 512 µs
+  static constexpr std::uint32_t kSubBuckets = 256;     ///< buckets per doubling above
+  static constexpr std::uint32_t kLinearBits = 9;       ///< 2^9 = 512
+  static constexpr std::uint32_t kMaxBits = 24;         ///< range: 2^24 µs
   static constexpr std::uint32_t kBucketCount = kLinearBuckets + (kMaxBits - kLinearBits) * kSubBuckets;
 
   /// Counts one value [ns]; negative values count as 0.

@@ -26,11 +26,11 @@ namespace softgrasp::rt {
 
 /// What the handler learns about the tick it runs.
 struct TickInfo {
-  std::uint64_t tick = 0;            ///< 0, 1, 2, ...: ticks run so far
-  std::uint64_t period_index = 0;    ///< release index k (tick + skipped releases)
-  std::int64_t deadline_ns = 0;      ///< this tick's release time [ns]
-  std::int64_t now_ns = 0;           ///< wake time [ns]
-  std::int64_t lateness_ns = 0;      ///< now − deadline [ns]
+  std::uint64_t tick = 0;          ///< 0, 1, 2, ...: ticks run so far
+  std::uint64_t period_index = 0;  ///< release index k (tick + skipped releases)
+  std::int64_t deadline_ns = 0;    ///< this tick's release time [ns]
+  std::int64_t now_ns = 0;         ///< wake time [ns]
+  std::int64_t lateness_ns = 0;    ///< now − deadline [ns]
   std::int64_t period_ns = 0;
   std::uint64_t missed_periods = 0;  ///< releases skipped right before this tick (previous tick overran)
   std::uint32_t consecutive_overruns = 0;  ///< overrunning ticks in a row just before this one

@@ -14,8 +14,8 @@
 namespace softgrasp::rt {
 
 struct ScheduleAdvance {
-  bool overrun = false;          ///< the tick ended after the next release
-  std::uint64_t missed = 0;      ///< releases skipped (≥ 1 when overrun)
+  bool overrun = false;      ///< the tick ended after the next release
+  std::uint64_t missed = 0;  ///< releases skipped (≥ 1 when overrun)
 };
 
 class PeriodicSchedule {

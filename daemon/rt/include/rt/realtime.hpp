@@ -60,15 +60,16 @@ struct StepResult {
 
 /// What apply_realtime did, step by step.
 struct RealtimeReport {
-  StepResult scheduler;   ///< SCHED_FIFO at `priority`
-  StepResult affinity;    ///< pinned to `cpu` (kNotRequested when cpu = -1)
-  StepResult memory_lock; ///< mlockall (kNotRequested when mlockall = false)
-  StepResult stack;       ///< stack prefault (requested whenever mlockall is)
-  StepResult timer_slack; ///< 1 ns timer slack (always requested)
+  StepResult scheduler;    ///< SCHED_FIFO at `priority`
+  StepResult affinity;     ///< pinned to `cpu` (kNotRequested when cpu = -1)
+  StepResult memory_lock;  ///< mlockall (kNotRequested when mlockall = false)
+  StepResult stack;        ///< stack prefault (requested whenever mlockall is)
+  StepResult timer_slack;  ///< 1 ns timer slack (always requested)
 
   /// True when no requested step failed.
   [[nodiscard]] bool all_applied() const;
-  /// One line, e.g. "SCHED_FIFO 80: applied; cpu 1: failed (Invalid argument); mlockall: applied; stack: applied".
+  /// One line, e.g. "SCHED_FIFO 80: applied; cpu 1: failed (Invalid argument); mlockall: applied; stack:
+  /// applied".
   [[nodiscard]] std::string summary() const;
 };
 

@@ -23,7 +23,9 @@ class SystemdNotifier {
   /// NOTIFY_SOCKET is set.
   [[nodiscard]] bool enabled() const noexcept { return enabled_; }
   /// WATCHDOG_USEC, when systemd expects pets from this process.
-  [[nodiscard]] std::optional<std::chrono::microseconds> watchdog_timeout() const noexcept { return watchdog_; }
+  [[nodiscard]] std::optional<std::chrono::microseconds> watchdog_timeout() const noexcept {
+    return watchdog_;
+  }
   /// Half the watchdog timeout; `fallback` when there is no watchdog.
   [[nodiscard]] std::chrono::microseconds pet_interval(std::chrono::microseconds fallback) const noexcept;
 

@@ -24,8 +24,8 @@ struct DistributionSummary {
 
 struct TimingSummary {
   std::uint64_t ticks = 0;
-  std::uint64_t overruns = 0;              ///< ticks that ended after the next release
-  std::uint64_t missed_periods = 0;        ///< releases skipped because of overruns
+  std::uint64_t overruns = 0;        ///< ticks that ended after the next release
+  std::uint64_t missed_periods = 0;  ///< releases skipped because of overruns
   std::uint32_t max_consecutive_overruns = 0;
   DistributionSummary lateness;
   DistributionSummary execution;
@@ -35,7 +35,8 @@ class TimingStatistics {
  public:
   /// One tick: wake-up lateness and execution time [ns]; `overrun` with the
   /// releases it made the loop skip.
-  void record(std::int64_t lateness_ns, std::int64_t execution_ns, bool overrun, std::uint64_t missed) noexcept;
+  void record(std::int64_t lateness_ns, std::int64_t execution_ns, bool overrun,
+              std::uint64_t missed) noexcept;
   void reset() noexcept;
 
   [[nodiscard]] TimingSummary summary() const noexcept;
