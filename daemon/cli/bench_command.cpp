@@ -219,15 +219,8 @@ int run_bench_planner(const BenchPlannerOptions& options) {
     fmt::print("files in {}\n", options.out.string());
     if (!options.no_plots && make_plots(options)) fmt::print("plots in {} (*.png)\n", options.out.string());
     return kExitOk;
-  } catch (const fem::InputError& e) {
-    fmt::print(stderr, "softgrasp bench planner: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::filesystem::filesystem_error& e) {
-    fmt::print(stderr, "softgrasp bench planner: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "softgrasp bench planner: failed: {}\n", e.what());
-    return kExitFailed;
+  } catch (...) {
+    return report_exception("bench planner");
   }
 }
 

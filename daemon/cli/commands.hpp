@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace softgrasp::cli {
@@ -22,6 +23,12 @@ enum ExitCode : int {
   /// No daemon answered in time (monitor/cmd/goal --timeout).
   kExitTimeout = 5,
 };
+
+/// Call inside a `catch (...)`: prints the exception as "softgrasp COMMAND:
+/// ..." on stderr and returns its exit code (fem::InputError and filesystem
+/// errors: kExitInput, the message names the file and field; anything else:
+/// kExitFailed).
+int report_exception(std::string_view command) noexcept;
 
 struct MeshInfoOptions {
   std::filesystem::path mesh;

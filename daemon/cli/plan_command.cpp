@@ -191,15 +191,8 @@ int run_plan(const PlanOptions& options) {
       write_human(scene, input, plan, r, options.top);
     }
     return kExitOk;
-  } catch (const fem::InputError& e) {
-    fmt::print(stderr, "softgrasp plan: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::filesystem::filesystem_error& e) {
-    fmt::print(stderr, "softgrasp plan: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "softgrasp plan: failed: {}\n", e.what());
-    return kExitFailed;
+  } catch (...) {
+    return report_exception("plan");
   }
 }
 

@@ -114,15 +114,8 @@ int run_simulate(const SimulateOptions& options) {
                  r.elapsed_ms, r.controller_ms, r.world_ms, r.world_newton_iterations);
     }
     return ok ? kExitOk : kExitFailed;
-  } catch (const fem::InputError& e) {
-    fmt::print(stderr, "softgrasp simulate: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::filesystem::filesystem_error& e) {
-    fmt::print(stderr, "softgrasp simulate: {}\n", e.what());
-    return kExitInput;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "softgrasp simulate: failed: {}\n", e.what());
-    return kExitFailed;
+  } catch (...) {
+    return report_exception("simulate");
   }
 }
 

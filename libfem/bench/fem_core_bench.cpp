@@ -137,8 +137,9 @@ void bm_factorize(benchmark::State& state, const CaseSpec& spec) {
       benchmark::Counter(f.ws->solver().factor_flops(), benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// The 3·n_g solves alone (into the compliance's own buffers' shapes).
-void bm_solves(benchmark::State& state, const CaseSpec& spec) {
+// The 3·n_g solves alone (into the compliance's own buffers' shapes): ours,
+// or the same 60 through cholmod_solve2 (allocates per call), for comparison.
+void run_solves(benchmark::State& state, const CaseSpec& spec, bool with_cholmod) {
   Fixture& f = fixture(spec);
   (void)assemble(*f.model, *f.ws, true);
   (void)factorize(*f.model, *f.ws);
@@ -146,34 +147,23 @@ void bm_solves(benchmark::State& state, const CaseSpec& spec) {
   const int nrhs = 3 * kCandidates;
   Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, nrhs);
   Eigen::MatrixXd X(n, nrhs);
+  CholmodSolver& solver = f.ws->solver();
   for (auto _ : state) {
-    benchmark::DoNotOptimize(f.ws->solver().solve(B.data(), X.data(), nrhs));
+    const bool ok = with_cholmod ? solver.solve_with_cholmod(B.data(), X.data(), nrhs)
+                                 : solver.solve(B.data(), X.data(), nrhs);
+    benchmark::DoNotOptimize(ok);
     benchmark::ClobberMemory();
   }
   set_common_counters(state, f);
-  // Forward + backward: 2 flops per entry of L per right-hand side, each way
-  // (64 columns after padding to a multiple of 8).
+  // Forward + backward: 2 flops per entry of L per right-hand side, each way;
+  // ours works on 64 columns (padded to a multiple of 8).
+  const double columns = with_cholmod ? nrhs : 64.0;
   state.counters["flops"] =
-      benchmark::Counter(4.0 * f.ws->solver().nnz_l() * 64.0, benchmark::Counter::kIsIterationInvariantRate);
+      benchmark::Counter(4.0 * solver.nnz_l() * columns, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-// The same 60 solves through cholmod_solve2 (allocates per call), for comparison.
-void bm_solves_cholmod(benchmark::State& state, const CaseSpec& spec) {
-  Fixture& f = fixture(spec);
-  (void)assemble(*f.model, *f.ws, true);
-  (void)factorize(*f.model, *f.ws);
-  const int n = f.model->num_dofs();
-  const int nrhs = 3 * kCandidates;
-  Eigen::MatrixXd B = Eigen::MatrixXd::Random(n, nrhs);
-  Eigen::MatrixXd X(n, nrhs);
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(f.ws->solver().solve_with_cholmod(B.data(), X.data(), nrhs));
-    benchmark::ClobberMemory();
-  }
-  set_common_counters(state, f);
-  state.counters["flops"] =
-      benchmark::Counter(4.0 * f.ws->solver().nnz_l() * nrhs, benchmark::Counter::kIsIterationInvariantRate);
-}
+void bm_solves(benchmark::State& state, const CaseSpec& spec) { run_solves(state, spec, false); }
+void bm_solves_cholmod(benchmark::State& state, const CaseSpec& spec) { run_solves(state, spec, true); }
 
 void bm_compliance(benchmark::State& state, const CaseSpec& spec) {
   Fixture& f = fixture(spec);
