@@ -91,24 +91,33 @@ def summarize_csv(path, requested=None):
     s["target_ms_median"] = percentile([float(r["target_ms"]) for r in rows], 0.5)
     s["failed_runs"] = sum(int(r["failed_runs"]) for r in rows)
     s["force_retries"] = sum(int(r["retries"]) for r in rows)
+    s["motion_cuts"] = sum(int(r.get("motion_cuts") or 0) for r in rows)
+    # The refined planner (CSVs from before it existed, or --refine-count 0, have none).
+    if all(r.get("refined") for r in rows):
+        s["refined_oracle_agreement"] = share(lambda r: r["refined"] == r["oracle"])
+        s["refined_mean_error_m2"] = sum(float(r["refined_ef"]) for r in rows) / n
+        s["refined_reduction_over_distance"] = 1 - s["refined_mean_error_m2"] / d if d > 0 else 0.0
     return s
 
 
 def summary_table(summaries):
     head = (f"{'run':<26} {'N':>7} {'agr.orc':>8} {'agr.frc':>8} {'reg<=1.05':>9} {'dist.orc':>8} "
-            f"{'regret.md':>9} {'regret.95':>9} {'red.dist':>8} {'red.orc':>8} {'plan.md':>9} {'plan.p99':>9} "
+            f"{'regret.md':>9} {'regret.95':>9} {'red.dist':>8} {'red.orc':>8} {'agr.ref':>8} {'red.ref':>8} "
+            f"{'plan.md':>9} {'plan.p99':>9} "
             f"{'cpu.md':>9} {'oracle.md':>10}\n")
     out = head
     for s in summaries:
         if not s.get("trials"):
             continue
+        ref = lambda key: f"{100 * s[key]:>7.1f}%" if key in s else f"{'-':>8}"
         n = str(s["trials"]) if s["trials"] == s.get("requested_trials", s["trials"]) else \
             f"{s['trials']}/{s['requested_trials']}"
         out += (f"{s['label']:<26} {n:>7} {100 * s['planner_oracle_agreement']:>7.1f}% "
                 f"{100 * s['planner_forced_agreement']:>7.1f}% {100 * s['planner_regret_within_5pct']:>8.1f}% "
                 f"{100 * s['distance_oracle_agreement']:>7.1f}% {s['planner_regret_median']:>9.3f} "
                 f"{s['planner_regret_p95']:>9.3f} {100 * s['reduction_over_distance']:>7.1f}% "
-                f"{100 * s['oracle_reduction_over_distance']:>7.1f}% {s['planning_ms_median']:>7.3f}ms "
+                f"{100 * s['oracle_reduction_over_distance']:>7.1f}% {ref('refined_oracle_agreement')} "
+                f"{ref('refined_reduction_over_distance')} {s['planning_ms_median']:>7.3f}ms "
                 f"{s['planning_ms_p99']:>7.3f}ms {s.get('planning_cpu_ms_median', float('nan')):>7.3f}ms "
                 f"{s['oracle_ms_median']:>8.0f}ms\n")
     return out
@@ -222,10 +231,13 @@ def plot_comparison(summaries, out_path):
         ax1.annotate(f"{-100 * s['reduction_over_distance']:+.0f}%", (k - w, max(s["planner_mean_error_m2"], 1e-16)),
                      ha="center", va="bottom", fontsize=7)
     shares = [("planner_oracle_agreement", "top-1 = oracle", "tab:blue"),
+              ("refined_oracle_agreement", "refined top-1 = oracle", "tab:purple"),
               ("planner_regret_within_5pct", "regret <= 1.05", "tab:cyan"),
               ("distance_oracle_agreement", "distance top-1 = oracle", "tab:red")]
+    w2 = 0.2
     for i, (key, name, colour) in enumerate(shares):
-        ax2.bar([k + (i - 1) * w for k in x], [100 * s[key] for s in summaries], w, label=name, color=colour)
+        ax2.bar([k + (i - 1.5) * w2 for k in x], [100 * s.get(key, 0.0) for s in summaries], w2, label=name,
+                color=colour)
     ax2.set_xticks(list(x))
     ax2.set_xticklabels(labels, rotation=20, ha="right", fontsize=8)
     ax2.set_ylim(0, 105)

@@ -155,6 +155,8 @@ int run_bench_planner(const BenchPlannerOptions& options) {
           bo.loop = loop;
           bo.calculix_dir = options.out / "ccx";
           bo.time_budget_s = options.time_budget;
+          bo.forces.max_feature_motion_fraction = options.max_feature_motion;
+          bo.refine_count = options.refine_count;
           planner::BenchRun run;
           const std::string what = fmt::format("{} {}-arm {}", scene.name, k, planner::to_string(source));
           if (source == planner::TargetSource::kFile) {
@@ -171,6 +173,7 @@ int run_bench_planner(const BenchPlannerOptions& options) {
             run.seed = options.seed;
             run.num_candidates = static_cast<int>(scene.candidate_nodes.size());
             run.num_features = input.target.size();
+            run.refine_count = bo.refine_count;
             run.trials.push_back(planner::evaluate_target(scene, input.target, {}, bo));
             run.trials.back().source = source;
           } else {
@@ -214,8 +217,9 @@ int run_bench_planner(const BenchPlannerOptions& options) {
     fmt::print(
         "agr.orc / agr.frc: planner's top-1 = oracle's best / = the forced node(s); reg<=1.05: share with "
         "e_s(planner) <= 1.05 e_s(oracle); dist.orc: distance baseline = oracle; regret = e_s(planner) / "
-        "e_s(oracle); red.dist / red.orc: 1 - mean e_f(planner or oracle) / mean e_f(distance); plan: W + "
-        "selection + ranking; oracle: every closed loop of one target\n");
+        "e_s(oracle); red.dist / red.orc: 1 - mean e_f(planner or oracle) / mean e_f(distance); agr.ref / "
+        "red.ref: the same for the refined planner (best of the planner's first --refine-count by the closed "
+        "loop); plan / cpu: W + selection + ranking, wall / CPU; oracle: every closed loop of one target\n");
     fmt::print("files in {}\n", options.out.string());
     if (!options.no_plots && make_plots(options)) fmt::print("plots in {} (*.png)\n", options.out.string());
     return kExitOk;

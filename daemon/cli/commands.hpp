@@ -110,6 +110,11 @@ struct BenchPlannerOptions {
   std::optional<std::filesystem::path> plot_script;
   /// Per-run wall-time budget (s); 0: none.
   double time_budget = 0.0;
+  /// Bound on a target's feature motion (fraction of the bounding-box
+  /// diagonal; 0: none) and the refined planner's M (0: not reported);
+  /// the defaults are planner::ForceDraw's and planner::BenchOptions'.
+  double max_feature_motion = 0.16;
+  int refine_count = 5;
   /// The oracle's closed loop.
   LoopCliOptions loop;
 };

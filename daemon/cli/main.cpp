@@ -149,6 +149,18 @@ int main(int argc, char** argv) {
           "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  bench_planner_cmd
+      ->add_option("--max-feature-motion", bench.max_feature_motion,
+                   "Bound on a target's largest feature motion, as a fraction of the mesh's bounding-box "
+                   "diagonal: past it the forces are halved and the target made again (0: no bound)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  bench_planner_cmd
+      ->add_option("--refine-count", bench.refine_count,
+                   "Also judge the refined planner: the best of the planner's first M entries by the "
+                   "oracle's closed loop, as plan --refine M (0: not reported)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call scripts/plot_planner_bench.py");
   bench_planner_cmd->add_option("--plot-script", bench.plot_script,
                                 "Plot script (default scripts/plot_planner_bench.py)");

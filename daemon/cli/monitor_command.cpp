@@ -47,9 +47,9 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
   if (v.state) {
     const auto& s = *v.state;
     out += fmt::format(
-        "mode  {:<13} step {:<9} e_f {:.3f} mm  e_s {:.3g} m^2  Chamfer {:.3f} mm  W age {:.3f} s\n",
-        mode_name(s.mode), s.step, s.feature_error_m * 1e3, s.shape_error_m2, s.chamfer_m * 1e3,
-        s.compliance_age_s);
+        "mode  {:<13} step {:<9} e_f {:.3f} mm  e_s {:.3g} m^2  Chamfer {:.3f} mm  W {}\n", mode_name(s.mode),
+        s.step, s.feature_error_m * 1e3, s.shape_error_m2, s.chamfer_m * 1e3,
+        s.compliance_age_s < 0.0 ? std::string("at rest") : fmt::format("age {:.3f} s", s.compliance_age_s));
     std::string nodes;
     for (std::uint32_t a = 0; a < s.arm_count && a < messages::kMaxArms; ++a) {
       nodes += fmt::format("{}{} -> ({:.4f}, {:.4f}, {:.4f}) m", a == 0 ? "" : "; ", s.grasp_nodes[a],

@@ -363,7 +363,11 @@ void ControlCycle::fill_state_(const CycleInputs& in, CycleOutputs& out) noexcep
     st.grasp_nodes[k] = grasp_ids_[k];
     st.last_command_m[k] = to_vec3(setpoint_[k]);
   }
-  st.compliance_age_s = 1e-9 * static_cast<double>(in.now_ns - snapshot_->config_time_ns);
+  // The snapshot made at rest has no configuration time: -1 says "at rest"
+  // (now − 0 would be the time since boot).
+  st.compliance_age_s = snapshot_->config_time_ns > 0
+                            ? 1e-9 * static_cast<double>(in.now_ns - snapshot_->config_time_ns)
+                            : -1.0;
 }
 
 }  // namespace softgrasp::loop

@@ -79,6 +79,10 @@ TEST(ComplianceUpdater, ThreadPublishesSnapshotsTheCycleSwapsIn) {
   options.on_thread_start = [&started] { started = true; };
   ComplianceUpdater updater(cell.cycle.compliance_link(), options);
   updater.start();
+  // Idle on the W computed at rest: no configuration time, age -1 (not the
+  // time since the clock's epoch).
+  cell.tick();
+  EXPECT_EQ(cell.out->state.compliance_age_s, -1.0);
   cell.to_manipulating({0.0, 0.0, 0.01});
   const std::uint64_t serial = cell.cycle.snapshot_serial();
   // Tick (0.5 ms apart) until a snapshot was swapped in and 100 ticks ran;

@@ -138,6 +138,22 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
     return x.terminal_mean_error < y.terminal_mean_error;
   });
   trial.oracle_best = trial.oracle[order.front()].candidates;
+  // The refined planner: the first of the planner's best refine_count
+  // entries in the oracle's order (refine_plan's rule: terminal e_f, failed
+  // runs last, ties to the better linear rank).
+  if (options.refine_count > 0 && !trial.planner_ranking.empty()) {
+    const std::size_t m =
+        std::min(static_cast<std::size_t>(options.refine_count), trial.planner_ranking.size());
+    const OracleEntry* best = nullptr;
+    for (std::size_t r = 0; r < m; ++r) {
+      const OracleEntry& e = trial.entry(trial.planner_ranking[r]);
+      if (best == nullptr || (e.ok && !best->ok) ||
+          (e.ok == best->ok && e.terminal_mean_error < best->terminal_mean_error)) {
+        best = &e;
+      }
+    }
+    trial.refined_choice = best->candidates;
+  }
   for (std::size_t r = 0; r < order.size(); ++r) {
     const std::vector<int>& set = trial.oracle[order[r]].candidates;
     if (set == trial.planner_choice) trial.planner_oracle_rank = static_cast<int>(r);
@@ -167,6 +183,7 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
   run.seed = options.seed;
   run.num_candidates = static_cast<int>(scene.candidate_nodes.size());
   run.num_features = static_cast<int>(scene.feature_nodes.size());
+  run.refine_count = options.refine_count;
   const auto t0 = Clock::now();
 
   // The candidates' own compliance at rest scales the force draws.
@@ -176,6 +193,14 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
   if (rest.compute_at_rest() != fem::StepStatus::kOk)
     throw PlannerError("bench: the compliance at rest failed");
 
+  const double diagonal =
+      (scene.mesh.nodes.rowwise().maxCoeff() - scene.mesh.nodes.rowwise().minCoeff()).norm();
+  const double motion_bound = options.forces.max_feature_motion_fraction * diagonal;
+  if (!(options.forces.max_feature_motion_fraction >= 0.0) || options.forces.max_motion_cuts < 0) {
+    throw PlannerError(
+        "bench: force draw: expected max_feature_motion_fraction >= 0 and max_motion_cuts >= 0");
+  }
+
   run.requested_trials = options.trials;
   for (int i = 0; i < options.trials; ++i) {
     if (options.time_budget_s > 0.0 && ms_since(t0) > 1000.0 * options.time_budget_s) break;
@@ -184,14 +209,26 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
     const auto t_target = Clock::now();
     std::optional<FeatureTarget> target;
     int retries = 0;
-    for (;; ++retries) {
+    int motion_cuts = 0;
+    while (true) {
       try {
         target = forced_target(scene, load, options.source, options, index);
-        break;
       } catch (const PlannerError&) {  // libfem's Newton did not converge
         if (retries >= options.forces.max_retries) throw;
+        ++retries;
       } catch (const fem::CalculixError&) {  // ccx did not converge (or failed)
         if (retries >= options.forces.max_retries) throw;
+        ++retries;
+      }
+      if (target) {
+        // Past the bound on the nonlinear response: the same nodes and
+        // directions with half the force (the last cut's target is kept).
+        if (motion_bound <= 0.0 || target->max_displacement() <= motion_bound ||
+            motion_cuts >= options.forces.max_motion_cuts) {
+          break;
+        }
+        ++motion_cuts;
+        target.reset();
       }
       for (Eigen::Vector3d& f : load.forces) f *= 0.5;
     }
@@ -201,6 +238,7 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
     trial.source = options.source;
     trial.forces = load.forces;
     trial.retries = retries;
+    trial.motion_cuts = motion_cuts;
     trial.target_ms = target_ms;
     run.trials.push_back(std::move(trial));
     if (progress) progress(i + 1, options.trials, ms_since(t0));

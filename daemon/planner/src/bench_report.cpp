@@ -57,7 +57,8 @@ BenchSummary summarize(const BenchRun& run) {
   s.source = run.source;
   if (run.trials.empty()) return s;
   std::vector<double> pr, dr, pe, de, oe, plan_ms, plan_cpu_ms, oracle_ms, target_ms;
-  int po = 0, pf = 0, dob = 0, df = 0, of = 0, p5 = 0, d5 = 0;
+  std::vector<double> re;
+  int po = 0, pf = 0, dob = 0, df = 0, of = 0, p5 = 0, d5 = 0, ro = 0, refined = 0;
   for (const BenchTrial& t : run.trials) {
     po += t.planner_choice == t.oracle_best;
     pf += t.planner_choice == t.forced;
@@ -77,6 +78,12 @@ BenchSummary summarize(const BenchRun& run) {
     target_ms.push_back(t.target_ms);
     for (const OracleEntry& e : t.oracle) s.failed_runs += !e.ok;
     s.force_retries += t.retries;
+    s.motion_cuts += t.motion_cuts;
+    if (!t.refined_choice.empty()) {
+      ++refined;
+      ro += t.refined_choice == t.oracle_best;
+      re.push_back(t.refined_entry().terminal_error);
+    }
   }
   const double n = static_cast<double>(run.trials.size());
   s.planner_oracle_agreement = po / n;
@@ -97,6 +104,14 @@ BenchSummary summarize(const BenchRun& run) {
       s.distance_mean_error > 0.0 ? 1.0 - s.planner_mean_error / s.distance_mean_error : 0.0;
   s.oracle_reduction_over_distance =
       s.distance_mean_error > 0.0 ? 1.0 - s.oracle_mean_error / s.distance_mean_error : 0.0;
+  // Reported only when every target has a refined choice (one refine_count per run).
+  if (refined == s.trials) {
+    s.refine_count = run.refine_count;
+    s.refined_oracle_agreement = ro / n;
+    s.refined_mean_error = mean(re);
+    s.refined_reduction_over_distance =
+        s.distance_mean_error > 0.0 ? 1.0 - s.refined_mean_error / s.distance_mean_error : 0.0;
+  }
   s.planning_ms_median = percentile(plan_ms, 0.5);
   s.planning_ms_p99 = percentile(plan_ms, 0.99);
   s.planning_cpu_ms_median = percentile(plan_cpu_ms, 0.5);
@@ -110,7 +125,8 @@ const char* const kBenchCsvHeader =
     "trial,source,arms,forced,forces_N,retries,max_feature_disp_m,planner,distance,oracle,"
     "planner_es,distance_es,oracle_es,forced_es,planner_ef,distance_ef,oracle_ef,"
     "planner_regret,distance_regret,planner_oracle_rank,distance_oracle_rank,planner_predicted_ef,"
-    "planning_ms,oracle_ms,target_ms,oracle_runs,failed_runs,planning_cpu_ms";
+    "planning_ms,oracle_ms,target_ms,oracle_runs,failed_runs,planning_cpu_ms,motion_cuts,refined,refined_es,"
+    "refined_ef";
 
 void write_bench_csv(std::ostream& out, const BenchRun& run) {
   out << kBenchCsvHeader << '\n';
@@ -123,14 +139,17 @@ void write_bench_csv(std::ostream& out, const BenchRun& run) {
     for (const OracleEntry& e : t.oracle) failed += !e.ok;
     out << fmt::format(
         "{},{},{},{},{},{},{:.6g},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6g},{:.6g},"
-        "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f}\n",
+        "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f},{},{},{:.6e},{:.6e}\n",
         t.index, to_string(t.source), run.arms, t.forced.empty() ? "" : set_label(t, t.forced),
         forces_text(t.forces), t.retries, t.max_feature_displacement, set_label(t, t.planner_choice),
         set_label(t, t.distance_choice), set_label(t, t.oracle_best), p.terminal_mean_error,
         d.terminal_mean_error, o.terminal_mean_error, forced_es, p.terminal_error, d.terminal_error,
         o.terminal_error, t.planner_regret(), t.distance_regret(), t.planner_oracle_rank,
         t.distance_oracle_rank, t.planner_predicted_error, t.planning_ms, t.oracle_ms, t.target_ms,
-        t.oracle.size(), failed, t.planning_cpu_ms);
+        t.oracle.size(), failed, t.planning_cpu_ms, t.motion_cuts,
+        t.refined_choice.empty() ? "" : set_label(t, t.refined_choice),
+        t.refined_choice.empty() ? std::nan("") : t.refined_entry().terminal_mean_error,
+        t.refined_choice.empty() ? std::nan("") : t.refined_entry().terminal_error);
   }
 }
 
@@ -182,27 +201,37 @@ std::string summary_json(const BenchSummary& s) {
   num("oracle_ms_median", s.oracle_ms_median);
   num("target_ms_median", s.target_ms_median);
   num("failed_runs", s.failed_runs);
-  num("force_retries", s.force_retries, true);
+  num("force_retries", s.force_retries);
+  num("motion_cuts", s.motion_cuts);
+  num("refine_count", s.refine_count);
+  num("refined_oracle_agreement", s.refined_oracle_agreement);
+  num("refined_mean_error_m2", s.refined_mean_error);
+  num("refined_reduction_over_distance", s.refined_reduction_over_distance, true);
   j += "}";
   return j;
 }
 
 std::string summary_table(const std::vector<BenchSummary>& summaries) {
-  std::string t =
-      fmt::format("{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>9} {:>9} {:>9} {:>10}\n",
-                  "run", "N", "agr.orc", "agr.frc", "reg<=1.05", "dist.orc", "regret.md", "regret.95",
-                  "red.dist", "red.orc", "plan.md", "plan.p99", "cpu.md", "oracle.md");
+  std::string t = fmt::format(
+      "{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} "
+      "{:>10}\n",
+      "run", "N", "agr.orc", "agr.frc", "reg<=1.05", "dist.orc", "regret.md", "regret.95", "red.dist",
+      "red.orc", "agr.ref", "red.ref", "plan.md", "plan.p99", "cpu.md", "oracle.md");
   for (const BenchSummary& s : summaries) {
     const std::string n = s.trials == s.requested_trials ? fmt::format("{}", s.trials)
                                                          : fmt::format("{}/{}", s.trials, s.requested_trials);
+    const auto share = [&](double v) {
+      return s.refine_count > 0 ? fmt::format("{:>7.1f}%", 100.0 * v) : fmt::format("{:>8}", "-");
+    };
     t += fmt::format(
-        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% "
+        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% {} {} "
         "{:>7.3f}ms "
         "{:>7.3f}ms {:>7.3f}ms {:>8.0f}ms\n",
         s.label, n, 100.0 * s.planner_oracle_agreement, 100.0 * s.planner_forced_agreement,
         100.0 * s.planner_regret_within_5pct, 100.0 * s.distance_oracle_agreement, s.planner_regret_median,
         s.planner_regret_p95, 100.0 * s.reduction_over_distance, 100.0 * s.oracle_reduction_over_distance,
-        s.planning_ms_median, s.planning_ms_p99, s.planning_cpu_ms_median, s.oracle_ms_median);
+        share(s.refined_oracle_agreement), share(s.refined_reduction_over_distance), s.planning_ms_median,
+        s.planning_ms_p99, s.planning_cpu_ms_median, s.oracle_ms_median);
   }
   return t;
 }

@@ -10,11 +10,13 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 #include <string>
 
 #include "libfem/calculix.hpp"
 #include "planner/candidate_compliance.hpp"
+#include "planner/refinement.hpp"
 #include "selection_test_support.hpp"
 
 namespace softgrasp::planner {
@@ -158,6 +160,61 @@ TEST(BenchProtocol, CalculixMakesTheSameTargetAsLibfem) {
   EXPECT_LT((dl - dc).lpNorm<Eigen::Infinity>(), 1e-2 * dc.lpNorm<Eigen::Infinity>());
 }
 
+// The benchmark's refined planner is read off the oracle's runs; it must be
+// exactly what `plan --refine M` (refine_plan) picks with the same loop.
+TEST(BenchProtocol, RefinedChoiceIsWhatRefinePlanPicksWithTheSameLoop) {
+  const fem::Scene scene = liver_with_candidates(6);
+  const Eigen::MatrixXd w = rest_w_cc(scene);
+  BenchOptions o = quick(1, 1, 3);
+  o.refine_count = 3;
+  for (int index = 0; index < 2; ++index) {
+    const ForcedLoad load = draw_forced_load(scene, w, 3, index, 1, o.forces);
+    const FeatureTarget target = forced_target(scene, load, TargetSource::kLibfem, o, index);
+    const BenchTrial t = evaluate_target(scene, target, load.candidates, o);
+    ASSERT_EQ(t.refined_choice.size(), 1u);
+
+    CandidateCompliance compliance(scene, target.constraint_points());
+    ASSERT_EQ(compliance.compute_at_rest(), fem::StepStatus::kOk);
+    const GraspPlan plan = select_grasps(scene, compliance, target, o.selection);
+    RefinementOptions ro;
+    ro.count = 3;
+    ro.loop = o.loop;
+    const RefinedPlan refined = refine_plan(scene, target, plan, ro);
+    EXPECT_EQ(refined.chosen.candidates, t.refined_choice) << "target " << index;
+    // Never worse than the planner's own choice (it is among the M).
+    EXPECT_LE(t.refined_entry().terminal_mean_error, t.planner_entry().terminal_mean_error);
+  }
+}
+
+// The bound on the nonlinear response halves the drawn forces until every
+// feature moves less than it; with no bound the draw is kept as it is.
+TEST(BenchProtocol, FeatureMotionBoundHalvesTheForcesUntilTheTargetIsWithinIt) {
+  const fem::Scene scene = liver_with_candidates(4);
+  const Eigen::MatrixXd w = rest_w_cc(scene);
+  const double diagonal =
+      (scene.mesh.nodes.rowwise().maxCoeff() - scene.mesh.nodes.rowwise().minCoeff()).norm();
+  BenchOptions o = quick(1, 1, 8);
+  o.refine_count = 0;
+  o.forces.max_feature_motion_fraction = 0.0;
+  const BenchRun free = run_planner_bench(scene, o);
+  ASSERT_EQ(free.trials.size(), 1u);
+  EXPECT_EQ(free.trials[0].motion_cuts, 0);
+  EXPECT_TRUE(free.trials[0].refined_choice.empty());
+  // A bound at a third of the unbounded target's motion needs at least one cut.
+  const double unbounded = free.trials[0].max_feature_displacement;
+  o.forces.max_feature_motion_fraction = unbounded / 3.0 / diagonal;
+  const BenchRun cut = run_planner_bench(scene, o);
+  ASSERT_EQ(cut.trials.size(), 1u);
+  const BenchTrial& t = cut.trials[0];
+  EXPECT_GE(t.motion_cuts, 1);
+  EXPECT_LE(t.max_feature_displacement, unbounded / 3.0);
+  EXPECT_EQ(t.forced, free.trials[0].forced);
+  const double scale = std::ldexp(1.0, -t.motion_cuts);
+  EXPECT_NEAR((t.forces[0] - scale * free.trials[0].forces[0]).norm(), 0.0,
+              1e-12 * free.trials[0].forces[0].norm());
+  EXPECT_EQ(summarize(cut).motion_cuts, t.motion_cuts);
+}
+
 TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
   const fem::Scene scene = liver_with_candidates(4);
   const BenchRun run = run_planner_bench(scene, quick(1, 3, 2));
@@ -170,9 +227,9 @@ TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0], kBenchCsvHeader);
   const auto fields = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
-  EXPECT_EQ(fields(lines[0]), 28);
+  EXPECT_EQ(fields(lines[0]), 32);
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    EXPECT_EQ(fields(lines[i]), 28) << lines[i];
+    EXPECT_EQ(fields(lines[i]), 32) << lines[i];
     EXPECT_EQ(lines[i].rfind(std::to_string(i - 1) + ",libfem,1,", 0), 0u) << lines[i];
   }
   std::ostringstream h;

@@ -5,6 +5,7 @@
 //
 //   loop_timing_bench [--rates 100,500,1000] [--duration 60] [--work-us 100]
 //                     [--realtime off|no_fifo|best_effort|enforce] [--priority 80] [--cpu -1] [--no-mlockall]
+//                     [--spin-us 0]
 //
 // --realtime: off = a plain thread, nothing applied; no_fifo = best_effort as
 // it runs where SCHED_FIFO is refused (unprivileged, containers): mlockall,
@@ -41,6 +42,7 @@ struct Options {
   int priority = 80;
   int cpu = -1;
   bool no_mlockall = false;
+  double spin_us = 0.0;
 };
 
 /// The real system calls, except that SCHED_FIFO is refused (EPERM).
@@ -68,7 +70,7 @@ std::string us(std::int64_t ns) { return fmt::format("{:.1f}", static_cast<doubl
 RateResult run_rate(const Options& o, double rate_hz) {
   RateResult result;
   result.rate_hz = rate_hz;
-  rt::MonotonicClock clock;
+  rt::MonotonicClock clock(static_cast<std::int64_t>(o.spin_us * 1000.0));
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate_hz));
   const auto ticks = static_cast<std::uint64_t>(std::llround(o.duration_s * rate_hz));
   auto runner = std::make_unique<rt::LoopRunner>(
@@ -133,15 +135,23 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--cpu", o.cpu, "CPU to pin the loop thread to (-1: not pinned)")->capture_default_str();
   app.add_flag("--no-mlockall", o.no_mlockall, "Do not mlockall");
+  app.add_option("--spin-us", o.spin_us,
+                 "Busy-wait this long before each release instead of sleeping to it (realtime."
+                 "spin_before_release_us; 0: sleep)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   spdlog::set_default_logger(spdlog::stderr_color_mt("loop_timing_bench"));  // the table alone on stdout
   spdlog::set_level(spdlog::level::warn);
 
   utsname u{};
   uname(&u);
-  fmt::print("loop_timing_bench: {} {} ({}), {} CPUs; {:.0f} s per rate, work {:.0f} us/tick, realtime {}\n",
-             u.sysname, u.release, u.machine, std::thread::hardware_concurrency(), o.duration_s, o.work_us,
-             o.realtime);
+  fmt::print(
+      "loop_timing_bench: {} {} ({}), {} CPUs; {:.0f} s per rate, work {:.0f} us/tick, realtime {}, spin "
+      "{:.0f} "
+      "us\n",
+      u.sysname, u.release, u.machine, std::thread::hardware_concurrency(), o.duration_s, o.work_us,
+      o.realtime, o.spin_us);
   fmt::print("{:>7} {:>7} {:>8} | {:>26} | {:>26} | {:>8} {:>6} {:>7}\n", "rate", "period", "ticks",
              "execution [us] p50/p99/p99.9/max", "lateness [us] p50/p99/p99.9/max", "overruns", "missed",
              "max run");

@@ -159,8 +159,9 @@ void parse_control(const YamlReader& r, const YAML::Node& n, messages::ControlSe
 }
 
 void parse_realtime(const YamlReader& r, const YAML::Node& n, messages::RealtimeSettings& rt) {
-  const auto e =
-      r.entries(n, "realtime", {"policy", "priority", "cpu", "mlockall", "factorization_priority"});
+  const auto e = r.entries(
+      n, "realtime",
+      {"policy", "priority", "cpu", "mlockall", "factorization_priority", "spin_before_release_us"});
   if (auto it = e.find("policy"); it != e.end()) {
     const std::string p = r.text(it->second, "realtime.policy", "enforce or best_effort");
     if (p == "enforce") {
@@ -181,6 +182,10 @@ void parse_realtime(const YamlReader& r, const YAML::Node& n, messages::Realtime
   if (auto it = e.find("factorization_priority"); it != e.end()) {
     rt.factorization_priority =
         static_cast<int>(integer_in(r, it->second, "realtime.factorization_priority", 0, 98));
+  }
+  if (auto it = e.find("spin_before_release_us"); it != e.end()) {
+    rt.spin_before_release_us =
+        static_cast<int>(integer_in(r, it->second, "realtime.spin_before_release_us", 0, 1'000'000));
   }
   if (rt.factorization_priority >= rt.priority) {
     const YAML::Node at = e.contains("factorization_priority") ? e.at("factorization_priority") : n;
@@ -245,6 +250,13 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
   if (auto it = e.find("control"); it != e.end()) parse_control(r, it->second, c.control);
   if (auto it = e.find("realtime"); it != e.end()) {
     parse_realtime(r, it->second, c.realtime);
+    // Spinning a whole period would never sleep: one CPU at 100 %.
+    const double period_us = 1e6 / c.loop_rate_hz;
+    if (c.realtime.spin_before_release_us > 0 && c.realtime.spin_before_release_us >= 0.5 * period_us) {
+      r.fail("realtime.spin_before_release_us", it->second["spin_before_release_us"],
+             fmt::format("expected less than half the loop period ({:.0f} us at loop_rate_hz = {}), got {}",
+                         0.5 * period_us, c.loop_rate_hz, c.realtime.spin_before_release_us));
+    }
   }
   if (auto it = e.find("dds"); it != e.end()) parse_dds(r, it->second, path, c.dds);
   return c;

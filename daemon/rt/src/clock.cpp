@@ -12,7 +12,10 @@ std::int64_t MonotonicClock::now_ns() noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
+namespace {
+
+void sleep_to(std::int64_t deadline_ns) noexcept {
+  if (deadline_ns <= 0) return;
   timespec ts{};
   ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
   ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
@@ -21,6 +24,25 @@ void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
   // absolute deadline is simply slept to again.
   while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
   }
+}
+
+inline void cpu_relax() noexcept {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield" ::: "memory");
+#endif
+}
+
+}  // namespace
+
+void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
+  if (spin_ns_ == 0) {
+    sleep_to(deadline_ns);
+    return;
+  }
+  sleep_to(deadline_ns - spin_ns_);
+  while (now_ns() < deadline_ns) cpu_relax();
 }
 
 }  // namespace softgrasp::rt

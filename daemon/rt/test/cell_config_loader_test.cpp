@@ -74,6 +74,7 @@ realtime:
   cpu: 1
   mlockall: false
   factorization_priority: 30
+  spin_before_release_us: 150
 dds:
   config_file: ../dds/loopback.xml
   domain_id: 7
@@ -109,6 +110,7 @@ dds:
   EXPECT_EQ(c.realtime.cpu, 1);
   EXPECT_FALSE(c.realtime.mlockall);
   EXPECT_EQ(c.realtime.factorization_priority, 30);
+  EXPECT_EQ(c.realtime.spin_before_release_us, 150);
   EXPECT_EQ(c.dds.config_file, (dir_.path() / "dds/loopback.xml").lexically_normal().string());
   EXPECT_EQ(c.dds.domain_id, 7u);
   EXPECT_EQ(c.dds.topic_prefix, "cell_a/softgrasp");
@@ -124,6 +126,7 @@ TEST_F(CellConfigTest, MissingKeysTakeTheDefaults) {
   EXPECT_EQ(c.realtime.policy, d.realtime.policy);
   EXPECT_EQ(c.realtime.priority, d.realtime.priority);
   EXPECT_EQ(c.realtime.cpu, d.realtime.cpu);
+  EXPECT_EQ(c.realtime.spin_before_release_us, 0);
   EXPECT_EQ(c.dds.config_file, "");
   EXPECT_EQ(c.dds.topic_prefix, d.dds.topic_prefix);
   EXPECT_DOUBLE_EQ(c.safety.max_grasp_force_n, d.safety.max_grasp_force_n);
@@ -164,6 +167,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"mlockall", "realtime: {mlockall: maybe}\n", "realtime.mlockall", "expected true or false"},
         BadCase{"factorization_above_loop", "realtime: {priority: 50, factorization_priority: 60}\n",
                 "realtime.factorization_priority", "below the loop's"},
+        BadCase{"spin_negative", "realtime: {spin_before_release_us: -1}\n",
+                "realtime.spin_before_release_us", "an integer in [0, 1000000]"},
+        BadCase{"spin_half_period", "loop_rate_hz: 1000\nrealtime: {spin_before_release_us: 500}\n",
+                "realtime.spin_before_release_us", "less than half the loop period (500 us"},
         BadCase{"realtime_unknown", "realtime: {polcy: enforce}\n", "realtime.polcy",
                 "did you mean 'policy'"},
         BadCase{"top_unknown", "loop_rate: 500\n", "loop_rate", "unknown key"},

@@ -168,6 +168,21 @@ TEST(LoopRunner, RequestStopFromAnotherThreadEndsTheLoop) {
   EXPECT_GE(runner->statistics().ticks(), 3u);
 }
 
+// Sleeping to deadline − spin and busy-waiting the rest never returns before
+// the deadline, whether the deadline is far, nearer than the spin, or past.
+TEST(MonotonicClock, SpinBeforeReleaseNeverReturnsEarly) {
+  MonotonicClock clock(300'000);
+  EXPECT_EQ(clock.spin_ns(), 300'000);
+  for (const std::int64_t ahead : {2'000'000, 1'000'000, 100'000, 0, -1'000'000}) {
+    for (int i = 0; i < 5; ++i) {
+      const std::int64_t deadline = clock.now_ns() + ahead;
+      clock.sleep_until(deadline);
+      EXPECT_GE(clock.now_ns(), deadline) << "ahead " << ahead;
+    }
+  }
+  EXPECT_EQ(MonotonicClock(-5).spin_ns(), 0);
+}
+
 TEST(LoopRunner, WindowStatisticsReset) {
   ManualClock clock(kStart);
   FunctionTickHandler handler([](const TickInfo&) { return TickAction::kContinue; });

@@ -68,9 +68,10 @@ Daemon::~Daemon() = default;
 
 void Daemon::setup() {
   config_ = rt::load_cell_config(options_.config_path);
-  spdlog::info("cell '{}' from {}: scene {}, {} Hz, realtime {}", config_.name, config_.source_file,
-               config_.scene_file, config_.loop_rate_hz,
-               config_.realtime.policy == messages::RealtimePolicy::kEnforce ? "enforce" : "best_effort");
+  spdlog::info("cell '{}' from {}: scene {}, {} Hz, realtime {}, spin before release {} us", config_.name,
+               config_.source_file, config_.scene_file, config_.loop_rate_hz,
+               config_.realtime.policy == messages::RealtimePolicy::kEnforce ? "enforce" : "best_effort",
+               config_.realtime.spin_before_release_us);
   scene_ = std::make_unique<fem::Scene>(fem::load_scene(config_.scene_file));
   spdlog::info("scene '{}': {} nodes, {} tetrahedra, {} fixed, {} candidates, {} features", scene_->name,
                scene_->mesh.num_nodes(), scene_->mesh.num_tets(), scene_->fixed_nodes.size(),
@@ -88,7 +89,7 @@ int Daemon::run(rt::ShutdownSignals& signals) {
     loop_options.max_ticks =
         std::max<std::uint64_t>(1, static_cast<std::uint64_t>(std::llround(*options_.duration_s * rate)));
   }
-  rt::MonotonicClock clock;
+  rt::MonotonicClock clock(static_cast<std::int64_t>(config_.realtime.spin_before_release_us) * 1000);
   auto runner =
       std::make_unique<rt::LoopRunner>(clock, loop_options);  // ~140 KB of statistics: heap, not stack
 

@@ -21,6 +21,10 @@ struct RealtimeSettings {
   int cpu = -1;                     ///< CPU the loop thread is pinned to; -1: not pinned
   bool mlockall = true;             ///< lock current and future pages
   int factorization_priority = 40;  ///< SCHED_FIFO priority of the refactorisation thread; 0: SCHED_OTHER
+  /// Busy-wait this long before each release instead of sleeping to it
+  /// (rt::MonotonicClock: timer wake-ups on a VM are slow); 0: sleep. Costs
+  /// up to this much of the loop's CPU per period [µs].
+  int spin_before_release_us = 0;
 };
 
 /// Safety limits the loop enforces every tick (never skipped silently).

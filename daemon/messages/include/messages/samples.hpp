@@ -62,7 +62,7 @@ struct TissueState {
   std::uint32_t arm_count = 0;
   std::array<std::uint32_t, kMaxArms> grasp_nodes{};  ///< mesh node tags
   std::array<Vec3, kMaxArms> last_command_m{};        ///< last commanded gripper positions [m]
-  double compliance_age_s = 0.0;                      ///< age of the W/J in use [s]
+  double compliance_age_s = 0.0;                      ///< age of the W/J in use [s]; -1: the W at rest
 };
 
 /// Result of a planning request (topic softgrasp/grasp_plan; reliable, transient local).

@@ -62,6 +62,16 @@ struct ForceDraw {
   int max_retries = 3;
   /// Load increments of libfem's Newton solve.
   int load_steps = 6;
+  /// Bound on the target's *nonlinear* response: if a feature moves more
+  /// than this fraction of the bounding-box diagonal, the magnitudes are
+  /// halved and the target made again (at most max_motion_cuts times; the
+  /// trial records the cuts). The linear draw above cannot bound it: on the
+  /// thin tissue sheet a drawn 14 mm moved features by up to 15 cm (the free
+  /// corner flips), far outside what a surgeon's retraction does (§5.2) and
+  /// outside any linearisation. Default 2 × max_displacement_fraction; 0:
+  /// no bound (the session-2 protocol).
+  double max_feature_motion_fraction = 0.16;
+  int max_motion_cuts = 4;
 };
 
 struct BenchOptions {
@@ -82,6 +92,11 @@ struct BenchOptions {
   std::filesystem::path calculix_dir = "out/bench/planner/ccx";
   /// Keep every candidate's e_f history (for the plots).
   bool keep_histories = true;
+  /// The refined planner the benchmark also judges: the best of the
+  /// planner's first `refine_count` ranking entries by the oracle's own
+  /// closed loop — what `plan --refine M` with the same loop options picks
+  /// (refine_plan), read off the oracle runs at no extra cost. 0: not reported.
+  int refine_count = 5;
   /// Wall-time budget of the run (s): no new target is started once it is
   /// spent, so the run may end with fewer than `trials` targets (the run
   /// and its summary say how many). 0: none.
@@ -114,6 +129,8 @@ struct BenchTrial {
   std::vector<Eigen::Vector3d> forces;
   /// Force halvings needed for the forward solve to converge.
   int retries = 0;
+  /// Force halvings made because a feature moved more than the draw's bound.
+  int motion_cuts = 0;
   /// Largest feature displacement of the target (m), and at the forced node(s).
   double max_feature_displacement = 0.0;
   double forced_displacement = 0.0;
@@ -122,6 +139,8 @@ struct BenchTrial {
   std::vector<int> planner_choice;
   std::vector<int> distance_choice;
   std::vector<int> oracle_best;
+  /// The refined planner's choice (BenchOptions::refine_count; empty if 0).
+  std::vector<int> refined_choice;
   /// The planner's ranking (best first), as candidate sets.
   std::vector<std::vector<int>> planner_ranking;
   double planner_predicted_error = 0.0;
@@ -142,6 +161,7 @@ struct BenchTrial {
   [[nodiscard]] const OracleEntry& planner_entry() const { return entry(planner_choice); }
   [[nodiscard]] const OracleEntry& distance_entry() const { return entry(distance_choice); }
   [[nodiscard]] const OracleEntry& oracle_entry() const { return entry(oracle_best); }
+  [[nodiscard]] const OracleEntry& refined_entry() const { return entry(refined_choice); }
   /// e_s(chosen) / e_s(oracle best) (≥ 1).
   [[nodiscard]] double planner_regret() const;
   [[nodiscard]] double distance_regret() const;
@@ -155,6 +175,8 @@ struct BenchRun {
   std::uint64_t seed = 1;
   int num_candidates = 0;
   int num_features = 0;
+  /// BenchOptions::refine_count of the run.
+  int refine_count = 0;
   std::vector<BenchTrial> trials;
   /// Targets asked for (trials.size() is fewer if the time budget ran out).
   int requested_trials = 0;
@@ -179,6 +201,11 @@ struct BenchSummary {
   double planner_regret_within_5pct = 0.0;
   double distance_regret_within_5pct = 0.0;
   double planner_regret_median = 1.0, planner_regret_p95 = 1.0;
+  /// The refined planner (refine_count > 0): agreement, mean e_f, reduction.
+  int refine_count = 0;
+  double refined_oracle_agreement = 0.0;
+  double refined_mean_error = 0.0;
+  double refined_reduction_over_distance = 0.0;
   double distance_regret_median = 1.0, distance_regret_p95 = 1.0;
   /// Mean terminal e_f over the targets (m²).
   double planner_mean_error = 0.0;
@@ -193,6 +220,7 @@ struct BenchSummary {
   double target_ms_median = 0.0;
   int failed_runs = 0;
   int force_retries = 0;
+  int motion_cuts = 0;
 };
 
 /// Called after each target with (done, total, elapsed ms).

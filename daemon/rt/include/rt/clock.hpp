@@ -19,10 +19,23 @@ class Clock {
 /// clock_gettime / clock_nanosleep(TIMER_ABSTIME) on CLOCK_MONOTONIC.
 /// Absolute deadlines: a late wake-up never shifts the following ones (no
 /// drift), and EINTR simply resumes the same absolute sleep.
+///
+/// With `spin_ns` > 0 the thread sleeps only to `deadline − spin_ns` and
+/// busy-waits on the clock for the rest. A timer wake-up costs what the
+/// kernel and, on a VM, the hypervisor take to wake an idle CPU (on the
+/// development VM: p50 ~60 µs, p99 ~170–270 µs under SCHED_FIFO); a thread
+/// already running sees the deadline within a clock read. The price is up
+/// to `spin_ns` of one CPU per period (docs/bench/loop-timing.md); it never
+/// returns before the deadline.
 class MonotonicClock final : public Clock {
  public:
+  explicit MonotonicClock(std::int64_t spin_ns = 0) noexcept : spin_ns_(spin_ns > 0 ? spin_ns : 0) {}
   [[nodiscard]] std::int64_t now_ns() noexcept override;
   void sleep_until(std::int64_t deadline_ns) noexcept override;
+  [[nodiscard]] std::int64_t spin_ns() const noexcept { return spin_ns_; }
+
+ private:
+  std::int64_t spin_ns_;
 };
 
 /// A clock that only moves when told to, for tests (of this library and of
