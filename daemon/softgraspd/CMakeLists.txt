@@ -20,6 +20,9 @@ if(SOFTGRASP_BUILD_TESTS)
                       SOURCES test/softgraspd_test.cpp LIBS fmt::fmt)
   target_compile_definitions(softgraspd_tests PRIVATE SOFTGRASPD_PATH="$<TARGET_FILE:softgraspd>")
   add_dependencies(softgraspd_tests softgraspd)
+  # The planning thread in process (goals → cycles, cloud goals, rejections).
+  softgrasp_add_tests(NAME planning_worker_tests LABELS daemon TIMEOUT 120
+                      SOURCES test/planning_worker_test.cpp LIBS softgraspd_core softgrasp::planner fmt::fmt)
 endif()
 
 # systemd units: `systemd-analyze verify` on copies with the ExecStart paths

@@ -28,6 +28,7 @@
 #include "ipc/segment_name.hpp"
 #include "messages/samples.hpp"
 #include "planner/key_points.hpp"
+#include "planner/point_cloud_io.hpp"
 #include "support/child_process.hpp"
 
 namespace {
@@ -40,6 +41,7 @@ using Clock = std::chrono::steady_clock;
 
 const std::string kSource = SOFTGRASP_SOURCE_DIR;
 const std::string kKeyPoints = kSource + "/config/targets/liver_lift_keypoints.csv";
+const std::string kCloud = kSource + "/config/targets/liver_lift_cloud.ply";
 
 std::string text(const messages::BoundedText& t) { return std::string(dds::text_of(t)); }
 
@@ -193,6 +195,23 @@ messages::Goal liver_goal(std::uint64_t id) {
   return g;
 }
 
+/// The shipped lifted-liver cloud as `softgrasp goal --target-cloud` sends
+/// it: thinned by a fixed stride to the topic's bound (6,000 → 3,000 points).
+std::unique_ptr<messages::Goal> liver_cloud_goal(std::uint64_t id) {
+  auto g = std::make_unique<messages::Goal>();
+  g->request_id = id;
+  g->arm_count = 1;
+  const planner::PointCloud cloud = planner::read_point_cloud(kCloud);
+  const auto n = static_cast<std::size_t>(cloud.size());
+  const std::size_t stride = (n + messages::kMaxGoalPoints - 1) / messages::kMaxGoalPoints;
+  for (std::size_t i = 0; i < n; i += stride) {
+    const auto c = cloud.points.col(static_cast<Eigen::Index>(i));
+    g->cloud[g->cloud_count++] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
+                                  static_cast<float>(c.z())};
+  }
+  return g;
+}
+
 struct Processes {
   std::unique_ptr<ChildProcess> daemon;
   std::unique_ptr<ChildProcess> peer;
@@ -204,19 +223,34 @@ struct Processes {
   }
 };
 
-void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra) {
+/// What the peer's camera reports: the key-point CSV's feature nodes, or
+/// (for a point-cloud goal) the scene's feature nodes.
+enum class Observed { kCsvFeatures, kSceneFeatures };
+
+void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra,
+           Observed observed = Observed::kCsvFeatures) {
   p.daemon = std::make_unique<ChildProcess>(
       std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()});
   std::vector<std::string> peer{
-      CELL_SIM_PEER_PATH, "--cell",   cell.name,    "--scene", kSource + "/config/scenes/liver.yaml",
-      "--keypoints",      kKeyPoints, "--duration", "110"};
+      CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene", kSource + "/config/scenes/liver.yaml",
+      "--duration",       "110"};
+  if (observed == Observed::kCsvFeatures) {
+    peer.insert(peer.end(), {"--keypoints", kKeyPoints});
+  } else {
+    peer.emplace_back("--scene-features");
+  }
   peer.insert(peer.end(), peer_extra.begin(), peer_extra.end());
   p.peer = std::make_unique<ChildProcess>(peer);
   ASSERT_TRUE(p.daemon->started());
   ASSERT_TRUE(p.peer->started());
 }
 
-std::shared_ptr<messages::GraspPlan> goal_and_plan(Operator& op) {
+/// Sends `goal` (default: the key-point goal, request id 1), then `plan` (id 2).
+std::shared_ptr<messages::GraspPlan> goal_and_plan(Operator& op, const messages::Goal* goal = nullptr,
+                                                   std::string* goal_reason = nullptr) {
+  const std::unique_ptr<messages::Goal> key_point_goal =
+      goal == nullptr ? std::make_unique<messages::Goal>(liver_goal(1)) : nullptr;
+  if (goal == nullptr) goal = key_point_goal.get();
   EXPECT_TRUE(op.goals.wait_for_readers(1, 30s)) << "softgraspd's goal reader never matched";
   EXPECT_TRUE(op.commands.wait_for_readers(1, 30s));
   // goal is reliable + volatile: a sample written before the daemon's reader
@@ -225,10 +259,12 @@ std::shared_ptr<messages::GraspPlan> goal_and_plan(Operator& op) {
   std::this_thread::sleep_for(500ms);
   std::optional<messages::CommandReply> goal_reply;
   for (int attempt = 0; attempt < 3 && !goal_reply; ++attempt) {
-    EXPECT_EQ(op.goals.write(liver_goal(1)), DDS_RETCODE_OK);
-    goal_reply = op.reply_to(1, 10s);
+    EXPECT_EQ(op.goals.write(*goal), DDS_RETCODE_OK);
+    goal_reply = op.reply_to(goal->request_id, 10s);
   }
-  EXPECT_TRUE(goal_reply && goal_reply->accepted) << "goal not accepted";
+  EXPECT_TRUE(goal_reply && goal_reply->accepted)
+      << "goal not accepted" << (goal_reply ? ": " + text(goal_reply->reason) : std::string());
+  if (goal_reply && goal_reason != nullptr) *goal_reason = text(goal_reply->reason);
   if (!goal_reply || !goal_reply->accepted) return nullptr;
   op.command(2, messages::CommandKind::kPlan);
   const auto plan_reply = op.reply_to(2, 20s);
@@ -308,6 +344,51 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   }
   EXPECT_TRUE(healthy.contains("softgraspd") && healthy.contains("camera") && healthy.contains("arm0"))
       << "healthy components seen: " << healthy.size();
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+// A point-cloud goal (the shipped lifted-liver cloud, thinned as the CLI
+// sends it): the daemon registers the model onto it and plans on the
+// scene's 75 features, which the peer's camera reports as key points.
+TEST(CellE2E, CloudGoalPlanManipulateConverges) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {}, Observed::kSceneFeatures);
+  const auto goal = liver_cloud_goal(1);
+  ASSERT_EQ(goal->key_point_count, 0u);
+  ASSERT_EQ(goal->cloud_count, 3000u);
+  std::string accepted;
+  const auto plan = goal_and_plan(op, goal.get(), &accepted);
+  ASSERT_NE(plan, nullptr);
+  EXPECT_NE(accepted.find("goal accepted: 75 features"), std::string::npos) << accepted;
+  // The cloud was made by lifting node tag 284 (config/targets/README.md).
+  EXPECT_EQ(plan->chosen_nodes[0], 284u);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  double initial = -1.0;
+  ASSERT_TRUE(op.wait_until(
+      [&] {
+        if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
+        return initial > 0.0;
+      },
+      10s));
+  EXPECT_EQ(op.last_state.feature_count, 75u);
+  const bool ended = op.wait_until(
+      [&] {
+        return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
+               op.mode_is(messages::Mode::kFault);
+      },
+      40s);
+  const double final_error = op.last_state.feature_error_m;
+  std::fprintf(stderr, "[e2e cloud] e_f %.3g m -> %.3g m, mode %d, ended %d\n", initial, final_error,
+               static_cast<int>(op.last_state.mode), ended);
+  EXPECT_NE(op.last_state.mode, messages::Mode::kFault);
+  if (op.last_state.mode == messages::Mode::kConverged) {
+    EXPECT_LE(final_error, 0.002);
+  } else {
+    EXPECT_LT(final_error, 0.5 * initial) << "e_f did not decrease by 2x";
+  }
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }

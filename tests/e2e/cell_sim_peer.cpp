@@ -1,8 +1,8 @@
 // cell_sim_peer: plays camera and arm on softgraspd's shm channels for the
 // end-to-end tests (docs/daemon.md, "End-to-end tests").
 //
-//   cell_sim_peer --cell NAME --scene S.yaml --keypoints K.csv [--rate 100]
-//                 [--duration 60] [--stale-after-grasp T] [--fault-after-grasp T]
+//   cell_sim_peer --cell NAME --scene S.yaml (--keypoints K.csv | --scene-features)
+//                 [--rate 100] [--duration 60] [--stale-after-grasp T] [--fault-after-grasp T]
 //
 // Arm thread (--rate): pops GripperCommands (absolute targets), moves the
 // gripper towards the target at a bounded speed (--max-speed), closes the
@@ -12,7 +12,9 @@
 // the gripper's displacement at the grasp node in a planner::TissueWorld
 // (Neo-Hookean, the scene's E: not the controller's corotational model),
 // solves, and publishes the world positions of the key points' feature
-// nodes (ids = mesh node tags, as softgraspd maps the same CSV).
+// nodes (ids = mesh node tags, as softgraspd maps the same CSV), or with
+// --scene-features the scene's feature nodes (what softgraspd uses for a
+// point-cloud goal).
 // Fault injection, relative to the grasp: the observation stops (goes
 // stale) after --stale-after-grasp s; the arm sets kEmergencyStop and
 // driver state kFault after --fault-after-grasp s.
@@ -60,6 +62,7 @@ struct Options {
   double camera_hz = 30.0;
   double stale_after_grasp_s = -1.0;
   double fault_after_grasp_s = -1.0;
+  bool scene_features = false;
   Eigen::Vector3d start{0.0, 0.0, 0.07};
 };
 
@@ -76,6 +79,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.scene = next();
     else if (a == "--keypoints")
       o.keypoints = next();
+    else if (a == "--scene-features")
+      o.scene_features = true;
     else if (a == "--rate")
       o.rate_hz = std::stod(next());
     else if (a == "--duration")
@@ -96,7 +101,7 @@ bool parse(int argc, char** argv, Options& o) {
       throw std::runtime_error("unknown option " + a);
     }
   }
-  return !o.cell.empty() && !o.scene.empty() && !o.keypoints.empty() && o.rate_hz > 0.0;
+  return !o.cell.empty() && !o.scene.empty() && (o.keypoints.empty() == o.scene_features) && o.rate_hz > 0.0;
 }
 
 /// What the arm thread shares with the camera thread.
@@ -167,9 +172,18 @@ void camera_main(const Options& o, const fem::Scene& scene, const std::vector<fe
 
 int run(const Options& o) {
   const fem::Scene scene = fem::load_scene(o.scene);
-  const planner::FeatureTarget target = planner::load_key_point_target(scene, o.keypoints);
   std::vector<fem::Index> feature_nodes;
-  for (const planner::FeaturePoint& f : target.features) feature_nodes.push_back(f.node);
+  if (o.scene_features) {
+    feature_nodes = scene.feature_nodes;
+  } else {
+    const planner::FeatureTarget target = planner::load_key_point_target(scene, o.keypoints);
+    for (const planner::FeaturePoint& f : target.features) feature_nodes.push_back(f.node);
+  }
+  if (feature_nodes.size() > ipc::KeyPointObservation::kMaxKeyPoints) {
+    std::fprintf(stderr, "cell_sim_peer: %zu features, an observation carries at most %u\n",
+                 feature_nodes.size(), ipc::KeyPointObservation::kMaxKeyPoints);
+    return 2;
+  }
 
   ipc::WriterOptions wo(ipc::segment_name(o.cell, o.arm_channel));
   wo.unlink_on_close = true;
@@ -286,7 +300,9 @@ int main(int argc, char** argv) {
   Options o;
   try {
     if (!parse(argc, argv, o)) {
-      std::fprintf(stderr, "usage: cell_sim_peer --cell NAME --scene S.yaml --keypoints K.csv [options]\n");
+      std::fprintf(stderr,
+                   "usage: cell_sim_peer --cell NAME --scene S.yaml (--keypoints K.csv | --scene-features) "
+                   "[options]\n");
       return 64;
     }
     return run(o);

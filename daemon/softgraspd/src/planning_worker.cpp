@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstring>
 #include <exception>
+#include <string_view>
 
 #include "libfem/errors.hpp"
 #include "planner/grasp_selection.hpp"
@@ -21,7 +22,11 @@ namespace {
 using namespace std::chrono_literals;
 
 void set_text(messages::BoundedText& out, std::string_view text) noexcept {
-  const std::size_t n = std::min<std::size_t>(text.size(), out.chars.size() - 1);
+  std::size_t n = std::min<std::size_t>(text.size(), out.chars.size() - 1);
+  // A cut text ends on a whole UTF-8 character (the planner's messages have × and →).
+  if (n < text.size()) {
+    while (n > 0 && (static_cast<unsigned char>(text[n]) & 0xC0U) == 0x80U) --n;
+  }
   std::memcpy(out.chars.data(), text.data(), n);
   out.chars[n] = '\0';
 }
@@ -143,17 +148,92 @@ void PlanningWorker::hand_over_(std::unique_ptr<CycleBundle> bundle) {
   delete exchange_.pending.exchange(bundle.release(), std::memory_order_acq_rel);
 }
 
+std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::FeatureTarget& target) const {
+  const std::uint64_t id = goal.request_id;
+  const planner::CloudTargetOptions options;  // no transform (cell frame = mesh frame), no ICP
+  if (goal.cloud_count > messages::kMaxGoalPoints) {
+    return fmt::format("cloud of {} points, the goal carries at most {}", goal.cloud_count,
+                       messages::kMaxGoalPoints);
+  }
+  if (scene_.feature_nodes.empty()) {
+    return fmt::format("scene '{}' has no feature points, a cloud goal needs its 'features'", scene_.name);
+  }
+  if (scene_.feature_nodes.size() > messages::kMaxFeatures) {
+    return fmt::format("scene '{}' has {} feature points, the loop carries at most {}", scene_.name,
+                       scene_.feature_nodes.size(), messages::kMaxFeatures);
+  }
+  planner::PointCloud cloud;
+  cloud.source = fmt::format("goal {} cloud", id);
+  cloud.points.resize(3, goal.cloud_count);
+  std::uint32_t non_finite = 0;
+  std::uint32_t first_non_finite = 0;
+  for (std::uint32_t i = 0; i < goal.cloud_count; ++i) {
+    const ipc::CloudPoint& p = goal.cloud[i];
+    cloud.points.col(i) = Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+    if (!cloud.points.col(i).allFinite() && non_finite++ == 0) first_non_finite = i;
+  }
+  if (non_finite > 0) {
+    const ipc::CloudPoint& p = goal.cloud[first_non_finite];
+    return fmt::format("{} of {} cloud points not finite, the first is point {} ({}, {}, {})", non_finite,
+                       goal.cloud_count, first_non_finite, p.x_m, p.y_m, p.z_m);
+  }
+  if (cloud.size() < options.min_points) {
+    return fmt::format("cloud of {} points, a registration needs at least {}", cloud.size(),
+                       options.min_points);
+  }
+  // The planner checks these too (cloud_target.cpp), with longer messages
+  // than a reply carries: the same bounds, said briefly.
+  const planner::Aabb mesh_box = planner::bounding_box(scene_.mesh.nodes);
+  const double size = mesh_box.diagonal();
+  const double offset = (planner::centroid(cloud.points) - mesh_box.center()).norm();
+  if (offset > options.max_centroid_offset * size) {
+    return fmt::format(
+        "cloud far from the organ: its centre is {:.3f} m from the mesh's, more than {:g} x the mesh size "
+        "{:.3f} m (wrong frame or units?)",
+        offset, options.max_centroid_offset, size);
+  }
+  const double extent = planner::bounding_box(cloud.points).diagonal();
+  if (extent > options.max_extent_ratio * size) {
+    return fmt::format("cloud spans {:.3f} m, more than {:g} x the mesh size {:.3f} m (background or units?)",
+                       extent, options.max_extent_ratio, size);
+  }
+
+  spdlog::info("goal {}: registering the FE model onto a cloud of {} points", id, cloud.size());
+  try {
+    target = planner::cloud_target(scene_, cloud, options);
+  } catch (const std::exception& e) {
+    spdlog::warn("goal {}: cloud target failed: {}", id, e.what());
+    // Drop the "goal N cloud: " the planner's messages start with.
+    std::string_view what = e.what();
+    if (what.starts_with(cloud.source + ": ")) what.remove_prefix(cloud.source.size() + 2);
+    return fmt::format("registration: {}", what);
+  }
+  const planner::TargetDiagnostics& d = target.diagnostics;
+  spdlog::info(
+      "goal {}: registration {} after {} iteration(s), Chamfer {:.2f} -> {:.2f} mm (cloud -> surface {:.2f} "
+      "mm, max {:.2f} mm), {:.0f} ms; {} features, largest target displacement {:.1f} mm",
+      id, planner::to_string(d.registration_stop), d.registration_iterations, 1e3 * d.chamfer_before.distance,
+      1e3 * d.chamfer_after.distance, 1e3 * d.chamfer_after.a_to_b, 1e3 * d.chamfer_after.max_a_to_b,
+      d.elapsed_ms, target.features.size(), 1e3 * target.max_displacement());
+  if (spdlog::should_log(spdlog::level::debug)) {
+    std::vector<double> history_mm;
+    for (const double c : d.chamfer_history) history_mm.push_back(1e3 * c);
+    spdlog::debug("goal {}: Chamfer per registration iterate [mm]: {:.3f}", id, fmt::join(history_mm, " "));
+  }
+  if (d.registration_stop == planner::RegistrationStop::kSolverFailed) {
+    spdlog::warn("goal {}: {} (the best iterate is used)", id, d.registration_message);
+  }
+  return {};
+}
+
 void PlanningWorker::on_goal_(const messages::Goal& goal) {
   const std::uint64_t id = goal.request_id;
   const auto reject = [&](const std::string& why) {
     spdlog::warn("goal {} rejected: {}", id, why);
     reply_(id, false, fmt::format("goal rejected: {}", why));
   };
-  if (goal.key_point_count == 0) {
-    return reject(goal.cloud_count > 0
-                      ? "point-cloud goals are not handled by softgraspd yet (send key points)"
-                      : "no key points");
-  }
+  const bool cloud_goal = goal.key_point_count == 0 && goal.cloud_count > 0;
+  if (goal.key_point_count == 0 && goal.cloud_count == 0) return reject("no key points and no cloud points");
   if (goal.key_point_count > messages::kMaxFeatures) return reject("too many key points");
   if (goal.arm_count < 1 || static_cast<int>(goal.arm_count) != num_arms_) {
     return reject(fmt::format("{} arms requested, the cell has {}", goal.arm_count, num_arms_));
@@ -166,19 +246,35 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   kept.request_id = id;
   kept.arms = static_cast<int>(goal.arm_count);
   kept.method = method;
-  std::vector<planner::KeyPoint> key_points(goal.key_point_count);
-  for (std::uint32_t i = 0; i < goal.key_point_count; ++i) {
-    const ipc::Vec3& c = goal.key_point_current_m[i];
-    const ipc::Vec3& t = goal.key_point_target_m[i];
-    key_points[i].current = {c.x, c.y, c.z};
-    key_points[i].target = {t.x, t.y, t.z};
-    key_points[i].line = static_cast<int>(i + 1);
+  if (cloud_goal) {
+    if (std::string why = cloud_target_(goal, kept.target); !why.empty()) return reject(why);
+  } else {
+    if (goal.cloud_count > 0) {
+      spdlog::info("goal {}: {} key points given, its {} cloud points are ignored", id, goal.key_point_count,
+                   goal.cloud_count);
+    }
+    std::vector<planner::KeyPoint> key_points(goal.key_point_count);
+    for (std::uint32_t i = 0; i < goal.key_point_count; ++i) {
+      const ipc::Vec3& c = goal.key_point_current_m[i];
+      const ipc::Vec3& t = goal.key_point_target_m[i];
+      key_points[i].current = {c.x, c.y, c.z};
+      key_points[i].target = {t.x, t.y, t.z};
+      key_points[i].line = static_cast<int>(i + 1);
+    }
+    try {
+      kept.target = planner::key_point_target(scene_, key_points, fmt::format("goal {}", id));
+    } catch (const fem::InputError& e) {
+      return reject(e.what());
+    }
   }
   try {
-    kept.target = planner::key_point_target(scene_, key_points, fmt::format("goal {}", id));
     planner::require_feature_count(kept.target, kept.arms, "grasp selection");
   } catch (const fem::InputError& e) {
     return reject(e.what());
+  }
+  if (kept.target.features.size() > messages::kMaxFeatures) {
+    return reject(fmt::format("{} features, the loop carries at most {}", kept.target.features.size(),
+                              messages::kMaxFeatures));
   }
   for (const planner::FeaturePoint& f : kept.target.features) {
     if (f.node < 0) return reject("a key point mapped to a non-node feature");
@@ -205,11 +301,25 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     return reject(fmt::format("model for its features: {}", e.what()));
   }
   bundle->goal = std::make_unique<messages::Goal>(g);
-  spdlog::info("goal {} accepted: {} key points -> {} features, method {}", id, goal.key_point_count,
-               kept.feature_nodes.size(), method);
+  if (cloud_goal) {
+    spdlog::info("goal {} accepted: cloud of {} points -> the scene's {} features, method {}", id,
+                 goal.cloud_count, kept.feature_nodes.size(), method);
+  } else {
+    spdlog::info("goal {} accepted: {} key points -> {} features, method {}", id, goal.key_point_count,
+                 kept.feature_nodes.size(), method);
+  }
   goal_ = std::move(kept);
   hand_over_(std::move(bundle));
-  reply_(id, true, fmt::format("goal accepted: {} features", goal_->feature_nodes.size()));
+  if (cloud_goal) {
+    const planner::TargetDiagnostics& d = goal_->target.diagnostics;
+    reply_(
+        id, true,
+        fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm)",
+                    goal_->feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
+                    1e3 * d.chamfer_after.distance));
+  } else {
+    reply_(id, true, fmt::format("goal accepted: {} features", goal_->feature_nodes.size()));
+  }
 }
 
 void PlanningWorker::on_plan_request_(std::uint64_t request_id) {

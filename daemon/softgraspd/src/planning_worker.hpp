@@ -1,13 +1,18 @@
 #pragma once
 // PlanningWorker: softgraspd's non-RT planning thread (docs/daemon.md).
 //
-//  - Goal (bridge goal slot, key points, cell frame = mesh frame): mapped to
-//    feature nodes (planner::key_point_target, closest vertex). Rejected
-//    (CommandReply with the goal's request id) when it has no key points
-//    (cloud goals are not handled by the daemon yet), the wrong arm count or
-//    method, or the planner refuses it. Accepted: a new cycle whose features
-//    are the goal's (grasp placeholder: the first candidates) is handed to
-//    the loop with the goal in feature order, and the goal is kept.
+//  - Goal (bridge goal slot, cell frame = mesh frame). Key points: mapped to
+//    feature nodes (planner::key_point_target, closest vertex). A point
+//    cloud (key_point_count == 0): the FE model registered onto it at rest
+//    (planner::cloud_target, no ICP), the target read at the scene's
+//    feature nodes, which the camera reports as key points. Rejected
+//    (CommandReply with the goal's request id, saying what was wrong) when it
+//    has neither, the wrong arm count or method, a bad cloud (too many or
+//    too few points, NaN, far from the organ) or the planner refuses it
+//    (a key point off the surface, a registration that does not fit).
+//    Accepted: a new cycle whose features are the goal's (grasp placeholder:
+//    the first candidates) is handed to the loop with the goal in feature
+//    order, and the goal is kept.
 //  - Plan request (the loop's cycle accepted a `plan` command): grasp
 //    selection for the kept goal with its method (default: the cell's
 //    control.default_method), the GraspPlan published through the bridge,
@@ -50,6 +55,9 @@ class PlanningWorker {
   void run_() noexcept;
   void poll_once_();
   void on_goal_(const messages::Goal& goal);
+  /// A cloud goal's FeatureTarget (registration at rest, the scene's
+  /// features) into `target`; the rejection reason if it cannot be made.
+  [[nodiscard]] std::string cloud_target_(const messages::Goal& goal, planner::FeatureTarget& target) const;
   void on_plan_request_(std::uint64_t request_id);
   void hand_over_(std::unique_ptr<CycleBundle> bundle);
   void reply_(std::uint64_t request_id, bool accepted, const std::string& text) noexcept;

@@ -1,0 +1,294 @@
+// PlanningWorker (softgraspd's planning thread) in process: goals written to
+// the bridge's goal slot, replies read from the exchange, the cycles it
+// hands over taken from `pending` as the loop would. No DDS, no loop thread.
+// Point-cloud goals (docs/daemon.md, "Goals, plans and swapping cycles"):
+// the shipped liver cloud is accepted with the scene's features as the
+// loop's features and the target of the registration; bad clouds are
+// rejected with a reply that says what was wrong.
+
+#include "planning_worker.hpp"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "cycle_bundle.hpp"
+#include "dds/bridge.hpp"
+#include "libfem/scene.hpp"
+#include "loop/control_cycle.hpp"
+#include "messages/samples.hpp"
+#include "planner/key_points.hpp"
+#include "planner/point_cloud_io.hpp"
+#include "planner/targets.hpp"
+#include "rt/cell_config_loader.hpp"
+
+namespace {
+
+using namespace softgrasp;
+using namespace std::chrono_literals;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+const std::string kSource = SOFTGRASP_SOURCE_DIR;
+const std::string kCloud = kSource + "/config/targets/liver_lift_cloud.ply";
+const std::string kKeyPoints = kSource + "/config/targets/liver_lift_keypoints.csv";
+
+/// The shipped cloud as `softgrasp goal --target-cloud` sends it: thinned by
+/// a fixed stride to the topic's bound (6,000 → 3,000 points), float.
+std::unique_ptr<messages::Goal> cloud_goal(std::uint64_t id) {
+  auto g = std::make_unique<messages::Goal>();
+  g->request_id = id;
+  g->arm_count = 1;
+  const planner::PointCloud cloud = planner::read_point_cloud(kCloud);
+  const auto n = static_cast<std::size_t>(cloud.size());
+  const std::size_t stride = (n + messages::kMaxGoalPoints - 1) / messages::kMaxGoalPoints;
+  std::uint32_t kept = 0;
+  for (std::size_t i = 0; i < n; i += stride) {
+    const auto c = cloud.points.col(static_cast<Eigen::Index>(i));
+    g->cloud[kept++] = {static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())};
+  }
+  g->cloud_count = kept;
+  return g;
+}
+
+/// The goal's cloud as the planner's PointCloud (the worker's conversion).
+planner::PointCloud as_cloud(const messages::Goal& g) {
+  planner::PointCloud c;
+  c.source = "test";
+  c.points.resize(3, g.cloud_count);
+  for (std::uint32_t i = 0; i < g.cloud_count; ++i)
+    c.points.col(i) = Eigen::Vector3d(g.cloud[i].x_m, g.cloud[i].y_m, g.cloud[i].z_m);
+  return c;
+}
+
+class PlanningWorkerTest : public ::testing::Test {
+ protected:
+  PlanningWorkerTest()
+      : config_(rt::load_cell_config(kSource + "/config/cells/mock_liver.yaml")),
+        scene_(fem::load_scene(config_.scene_file)),
+        cycle_config_(loop::cycle_config_from(config_)),
+        channels_(std::make_unique<dds::BridgeChannels>()) {
+    // No updater threads: the cycles are built and inspected, never stepped.
+    cycle_config_.compliance = loop::ComplianceMode::kSynchronous;
+    worker_ = std::make_unique<daemon::PlanningWorker>(config_, scene_, cycle_config_, exchange_, *channels_);
+    worker_->start();
+  }
+  ~PlanningWorkerTest() override { worker_->stop(); }
+
+  /// Writes the goal and waits for the worker's reply to it.
+  std::optional<messages::CommandReply> send(const messages::Goal& goal) {
+    channels_->goal.write(goal);
+    return reply_to(goal.request_id, 30s);
+  }
+  std::optional<messages::CommandReply> reply_to(std::uint64_t id, std::chrono::seconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    messages::CommandReply r;
+    while (std::chrono::steady_clock::now() < until) {
+      while (exchange_.replies.try_pop(r)) {
+        if (r.request_id == id) return r;
+      }
+      std::this_thread::sleep_for(2ms);
+    }
+    return std::nullopt;
+  }
+  /// The bundle handed to the loop, taken as the loop takes it (null: none).
+  std::unique_ptr<daemon::CycleBundle> take_pending() {
+    return std::unique_ptr<daemon::CycleBundle>(exchange_.pending.exchange(nullptr));
+  }
+  static std::string reason(const messages::CommandReply& r) { return std::string(r.reason.chars.data()); }
+
+  /// A bad cloud goal is rejected, its reply contains `needle`, and no cycle is handed over.
+  void expect_rejected(const messages::Goal& goal, const std::string& needle) {
+    const auto r = send(goal);
+    ASSERT_TRUE(r.has_value()) << "no reply to goal " << goal.request_id;
+    EXPECT_FALSE(r->accepted) << reason(*r);
+    EXPECT_THAT(reason(*r), StartsWith("goal rejected: "));
+    EXPECT_THAT(reason(*r), HasSubstr(needle));
+    EXPECT_EQ(take_pending(), nullptr) << "a rejected goal handed a cycle over";
+  }
+
+  messages::CellConfig config_;
+  fem::Scene scene_;
+  loop::CycleConfig cycle_config_;
+  daemon::CycleExchange exchange_;
+  std::unique_ptr<dds::BridgeChannels> channels_;
+  std::unique_ptr<daemon::PlanningWorker> worker_;
+};
+
+TEST_F(PlanningWorkerTest, CloudGoalGivesTheSceneFeaturesWithTheRegisteredTarget) {
+  const auto goal = cloud_goal(11);
+  ASSERT_EQ(goal->cloud_count, 3000u);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto r = send(*goal);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  ASSERT_TRUE(r.has_value());
+  ASSERT_TRUE(r->accepted) << reason(*r);
+  const std::size_t n_f = scene_.feature_nodes.size();
+  ASSERT_EQ(n_f, 75u);
+  EXPECT_THAT(reason(*r), StartsWith("goal accepted: 75 features"));
+  EXPECT_THAT(reason(*r), HasSubstr("Chamfer"));
+  std::fprintf(stderr, "[cloud goal] %s (%.0f ms to the reply)\n", reason(*r).c_str(), ms);
+
+  const auto bundle = take_pending();
+  ASSERT_NE(bundle, nullptr);
+  ASSERT_NE(bundle->goal, nullptr);
+  EXPECT_EQ(bundle->plan, nullptr);
+  const messages::Goal& g = *bundle->goal;
+  EXPECT_EQ(g.request_id, 11u);
+  // The loop's features are the scene's, in its order: the camera reports
+  // them as key points with their mesh node tags as ids.
+  ASSERT_EQ(g.key_point_count, n_f);
+  ASSERT_EQ(bundle->cycle->num_features(), static_cast<int>(n_f));
+  for (std::size_t i = 0; i < n_f; ++i) {
+    const fem::Index node = scene_.feature_nodes[i];
+    EXPECT_EQ(bundle->cycle->feature_ids()[i], static_cast<std::uint32_t>(scene_.mesh.node_tags[node]));
+  }
+  // Targets: the registration of the FE model onto the goal's cloud, read
+  // at the feature nodes; current: the rest positions.
+  const planner::FeatureTarget expected = planner::cloud_target(scene_, as_cloud(*goal));
+  double largest = 0.0;
+  for (std::size_t i = 0; i < n_f; ++i) {
+    const fem::Index node = scene_.feature_nodes[i];
+    const Eigen::Vector3d rest = scene_.mesh.nodes.col(node);
+    const Eigen::Vector3d target(g.key_point_target_m[i].x, g.key_point_target_m[i].y,
+                                 g.key_point_target_m[i].z);
+    const Eigen::Vector3d current(g.key_point_current_m[i].x, g.key_point_current_m[i].y,
+                                  g.key_point_current_m[i].z);
+    EXPECT_LT((current - rest).norm(), 1e-12) << "feature " << i;
+    EXPECT_LT((target - expected.features[i].target).norm(), 1e-9) << "feature " << i;
+    largest = std::max(largest, (target - rest).norm());
+  }
+  // The cloud is the liver lifted 24.2 mm at its features (config/targets/README.md);
+  // the registration recovers it to within a few mm.
+  EXPECT_GT(largest, 0.020);
+  EXPECT_LT(largest, 0.029);
+
+  // Planning the cloud goal: the lift was made by a force on node tag 284.
+  exchange_.plan_request_id.store(12);
+  exchange_.plan_requests.fetch_add(1);
+  messages::GraspPlan plan;
+  bool published = false;
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  while (!(published = channels_->plans.try_pop(plan)) && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(2ms);
+  ASSERT_TRUE(published) << "no GraspPlan published";
+  EXPECT_EQ(plan.request_id, 12u);
+  EXPECT_EQ(plan.arm_count, 1u);
+  EXPECT_EQ(plan.chosen_nodes[0], 284u);
+  std::unique_ptr<daemon::CycleBundle> planned;
+  while (!(planned = take_pending()) && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(2ms);
+  ASSERT_NE(planned, nullptr);
+  ASSERT_NE(planned->goal, nullptr);
+  ASSERT_NE(planned->plan, nullptr);
+  EXPECT_EQ(planned->goal->key_point_count, n_f);
+  EXPECT_EQ(planned->cycle->num_features(), static_cast<int>(n_f));
+  ASSERT_EQ(planned->cycle->grasp_ids().size(), 1u);
+  EXPECT_EQ(planned->cycle->grasp_ids()[0], 284u);
+}
+
+TEST_F(PlanningWorkerTest, EmptyGoalIsRejected) {
+  messages::Goal empty;
+  empty.request_id = 21;
+  expect_rejected(empty, "no key points and no cloud points");
+}
+
+TEST_F(PlanningWorkerTest, CloudWithNaNIsRejectedNamingThePoint) {
+  auto goal = cloud_goal(22);
+  goal->cloud[5].y_m = std::numeric_limits<float>::quiet_NaN();
+  goal->cloud[9].x_m = std::numeric_limits<float>::infinity();
+  expect_rejected(*goal, "2 of 3000 cloud points not finite, the first is point 5");
+}
+
+TEST_F(PlanningWorkerTest, CloudFarFromTheOrganIsRejected) {
+  auto goal = cloud_goal(23);
+  for (std::uint32_t i = 0; i < goal->cloud_count; ++i) goal->cloud[i].x_m += 1.0F;  // a metre off
+  expect_rejected(*goal, "cloud far from the organ");
+}
+
+TEST_F(PlanningWorkerTest, CloudInMillimetresIsRejected) {
+  auto goal = cloud_goal(24);
+  for (std::uint32_t i = 0; i < goal->cloud_count; ++i) {
+    goal->cloud[i] = {1e3F * goal->cloud[i].x_m, 1e3F * goal->cloud[i].y_m, 1e3F * goal->cloud[i].z_m};
+  }
+  const auto r = send(*goal);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_FALSE(r->accepted);
+  EXPECT_THAT(reason(*r), HasSubstr("units?"));
+  EXPECT_EQ(take_pending(), nullptr);
+}
+
+TEST_F(PlanningWorkerTest, TooFewCloudPointsAreRejected) {
+  auto goal = cloud_goal(25);
+  goal->cloud_count = 5;
+  expect_rejected(*goal, "cloud of 5 points, a registration needs at least 10");
+}
+
+TEST_F(PlanningWorkerTest, CloudOverTheTopicBoundIsRejected) {
+  auto goal = cloud_goal(26);
+  goal->cloud_count = messages::kMaxGoalPoints + 1;
+  expect_rejected(*goal, "cloud of 4097 points, the goal carries at most 4096");
+}
+
+TEST_F(PlanningWorkerTest, CloudTheModelCannotFitIsRejected) {
+  // Twice the liver's size about its centre: plausible for the frame and
+  // units checks, but no deformation of the held organ explains it.
+  auto goal = cloud_goal(27);
+  const planner::PointCloud c = as_cloud(*goal);
+  const Eigen::Vector3d centre = planner::centroid(c.points);
+  for (std::uint32_t i = 0; i < goal->cloud_count; ++i) {
+    const Eigen::Vector3d p = centre + 2.0 * (c.points.col(i) - centre);
+    goal->cloud[i] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+  }
+  expect_rejected(*goal, "registration: the FE model could not be fitted to the cloud");
+  // The reply carries the figures that say how badly (bounded text: 159 characters).
+  const auto r = send(*goal);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_THAT(reason(*r), HasSubstr("mean cloud-to-surface distance"));
+  EXPECT_THAT(reason(*r),
+              ::testing::MatchesRegex(".* [0-9.]+ mm after registration \\(limit [0-9.]+ mm\\).*"));
+}
+
+TEST_F(PlanningWorkerTest, CloudGoalWithTheWrongArmCountIsRejected) {
+  auto goal = cloud_goal(28);
+  goal->arm_count = 2;
+  expect_rejected(*goal, "2 arms requested, the cell has 1");
+}
+
+TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
+  // A key-point goal, then a bad cloud goal: planning still plans the first.
+  messages::Goal kp;
+  kp.request_id = 31;
+  const auto points = planner::read_key_points(kKeyPoints);
+  kp.key_point_count = static_cast<std::uint32_t>(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    kp.key_point_current_m[i] = {points[i].current.x(), points[i].current.y(), points[i].current.z()};
+    kp.key_point_target_m[i] = {points[i].target.x(), points[i].target.y(), points[i].target.z()};
+  }
+  const auto r = send(kp);
+  ASSERT_TRUE(r && r->accepted) << (r ? reason(*r) : "no reply");
+  EXPECT_EQ(reason(*r), "goal accepted: 8 features");
+  ASSERT_NE(take_pending(), nullptr);
+  auto bad = cloud_goal(32);
+  bad->cloud_count = 3;
+  expect_rejected(*bad, "at least 10");
+  exchange_.plan_request_id.store(33);
+  exchange_.plan_requests.fetch_add(1);
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  std::unique_ptr<daemon::CycleBundle> planned;
+  while (!(planned = take_pending()) && std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(2ms);
+  ASSERT_NE(planned, nullptr);
+  ASSERT_NE(planned->goal, nullptr);
+  EXPECT_EQ(planned->goal->request_id, 31u);
+  EXPECT_EQ(planned->cycle->num_features(), 8);
+}
+
+}  // namespace
