@@ -69,9 +69,13 @@ CellRuntime::CellRuntime(const messages::CellConfig& config, const fem::Scene& s
                bs.topic_prefix);
 
   // The loop reads commands from the bridge's slot; goals and plans come
-  // through the bundles (the planning thread converts them), samples are
-  // pushed here into the bridge's queues (their capacities are the bridge's).
+  // through the bundles (the planning thread converts them). LoopIo pushes
+  // the cycle's state, transitions and replies into the bridge's queues and
+  // counts what a full queue dropped (LoopIoCounters, in Health).
   lc.commands = &channels_->command;
+  lc.states = &channels_->tissue_state;
+  lc.transitions = &channels_->transitions;
+  lc.replies = &channels_->replies;
   io_ = std::make_unique<loop::LoopIo>(lc);
 
   // The refactorisation runs off the loop thread (one ComplianceUpdater per
@@ -157,11 +161,6 @@ rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
     exchange_.plan_requests.fetch_add(1, std::memory_order_release);
   }
   dds::BridgeChannels& ch = *channels_;
-  (void)ch.tissue_state.try_push(out_.state, out_.state.time_ns);
-  for (std::uint32_t t = 0; t < out_.transition_count; ++t) {
-    (void)ch.transitions.try_push(out_.transitions[t], out_.transitions[t].time_ns);
-  }
-  if (out_.has_reply) (void)ch.replies.try_push(out_.reply);
   messages::CommandReply planner_reply;
   // The planning thread's replies wait until the cycle they concern is in
   // use, so an operator acting on "goal accepted" reaches that cycle.
@@ -197,8 +196,15 @@ void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window
             : window_overruns > 0          ? HealthState::kWarning
                                            : HealthState::kOk;
   h.fault_codes = static_cast<std::uint32_t>(out_.flags);
-  loop::set_text(h.text, "mode %s, %llu overrun(s) in the last %.1f s", loop::to_string(mode),
-                 static_cast<unsigned long long>(window_overruns), config_.dds.stats_period_s);
+  // Samples a full queue dropped (the publisher thread fell behind): a
+  // warning for the window they were dropped in, and the total in the text.
+  const loop::LoopIoCounters& io = io_->counters();
+  const std::uint64_t dropped = io.states_dropped + io.transitions_dropped + io.replies_dropped;
+  if (dropped > drops_at_last_stats_ && h.state == HealthState::kOk) h.state = HealthState::kWarning;
+  drops_at_last_stats_ = dropped;
+  loop::set_text(h.text, "mode %s, %llu overrun(s) in the last %.1f s, %llu sample(s) dropped since start",
+                 loop::to_string(mode), static_cast<unsigned long long>(window_overruns),
+                 config_.dds.stats_period_s, static_cast<unsigned long long>(dropped));
   (void)ch.health.try_push(h, tick.now_ns);
   // The camera and the arms, as the loop sees their channels.
   const auto device_state = [](loop::InputStatus s) {

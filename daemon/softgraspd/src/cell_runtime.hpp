@@ -88,6 +88,7 @@ class CellRuntime final : public rt::TickHandler {
   std::uint64_t command_seen_ = 0;
   std::int64_t next_stats_ns_ = 0;
   std::uint64_t overruns_at_last_stats_ = 0;
+  std::uint64_t drops_at_last_stats_ = 0;  ///< LoopIo's dropped samples at the last Health
   std::atomic<std::uint8_t> mode_{0};
   std::atomic<std::uint64_t> swaps_{0};
   bool has_last_output_ = false;

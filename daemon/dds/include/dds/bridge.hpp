@@ -23,6 +23,7 @@
 #include "dds/endpoint.hpp"
 #include "dds/wakeup.hpp"
 #include "messages/in_process_queue.hpp"
+#include "messages/sample_queues.hpp"
 #include "messages/samples.hpp"
 
 namespace softgrasp::dds {
@@ -30,12 +31,12 @@ namespace softgrasp::dds {
 /// The hand-over between the daemon's threads and the bridge. Owned by the
 /// daemon (allocated in setup), referenced by the loop and the bridge.
 struct BridgeChannels {
-  messages::InProcessQueue<messages::TissueState, 16> tissue_state;
-  messages::InProcessQueue<messages::ModeTransition, 64> transitions;
-  messages::InProcessQueue<messages::GraspPlan, 4> plans;
-  messages::InProcessQueue<messages::LoopStatistics, 16> loop_stats;
-  messages::InProcessQueue<messages::Health, 32> health;
-  messages::InProcessQueue<messages::CommandReply, 32> replies;
+  messages::TissueStateQueue tissue_state;
+  messages::TransitionQueue transitions;
+  messages::PlanQueue plans;
+  messages::LoopStatisticsQueue loop_stats;
+  messages::HealthQueue health;
+  messages::ReplyQueue replies;
   messages::InProcessSlot<messages::Goal> goal;
   messages::InProcessSlot<messages::Command> command;
   /// Producers call notify() after pushing (RT-safe).

@@ -68,8 +68,10 @@ TEST(NoAllocation, LoopSidePushAndNotify) {
     (void)channels->command.read(command);
   }
   EXPECT_EQ(counter.allocations(), 0u);
-  EXPECT_EQ(pushed, 16);
-  EXPECT_EQ(channels->tissue_state.dropped(), 84u);
+  constexpr int kCapacity = static_cast<int>(messages::kTissueStateQueueCapacity);
+  static_assert(kCapacity < 100, "the loop above must go past the capacity");
+  EXPECT_EQ(pushed, kCapacity);
+  EXPECT_EQ(channels->tissue_state.dropped(), static_cast<std::uint64_t>(100 - kCapacity));
 }
 
 }  // namespace

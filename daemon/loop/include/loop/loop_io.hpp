@@ -9,8 +9,8 @@
 //   LoopIo io(channels);
 //   each tick:  io.read(now_ns, overruns, in);  cycle.step(in, out);  io.write(out);
 //
-// Queue types are fixed here so the DDS bridge (the consumer) names the same
-// types: TissueStateQueue, TransitionQueue, ReplyQueue.
+// The queue types are messages/sample_queues.hpp's, which the DDS bridge (the
+// consumer) uses too.
 
 #include <array>
 #include <cstdint>
@@ -20,16 +20,14 @@
 #include "ipc/ring_channel.hpp"
 #include "loop/cycle_io.hpp"
 #include "messages/in_process_queue.hpp"
+#include "messages/sample_queues.hpp"
 #include "messages/samples.hpp"
 
 namespace softgrasp::loop {
 
-inline constexpr std::uint32_t kStateQueueCapacity = 64;
-inline constexpr std::uint32_t kTransitionQueueCapacity = 64;
-inline constexpr std::uint32_t kReplyQueueCapacity = 16;
-using TissueStateQueue = messages::InProcessQueue<messages::TissueState, kStateQueueCapacity>;
-using TransitionQueue = messages::InProcessQueue<messages::ModeTransition, kTransitionQueueCapacity>;
-using ReplyQueue = messages::InProcessQueue<messages::CommandReply, kReplyQueueCapacity>;
+using messages::ReplyQueue;
+using messages::TissueStateQueue;
+using messages::TransitionQueue;
 
 /// Non-owning endpoints; each may be null (then that input is absent /
 /// that output is not delivered), except as noted.
