@@ -41,7 +41,7 @@ for rate in "${rates[@]}"; do
       -e "s|^loop_rate_hz: .*|loop_rate_hz: $rate|" \
       -e "s|^  config_file: .*|  config_file: $PWD/config/dds/loopback.xml|" \
       -e "s|^  topic_prefix: .*|  topic_prefix: $name|" \
-      -e "s|^  factorization_priority: \(.*\)|  factorization_priority: \1\n  spin_before_release_us: $spin|" \
+      -e "s|^  spin_before_release_us: [0-9]*|  spin_before_release_us: $spin|" \
       config/cells/mock_liver.yaml > "$work/cell.yaml"
   echo "== softgraspd at $rate Hz for $duration s (cell $name, spin before release $spin us)"
   "$daemon" --config "$work/cell.yaml" --duration "$duration" 2> "$work/daemon.log" &

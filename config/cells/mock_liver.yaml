@@ -38,6 +38,7 @@ realtime:
   cpu: -1                          # -1 = not pinned
   mlockall: true
   factorization_priority: 40       # SCHED_FIFO of the refactorisation thread; 0 = SCHED_OTHER
+  spin_before_release_us: 0        # busy-wait before each release (VMs; docs/daemon.md); 0 = sleep
 
 dds:
   config_file: ../dds/loopback.xml # Cyclone DDS XML (loopback only, multicast off)
