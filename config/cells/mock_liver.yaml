@@ -6,6 +6,7 @@ name: mock_liver
 description: Mock cell (mock camera + one mock arm) on the liver scene, DDS on loopback.
 scene: ../scenes/liver.yaml        # relative to this file
 loop_rate_hz: 500                  # Hz
+mesh_origin_in_cell_m: [0, 0, 0]   # m: the mesh's origin in the cell frame (a translation)
 
 channels:                          # drivers/ipc shm channel names
   key_points: keypoints
@@ -18,7 +19,7 @@ safety:
   max_gripper_speed_m_s: 0.01      # m/s
   max_step_m: 0.0                  # m per tick; 0 = speed x period
   max_displacement_m: 0.05         # m from the grasp point at closing
-  workspace_min_m: [-0.25, -0.25, -0.1]  # m, cell frame = mesh frame (the liver: x -0.09..0.10,
+  workspace_min_m: [-0.25, -0.25, -0.1]  # m, cell frame (here = mesh frame; the liver: x -0.09..0.10,
   workspace_max_m: [0.25, 0.25, 0.25]    # m   y -0.075..0.075, z -0.032..0.048)
   max_grasp_force_n: 5.0           # N, predicted |lambda_g|
   observation_timeout_s: 0.1       # s: older observation -> hold

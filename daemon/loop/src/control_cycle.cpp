@@ -51,6 +51,8 @@ CycleConfig cycle_config_from(const messages::CellConfig& cell) {
   c.safety = cell.safety;
   c.control = cell.control;
   c.compliance = ComplianceMode::kAsynchronous;
+  c.mesh_to_cell_m = {cell.mesh_origin_in_cell_m[0], cell.mesh_origin_in_cell_m[1],
+                      cell.mesh_origin_in_cell_m[2]};
   return c;
 }
 

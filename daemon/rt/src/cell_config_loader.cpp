@@ -227,9 +227,9 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
     r.fail("(yaml)", fmt::format("not valid YAML: {} (line {})", e.msg, e.mark.line + 1));
   }
   if (!root.IsDefined() || root.IsNull()) r.fail("(top level)", "empty file (expected at least 'scene:')");
-  const auto e = r.entries(
-      root, "",
-      {"name", "description", "scene", "loop_rate_hz", "channels", "safety", "control", "realtime", "dds"});
+  const auto e = r.entries(root, "",
+                           {"name", "description", "scene", "loop_rate_hz", "mesh_origin_in_cell_m",
+                            "channels", "safety", "control", "realtime", "dds"});
   CellConfig c;
   c.source_file = path.string();
   c.name = path.stem().string();
@@ -245,6 +245,8 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
              fmt::format("expected a rate in (0, 10000] Hz, got {}", c.loop_rate_hz));
     }
   }
+  if (auto it = e.find("mesh_origin_in_cell_m"); it != e.end())
+    read_vec3(r, it->second, "mesh_origin_in_cell_m", c.mesh_origin_in_cell_m);
   if (auto it = e.find("channels"); it != e.end()) parse_channels(r, it->second, c.channels);
   if (auto it = e.find("safety"); it != e.end()) parse_safety(r, it->second, c.safety);
   if (auto it = e.find("control"); it != e.end()) parse_control(r, it->second, c.control);

@@ -46,6 +46,7 @@ TEST_F(CellConfigTest, GoodConfigIsReadCompletely) {
 name: bench_cell
 description: a test cell
 loop_rate_hz: 1000
+mesh_origin_in_cell_m: [0.4, -0.1, 0.05]
 channels:
   key_points: kp
   cloud: cl
@@ -111,6 +112,9 @@ dds:
   EXPECT_FALSE(c.realtime.mlockall);
   EXPECT_EQ(c.realtime.factorization_priority, 30);
   EXPECT_EQ(c.realtime.spin_before_release_us, 150);
+  EXPECT_DOUBLE_EQ(c.mesh_origin_in_cell_m[0], 0.4);
+  EXPECT_DOUBLE_EQ(c.mesh_origin_in_cell_m[1], -0.1);
+  EXPECT_DOUBLE_EQ(c.mesh_origin_in_cell_m[2], 0.05);
   EXPECT_EQ(c.dds.config_file, (dir_.path() / "dds/loopback.xml").lexically_normal().string());
   EXPECT_EQ(c.dds.domain_id, 7u);
   EXPECT_EQ(c.dds.topic_prefix, "cell_a/softgrasp");
@@ -167,6 +171,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"mlockall", "realtime: {mlockall: maybe}\n", "realtime.mlockall", "expected true or false"},
         BadCase{"factorization_above_loop", "realtime: {priority: 50, factorization_priority: 60}\n",
                 "realtime.factorization_priority", "below the loop's"},
+        BadCase{"mesh_origin", "mesh_origin_in_cell_m: [0.1, 0.2]\n", "mesh_origin_in_cell_m",
+                "expected 3 numbers [x, y, z] (m)"},
         BadCase{"spin_negative", "realtime: {spin_before_release_us: -1}\n",
                 "realtime.spin_before_release_us", "an integer in [0, 1000000]"},
         BadCase{"spin_half_period", "loop_rate_hz: 1000\nrealtime: {spin_before_release_us: 500}\n",

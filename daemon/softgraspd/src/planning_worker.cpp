@@ -76,6 +76,8 @@ PlanningWorker::PlanningWorker(const messages::CellConfig& config, const fem::Sc
     : config_(config),
       scene_(scene),
       cycle_config_(cycle_config),
+      mesh_origin_(cycle_config.mesh_to_cell_m.x, cycle_config.mesh_to_cell_m.y,
+                   cycle_config.mesh_to_cell_m.z),
       exchange_(exchange),
       channels_(channels),
       num_arms_(static_cast<int>(config.channels.arm_state.size())) {}
@@ -169,7 +171,7 @@ std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::F
   std::uint32_t first_non_finite = 0;
   for (std::uint32_t i = 0; i < goal.cloud_count; ++i) {
     const ipc::CloudPoint& p = goal.cloud[i];
-    cloud.points.col(i) = Eigen::Vector3d(p.x_m, p.y_m, p.z_m);
+    cloud.points.col(i) = Eigen::Vector3d(p.x_m, p.y_m, p.z_m) - mesh_origin_;  // cell → mesh frame
     if (!cloud.points.col(i).allFinite() && non_finite++ == 0) first_non_finite = i;
   }
   if (non_finite > 0) {
@@ -255,10 +257,11 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     }
     std::vector<planner::KeyPoint> key_points(goal.key_point_count);
     for (std::uint32_t i = 0; i < goal.key_point_count; ++i) {
+      // Cell frame (the goal's) → mesh frame (the FE model's).
       const ipc::Vec3& c = goal.key_point_current_m[i];
       const ipc::Vec3& t = goal.key_point_target_m[i];
-      key_points[i].current = {c.x, c.y, c.z};
-      key_points[i].target = {t.x, t.y, t.z};
+      key_points[i].current = Eigen::Vector3d(c.x, c.y, c.z) - mesh_origin_;
+      key_points[i].target = Eigen::Vector3d(t.x, t.y, t.z) - mesh_origin_;
       key_points[i].line = static_cast<int>(i + 1);
     }
     try {
@@ -287,8 +290,9 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   set_text(g.method, method);
   g.key_point_count = static_cast<std::uint32_t>(kept.target.features.size());
   for (std::size_t i = 0; i < kept.target.features.size(); ++i) {
-    g.key_point_current_m[i] = to_vec(kept.target.features[i].current);
-    g.key_point_target_m[i] = to_vec(kept.target.features[i].target);
+    // Back to the cell frame: the cycle takes goals in it (CycleConfig::mesh_to_cell_m).
+    g.key_point_current_m[i] = to_vec(kept.target.features[i].current + mesh_origin_);
+    g.key_point_target_m[i] = to_vec(kept.target.features[i].target + mesh_origin_);
   }
 
   loop::CycleSetup setup;

@@ -66,6 +66,9 @@ class PlanningWorker {
   const messages::CellConfig& config_;
   const fem::Scene& scene_;
   loop::CycleConfig cycle_config_;
+  /// The mesh's origin in the cell frame (cycle_config_.mesh_to_cell_m):
+  /// goals arrive in the cell frame, the planner works in the mesh's.
+  Eigen::Vector3d mesh_origin_;
   CycleExchange& exchange_;
   dds::BridgeChannels& channels_;
   int num_arms_;

@@ -291,4 +291,78 @@ TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
   EXPECT_EQ(planned->cycle->num_features(), 8);
 }
 
+// The goal arrives in the cell frame: with the mesh's origin at O in the
+// cell, a goal shifted by O selects the same features as the unshifted goal
+// in a cell with O = 0, and the cycle gets it back in the cell frame.
+TEST_F(PlanningWorkerTest, GoalsAreInTheCellFrameShiftedByTheMeshOrigin) {
+  const Eigen::Vector3d origin(0.5, -0.2, 0.1);
+  const auto points = planner::read_key_points(kKeyPoints);
+  const auto key_point_goal = [&](std::uint64_t id, const Eigen::Vector3d& shift) {
+    messages::Goal g;
+    g.request_id = id;
+    g.key_point_count = static_cast<std::uint32_t>(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      const Eigen::Vector3d c = points[i].current + shift;
+      const Eigen::Vector3d t = points[i].target + shift;
+      g.key_point_current_m[i] = {c.x(), c.y(), c.z()};
+      g.key_point_target_m[i] = {t.x(), t.y(), t.z()};
+    }
+    return g;
+  };
+  const auto r0 = send(key_point_goal(41, Eigen::Vector3d::Zero()));
+  ASSERT_TRUE(r0 && r0->accepted) << (r0 ? reason(*r0) : "no reply");
+  const auto at_zero = take_pending();
+  ASSERT_NE(at_zero, nullptr);
+
+  loop::CycleConfig shifted = cycle_config_;
+  shifted.mesh_to_cell_m = {origin.x(), origin.y(), origin.z()};
+  daemon::CycleExchange exchange;
+  auto channels = std::make_unique<dds::BridgeChannels>();
+  daemon::PlanningWorker worker(config_, scene_, shifted, exchange, *channels);
+  worker.start();
+  const auto ask = [&](const messages::Goal& g) -> std::optional<messages::CommandReply> {
+    channels->goal.write(g);
+    const auto until = std::chrono::steady_clock::now() + 30s;
+    messages::CommandReply r;
+    while (std::chrono::steady_clock::now() < until) {
+      while (exchange.replies.try_pop(r)) {
+        if (r.request_id == g.request_id) return r;
+      }
+      std::this_thread::sleep_for(2ms);
+    }
+    return std::nullopt;
+  };
+  const auto r1 = ask(key_point_goal(42, origin));
+  ASSERT_TRUE(r1 && r1->accepted) << (r1 ? reason(*r1) : "no reply");
+  const std::unique_ptr<daemon::CycleBundle> at_origin(exchange.pending.exchange(nullptr));
+  ASSERT_NE(at_origin, nullptr);
+  ASSERT_EQ(at_origin->goal->key_point_count, at_zero->goal->key_point_count);
+  for (std::uint32_t i = 0; i < at_zero->goal->key_point_count; ++i) {
+    const auto& a = at_zero->goal->key_point_target_m[i];
+    const auto& b = at_origin->goal->key_point_target_m[i];
+    EXPECT_NEAR(b.x - a.x, origin.x(), 1e-12);
+    EXPECT_NEAR(b.y - a.y, origin.y(), 1e-12);
+    EXPECT_NEAR(b.z - a.z, origin.z(), 1e-12);
+  }
+  EXPECT_NEAR((at_origin->cycle->grasp_point_cell(0) - at_zero->cycle->grasp_point_cell(0) - origin).norm(),
+              0.0, 1e-12);
+
+  // A cloud in the mesh frame is 0.55 m from the organ in this cell; shifted, it registers.
+  auto cloud = cloud_goal(43);
+  const auto far = ask(*cloud);
+  ASSERT_TRUE(far.has_value());
+  EXPECT_FALSE(far->accepted);
+  EXPECT_THAT(reason(*far), HasSubstr("far from the organ"));
+  cloud->request_id = 44;
+  for (std::uint32_t i = 0; i < cloud->cloud_count; ++i) {
+    cloud->cloud[i].x_m += static_cast<float>(origin.x());
+    cloud->cloud[i].y_m += static_cast<float>(origin.y());
+    cloud->cloud[i].z_m += static_cast<float>(origin.z());
+  }
+  const auto near = ask(*cloud);
+  ASSERT_TRUE(near.has_value());
+  EXPECT_TRUE(near->accepted) << reason(*near);
+  worker.stop();
+}
+
 }  // namespace

@@ -67,6 +67,10 @@ struct CellConfig {
   std::string source_file;  ///< the YAML this came from (for messages)
   std::string scene_file;   ///< scene YAML, relative paths resolved against the cell file
   double loop_rate_hz = 500.0;
+  /// Where the mesh's origin is in the cell frame [m] (mesh axes = cell
+  /// axes: a translation). Goals, observations, commands and the workspace
+  /// box are in the cell frame; the FE model in the mesh's.
+  double mesh_origin_in_cell_m[3] = {0.0, 0.0, 0.0};
   ChannelNames channels;
   SafetyLimits safety;
   ControlSettings control;
