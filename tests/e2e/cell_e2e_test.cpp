@@ -291,6 +291,35 @@ bool reached_manipulating(Operator& op, Processes& p) {
   return ok && op.mode_is(messages::Mode::kManipulating);
 }
 
+/// From manipulating to the end of the task: the first measured e_f, then
+/// converged (e_f within the 2 mm tolerance) or, if the loop stalled or ran
+/// out of `timeout`, at least half the initial e_f; never a fault.
+void expect_error_falls_to_the_end(Operator& op, const char* label, std::chrono::seconds timeout) {
+  double initial = -1.0;
+  ASSERT_TRUE(op.wait_until(
+      [&] {
+        if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
+        return initial > 0.0;
+      },
+      10s));
+  const bool ended = op.wait_until(
+      [&] {
+        return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
+               op.mode_is(messages::Mode::kFault);
+      },
+      timeout);
+  const double final_error = op.last_state.feature_error_m;
+  std::fprintf(stderr, "[%s] e_f %.3g m -> %.3g m, mode %d, ended %d\n", label, initial, final_error,
+               static_cast<int>(op.last_state.mode), ended);
+  EXPECT_NE(op.last_state.mode, messages::Mode::kFault);
+  if (op.last_state.mode == messages::Mode::kConverged) {
+    EXPECT_LE(final_error, 0.002);
+  } else {
+    // Not converged within the bound: the loop must at least have halved e_f.
+    EXPECT_LT(final_error, 0.5 * initial) << "e_f did not decrease by 2x";
+  }
+}
+
 bool has_transition(const Operator& op, messages::Mode from, messages::Mode to, const std::string& needle) {
   for (const auto& t : op.seen_transitions) {
     if (t.from == from && t.to == to && text(t.reason).find(needle) != std::string::npos) return true;
@@ -306,30 +335,7 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   const auto plan = goal_and_plan(op);
   ASSERT_NE(plan, nullptr);
   ASSERT_TRUE(reached_manipulating(op, p));
-  // e_f at the start of manipulation: the first measured value.
-  double initial = -1.0;
-  ASSERT_TRUE(op.wait_until(
-      [&] {
-        if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
-        return initial > 0.0;
-      },
-      10s));
-  const bool ended = op.wait_until(
-      [&] {
-        return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
-               op.mode_is(messages::Mode::kFault);
-      },
-      50s);
-  const double final_error = op.last_state.feature_error_m;
-  std::fprintf(stderr, "[e2e] e_f %.3g m -> %.3g m, mode %d, ended %d\n", initial, final_error,
-               static_cast<int>(op.last_state.mode), ended);
-  EXPECT_NE(op.last_state.mode, messages::Mode::kFault);
-  if (op.last_state.mode == messages::Mode::kConverged) {
-    EXPECT_LE(final_error, 0.002);
-  } else {
-    // Not converged within the bound: the loop must at least have halved e_f.
-    EXPECT_LT(final_error, 0.5 * initial) << "e_f did not decrease by 2x";
-  }
+  ASSERT_NO_FATAL_FAILURE(expect_error_falls_to_the_end(op, "e2e", 50s));
   // Loop statistics arrive (every stats_period_s).
   messages::LoopStatistics stats;
   EXPECT_EQ(op.stats.take_within(stats, 5s), dds::TakeResult::kSample);
@@ -366,29 +372,9 @@ TEST(CellE2E, CloudGoalPlanManipulateConverges) {
   // The cloud was made by lifting node tag 284 (config/targets/README.md).
   EXPECT_EQ(plan->chosen_nodes[0], 284u);
   ASSERT_TRUE(reached_manipulating(op, p));
-  double initial = -1.0;
-  ASSERT_TRUE(op.wait_until(
-      [&] {
-        if (op.last_state.feature_error_m > 0.0) initial = op.last_state.feature_error_m;
-        return initial > 0.0;
-      },
-      10s));
+  ASSERT_TRUE(op.wait_until([&] { return op.last_state.feature_count > 0; }, 10s));
   EXPECT_EQ(op.last_state.feature_count, 75u);
-  const bool ended = op.wait_until(
-      [&] {
-        return op.mode_is(messages::Mode::kConverged) || op.mode_is(messages::Mode::kStalled) ||
-               op.mode_is(messages::Mode::kFault);
-      },
-      40s);
-  const double final_error = op.last_state.feature_error_m;
-  std::fprintf(stderr, "[e2e cloud] e_f %.3g m -> %.3g m, mode %d, ended %d\n", initial, final_error,
-               static_cast<int>(op.last_state.mode), ended);
-  EXPECT_NE(op.last_state.mode, messages::Mode::kFault);
-  if (op.last_state.mode == messages::Mode::kConverged) {
-    EXPECT_LE(final_error, 0.002);
-  } else {
-    EXPECT_LT(final_error, 0.5 * initial) << "e_f did not decrease by 2x";
-  }
+  ASSERT_NO_FATAL_FAILURE(expect_error_falls_to_the_end(op, "e2e cloud", 40s));
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }

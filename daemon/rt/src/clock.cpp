@@ -4,6 +4,8 @@
 
 #include <cerrno>
 
+#include "ipc/atomic_word.hpp"
+
 namespace softgrasp::rt {
 
 std::int64_t MonotonicClock::now_ns() noexcept {
@@ -26,14 +28,6 @@ void sleep_to(std::int64_t deadline_ns) noexcept {
   }
 }
 
-inline void cpu_relax() noexcept {
-#if defined(__x86_64__) || defined(__i386__)
-  __builtin_ia32_pause();
-#elif defined(__aarch64__)
-  asm volatile("yield" ::: "memory");
-#endif
-}
-
 }  // namespace
 
 void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
@@ -42,7 +36,7 @@ void MonotonicClock::sleep_until(std::int64_t deadline_ns) noexcept {
     return;
   }
   sleep_to(deadline_ns - spin_ns_);
-  while (now_ns() < deadline_ns) cpu_relax();
+  while (now_ns() < deadline_ns) ipc::detail::cpu_relax();
 }
 
 }  // namespace softgrasp::rt
