@@ -58,6 +58,8 @@ struct LoopCliOptions {
   double step_bound = 0.0;
   /// "model" (eq. 9, the paper) or "world" (oracle positions).
   std::string controller_update = "model";
+  /// Halve the step bound each time e_f rises (not the paper's control).
+  bool adaptive_step = false;
 };
 
 struct PlanOptions {

@@ -30,6 +30,7 @@ inline planner::ClosedLoopOptions closed_loop_options(const LoopCliOptions& in) 
         fmt::format("--step-bound {}: expected a length >= 0 m (0: default)", in.step_bound));
   }
   o.controller.step_bound = in.step_bound;
+  o.adaptive_step = in.adaptive_step;
   if (in.controller_update == "model") {
     o.update = planner::ControllerUpdate::kModelPropagation;
   } else if (in.controller_update == "world") {

@@ -52,6 +52,8 @@ int main(int argc, char** argv) {
            "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
         ->check(CLI::IsMember({"model", "world"}))
         ->capture_default_str();
+    cmd->add_flag("--adaptive-step", loop.adaptive_step,
+                  "Halve the per-step bound each time the feature error rises (not the paper's control)");
   };
 
   PlanOptions plan;

@@ -74,6 +74,7 @@ int run_simulate(const SimulateOptions& options) {
       chamfer_json(j, r.chamfer_terminal);
       j.key("steps").value(r.steps);
       j.key("stop").value(planner::to_string(r.stop));
+      j.key("step_bound_cuts").value(r.step_bound_cuts);
       j.key("message").value(r.message);
       j.key("grasp_travel_m")
           .numbers({r.grasp_travel.data(), static_cast<std::size_t>(r.grasp_travel.size())});

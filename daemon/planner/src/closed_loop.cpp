@@ -16,15 +16,17 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
-void check_not_fixed(const fem::TetMesh& mesh, std::span<const fem::Index> fixed, std::span<const fem::Index> grasps,
-                     std::string_view who) {
+void check_not_fixed(const fem::TetMesh& mesh, std::span<const fem::Index> fixed,
+                     std::span<const fem::Index> grasps, std::string_view who) {
   if (grasps.empty()) throw PlannerError(fmt::format("{}: expected at least one grasp node", who));
   for (const fem::Index g : grasps) {
     if (g < 0 || g >= mesh.num_nodes()) {
-      throw PlannerError(fmt::format("{}: grasp node index {} is out of range (the mesh has {} nodes)", who, g,
-                                     mesh.num_nodes()));
+      throw PlannerError(fmt::format("{}: grasp node index {} is out of range (the mesh has {} nodes)", who,
+                                     g, mesh.num_nodes()));
     }
     if (std::find(fixed.begin(), fixed.end(), g) != fixed.end()) {
       throw PlannerError(fmt::format("{}: grasp node {} is a fixed node (expected a free node)", who,
@@ -44,21 +46,30 @@ ChamferResult feature_chamfer(const Eigen::VectorXd& observed, const Eigen::Vect
 
 std::string_view to_string(ControlStatus status) {
   switch (status) {
-    case ControlStatus::kOk: return "ok";
-    case ControlStatus::kModelFailed: return "model_failed";
-    case ControlStatus::kQpFailed: return "qp_failed";
-    case ControlStatus::kInvalidArgument: return "invalid_argument";
+    case ControlStatus::kOk:
+      return "ok";
+    case ControlStatus::kModelFailed:
+      return "model_failed";
+    case ControlStatus::kQpFailed:
+      return "qp_failed";
+    case ControlStatus::kInvalidArgument:
+      return "invalid_argument";
   }
   return "unknown";
 }
 
 std::string_view to_string(LoopStop stop) {
   switch (stop) {
-    case LoopStop::kConverged: return "converged";
-    case LoopStop::kStalled: return "stalled";
-    case LoopStop::kMaxSteps: return "max_steps";
-    case LoopStop::kWorldFailed: return "world_failed";
-    case LoopStop::kControllerFailed: return "controller_failed";
+    case LoopStop::kConverged:
+      return "converged";
+    case LoopStop::kStalled:
+      return "stalled";
+    case LoopStop::kMaxSteps:
+      return "max_steps";
+    case LoopStop::kWorldFailed:
+      return "world_failed";
+    case LoopStop::kControllerFailed:
+      return "controller_failed";
   }
   return "unknown";
 }
@@ -66,25 +77,30 @@ std::string_view to_string(LoopStop stop) {
 // ---------------------------------------------------------------- controller
 
 GraspController::GraspController(const fem::TetMesh& mesh, const fem::MaterialParams& material,
-                                 std::span<const fem::Index> fixed_nodes, std::vector<fem::ConstraintPoint> features,
+                                 std::span<const fem::Index> fixed_nodes,
+                                 std::vector<fem::ConstraintPoint> features,
                                  std::span<const fem::Index> grasp_nodes, const ControllerSettings& settings)
     : settings_(settings) {
   check_not_fixed(mesh, fixed_nodes, grasp_nodes, "controller");
   if (features.empty()) throw PlannerError("controller: expected at least one feature point");
   if (!std::isfinite(settings.step_bound) || settings.step_bound < 0.0) {
-    throw PlannerError(fmt::format("controller: step_bound: expected a finite length >= 0 m, got {}", settings.step_bound));
+    throw PlannerError(
+        fmt::format("controller: step_bound: expected a finite length >= 0 m, got {}", settings.step_bound));
   }
   if (!std::isfinite(settings.damping) || settings.damping < 0.0) {
-    throw PlannerError(fmt::format("controller: damping: expected a finite weight >= 0, got {}", settings.damping));
+    throw PlannerError(
+        fmt::format("controller: damping: expected a finite weight >= 0, got {}", settings.damping));
   }
   if (!std::isfinite(settings.max_travel) || settings.max_travel < 0.0) {
-    throw PlannerError(fmt::format("controller: max_travel: expected a finite length >= 0 m, got {}", settings.max_travel));
+    throw PlannerError(
+        fmt::format("controller: max_travel: expected a finite length >= 0 m, got {}", settings.max_travel));
   }
   std::vector<fem::ConstraintPoint> grasps;
   for (const fem::Index g : grasp_nodes) grasps.push_back(fem::ConstraintPoint::at_node(g));
   model_ = std::make_unique<fem::Model>(mesh, material, fixed_nodes);
   workspace_ = std::make_unique<fem::Workspace>(*model_);
-  compliance_ = std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
+  compliance_ =
+      std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
   step_bound_ = settings.step_bound > 0.0 ? settings.step_bound : 0.25 * model_->edge_length();
 
   const Eigen::Index ng = 3 * compliance_->num_grasps();
@@ -110,7 +126,8 @@ GraspController::~GraspController() = default;
 
 ControlStatus GraspController::step(const Eigen::Ref<const Eigen::VectorXd>& observed,
                                     const Eigen::Ref<const Eigen::VectorXd>& target) noexcept {
-  if (observed.size() != error_.size() || target.size() != error_.size()) return ControlStatus::kInvalidArgument;
+  if (observed.size() != error_.size() || target.size() != error_.size())
+    return ControlStatus::kInvalidArgument;
   model_status_ = fem::control_step(*model_, *workspace_, *compliance_);
   if (model_status_ != fem::StepStatus::kOk) return ControlStatus::kModelFailed;
   const Eigen::MatrixXd& j = compliance_->jacobian();
@@ -197,8 +214,8 @@ fem::StaticReport TissueWorld::move_grasps(const Eigen::Ref<const Eigen::VectorX
   if (delta.size() != grasp_displacement_.size()) {
     fem::StaticReport r;
     r.status = fem::StaticStatus::kSolveFailed;
-    r.message = fmt::format("world: expected {} grasp displacement entries, got {}", grasp_displacement_.size(),
-                            delta.size());
+    r.message = fmt::format("world: expected {} grasp displacement entries, got {}",
+                            grasp_displacement_.size(), delta.size());
     return r;
   }
   grasp_displacement_ += delta;
@@ -210,7 +227,8 @@ fem::StaticReport TissueWorld::move_grasps(const Eigen::Ref<const Eigen::VectorX
   return r;
 }
 
-void TissueWorld::point_positions(std::span<const fem::ConstraintPoint> points, Eigen::Ref<Eigen::VectorXd> out) const {
+void TissueWorld::point_positions(std::span<const fem::ConstraintPoint> points,
+                                  Eigen::Ref<Eigen::VectorXd> out) const {
   for (std::size_t p = 0; p < points.size(); ++p) {
     out.segment<3>(3 * static_cast<Eigen::Index>(p)) = points[p].position(workspace_->positions());
   }
@@ -218,7 +236,8 @@ void TissueWorld::point_positions(std::span<const fem::ConstraintPoint> points, 
 
 // ---------------------------------------------------------------- the loop
 
-std::vector<fem::Index> parse_grasp_tags(const fem::Scene& scene, std::string_view text, std::string_view what) {
+std::vector<fem::Index> parse_grasp_tags(const fem::Scene& scene, std::string_view text,
+                                         std::string_view what) {
   std::vector<fem::Index> nodes;
   std::string_view rest = text;
   while (true) {
@@ -229,8 +248,8 @@ std::vector<fem::Index> parse_grasp_tags(const fem::Scene& scene, std::string_vi
     fem::Tag tag = 0;
     const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), tag);
     if (item.empty() || ec != std::errc() || ptr != item.data() + item.size()) {
-      throw PlannerError(fmt::format("{} '{}': '{}' is not a node tag (expected TAG or TAG,TAG: mesh node tags)", what,
-                                     text, item));
+      throw PlannerError(fmt::format(
+          "{} '{}': '{}' is not a node tag (expected TAG or TAG,TAG: mesh node tags)", what, text, item));
     }
     const auto node = scene.mesh.node_index(tag);
     if (!node) {
@@ -246,17 +265,21 @@ std::vector<fem::Index> parse_grasp_tags(const fem::Scene& scene, std::string_vi
 }
 
 ClosedLoopResult simulate_closed_loop(const fem::Scene& scene, const FeatureTarget& target,
-                                      std::span<const fem::Index> grasp_nodes, const ClosedLoopOptions& options,
+                                      std::span<const fem::Index> grasp_nodes,
+                                      const ClosedLoopOptions& options,
                                       const Eigen::Matrix3Xd* target_cloud) {
   const auto t0 = Clock::now();
   check_grasp_nodes(scene, grasp_nodes, "grasp");
-  if (target.size() < 1) throw PlannerError(fmt::format("{}: the target has no feature point", target.source));
+  if (target.size() < 1)
+    throw PlannerError(fmt::format("{}: the target has no feature point", target.source));
   if (options.max_steps < 1) {
     throw PlannerError(fmt::format("closed loop: max_steps: expected >= 1, got {}", options.max_steps));
   }
-  if (options.window < 1) throw PlannerError(fmt::format("closed loop: window: expected >= 1, got {}", options.window));
+  if (options.window < 1)
+    throw PlannerError(fmt::format("closed loop: window: expected >= 1, got {}", options.window));
   if (!std::isfinite(options.tolerance) || options.tolerance < 0.0) {
-    throw PlannerError(fmt::format("closed loop: tolerance: expected a finite number >= 0, got {}", options.tolerance));
+    throw PlannerError(
+        fmt::format("closed loop: tolerance: expected a finite number >= 0, got {}", options.tolerance));
   }
   if (!std::isfinite(options.world_stiffness_scale) || options.world_stiffness_scale <= 0.0) {
     throw PlannerError(fmt::format("closed loop: world_stiffness_scale: expected a finite factor > 0, got {}",
@@ -270,8 +293,10 @@ ClosedLoopResult simulate_closed_loop(const fem::Scene& scene, const FeatureTarg
   fem::MaterialParams world_material = scene.material;
   world_material.model = options.world_material;
   world_material.young_modulus *= options.world_stiffness_scale;
-  GraspController controller(scene.mesh, scene.material, scene.fixed_nodes, features, grasp_nodes, options.controller);
+  GraspController controller(scene.mesh, scene.material, scene.fixed_nodes, features, grasp_nodes,
+                             options.controller);
   TissueWorld world(scene.mesh, world_material, scene.fixed_nodes, grasp_nodes, options.world);
+  const double initial_step_bound = controller.step_bound();
 
   ClosedLoopResult out;
   out.grasp_nodes.assign(grasp_nodes.begin(), grasp_nodes.end());
@@ -318,8 +343,9 @@ ClosedLoopResult simulate_closed_loop(const fem::Scene& scene, const FeatureTarg
     out.controller_ms += ms_since(tc);
     if (cs != ControlStatus::kOk) {
       out.stop = LoopStop::kControllerFailed;
-      out.message = fmt::format("controller step {}: {} (fem: {}, qp: {})", out.steps, to_string(cs),
-                                fem::to_string(controller.model_status()), qp::to_string(controller.qp_status()));
+      out.message =
+          fmt::format("controller step {}: {} (fem: {}, qp: {})", out.steps, to_string(cs),
+                      fem::to_string(controller.model_status()), qp::to_string(controller.qp_status()));
       break;
     }
     const auto tw = Clock::now();
@@ -338,6 +364,12 @@ ClosedLoopResult simulate_closed_loop(const fem::Scene& scene, const FeatureTarg
     ++out.steps;
     world.point_positions(features, observed);
     out.error_history.push_back((observed - goal).squaredNorm());
+    const std::size_t k = out.error_history.size();
+    if (options.adaptive_step && out.error_history[k - 1] > out.error_history[k - 2] &&
+        controller.step_bound() > initial_step_bound / 64.0) {
+      controller.set_step_bound(0.5 * controller.step_bound());
+      ++out.step_bound_cuts;
+    }
     if (cs != ControlStatus::kOk) {
       out.stop = LoopStop::kControllerFailed;
       out.message = fmt::format("controller update at step {}: {} (fem: {})", out.steps, to_string(cs),

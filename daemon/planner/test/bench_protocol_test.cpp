@@ -215,6 +215,32 @@ TEST(BenchProtocol, FeatureMotionBoundHalvesTheForcesUntilTheTargetIsWithinIt) {
   EXPECT_EQ(summarize(cut).motion_cuts, t.motion_cuts);
 }
 
+// The adaptive step bound (ClosedLoopOptions::adaptive_step, off by
+// default): on tissue target 24 of seed 1 (2.9 mm of feature motion) the
+// paper's fixed 5 mm bound overshoots from the forced node and the loop
+// stalls at e_s ~1e-6 m²; halving the bound when e_f rises lets the same
+// grasp go on down (docs/bench/planner.md, "Tissue").
+TEST(BenchProtocol, AdaptiveStepBoundStopsTheOvershootOnASmallTissueTarget) {
+  const fem::Scene tissue =
+      fem::load_scene(std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config/scenes/tissue.yaml");
+  const Eigen::MatrixXd w = rest_w_cc(tissue);
+  const BenchOptions o = quick(1, 1, 1);
+  const ForcedLoad load = draw_forced_load(tissue, w, 1, 24, 1, o.forces);
+  const FeatureTarget target = forced_target(tissue, load, TargetSource::kLibfem, o, 24);
+  const std::vector<fem::Index> grasp{tissue.candidate_nodes[static_cast<std::size_t>(load.candidates[0])]};
+  ClosedLoopOptions fixed;
+  ClosedLoopOptions adaptive;
+  adaptive.adaptive_step = true;
+  const ClosedLoopResult a = simulate_closed_loop(tissue, target, grasp, fixed);
+  const ClosedLoopResult b = simulate_closed_loop(tissue, target, grasp, adaptive);
+  EXPECT_EQ(a.step_bound_cuts, 0);
+  EXPECT_GE(b.step_bound_cuts, 1);
+  // The fixed bound's loop rose above its best before it stopped; the adaptive one ends far lower.
+  EXPECT_GT(a.terminal_error, a.best_error);
+  EXPECT_LT(b.terminal_error, 0.1 * a.terminal_error)
+      << "fixed " << a.terminal_error << " adaptive " << b.terminal_error;
+}
+
 TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
   const fem::Scene scene = liver_with_candidates(4);
   const BenchRun run = run_planner_bench(scene, quick(1, 3, 2));

@@ -29,6 +29,7 @@
 // simulator side (it may allocate: it is not the controller).
 
 #include <Eigen/Core>
+#include <cmath>
 #include <memory>
 #include <span>
 #include <string>
@@ -112,6 +113,11 @@ class GraspController {
   [[nodiscard]] fem::StepStatus model_status() const { return model_status_; }
   [[nodiscard]] qp::Status qp_status() const { return qp_status_; }
   [[nodiscard]] double step_bound() const { return step_bound_; }
+  /// Changes the per-step bound for the next steps (m, > 0; the closed
+  /// loop's adaptive option). Allocation-free.
+  void set_step_bound(double bound) noexcept {
+    if (bound > 0.0 && std::isfinite(bound)) step_bound_ = bound;
+  }
   [[nodiscard]] int num_grasps() const { return compliance_->num_grasps(); }
   [[nodiscard]] int num_features() const { return compliance_->num_features(); }
   [[nodiscard]] const fem::Model& model() const { return *model_; }
@@ -201,6 +207,11 @@ struct ClosedLoopOptions {
   double converged_mean_error = 1e-10;
   /// Settings of the world's Newton solves.
   fem::StaticSettings world{};
+  /// Adaptive step bound (not the paper's control; off by default): each
+  /// time e_f rises over a step the per-step bound is halved, down to
+  /// 1/64 of the initial one. A fixed bound lets the linear step overshoot
+  /// on small targets (docs/bench/planner.md, "Tissue").
+  bool adaptive_step = false;
 };
 
 struct ClosedLoopResult {
@@ -222,8 +233,10 @@ struct ClosedLoopResult {
   ChamferResult chamfer_initial;
   ChamferResult chamfer_terminal;
   bool chamfer_against_cloud = false;
-  /// Control steps taken (grasp moves).
+  /// Control steps taken (grasp moves), and how often the adaptive option
+  /// halved the step bound.
   int steps = 0;
+  int step_bound_cuts = 0;
   LoopStop stop = LoopStop::kMaxSteps;
   std::string message;
   /// Total grasp travel (m), 3 n_g.
