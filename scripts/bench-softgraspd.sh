@@ -8,12 +8,13 @@
 # overruns. The task converges within ~15 s and then holds; the loop keeps
 # its rate throughout, so the figures mix manipulating and converged ticks.
 #
-#   [SPIN_US=N] scripts/bench-softgraspd.sh [BUILD_DIR] [DURATION_S] [RATES...]
+#   [SPIN_US=N] [LOOP_CPU=C] scripts/bench-softgraspd.sh [BUILD_DIR] [DURATION_S] [RATES...]
 #   scripts/bench-softgraspd.sh build/release 60 100 500 1000
 #   SPIN_US=200 scripts/bench-softgraspd.sh build/release 60 1000
 #
 # SPIN_US sets the cell's realtime.spin_before_release_us (busy-wait the
-# last N us before each release instead of sleeping; docs/daemon.md).
+# last N us before each release instead of sleeping; docs/daemon.md);
+# LOOP_CPU its realtime.cpu (pin the loop thread; default -1, not pinned).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build/release}
@@ -22,6 +23,8 @@ shift $(( $# > 2 ? 2 : $# ))
 rates=("$@")
 spin=${SPIN_US:-0}
 [[ $spin =~ ^[0-9]+$ ]] || { echo "bench-softgraspd: SPIN_US=$spin: expected microseconds >= 0" >&2; exit 2; }
+loop_cpu=${LOOP_CPU:--1}
+[[ $loop_cpu =~ ^-?[0-9]+$ ]] || { echo "bench-softgraspd: LOOP_CPU=$loop_cpu: expected a CPU number or -1" >&2; exit 2; }
 [[ ${#rates[@]} -gt 0 ]] || rates=(100 500 1000)
 daemon="$build/daemon/softgraspd/softgraspd"
 peer="$build/tests/e2e/cell_sim_peer"
@@ -42,8 +45,9 @@ for rate in "${rates[@]}"; do
       -e "s|^  config_file: .*|  config_file: $PWD/config/dds/loopback.xml|" \
       -e "s|^  topic_prefix: .*|  topic_prefix: $name|" \
       -e "s|^  spin_before_release_us: [0-9]*|  spin_before_release_us: $spin|" \
+      -e "s|^  cpu: -1 |  cpu: $loop_cpu |" \
       config/cells/mock_liver.yaml > "$work/cell.yaml"
-  echo "== softgraspd at $rate Hz for $duration s (cell $name, spin before release $spin us)"
+  echo "== softgraspd at $rate Hz for $duration s (cell $name, spin before release $spin us, loop CPU $loop_cpu)"
   "$daemon" --config "$work/cell.yaml" --duration "$duration" 2> "$work/daemon.log" &
   dpid=$!
   "$peer" --cell "$name" --scene config/scenes/liver.yaml --keypoints "$keypoints" \
