@@ -13,6 +13,7 @@
 #include "dds/errors.hpp"
 #include "dds/sample_text.hpp"
 #include "libfem/errors.hpp"
+#include "messages/goal_cloud.hpp"
 #include "planner/key_points.hpp"
 #include "planner/point_cloud_io.hpp"
 
@@ -56,16 +57,9 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
   const planner::PointCloud cloud = planner::read_point_cloud(*options.target_cloud);
   const auto n = static_cast<std::size_t>(cloud.points.cols());
   if (n == 0) throw fem::InputError(fmt::format("{}: no points", options.target_cloud->string()));
-  // The goal topic is bounded (kMaxGoalPoints): a larger cloud is thinned
-  // by a fixed stride (every k-th point, deterministic), which keeps its
-  // coverage of the surface for the daemon's registration.
-  const std::size_t stride = (n + messages::kMaxGoalPoints - 1) / messages::kMaxGoalPoints;
-  std::uint32_t kept = 0;
-  for (std::size_t i = 0; i < n; i += stride) {
-    const auto c = cloud.points.col(static_cast<Eigen::Index>(i));
-    goal.cloud[kept++] = {static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())};
-  }
-  goal.cloud_count = kept;
+  // The goal topic is bounded (kMaxGoalPoints): messages::fill_goal_cloud thins by a fixed stride.
+  const std::size_t stride = messages::fill_goal_cloud(cloud.points, goal);
+  const std::uint32_t kept = goal.cloud_count;
   if (stride > 1) {
     fmt::print(stderr,
                "softgrasp goal: {}: {} points thinned to {} (stride {}) for the goal topic's bound of {}\n",

@@ -26,6 +26,7 @@
 #include "dds/sample_text.hpp"
 #include "dds/topic_traits.hpp"
 #include "ipc/segment_name.hpp"
+#include "messages/goal_cloud.hpp"
 #include "messages/samples.hpp"
 #include "planner/key_points.hpp"
 #include "planner/point_cloud_io.hpp"
@@ -201,14 +202,7 @@ std::unique_ptr<messages::Goal> liver_cloud_goal(std::uint64_t id) {
   auto g = std::make_unique<messages::Goal>();
   g->request_id = id;
   g->arm_count = 1;
-  const planner::PointCloud cloud = planner::read_point_cloud(kCloud);
-  const auto n = static_cast<std::size_t>(cloud.size());
-  const std::size_t stride = (n + messages::kMaxGoalPoints - 1) / messages::kMaxGoalPoints;
-  for (std::size_t i = 0; i < n; i += stride) {
-    const auto c = cloud.points.col(static_cast<Eigen::Index>(i));
-    g->cloud[g->cloud_count++] = {static_cast<float>(c.x()), static_cast<float>(c.y()),
-                                  static_cast<float>(c.z())};
-  }
+  (void)messages::fill_goal_cloud(planner::read_point_cloud(kCloud).points, *g);
   return g;
 }
 

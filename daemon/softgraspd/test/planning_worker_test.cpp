@@ -23,6 +23,7 @@
 #include "dds/bridge.hpp"
 #include "libfem/scene.hpp"
 #include "loop/control_cycle.hpp"
+#include "messages/goal_cloud.hpp"
 #include "messages/samples.hpp"
 #include "planner/key_points.hpp"
 #include "planner/point_cloud_io.hpp"
@@ -46,15 +47,7 @@ std::unique_ptr<messages::Goal> cloud_goal(std::uint64_t id) {
   auto g = std::make_unique<messages::Goal>();
   g->request_id = id;
   g->arm_count = 1;
-  const planner::PointCloud cloud = planner::read_point_cloud(kCloud);
-  const auto n = static_cast<std::size_t>(cloud.size());
-  const std::size_t stride = (n + messages::kMaxGoalPoints - 1) / messages::kMaxGoalPoints;
-  std::uint32_t kept = 0;
-  for (std::size_t i = 0; i < n; i += stride) {
-    const auto c = cloud.points.col(static_cast<Eigen::Index>(i));
-    g->cloud[kept++] = {static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())};
-  }
-  g->cloud_count = kept;
+  (void)messages::fill_goal_cloud(planner::read_point_cloud(kCloud).points, *g);
   return g;
 }
 
@@ -66,6 +59,22 @@ planner::PointCloud as_cloud(const messages::Goal& g) {
   for (std::uint32_t i = 0; i < g.cloud_count; ++i)
     c.points.col(i) = Eigen::Vector3d(g.cloud[i].x_m, g.cloud[i].y_m, g.cloud[i].z_m);
   return c;
+}
+
+/// Writes the goal into a worker's goal slot and waits for its reply.
+std::optional<messages::CommandReply> send_goal(dds::BridgeChannels& channels,
+                                                daemon::CycleExchange& exchange, const messages::Goal& goal,
+                                                std::chrono::seconds timeout = 30s) {
+  channels.goal.write(goal);
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  messages::CommandReply r;
+  while (std::chrono::steady_clock::now() < until) {
+    while (exchange.replies.try_pop(r)) {
+      if (r.request_id == goal.request_id) return r;
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  return std::nullopt;
 }
 
 class PlanningWorkerTest : public ::testing::Test {
@@ -84,19 +93,7 @@ class PlanningWorkerTest : public ::testing::Test {
 
   /// Writes the goal and waits for the worker's reply to it.
   std::optional<messages::CommandReply> send(const messages::Goal& goal) {
-    channels_->goal.write(goal);
-    return reply_to(goal.request_id, 30s);
-  }
-  std::optional<messages::CommandReply> reply_to(std::uint64_t id, std::chrono::seconds timeout) {
-    const auto until = std::chrono::steady_clock::now() + timeout;
-    messages::CommandReply r;
-    while (std::chrono::steady_clock::now() < until) {
-      while (exchange_.replies.try_pop(r)) {
-        if (r.request_id == id) return r;
-      }
-      std::this_thread::sleep_for(2ms);
-    }
-    return std::nullopt;
+    return send_goal(*channels_, exchange_, goal);
   }
   /// The bundle handed to the loop, taken as the loop takes it (null: none).
   std::unique_ptr<daemon::CycleBundle> take_pending() {
@@ -320,18 +317,7 @@ TEST_F(PlanningWorkerTest, GoalsAreInTheCellFrameShiftedByTheMeshOrigin) {
   auto channels = std::make_unique<dds::BridgeChannels>();
   daemon::PlanningWorker worker(config_, scene_, shifted, exchange, *channels);
   worker.start();
-  const auto ask = [&](const messages::Goal& g) -> std::optional<messages::CommandReply> {
-    channels->goal.write(g);
-    const auto until = std::chrono::steady_clock::now() + 30s;
-    messages::CommandReply r;
-    while (std::chrono::steady_clock::now() < until) {
-      while (exchange.replies.try_pop(r)) {
-        if (r.request_id == g.request_id) return r;
-      }
-      std::this_thread::sleep_for(2ms);
-    }
-    return std::nullopt;
-  };
+  const auto ask = [&](const messages::Goal& g) { return send_goal(*channels, exchange, g); };
   const auto r1 = ask(key_point_goal(42, origin));
   ASSERT_TRUE(r1 && r1->accepted) << (r1 ? reason(*r1) : "no reply");
   const std::unique_ptr<daemon::CycleBundle> at_origin(exchange.pending.exchange(nullptr));
