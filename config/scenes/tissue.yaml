@@ -14,6 +14,9 @@ material:
 fixed:
   physical_group: fixed_edge
 candidates:
+  # No grasp within 2 cm of the clamp: on the 1 cm sheet a grasp 3-7 mm
+  # from it crushed the elements in between (config/scenes/README.md).
   auto: 20
+  clearance: 0.02
 features:
   auto: 75

@@ -24,7 +24,8 @@ namespace fs = std::filesystem;
 constexpr std::string_view kSelectionForms =
     "{nodes: [tag, ...]}, {physical_group: name} or {box: [xmin, ymin, zmin, xmax, ymax, zmax]}";
 constexpr std::string_view kPointForms =
-    "{auto: N}, {nodes: [tag, ...]}, {physical_group: name} or {box: [xmin, ymin, zmin, xmax, ymax, zmax]}";
+    "{auto: N} (optionally {auto: N, clearance: m}), {nodes: [tag, ...]}, {physical_group: name} or {box: "
+    "[xmin, ymin, zmin, xmax, ymax, zmax]}";
 constexpr std::string_view kMaterialForm =
     "{model: linear|corotational|neohookean, young_modulus: Pa, poisson_ratio: (-1, 0.5), density: kg/m^3 "
     "(optional)}";
@@ -226,13 +227,16 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
                                 const MeshInfo& info, bool in_list) {
   const bool points = role != Role::kFixed;
   const std::string_view forms = points && !in_list ? kPointForms : kSelectionForms;
-  if (!n.IsMap() || n.size() != 1) {
+  // {auto: N, clearance: m} is the one form with a second key.
+  const bool auto_with_clearance = points && n.IsMap() && n.size() == 2 && n["auto"] && n["clearance"];
+  if (!n.IsMap() || (n.size() != 1 && !auto_with_clearance)) {
     ctx.fail(key, n, fmt::format("expected exactly one of {}, got {}", forms, describe(n)));
   }
   std::vector<std::string_view> allowed = {"nodes", "physical_group", "box"};
   if (points) allowed.insert(allowed.begin(), "auto");
+  if (auto_with_clearance) allowed.emplace_back("clearance");
   const auto e = entries(ctx, n, key, allowed);
-  const auto& [form, value] = *e.begin();
+  const auto& [form, value] = auto_with_clearance ? *e.find("auto") : *e.begin();
   const std::string fkey = key + "." + form;
   const TetMesh& mesh = info.mesh;
 
@@ -315,15 +319,38 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
   if (in_list)
     ctx.fail(fkey, value, "auto cannot be combined with other forms in a list; use {auto: N} alone");
   const long long count = get_integer(ctx, value, fkey, "a positive integer N");
+  // clearance: no sampled point nearer than this to a fixed node (m). A
+  // grasp a few millimetres from a clamp cannot move without crushing the
+  // elements in between (config/scenes/README.md, "tissue").
+  double clearance = 0.0;
+  if (auto_with_clearance) {
+    const std::string ckey = key + ".clearance";
+    const YAML::Node& c = e.at("clearance");
+    clearance = get_number(ctx, c, ckey);
+    if (!std::isfinite(clearance) || clearance < 0.0) {
+      ctx.fail(ckey, c, fmt::format("expected a distance >= 0 (m), got {}", clearance));
+    }
+  }
+  const auto clear_of_fixed = [&](Index i) {
+    if (clearance <= 0.0) return true;
+    for (Index f = 0; f < mesh.num_nodes(); ++f) {
+      if (info.fixed[static_cast<std::size_t>(f)] &&
+          (mesh.nodes.col(f) - mesh.nodes.col(i)).squaredNorm() < clearance * clearance) {
+        return false;
+      }
+    }
+    return true;
+  };
   std::vector<Index> pool;
   for (Index i = 0; i < mesh.num_nodes(); ++i) {
-    if (info.usable_point(i) && !(role == Role::kFeatures && info.candidate[static_cast<std::size_t>(i)])) {
+    if (info.usable_point(i) && !(role == Role::kFeatures && info.candidate[static_cast<std::size_t>(i)]) &&
+        clear_of_fixed(i)) {
       pool.push_back(i);
     }
   }
-  const std::string pool_name = role == Role::kFeatures
-                                    ? "surface nodes that are neither fixed nor candidates"
-                                    : "surface nodes that are not fixed";
+  std::string pool_name = role == Role::kFeatures ? "surface nodes that are neither fixed nor candidates"
+                                                  : "surface nodes that are not fixed";
+  if (clearance > 0.0) pool_name += fmt::format(" and at least {} m from every fixed node", clearance);
   if (count < 1 || static_cast<std::size_t>(count) > pool.size()) {
     ctx.fail(fkey, value,
              fmt::format("expected N in [1, {}] (the mesh has {} {}), got {}", pool.size(), pool.size(),

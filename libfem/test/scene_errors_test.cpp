@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -233,6 +234,47 @@ TEST(SceneErrors, AutoCountBeyondThePool) {
   p.candidates = "candidates: {auto: many}\n";
   EXPECT_THAT(error_of(p.text()),
               AllOf(names("candidates.auto"), HasSubstr("expected a positive integer N")));
+}
+
+TEST(SceneErrors, AutoClearanceChecks) {
+  Parts p;
+  p.candidates = "candidates: {auto: 20, clearance: -0.01}\n";
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("candidates.clearance"), HasSubstr("expected a distance >= 0")));
+  p.candidates = "candidates: {auto: 20, clearance: far}\n";
+  EXPECT_THAT(error_of(p.text()), names("candidates.clearance"));
+  // Only with auto.
+  p.candidates = "candidates: {box: [0, 0, 0, 1, 1, 1], clearance: 0.01}\n";
+  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates"), HasSubstr("expected exactly one of")));
+  // A clearance no surface node meets leaves an empty pool, and says so.
+  p.candidates = "candidates: {auto: 20, clearance: 1.0}\n";
+  EXPECT_THAT(error_of(p.text()), AllOf(names("candidates.auto"), HasSubstr("expected N in [1, 0]"),
+                                        HasSubstr("at least 1 m from every fixed node")));
+}
+
+// {auto: N, clearance: d}: every sampled point is at least d from every
+// fixed node; d = 0 is the plain {auto: N}.
+TEST(SceneAuto, ClearanceKeepsSampledPointsAwayFromTheFixedRegion) {
+  Parts p;
+  const Scene plain = load_scene(write_file("plain.yaml", p.text()));
+  p.candidates = "candidates: {auto: 20, clearance: 0}\n";
+  const Scene zero = load_scene(write_file("zero.yaml", p.text()));
+  EXPECT_EQ(zero.candidate_nodes, plain.candidate_nodes);
+  const auto nearest_fixed = [](const Scene& s, Index i) {
+    double d = 1e300;
+    for (const Index f : s.fixed_nodes) d = std::min(d, (s.mesh.nodes.col(f) - s.mesh.nodes.col(i)).norm());
+    return d;
+  };
+  double closest_plain = 1e300;
+  for (const Index c : plain.candidate_nodes)
+    closest_plain = std::min(closest_plain, nearest_fixed(plain, c));
+  ASSERT_LT(closest_plain, 0.03) << "the test needs a plain candidate closer than the clearance";
+  p.candidates = "candidates: {auto: 20, clearance: 0.03}\n";
+  const Scene clear = load_scene(write_file("clear.yaml", p.text()));
+  ASSERT_EQ(clear.candidate_nodes.size(), 20u);
+  for (const Index c : clear.candidate_nodes) EXPECT_GE(nearest_fixed(clear, c), 0.03);
+  // Features still cover the whole free surface (no clearance there).
+  EXPECT_EQ(clear.feature_nodes.size(), 75u);
 }
 
 /// Tags of a liver node that is interior, and of one in the fixed patch.

@@ -104,6 +104,11 @@ TEST(SceneShipped, TissueIsThePapersPha01Size) {
                 100e3});
   const Scene s = load_scene(scene_file("tissue.yaml"));
   for (Index i : s.fixed_nodes) EXPECT_NEAR(s.mesh.nodes(1, i), 0.0, 1e-12) << "fixed along the edge y = 0";
+  // candidates: {auto: 20, clearance: 0.02}: no grasp within 2 cm of the clamp.
+  ASSERT_EQ(s.candidate_nodes.size(), 20u);
+  for (Index c : s.candidate_nodes) {
+    for (Index f : s.fixed_nodes) EXPECT_GE((s.mesh.nodes.col(c) - s.mesh.nodes.col(f)).norm(), 0.02);
+  }
 }
 
 TEST(SceneShipped, BeamIsClampedAtXZero) {

@@ -8,7 +8,8 @@
 //   mesh: liver.msh                   # relative to the scene file
 //   material: {model: corotational, young_modulus: 100e3, poisson_ratio: 0.3, density: 1000}
 //   fixed: {physical_group: fixed}    # | {nodes: [tags]} | {box: [xmin, ymin, zmin, xmax, ymax, zmax]}
-//   candidates: {auto: 20}            # the same forms, plus {auto: N}
+//   candidates: {auto: 20}            # the same forms, plus {auto: N} and
+//                                     # {auto: N, clearance: m} (>= m from every fixed node)
 //   features: {auto: 75}
 //
 // A selection may also be a list of forms (their union), e.g.
@@ -24,7 +25,8 @@
 //    least 3 non-collinear nodes, else rigid-body motion is left;
 //  - candidates and features are surface nodes that are not fixed: explicit
 //    tags must satisfy that (error otherwise), groups and boxes are filtered
-//    to it; {auto: N} takes N surface nodes by farthest-point sampling, for
+//    to it; {auto: N} takes N surface nodes by farthest-point sampling (with
+//    clearance: only nodes at least that far from every fixed node), for
 //    candidates over the free surface nodes, for features over the free
 //    surface nodes that are not candidates (so automatic features are
 //    distinct from automatic or listed candidates);
