@@ -8,13 +8,15 @@ For every run in DIR (files <scene>_<k>arm_<source>_histories.csv and
 ..._summary.json, as the bench writes them):
   <run>_curves.png   per-candidate feature-error curves e_f(step) of the first
                      N targets (default 2), as the paper's Figs. 9-10: every
-                     candidate (or pair) in grey, the planner's choice, the
-                     distance baseline's and the oracle's best highlighted.
+                     candidate (or pair) in grey, the planner's choice (and
+                     the secant planner's), the distance baseline's and the
+                     oracle's best highlighted.
 and once per DIR:
   comparison.png     the comparison bars, as the paper's Fig. 11: mean
-                     terminal e_f of the planner, the distance baseline and
-                     the oracle per run (log scale), and the planner's
-                     agreement with the oracle / regret <= 1.05 share.
+                     terminal e_f of the planner (rest and secant), the
+                     distance baseline and the oracle per run (log scale),
+                     and the planners' agreement with the oracle / regret
+                     <= 1.05 share.
 
   summary_all.txt    the summary table of every run in DIR, recomputed from
                      the per-target CSVs (same definitions as the C++
@@ -97,19 +99,29 @@ def summarize_csv(path, requested=None):
         s["refined_oracle_agreement"] = share(lambda r: r["refined"] == r["oracle"])
         s["refined_mean_error_m2"] = sum(float(r["refined_ef"]) for r in rows) / n
         s["refined_reduction_over_distance"] = 1 - s["refined_mean_error_m2"] / d if d > 0 else 0.0
+    # The secant planner (CSVs from before session 4 have none).
+    if all(r.get("secant") for r in rows):
+        s["secant_oracle_agreement"] = share(lambda r: r["secant"] == r["oracle"])
+        s["secant_forced_agreement"] = share(lambda r: r["secant"] == r["forced"])
+        s["secant_mean_error_m2"] = sum(float(r["secant_ef"]) for r in rows) / n
+        s["secant_reduction_over_distance"] = 1 - s["secant_mean_error_m2"] / d if d > 0 else 0.0
+        sec = [float(r["secant_planning_cpu_ms"]) for r in rows]
+        s["secant_planning_cpu_ms_median"], s["secant_planning_cpu_ms_p99"] = percentile(sec, 0.5), percentile(sec, 0.99)
+        s["secant_fallbacks"] = sum(int(r["secant_fallback"]) for r in rows)
     return s
 
 
 def summary_table(summaries):
     head = (f"{'run':<26} {'N':>7} {'agr.orc':>8} {'agr.frc':>8} {'reg<=1.05':>9} {'dist.orc':>8} "
             f"{'regret.md':>9} {'regret.95':>9} {'red.dist':>8} {'red.orc':>8} {'agr.ref':>8} {'red.ref':>8} "
-            f"{'plan.md':>9} {'plan.p99':>9} "
-            f"{'cpu.md':>9} {'oracle.md':>10}\n")
+            f"{'agr.sec':>8} {'red.sec':>8} {'plan.md':>9} {'plan.p99':>9} "
+            f"{'cpu.md':>9} {'sec.cpu.md':>10} {'oracle.md':>10}\n")
     out = head
     for s in summaries:
         if not s.get("trials"):
             continue
         ref = lambda key: f"{100 * s[key]:>7.1f}%" if key in s else f"{'-':>8}"
+        sec_cpu = f"{s['secant_planning_cpu_ms_median']:.1f}ms" if "secant_planning_cpu_ms_median" in s else "-"
         n = str(s["trials"]) if s["trials"] == s.get("requested_trials", s["trials"]) else \
             f"{s['trials']}/{s['requested_trials']}"
         out += (f"{s['label']:<26} {n:>7} {100 * s['planner_oracle_agreement']:>7.1f}% "
@@ -117,9 +129,10 @@ def summary_table(summaries):
                 f"{100 * s['distance_oracle_agreement']:>7.1f}% {s['planner_regret_median']:>9.3f} "
                 f"{s['planner_regret_p95']:>9.3f} {100 * s['reduction_over_distance']:>7.1f}% "
                 f"{100 * s['oracle_reduction_over_distance']:>7.1f}% {ref('refined_oracle_agreement')} "
-                f"{ref('refined_reduction_over_distance')} {s['planning_ms_median']:>7.3f}ms "
+                f"{ref('refined_reduction_over_distance')} {ref('secant_oracle_agreement')} "
+                f"{ref('secant_reduction_over_distance')} {s['planning_ms_median']:>7.3f}ms "
                 f"{s['planning_ms_p99']:>7.3f}ms {s.get('planning_cpu_ms_median', float('nan')):>7.3f}ms "
-                f"{s['oracle_ms_median']:>8.0f}ms\n")
+                f"{sec_cpu:>10} {s['oracle_ms_median']:>8.0f}ms\n")
     return out
 
 
@@ -167,7 +180,8 @@ def read_histories(path):
                                             "planner": row["planner"] == "1",
                                             "distance": row["distance"] == "1",
                                             "oracle": row["oracle"] == "1",
-                                            "forced": row["forced"] == "1"})
+                                            "forced": row["forced"] == "1",
+                                            "secant": row.get("secant") == "1"})
             c["steps"].append(int(row["step"]))
             c["errors"].append(max(float(row["error"]), 1e-16))
     return trials
@@ -184,15 +198,15 @@ def plot_curves(hist_path, out_path, max_targets):
         cands = trials[trial]
         many = len(cands) > 30
         for nodes, c in cands.items():
-            if not (c["planner"] or c["distance"] or c["oracle"]):
+            if not (c["planner"] or c["distance"] or c["oracle"] or c.get("secant")):
                 ax.plot(c["steps"], c["errors"], color="0.6", lw=0.6 if many else 1.0,
                         alpha=0.35 if many else 0.8, label=None if many else nodes)
         # Highlighted last so they are on top; one entry may be several roles.
         styles = [("distance", "tab:red", "--", "distance"), ("oracle", "tab:green", "-", "oracle best"),
-                  ("planner", "tab:blue", "-", "planner")]
+                  ("secant", "tab:orange", ":", "secant planner"), ("planner", "tab:blue", "-", "planner")]
         for role, colour, ls, name in styles:
             for nodes, c in cands.items():
-                if c[role]:
+                if c.get(role):
                     forced = " (forced)" if c["forced"] else ""
                     ax.plot(c["steps"], c["errors"], color=colour, ls=ls, lw=2.2 if role == "planner" else 1.8,
                             label=f"{name}: {nodes}{forced}")
@@ -213,13 +227,16 @@ def plot_comparison(summaries, out_path):
         return False
     labels = [s["label"] for s in summaries]
     x = range(len(summaries))
-    w = 0.27
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(max(8.0, 2.2 * len(summaries) + 4), 4.8))
-    series = [("planner_mean_error_m2", "planner", "tab:blue"),
+    series = [("planner_mean_error_m2", "planner (rest)", "tab:blue"),
+              ("secant_mean_error_m2", "planner (secant)", "tab:orange"),
               ("distance_mean_error_m2", "distance-based", "tab:red"),
               ("oracle_mean_error_m2", "oracle (best of all)", "tab:green")]
+    series = [t for t in series if all(t[0] in s for s in summaries)]
+    w = 0.8 / len(series)
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(max(8.0, 2.2 * len(summaries) + 4), 4.8))
     for i, (key, name, colour) in enumerate(series):
-        ax1.bar([k + (i - 1) * w for k in x], [max(s[key], 1e-16) for s in summaries], w, label=name, color=colour)
+        ax1.bar([k + (i - (len(series) - 1) / 2) * w for k in x], [max(s[key], 1e-16) for s in summaries], w,
+                label=name, color=colour)
     ax1.set_yscale("log")
     ax1.set_xticks(list(x))
     ax1.set_xticklabels(labels, rotation=20, ha="right", fontsize=8)
@@ -228,16 +245,19 @@ def plot_comparison(summaries, out_path):
     ax1.legend(fontsize=8)
     ax1.grid(True, axis="y", which="both", alpha=0.3)
     for k, s in enumerate(summaries):
-        ax1.annotate(f"{-100 * s['reduction_over_distance']:+.0f}%", (k - w, max(s["planner_mean_error_m2"], 1e-16)),
+        ax1.annotate(f"{-100 * s['reduction_over_distance']:+.0f}%",
+                     (k - (len(series) - 1) / 2 * w, max(s["planner_mean_error_m2"], 1e-16)),
                      ha="center", va="bottom", fontsize=7)
     shares = [("planner_oracle_agreement", "top-1 = oracle", "tab:blue"),
+              ("secant_oracle_agreement", "secant top-1 = oracle", "tab:orange"),
               ("refined_oracle_agreement", "refined top-1 = oracle", "tab:purple"),
               ("planner_regret_within_5pct", "regret <= 1.05", "tab:cyan"),
               ("distance_oracle_agreement", "distance top-1 = oracle", "tab:red")]
-    w2 = 0.2
+    shares = [t for t in shares if any(t[0] in s for s in summaries)]
+    w2 = 0.8 / len(shares)
     for i, (key, name, colour) in enumerate(shares):
-        ax2.bar([k + (i - 1.5) * w2 for k in x], [100 * s.get(key, 0.0) for s in summaries], w2, label=name,
-                color=colour)
+        ax2.bar([k + (i - (len(shares) - 1) / 2) * w2 for k in x], [100 * s.get(key, 0.0) for s in summaries], w2,
+                label=name, color=colour)
     ax2.set_xticks(list(x))
     ax2.set_xticklabels(labels, rotation=20, ha="right", fontsize=8)
     ax2.set_ylim(0, 105)

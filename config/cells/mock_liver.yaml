@@ -32,6 +32,7 @@ control:
   stall_min_decrease: 0.01         # relative
   approach_speed_m_s: 0.02         # m/s
   default_method: exact
+  linearisation: rest              # rest (the paper's) | secant (large deformations)
 
 realtime:
   policy: best_effort              # enforce on a production cell

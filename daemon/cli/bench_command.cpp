@@ -157,6 +157,7 @@ int run_bench_planner(const BenchPlannerOptions& options) {
           bo.time_budget_s = options.time_budget;
           bo.forces.max_feature_motion_fraction = options.max_feature_motion;
           bo.refine_count = options.refine_count;
+          if (options.oracle_from) bo.oracle_from = *options.oracle_from;
           planner::BenchRun run;
           const std::string what = fmt::format("{} {}-arm {}", scene.name, k, planner::to_string(source));
           if (source == planner::TargetSource::kFile) {
@@ -219,7 +220,14 @@ int run_bench_planner(const BenchPlannerOptions& options) {
         "e_s(planner) <= 1.05 e_s(oracle); dist.orc: distance baseline = oracle; regret = e_s(planner) / "
         "e_s(oracle); red.dist / red.orc: 1 - mean e_f(planner or oracle) / mean e_f(distance); agr.ref / "
         "red.ref: the same for the refined planner (best of the planner's first --refine-count by the closed "
-        "loop); plan / cpu: W + selection + ranking, wall / CPU; oracle: every closed loop of one target\n");
+        "loop); agr.sec / red.sec: the same for the secant planner (plan --linearisation secant); plan / "
+        "cpu: "
+        "W at rest + selection + ranking, wall / CPU; sec.cpu: the secant planner's CPU time (estimate of "
+        "the "
+        "target configuration included); oracle: every closed loop of one "
+        "target{}\n",
+        options.oracle_from ? fmt::format(" (read back from {})", options.oracle_from->string())
+                            : std::string());
     fmt::print("files in {}\n", options.out.string());
     if (!options.no_plots && make_plots(options)) fmt::print("plots in {} (*.png)\n", options.out.string());
     return kExitOk;

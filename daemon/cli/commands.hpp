@@ -69,6 +69,8 @@ struct PlanOptions {
   int arms = 1;
   /// auto | exact | sparse | paper | distance.
   std::string method = "auto";
+  /// "rest" or "secant" (planner::Linearisation).
+  std::string linearisation = "rest";
   /// Re-rank the best M entries by closed-loop simulation (0: off).
   int refine = 0;
   /// Per-candidate force bound (N), 0: none.
@@ -117,6 +119,8 @@ struct BenchPlannerOptions {
   /// the defaults are planner::ForceDraw's and planner::BenchOptions'.
   double max_feature_motion = 0.16;
   int refine_count = 5;
+  /// An earlier run's output directory whose oracle is read back.
+  std::optional<std::filesystem::path> oracle_from;
   /// The oracle's closed loop.
   LoopCliOptions loop;
 };

@@ -76,6 +76,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
       ->capture_default_str();
   plan_cmd
+      ->add_option("--linearisation", plan.linearisation,
+                   "Where W is linearised: rest (the paper's; one factorisation) or secant (1/2 (W(rest) + "
+                   "W(x*)), x* estimated from the target by a nonlinear solve; for large deformations)")
+      ->check(CLI::IsMember({"rest", "secant"}))
+      ->capture_default_str();
+  plan_cmd
       ->add_option(
           "--refine", plan.refine,
           "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
@@ -163,6 +169,11 @@ int main(int argc, char** argv) {
                    "oracle's closed loop, as plan --refine M (0: not reported)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  bench_planner_cmd
+      ->add_option("--oracle-from", bench.oracle_from,
+                   "Read the oracle back from an earlier run's CSVs in this directory (same scene, arms, "
+                   "source, seed and loop options) instead of running it")
+      ->check(CLI::ExistingDirectory);
   bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call scripts/plot_planner_bench.py");
   bench_planner_cmd->add_option("--plot-script", bench.plot_script,
                                 "Plot script (default scripts/plot_planner_bench.py)");

@@ -53,6 +53,7 @@ void write_json(const fem::Scene& scene, const TargetInput& input, const planner
   j.key("max_displacement_m").value(input.target.max_displacement());
   j.end_object();
   j.key("method").value(planner::to_string(plan.method));
+  j.key("linearisation").value(planner::to_string(plan.linearisation));
   j.key("arms").value(plan.arms);
   j.key("candidates").value(plan.num_candidates);
   const std::vector<fem::Tag>& chosen = refined != nullptr ? refined->chosen.tags : plan.chosen.tags;
@@ -92,6 +93,7 @@ void write_json(const fem::Scene& scene, const TargetInput& input, const planner
   j.end_array();
   j.key("timing_ms").begin_object();
   j.key("setup").value(plan.timing.setup_ms);
+  j.key("target_configuration").value(plan.timing.target_configuration_ms);
   j.key("compliance").value(plan.timing.compliance_ms);
   j.key("selection").value(plan.timing.selection_ms);
   j.key("ranking").value(plan.timing.ranking_ms);
@@ -108,8 +110,9 @@ void write_human(const fem::Scene& scene, const TargetInput& input, const planne
   fmt::print("scene       {} ({}): {} candidates, {} tetrahedra\n", scene.name, scene.path.string(),
              plan.num_candidates, scene.mesh.num_tets());
   fmt::print("target      {}\n", describe_target(input));
-  fmt::print("method      {} (k = {}), {} subsets evaluated\n", planner::to_string(plan.method), plan.arms,
-             plan.subsets_evaluated);
+  fmt::print("method      {} (k = {}), {} subsets evaluated, W linearised {}\n",
+             planner::to_string(plan.method), plan.arms, plan.subsets_evaluated,
+             plan.linearisation == planner::Linearisation::kSecant ? "secant to the target" : "at rest");
   fmt::print(
       "grasp       node{} {}: predicted e_f = {:.4g} m^2 (e_s = {:.4g} m^2; no grasp: e_f = {:.4g} m^2)\n",
       plan.arms > 1 ? "s" : "", tags_text(plan.chosen.tags), plan.chosen.predicted_error,
@@ -144,11 +147,15 @@ void write_human(const fem::Scene& scene, const TargetInput& input, const planne
                tags_text(refined->chosen.tags));
   }
   fmt::print(
-      "timing      planning {:.3f} ms (compliance {:.3f}, selection {:.3f}, ranking {:.3f}); setup {:.1f} "
+      "timing      planning {:.3f} ms ({}compliance {:.3f}, selection {:.3f}, ranking {:.3f}); setup {:.1f} "
       "ms; "
       "target {:.1f} ms{}\n",
-      plan.timing.planning_ms, plan.timing.compliance_ms, plan.timing.selection_ms, plan.timing.ranking_ms,
-      plan.timing.setup_ms, input.target.diagnostics.elapsed_ms,
+      plan.timing.planning_ms,
+      plan.timing.target_configuration_ms > 0.0
+          ? fmt::format("target configuration {:.1f}, ", plan.timing.target_configuration_ms)
+          : std::string(),
+      plan.timing.compliance_ms, plan.timing.selection_ms, plan.timing.ranking_ms, plan.timing.setup_ms,
+      input.target.diagnostics.elapsed_ms,
       refined != nullptr ? fmt::format("; refinement {:.0f} ms", refined->elapsed_ms) : std::string());
 }
 
@@ -161,6 +168,12 @@ int run_plan(const PlanOptions& options) {
     so.arms = options.arms;
     so.method = planner::grasp_method_from_string(options.method, "--method");
     so.force_bound = options.force_bound;
+    const auto linearisation = planner::parse_linearisation(options.linearisation);
+    if (!linearisation) {
+      throw fem::InputError(
+          fmt::format("--linearisation {}: expected rest or secant", options.linearisation));
+    }
+    so.linearisation = *linearisation;
     if (options.refine < 0)
       throw fem::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
     if (options.top < 1) throw fem::InputError(fmt::format("--top {}: expected N >= 1", options.top));

@@ -14,6 +14,7 @@
 #include "libfem/calculix.hpp"
 #include "planner/candidate_compliance.hpp"
 #include "planner/planner_error.hpp"
+#include "planner/stored_oracle.hpp"
 
 namespace softgrasp::planner {
 namespace {
@@ -66,13 +67,15 @@ const OracleEntry& BenchTrial::entry(const std::vector<int>& set) const {
 
 double BenchTrial::planner_regret() const { return regret(planner_entry(), oracle_entry()); }
 double BenchTrial::distance_regret() const { return regret(distance_entry(), oracle_entry()); }
+double BenchTrial::secant_regret() const { return regret(secant_entry(), oracle_entry()); }
 
 std::string BenchRun::label() const {
   return fmt::format("{}_{}arm_{}", scene_name, arms, to_string(source));
 }
 
 BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
-                           const std::vector<int>& forced, const BenchOptions& options) {
+                           const std::vector<int>& forced, const BenchOptions& options,
+                           const StoredOracle* stored, int index) {
   const int n_c = static_cast<int>(scene.candidate_nodes.size());
   if (options.arms != 1 && options.arms != 2) {
     throw PlannerError(fmt::format("bench: arms {}: the exhaustive oracle supports 1 or 2", options.arms));
@@ -93,12 +96,29 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
   selection.arms = options.arms;
   const auto t_plan = Clock::now();
   const double cpu_plan = process_cpu_ms();
-  if (compliance.compute_at_rest() != fem::StepStatus::kOk) {
+  const LinearisationReport lin = linearise(scene, compliance, target, selection);
+  if (lin.status != fem::StepStatus::kOk) {
     throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
   }
-  const GraspPlan plan = select_grasps(scene, compliance, target, selection);
+  GraspPlan plan = select_grasps(scene, compliance, target, selection);
+  record_linearisation(plan, lin);
   trial.planning_ms = ms_since(t_plan);
   trial.planning_cpu_ms = process_cpu_ms() - cpu_plan;
+  if (options.judge_secant) {
+    SelectionOptions secant = selection;
+    secant.linearisation = Linearisation::kSecant;
+    const auto t_secant = Clock::now();
+    const double cpu_secant = process_cpu_ms();
+    const LinearisationReport sl = linearise(scene, compliance, target, secant);
+    if (sl.status != fem::StepStatus::kOk) {
+      throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
+    }
+    const GraspPlan sp = select_grasps(scene, compliance, target, secant);
+    trial.secant_planning_ms = ms_since(t_secant);
+    trial.secant_planning_cpu_ms = process_cpu_ms() - cpu_secant;
+    trial.secant_choice = sorted(sp.chosen.candidates);
+    trial.secant_fell_back = sl.used != Linearisation::kSecant;
+  }
   trial.planner_choice = sorted(plan.chosen.candidates);
   trial.planner_predicted_error = plan.chosen.predicted_error;
   for (const RankedGrasp& r : plan.ranking) trial.planner_ranking.push_back(sorted(r.candidates));
@@ -106,9 +126,16 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
   trial.distance_choice =
       sorted(planner::distance_choice(scene, scene.candidate_nodes, target, scene.mesh.nodes, options.arms));
 
-  // Oracle: the closed loop from every candidate set.
+  // Oracle: the closed loop from every candidate set (or the stored runs).
   const auto t_oracle = Clock::now();
-  for (std::vector<int>& set : candidate_sets(n_c, options.arms)) {
+  if (stored != nullptr) {
+    trial.oracle = stored_entries(*stored, scene, index, options.arms, target.size(),
+                                  trial.forced.empty() ? std::string() : tags_label(trial.forced_tags),
+                                  options.loop, options.keep_histories, trial.oracle_ms);
+  }
+  const std::vector<std::vector<int>> sets =
+      stored != nullptr ? std::vector<std::vector<int>>{} : candidate_sets(n_c, options.arms);
+  for (std::vector<int> set : sets) {
     std::vector<fem::Index> nodes;
     OracleEntry e;
     for (const int c : set) {
@@ -126,7 +153,7 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
     if (options.keep_histories) e.history = r.error_history;
     trial.oracle.push_back(std::move(e));
   }
-  trial.oracle_ms = ms_since(t_oracle);
+  if (stored == nullptr) trial.oracle_ms = ms_since(t_oracle);
 
   // Oracle ranking by terminal e_s, failed runs last.
   std::vector<std::size_t> order(trial.oracle.size());
@@ -171,6 +198,46 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
   return trial;
 }
 
+BenchTarget make_bench_target(const fem::Scene& scene, const Eigen::MatrixXd& w_cc,
+                              const BenchOptions& options, int index) {
+  const double diagonal =
+      (scene.mesh.nodes.rowwise().maxCoeff() - scene.mesh.nodes.rowwise().minCoeff()).norm();
+  const double motion_bound = options.forces.max_feature_motion_fraction * diagonal;
+  if (!(options.forces.max_feature_motion_fraction >= 0.0) || options.forces.max_motion_cuts < 0) {
+    throw PlannerError(
+        "bench: force draw: expected max_feature_motion_fraction >= 0 and max_motion_cuts >= 0");
+  }
+  const auto t0 = Clock::now();
+  BenchTarget out;
+  out.load = draw_forced_load(scene, w_cc, options.seed, index, options.arms, options.forces);
+  std::optional<FeatureTarget> target;
+  while (true) {
+    try {
+      target = forced_target(scene, out.load, options.source, options, index);
+    } catch (const PlannerError&) {  // libfem's Newton did not converge
+      if (out.retries >= options.forces.max_retries) throw;
+      ++out.retries;
+    } catch (const fem::CalculixError&) {  // ccx did not converge (or failed)
+      if (out.retries >= options.forces.max_retries) throw;
+      ++out.retries;
+    }
+    if (target) {
+      // Past the bound on the nonlinear response: the same nodes and
+      // directions with half the force (the last cut's target is kept).
+      if (motion_bound <= 0.0 || target->max_displacement() <= motion_bound ||
+          out.motion_cuts >= options.forces.max_motion_cuts) {
+        break;
+      }
+      ++out.motion_cuts;
+      target.reset();
+    }
+    for (Eigen::Vector3d& f : out.load.forces) f *= 0.5;
+  }
+  out.target = std::move(*target);
+  out.elapsed_ms = ms_since(t0);
+  return out;
+}
+
 BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
                            const BenchProgress& progress) {
   if (options.trials < 1) throw PlannerError(fmt::format("bench: trials {}: expected >= 1", options.trials));
@@ -193,53 +260,27 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
   if (rest.compute_at_rest() != fem::StepStatus::kOk)
     throw PlannerError("bench: the compliance at rest failed");
 
-  const double diagonal =
-      (scene.mesh.nodes.rowwise().maxCoeff() - scene.mesh.nodes.rowwise().minCoeff()).norm();
-  const double motion_bound = options.forces.max_feature_motion_fraction * diagonal;
   if (!(options.forces.max_feature_motion_fraction >= 0.0) || options.forces.max_motion_cuts < 0) {
     throw PlannerError(
         "bench: force draw: expected max_feature_motion_fraction >= 0 and max_motion_cuts >= 0");
   }
 
+  std::optional<StoredOracle> stored;
+  if (!options.oracle_from.empty()) stored = load_stored_oracle(options.oracle_from, run.label());
+
   run.requested_trials = options.trials;
   for (int i = 0; i < options.trials; ++i) {
     if (options.time_budget_s > 0.0 && ms_since(t0) > 1000.0 * options.time_budget_s) break;
     const int index = options.first_trial + i;
-    ForcedLoad load = draw_forced_load(scene, rest.w_cc(), options.seed, index, options.arms, options.forces);
-    const auto t_target = Clock::now();
-    std::optional<FeatureTarget> target;
-    int retries = 0;
-    int motion_cuts = 0;
-    while (true) {
-      try {
-        target = forced_target(scene, load, options.source, options, index);
-      } catch (const PlannerError&) {  // libfem's Newton did not converge
-        if (retries >= options.forces.max_retries) throw;
-        ++retries;
-      } catch (const fem::CalculixError&) {  // ccx did not converge (or failed)
-        if (retries >= options.forces.max_retries) throw;
-        ++retries;
-      }
-      if (target) {
-        // Past the bound on the nonlinear response: the same nodes and
-        // directions with half the force (the last cut's target is kept).
-        if (motion_bound <= 0.0 || target->max_displacement() <= motion_bound ||
-            motion_cuts >= options.forces.max_motion_cuts) {
-          break;
-        }
-        ++motion_cuts;
-        target.reset();
-      }
-      for (Eigen::Vector3d& f : load.forces) f *= 0.5;
-    }
-    const double target_ms = ms_since(t_target);
-    BenchTrial trial = evaluate_target(scene, *target, load.candidates, options);
+    BenchTarget made = make_bench_target(scene, rest.w_cc(), options, index);
+    BenchTrial trial = evaluate_target(scene, made.target, made.load.candidates, options,
+                                       stored ? &*stored : nullptr, index);
     trial.index = index;
     trial.source = options.source;
-    trial.forces = load.forces;
-    trial.retries = retries;
-    trial.motion_cuts = motion_cuts;
-    trial.target_ms = target_ms;
+    trial.forces = made.load.forces;
+    trial.retries = made.retries;
+    trial.motion_cuts = made.motion_cuts;
+    trial.target_ms = made.elapsed_ms;
     run.trials.push_back(std::move(trial));
     if (progress) progress(i + 1, options.trials, ms_since(t0));
   }

@@ -57,7 +57,8 @@ BenchSummary summarize(const BenchRun& run) {
   s.source = run.source;
   if (run.trials.empty()) return s;
   std::vector<double> pr, dr, pe, de, oe, plan_ms, plan_cpu_ms, oracle_ms, target_ms;
-  std::vector<double> re;
+  std::vector<double> re, sr, se, sec_ms, sec_cpu_ms;
+  int so = 0, sf = 0, s5 = 0, secant = 0;
   int po = 0, pf = 0, dob = 0, df = 0, of = 0, p5 = 0, d5 = 0, ro = 0, refined = 0;
   for (const BenchTrial& t : run.trials) {
     po += t.planner_choice == t.oracle_best;
@@ -83,6 +84,17 @@ BenchSummary summarize(const BenchRun& run) {
       ++refined;
       ro += t.refined_choice == t.oracle_best;
       re.push_back(t.refined_entry().terminal_error);
+    }
+    if (!t.secant_choice.empty()) {
+      ++secant;
+      so += t.secant_choice == t.oracle_best;
+      sf += t.secant_choice == t.forced;
+      sr.push_back(t.secant_regret());
+      s5 += sr.back() <= 1.05;
+      se.push_back(t.secant_entry().terminal_error);
+      sec_ms.push_back(t.secant_planning_ms);
+      sec_cpu_ms.push_back(t.secant_planning_cpu_ms);
+      s.secant_fallbacks += t.secant_fell_back;
     }
   }
   const double n = static_cast<double>(run.trials.size());
@@ -112,6 +124,22 @@ BenchSummary summarize(const BenchRun& run) {
     s.refined_reduction_over_distance =
         s.distance_mean_error > 0.0 ? 1.0 - s.refined_mean_error / s.distance_mean_error : 0.0;
   }
+  // Reported only when every target judged the secant planner.
+  if (secant == s.trials) {
+    s.secant = true;
+    s.secant_oracle_agreement = so / n;
+    s.secant_forced_agreement = sf / n;
+    s.secant_regret_within_5pct = s5 / n;
+    s.secant_regret_median = percentile(sr, 0.5);
+    s.secant_regret_p95 = percentile(sr, 0.95);
+    s.secant_mean_error = mean(se);
+    s.secant_reduction_over_distance =
+        s.distance_mean_error > 0.0 ? 1.0 - s.secant_mean_error / s.distance_mean_error : 0.0;
+    s.secant_planning_ms_median = percentile(sec_ms, 0.5);
+    s.secant_planning_ms_p99 = percentile(sec_ms, 0.99);
+    s.secant_planning_cpu_ms_median = percentile(sec_cpu_ms, 0.5);
+    s.secant_planning_cpu_ms_p99 = percentile(sec_cpu_ms, 0.99);
+  }
   s.planning_ms_median = percentile(plan_ms, 0.5);
   s.planning_ms_p99 = percentile(plan_ms, 0.99);
   s.planning_cpu_ms_median = percentile(plan_cpu_ms, 0.5);
@@ -126,7 +154,8 @@ const char* const kBenchCsvHeader =
     "planner_es,distance_es,oracle_es,forced_es,planner_ef,distance_ef,oracle_ef,"
     "planner_regret,distance_regret,planner_oracle_rank,distance_oracle_rank,planner_predicted_ef,"
     "planning_ms,oracle_ms,target_ms,oracle_runs,failed_runs,planning_cpu_ms,motion_cuts,refined,refined_es,"
-    "refined_ef";
+    "refined_ef,secant,secant_es,secant_ef,secant_regret,secant_planning_ms,secant_planning_cpu_ms,"
+    "secant_fallback";
 
 void write_bench_csv(std::ostream& out, const BenchRun& run) {
   out << kBenchCsvHeader << '\n';
@@ -139,7 +168,8 @@ void write_bench_csv(std::ostream& out, const BenchRun& run) {
     for (const OracleEntry& e : t.oracle) failed += !e.ok;
     out << fmt::format(
         "{},{},{},{},{},{},{:.6g},{},{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6g},{:.6g},"
-        "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f},{},{},{:.6e},{:.6e}\n",
+        "{},{},{:.6e},{:.4f},{:.1f},{:.1f},{},{},{:.4f},{},{},{:.6e},{:.6e},{},{:.6e},{:.6e},{:.6g},{:.4f},"
+        "{:.4f},{}\n",
         t.index, to_string(t.source), run.arms, t.forced.empty() ? "" : set_label(t, t.forced),
         forces_text(t.forces), t.retries, t.max_feature_displacement, set_label(t, t.planner_choice),
         set_label(t, t.distance_choice), set_label(t, t.oracle_best), p.terminal_mean_error,
@@ -149,11 +179,18 @@ void write_bench_csv(std::ostream& out, const BenchRun& run) {
         t.oracle.size(), failed, t.planning_cpu_ms, t.motion_cuts,
         t.refined_choice.empty() ? "" : set_label(t, t.refined_choice),
         t.refined_choice.empty() ? std::nan("") : t.refined_entry().terminal_mean_error,
-        t.refined_choice.empty() ? std::nan("") : t.refined_entry().terminal_error);
+        t.refined_choice.empty() ? std::nan("") : t.refined_entry().terminal_error,
+        t.secant_choice.empty() ? "" : set_label(t, t.secant_choice),
+        t.secant_choice.empty() ? std::nan("") : t.secant_entry().terminal_mean_error,
+        t.secant_choice.empty() ? std::nan("") : t.secant_entry().terminal_error,
+        t.secant_choice.empty() ? std::nan("") : t.secant_regret(),
+        t.secant_choice.empty() ? std::nan("") : t.secant_planning_ms,
+        t.secant_choice.empty() ? std::nan("") : t.secant_planning_cpu_ms,
+        t.secant_choice.empty() ? 0 : static_cast<int>(t.secant_fell_back));
   }
 }
 
-const char* const kHistoryCsvHeader = "trial,nodes,step,error,planner,distance,oracle,forced";
+const char* const kHistoryCsvHeader = "trial,nodes,step,error,planner,distance,oracle,forced,secant";
 
 void write_history_csv(std::ostream& out, const BenchRun& run) {
   out << kHistoryCsvHeader << '\n';
@@ -164,8 +201,10 @@ void write_history_csv(std::ostream& out, const BenchRun& run) {
       const int d = e.candidates == t.distance_choice;
       const int o = e.candidates == t.oracle_best;
       const int f = e.candidates == t.forced;
+      const int sc = e.candidates == t.secant_choice;
       for (std::size_t k = 0; k < e.history.size(); ++k) {
-        out << fmt::format("{},{},{},{:.6e},{},{},{},{}\n", t.index, label, k, e.history[k], p, d, o, f);
+        out << fmt::format("{},{},{},{:.6e},{},{},{},{},{}\n", t.index, label, k, e.history[k], p, d, o, f,
+                           sc);
       }
     }
   }
@@ -206,32 +245,51 @@ std::string summary_json(const BenchSummary& s) {
   num("refine_count", s.refine_count);
   num("refined_oracle_agreement", s.refined_oracle_agreement);
   num("refined_mean_error_m2", s.refined_mean_error);
-  num("refined_reduction_over_distance", s.refined_reduction_over_distance, true);
+  num("refined_reduction_over_distance", s.refined_reduction_over_distance);
+  num("secant", s.secant ? 1.0 : 0.0);
+  num("secant_oracle_agreement", s.secant_oracle_agreement);
+  num("secant_forced_agreement", s.secant_forced_agreement);
+  num("secant_regret_within_5pct", s.secant_regret_within_5pct);
+  num("secant_regret_median", s.secant_regret_median);
+  num("secant_regret_p95", s.secant_regret_p95);
+  num("secant_mean_error_m2", s.secant_mean_error);
+  num("secant_reduction_over_distance", s.secant_reduction_over_distance);
+  num("secant_planning_ms_median", s.secant_planning_ms_median);
+  num("secant_planning_ms_p99", s.secant_planning_ms_p99);
+  num("secant_planning_cpu_ms_median", s.secant_planning_cpu_ms_median);
+  num("secant_planning_cpu_ms_p99", s.secant_planning_cpu_ms_p99);
+  num("secant_fallbacks", s.secant_fallbacks, true);
   j += "}";
   return j;
 }
 
 std::string summary_table(const std::vector<BenchSummary>& summaries) {
   std::string t = fmt::format(
-      "{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>9} "
-      "{:>10}\n",
+      "{:<26} {:>7} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} {:>8} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9} {:>9} "
+      "{:>9} {:>10} {:>10}\n",
       "run", "N", "agr.orc", "agr.frc", "reg<=1.05", "dist.orc", "regret.md", "regret.95", "red.dist",
-      "red.orc", "agr.ref", "red.ref", "plan.md", "plan.p99", "cpu.md", "oracle.md");
+      "red.orc", "agr.ref", "red.ref", "agr.sec", "red.sec", "plan.md", "plan.p99", "cpu.md", "sec.cpu.md",
+      "oracle.md");
   for (const BenchSummary& s : summaries) {
     const std::string n = s.trials == s.requested_trials ? fmt::format("{}", s.trials)
                                                          : fmt::format("{}/{}", s.trials, s.requested_trials);
-    const auto share = [&](double v) {
-      return s.refine_count > 0 ? fmt::format("{:>7.1f}%", 100.0 * v) : fmt::format("{:>8}", "-");
+    const auto share = [](bool shown, double v) {
+      return shown ? fmt::format("{:>7.1f}%", 100.0 * v) : fmt::format("{:>8}", "-");
     };
+    const std::string secant_cpu =
+        s.secant ? fmt::format("{:>8.1f}ms", s.secant_planning_cpu_ms_median) : fmt::format("{:>10}", "-");
     t += fmt::format(
-        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% {} {} "
+        "{:<26} {:>7} {:>7.1f}% {:>7.1f}% {:>8.1f}% {:>7.1f}% {:>9.3f} {:>9.3f} {:>7.1f}% {:>7.1f}% {} {} {} "
+        "{} "
         "{:>7.3f}ms "
-        "{:>7.3f}ms {:>7.3f}ms {:>8.0f}ms\n",
+        "{:>7.3f}ms {:>7.3f}ms {} {:>8.0f}ms\n",
         s.label, n, 100.0 * s.planner_oracle_agreement, 100.0 * s.planner_forced_agreement,
         100.0 * s.planner_regret_within_5pct, 100.0 * s.distance_oracle_agreement, s.planner_regret_median,
         s.planner_regret_p95, 100.0 * s.reduction_over_distance, 100.0 * s.oracle_reduction_over_distance,
-        share(s.refined_oracle_agreement), share(s.refined_reduction_over_distance), s.planning_ms_median,
-        s.planning_ms_p99, s.planning_cpu_ms_median, s.oracle_ms_median);
+        share(s.refine_count > 0, s.refined_oracle_agreement),
+        share(s.refine_count > 0, s.refined_reduction_over_distance),
+        share(s.secant, s.secant_oracle_agreement), share(s.secant, s.secant_reduction_over_distance),
+        s.planning_ms_median, s.planning_ms_p99, s.planning_cpu_ms_median, secant_cpu, s.oracle_ms_median);
   }
   return t;
 }

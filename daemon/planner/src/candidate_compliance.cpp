@@ -66,6 +66,8 @@ CandidateCompliance::CandidateCompliance(const fem::Scene& scene, const fem::Mat
   compliance_ = std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
   // Warm the per-step path once (CHOLMOD's arena, the solve workspace).
   (void)compute_at_rest();
+  secant_fc_.resize(compliance_->w_fg().rows(), compliance_->w_fg().cols());
+  secant_cc_.resize(compliance_->w_gg().rows(), compliance_->w_gg().cols());
   setup_ms_ = ms_since(t0);
 }
 
@@ -75,6 +77,7 @@ CandidateCompliance::~CandidateCompliance() = default;
 
 fem::StepStatus CandidateCompliance::compute(const Eigen::Matrix3Xd& x) noexcept {
   const auto t0 = std::chrono::steady_clock::now();
+  secant_ = false;
   if (x.cols() != workspace_->positions().cols()) return fem::StepStatus::kInvalidArgument;
   workspace_->positions() = x;
   const fem::StepStatus s = fem::control_step(*model_, *workspace_, *compliance_);
@@ -84,8 +87,24 @@ fem::StepStatus CandidateCompliance::compute(const Eigen::Matrix3Xd& x) noexcept
 
 fem::StepStatus CandidateCompliance::compute_at_rest() noexcept {
   const auto t0 = std::chrono::steady_clock::now();
+  secant_ = false;
   workspace_->reset_positions();
   const fem::StepStatus s = fem::control_step(*model_, *workspace_, *compliance_);
+  compute_ms_ = ms_since(t0);
+  return s;
+}
+
+fem::StepStatus CandidateCompliance::compute_secant(const Eigen::Matrix3Xd& x_target) noexcept {
+  const auto t0 = std::chrono::steady_clock::now();
+  fem::StepStatus s = compute(x_target);
+  if (s != fem::StepStatus::kOk) return s;
+  secant_fc_ = compliance_->w_fg();
+  secant_cc_ = compliance_->w_gg();
+  s = compute_at_rest();
+  if (s != fem::StepStatus::kOk) return s;
+  secant_fc_ = 0.5 * (secant_fc_ + compliance_->w_fg());
+  secant_cc_ = 0.5 * (secant_cc_ + compliance_->w_gg());
+  secant_ = true;
   compute_ms_ = ms_since(t0);
   return s;
 }

@@ -327,14 +327,57 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
   return plan;
 }
 
+std::string_view to_string(Linearisation linearisation) {
+  return linearisation == Linearisation::kSecant ? "secant" : "rest";
+}
+
+std::optional<Linearisation> parse_linearisation(std::string_view name) {
+  if (name == "rest") return Linearisation::kRest;
+  if (name == "secant") return Linearisation::kSecant;
+  return std::nullopt;
+}
+
+LinearisationReport linearise(const fem::Scene& scene, CandidateCompliance& compliance,
+                              const FeatureTarget& target, const SelectionOptions& options) {
+  LinearisationReport report;
+  if (options.linearisation == Linearisation::kSecant) {
+    report.configuration = estimate_target_configuration(scene, target, options.target_configuration);
+    if (report.configuration.converged) {
+      report.status = compliance.compute_secant(report.configuration.positions);
+      if (report.status == fem::StepStatus::kOk) {
+        report.used = Linearisation::kSecant;
+        return report;
+      }
+      report.note = fmt::format("secant linearisation: the compliance at the target configuration failed ({}); "
+                                "linearised at rest",
+                                fem::to_string(report.status));
+    } else {
+      report.note = fmt::format(
+          "secant linearisation: the target configuration was not found ({}); linearised at rest",
+          report.configuration.message);
+    }
+  }
+  report.status = compliance.compute_at_rest();
+  return report;
+}
+
+void record_linearisation(GraspPlan& plan, const LinearisationReport& report) {
+  plan.linearisation = report.used;
+  plan.timing.target_configuration_ms = report.configuration.elapsed_ms;
+  plan.timing.planning_ms += report.configuration.elapsed_ms;
+  if (!report.note.empty()) plan.notes.push_back(report.note);
+}
+
 GraspPlan plan_grasps(const fem::Scene& scene, const FeatureTarget& target, const SelectionOptions& options) {
   CandidateCompliance compliance(scene, target.constraint_points());
-  const fem::StepStatus status = compliance.compute_at_rest();
-  if (status != fem::StepStatus::kOk) {
+  const LinearisationReport lin = linearise(scene, compliance, target, options);
+  if (lin.status != fem::StepStatus::kOk) {
     throw PlannerError(fmt::format("{}: computing the candidate compliance failed: {}", scene_name(scene),
-                                   fem::to_string(status)));
+                                   fem::to_string(lin.status)));
   }
-  return select_grasps(scene, compliance, target, options);
+  GraspPlan plan = select_grasps(scene, compliance, target, options);
+  record_linearisation(plan, lin);
+  return plan;
 }
 
 }  // namespace softgrasp::planner

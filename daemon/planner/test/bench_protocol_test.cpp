@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -39,6 +40,18 @@ fem::Scene liver_with_candidates(int n) {
   fem::Scene s = selection_liver();
   s.candidate_nodes.resize(static_cast<std::size_t>(n));
   return s;
+}
+
+// The shipped tissue sheet as session 3 sampled its candidates: {auto: 20}
+// without the 2 cm clearance from the clamp (docs/bench/planner.md).
+fem::Scene tissue_without_clearance() {
+  const std::filesystem::path dir = std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config/scenes";
+  const std::filesystem::path file = std::filesystem::path(::testing::TempDir()) / "tissue_no_clearance.yaml";
+  std::ofstream(file)
+      << "name: tissue\nmesh: " << (dir / "tissue.msh").string()
+      << "\nmaterial: {model: corotational, young_modulus: 100.0e3, poisson_ratio: 0.3}\n"
+         "fixed: {physical_group: fixed_edge}\ncandidates: {auto: 20}\nfeatures: {auto: 75}\n";
+  return fem::load_scene(file);
 }
 
 Eigen::MatrixXd rest_w_cc(const fem::Scene& scene) {
@@ -216,13 +229,12 @@ TEST(BenchProtocol, FeatureMotionBoundHalvesTheForcesUntilTheTargetIsWithinIt) {
 }
 
 // The adaptive step bound (ClosedLoopOptions::adaptive_step, off by
-// default): on tissue target 24 of seed 1 (2.9 mm of feature motion) the
-// paper's fixed 5 mm bound overshoots from the forced node and the loop
-// stalls at e_s ~1e-6 m²; halving the bound when e_f rises lets the same
-// grasp go on down (docs/bench/planner.md, "Tissue").
+// default): on tissue target 24 of seed 1 with session 3's candidates (2.9
+// mm of feature motion) the paper's fixed 5 mm bound overshoots from the
+// forced node and the loop stalls at e_s ~1e-6 m²; halving the bound when
+// e_f rises lets the same grasp go on down (docs/bench/planner.md).
 TEST(BenchProtocol, AdaptiveStepBoundStopsTheOvershootOnASmallTissueTarget) {
-  const fem::Scene tissue =
-      fem::load_scene(std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config/scenes/tissue.yaml");
+  const fem::Scene tissue = tissue_without_clearance();
   const Eigen::MatrixXd w = rest_w_cc(tissue);
   const BenchOptions o = quick(1, 1, 1);
   const ForcedLoad load = draw_forced_load(tissue, w, 1, 24, 1, o.forces);
@@ -253,9 +265,9 @@ TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
   ASSERT_EQ(lines.size(), 4u);
   EXPECT_EQ(lines[0], kBenchCsvHeader);
   const auto fields = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
-  EXPECT_EQ(fields(lines[0]), 32);
+  EXPECT_EQ(fields(lines[0]), 39);
   for (std::size_t i = 1; i < lines.size(); ++i) {
-    EXPECT_EQ(fields(lines[i]), 32) << lines[i];
+    EXPECT_EQ(fields(lines[i]), 39) << lines[i];
     EXPECT_EQ(lines[i].rfind(std::to_string(i - 1) + ",libfem,1,", 0), 0u) << lines[i];
   }
   std::ostringstream h;

@@ -131,7 +131,7 @@ void parse_safety(const YamlReader& r, const YAML::Node& n, messages::SafetyLimi
 void parse_control(const YamlReader& r, const YAML::Node& n, messages::ControlSettings& c) {
   const auto e = r.entries(n, "control",
                            {"convergence_tolerance_m", "stall_window_s", "stall_min_decrease",
-                            "approach_speed_m_s", "default_method"});
+                            "approach_speed_m_s", "default_method", "linearisation"});
   if (auto it = e.find("convergence_tolerance_m"); it != e.end()) {
     c.convergence_tolerance_m = positive(r, it->second, "control.convergence_tolerance_m", "m");
   }
@@ -154,6 +154,14 @@ void parse_control(const YamlReader& r, const YAML::Node& n, messages::ControlSe
         c.default_method != "paper" && c.default_method != "distance") {
       r.fail("control.default_method", it->second,
              fmt::format("expected {}, got '{}'", kMethods, c.default_method));
+    }
+  }
+  if (auto it = e.find("linearisation"); it != e.end()) {
+    constexpr std::string_view kLinearisations = "rest or secant";
+    c.linearisation = r.text(it->second, "control.linearisation", kLinearisations);
+    if (c.linearisation != "rest" && c.linearisation != "secant") {
+      r.fail("control.linearisation", it->second,
+             fmt::format("expected {}, got '{}'", kLinearisations, c.linearisation));
     }
   }
 }

@@ -69,6 +69,7 @@ control:
   stall_min_decrease: 0.05
   approach_speed_m_s: 0.01
   default_method: sparse
+  linearisation: secant
 realtime:
   policy: enforce
   priority: 70
@@ -106,6 +107,7 @@ dds:
   EXPECT_DOUBLE_EQ(c.control.stall_min_decrease, 0.05);
   EXPECT_DOUBLE_EQ(c.control.approach_speed_m_s, 0.01);
   EXPECT_EQ(c.control.default_method, "sparse");
+  EXPECT_EQ(c.control.linearisation, "secant");
   EXPECT_EQ(c.realtime.policy, messages::RealtimePolicy::kEnforce);
   EXPECT_EQ(c.realtime.priority, 70);
   EXPECT_EQ(c.realtime.cpu, 1);
@@ -220,6 +222,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"approach", "control: {approach_speed_m_s: 0}\n", "control.approach_speed_m_s", "> 0 (m/s)"},
         BadCase{"method", "control: {default_method: best}\n", "control.default_method",
                 "expected auto, exact, sparse, paper or distance, got 'best'"},
+        BadCase{"linearisation", "control: {linearisation: tangent}\n", "control.linearisation",
+                "expected rest or secant, got 'tangent'"},
         BadCase{"dds_file", "dds: {config_file: nope.xml}\n", "dds.config_file", "not found"},
         BadCase{"dds_domain", "dds: {domain_id: 300}\n", "dds.domain_id", "an integer in [0, 230]"},
         BadCase{"dds_prefix", "dds: {topic_prefix: 'a b'}\n", "dds.topic_prefix", "letters, digits"},

@@ -335,6 +335,9 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
   planner::SelectionOptions options;
   options.arms = goal_->arms;
   options.method = planner::grasp_method_from_string(goal_->method);
+  // Checked when the cell config was loaded ("rest" or "secant").
+  options.linearisation =
+      planner::parse_linearisation(config_.control.linearisation).value_or(planner::Linearisation::kRest);
   options.force_bound = config_.safety.max_grasp_force_n;
   planner::GraspPlan plan;
   try {

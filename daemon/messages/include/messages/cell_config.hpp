@@ -46,6 +46,9 @@ struct ControlSettings {
   double stall_min_decrease = 0.01;       ///< relative decrease that counts as progress
   double approach_speed_m_s = 0.02;       ///< gripper speed while approaching [m/s]
   std::string default_method = "exact";   ///< grasp selection method
+  /// Where the planner linearises W: "rest" (the paper's) or "secant"
+  /// (docs/planner.md, "Linearisation"; for large deformations, ~0.1 s).
+  std::string linearisation = "rest";
 };
 
 struct ChannelNames {

@@ -97,6 +97,16 @@ struct BenchOptions {
   /// closed loop — what `plan --refine M` with the same loop options picks
   /// (refine_plan), read off the oracle runs at no extra cost. 0: not reported.
   int refine_count = 5;
+  /// Also judge the planner with the secant linearisation (the plain
+  /// planner uses selection.linearisation, rest by default): same method,
+  /// W = ½ (W(rest) + W(x*)) with x* estimated from the target
+  /// (target_configuration.hpp). Costs a nonlinear solve per target, no
+  /// oracle run.
+  bool judge_secant = true;
+  /// A directory of an earlier run (same scene, arms, source, seed and
+  /// loop options) whose oracle is read back instead of run
+  /// (stored_oracle.hpp). Empty: run the oracle.
+  std::filesystem::path oracle_from;
   /// Wall-time budget of the run (s): no new target is started once it is
   /// spent, so the run may end with fewer than `trials` targets (the run
   /// and its summary say how many). 0: none.
@@ -141,6 +151,13 @@ struct BenchTrial {
   std::vector<int> oracle_best;
   /// The refined planner's choice (BenchOptions::refine_count; empty if 0).
   std::vector<int> refined_choice;
+  /// The secant planner (BenchOptions::judge_secant; empty if off): its
+  /// choice, planning wall and CPU time (estimate included), and whether
+  /// its estimate failed so that it fell back to rest.
+  std::vector<int> secant_choice;
+  double secant_planning_ms = 0.0;
+  double secant_planning_cpu_ms = 0.0;
+  bool secant_fell_back = false;
   /// The planner's ranking (best first), as candidate sets.
   std::vector<std::vector<int>> planner_ranking;
   double planner_predicted_error = 0.0;
@@ -162,9 +179,11 @@ struct BenchTrial {
   [[nodiscard]] const OracleEntry& distance_entry() const { return entry(distance_choice); }
   [[nodiscard]] const OracleEntry& oracle_entry() const { return entry(oracle_best); }
   [[nodiscard]] const OracleEntry& refined_entry() const { return entry(refined_choice); }
+  [[nodiscard]] const OracleEntry& secant_entry() const { return entry(secant_choice); }
   /// e_s(chosen) / e_s(oracle best) (≥ 1).
   [[nodiscard]] double planner_regret() const;
   [[nodiscard]] double distance_regret() const;
+  [[nodiscard]] double secant_regret() const;
 };
 
 struct BenchRun {
@@ -207,6 +226,19 @@ struct BenchSummary {
   double refined_mean_error = 0.0;
   double refined_reduction_over_distance = 0.0;
   double distance_regret_median = 1.0, distance_regret_p95 = 1.0;
+  /// The secant planner (every target judged it): agreement with the
+  /// oracle and the forced node(s), regret, mean e_f, reduction, planning
+  /// time, fallbacks to rest.
+  bool secant = false;
+  double secant_oracle_agreement = 0.0;
+  double secant_forced_agreement = 0.0;
+  double secant_regret_within_5pct = 0.0;
+  double secant_regret_median = 1.0, secant_regret_p95 = 1.0;
+  double secant_mean_error = 0.0;
+  double secant_reduction_over_distance = 0.0;
+  double secant_planning_ms_median = 0.0, secant_planning_ms_p99 = 0.0;
+  double secant_planning_cpu_ms_median = 0.0, secant_planning_cpu_ms_p99 = 0.0;
+  int secant_fallbacks = 0;
   /// Mean terminal e_f over the targets (m²).
   double planner_mean_error = 0.0;
   double distance_mean_error = 0.0;
@@ -243,10 +275,28 @@ struct ForcedLoad {
 [[nodiscard]] FeatureTarget forced_target(const fem::Scene& scene, const ForcedLoad& load,
                                           TargetSource source, const BenchOptions& options, int index);
 
+/// Trial `index`'s target as run_planner_bench makes it: the force draw,
+/// the forward solve (forces halved on failure: retries) and the bound on
+/// the response (forces halved past it: motion cuts). `w_cc` as for
+/// draw_forced_load. Throws what forced_target throws after the last retry.
+struct BenchTarget {
+  ForcedLoad load;
+  FeatureTarget target;
+  int retries = 0;
+  int motion_cuts = 0;
+  double elapsed_ms = 0.0;
+};
+[[nodiscard]] BenchTarget make_bench_target(const fem::Scene& scene, const Eigen::MatrixXd& w_cc,
+                                            const BenchOptions& options, int index);
+
+struct StoredOracle;
+
 /// Planner, distance and exhaustive oracle on one target (k = target arms).
 /// `forced` may be empty (a user's target: agreement with it is then false).
+/// With `stored`, the oracle of trial `index` is read from it, not run.
 [[nodiscard]] BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
-                                         const std::vector<int>& forced, const BenchOptions& options);
+                                         const std::vector<int>& forced, const BenchOptions& options,
+                                         const StoredOracle* stored = nullptr, int index = 0);
 
 /// The whole protocol for one scene, arms and source.
 [[nodiscard]] BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,

@@ -53,12 +53,20 @@ class CandidateCompliance {
   [[nodiscard]] fem::StepStatus compute(const Eigen::Matrix3Xd& x) noexcept;
   /// The same at the rest positions.
   [[nodiscard]] fem::StepStatus compute_at_rest() noexcept;
+  /// The secant compliance between rest and the configuration `x_target`
+  /// (target_configuration.hpp): W = ½ (W(rest) + W(x_target)), for W_fc
+  /// and W_cc; positions() is then rest. Two refactorisations.
+  /// Allocation-free; the status of the first step that failed.
+  [[nodiscard]] fem::StepStatus compute_secant(const Eigen::Matrix3Xd& x_target) noexcept;
 
   /// W_fc (m/N), 3 n_f × 3 n_c: column block c is the response of the
-  /// features to a unit force (x, y, z) at candidate c.
-  [[nodiscard]] const Eigen::MatrixXd& w_fc() const { return compliance_->w_fg(); }
+  /// features to a unit force (x, y, z) at candidate c (the secant one
+  /// after compute_secant()).
+  [[nodiscard]] const Eigen::MatrixXd& w_fc() const { return secant_ ? secant_fc_ : compliance_->w_fg(); }
   /// W_cc (m/N), 3 n_c × 3 n_c.
-  [[nodiscard]] const Eigen::MatrixXd& w_cc() const { return compliance_->w_gg(); }
+  [[nodiscard]] const Eigen::MatrixXd& w_cc() const { return secant_ ? secant_cc_ : compliance_->w_gg(); }
+  /// True after compute_secant(), false after compute() / compute_at_rest().
+  [[nodiscard]] bool is_secant() const { return secant_; }
 
   [[nodiscard]] int num_candidates() const { return static_cast<int>(candidates_.size()); }
   [[nodiscard]] int num_features() const { return compliance_->num_features(); }
@@ -78,6 +86,8 @@ class CandidateCompliance {
   std::unique_ptr<fem::Model> model_;
   std::unique_ptr<fem::Workspace> workspace_;
   std::unique_ptr<fem::Compliance> compliance_;
+  Eigen::MatrixXd secant_fc_, secant_cc_;
+  bool secant_ = false;
   double setup_ms_ = 0.0;
   double compute_ms_ = 0.0;
 };

@@ -44,6 +44,7 @@
 #include "libfem/mesh.hpp"
 #include "libfem/scene.hpp"
 #include "planner/candidate_compliance.hpp"
+#include "planner/target_configuration.hpp"
 #include "planner/targets.hpp"
 
 namespace softgrasp::planner {
@@ -58,6 +59,21 @@ enum class GraspMethod { kAutomatic, kExact, kSparse, kPaper, kDistance };
 /// accepted names.
 [[nodiscard]] GraspMethod grasp_method_from_string(std::string_view name, std::string_view what = "method");
 
+/// Where W_fc is linearised (docs/planner.md, "Linearisation").
+enum class Linearisation {
+  /// At rest, the paper's reading: one factorisation (≈ 2 ms on the liver).
+  kRest,
+  /// The secant ½ (W(rest) + W(x*)) to the configuration x* at the target,
+  /// estimated from the target (target_configuration.hpp): a nonlinear
+  /// solve and a second factorisation. Ranks grasps of large, rotating
+  /// deformations (the thin tissue sheet) far better.
+  kSecant,
+};
+
+/// "rest", "secant".
+[[nodiscard]] std::string_view to_string(Linearisation linearisation);
+[[nodiscard]] std::optional<Linearisation> parse_linearisation(std::string_view name);
+
 struct SelectionOptions {
   /// k: grasp points to choose (arms), 1 ≤ k ≤ n_c.
   int arms = 1;
@@ -71,6 +87,9 @@ struct SelectionOptions {
   /// automatic: exact if C(n_c, k) ≤ this, else sparse; exact refuses
   /// larger problems (PlannerError suggesting sparse).
   std::uint64_t max_enumeration = 2'000'000;
+  /// Used by plan_grasps / linearise (select_grasps takes W as computed).
+  Linearisation linearisation = Linearisation::kRest;
+  TargetConfigurationOptions target_configuration{};
 };
 
 /// One grasp (a candidate subset) with its predicted error.
@@ -95,7 +114,11 @@ struct SelectionTiming {
   double selection_ms = 0.0;
   /// Evaluating and sorting the ranking (ms).
   double ranking_ms = 0.0;
-  /// compliance + selection + ranking: the planning time (ms).
+  /// The target-configuration estimate of the secant linearisation (ms;
+  /// 0 at rest). compliance_ms then covers both factorisations.
+  double target_configuration_ms = 0.0;
+  /// target configuration + compliance + selection + ranking: the planning
+  /// time (ms).
   double planning_ms = 0.0;
 };
 
@@ -117,6 +140,8 @@ struct GraspPlan {
   std::vector<RankedGrasp> ranking;
   std::uint64_t subsets_evaluated = 0;
   SelectionTiming timing;
+  /// Where W_fc was linearised (rest if the secant's estimate failed).
+  Linearisation linearisation = Linearisation::kRest;
   /// Warnings (e.g. n_f < n_c for the paper rule: Proposition 1 does not hold).
   std::vector<std::string> notes;
 };
@@ -138,10 +163,31 @@ enum class DistanceDisplacement {
 [[nodiscard]] GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& compliance,
                                       const FeatureTarget& target, const SelectionOptions& options = {});
 
+/// How `compliance` was computed by linearise().
+struct LinearisationReport {
+  fem::StepStatus status = fem::StepStatus::kOk;
+  /// What was used: kSecant only if the estimate converged.
+  Linearisation used = Linearisation::kRest;
+  TargetConfiguration configuration;
+  /// Why the secant fell back to rest (empty otherwise).
+  std::string note;
+};
+
+/// Computes `compliance` as options.linearisation says: at rest, or the
+/// secant to estimate_target_configuration(target). If the estimate does
+/// not converge (or its factorisation fails) the compliance is computed at
+/// rest and the report says why.
+[[nodiscard]] LinearisationReport linearise(const fem::Scene& scene, CandidateCompliance& compliance,
+                                            const FeatureTarget& target, const SelectionOptions& options);
+
+/// select_grasps on a compliance from linearise(): adds the estimate's time,
+/// the linearisation used and its note to the plan.
+void record_linearisation(GraspPlan& plan, const LinearisationReport& report);
+
 /// The whole plan: CandidateCompliance for the scene's candidates and the
-/// target's features, W at the rest configuration (the target's current
-/// positions must be the rest ones, as load_target gives), then
-/// select_grasps. Timing includes the setup.
+/// target's features, W at the rest configuration or the secant
+/// (options.linearisation; the target's current positions must be the rest
+/// ones, as load_target gives), then select_grasps. Timing includes the setup.
 [[nodiscard]] GraspPlan plan_grasps(const fem::Scene& scene, const FeatureTarget& target,
                                     const SelectionOptions& options = {});
 

@@ -12,7 +12,7 @@
 //              max_grasp_force_n, observation_timeout_s, arm_state_timeout_s,
 //              max_consecutive_overruns}
 //   control:  {convergence_tolerance_m, stall_window_s, stall_min_decrease,
-//              approach_speed_m_s, default_method}
+//              approach_speed_m_s, default_method, linearisation}
 //   realtime: {policy: enforce|best_effort, priority, cpu, mlockall, factorization_priority}
 //   dds:      {config_file, domain_id, topic_prefix, stats_period_s}
 //
