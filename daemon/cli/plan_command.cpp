@@ -110,9 +110,10 @@ void write_human(const fem::Scene& scene, const TargetInput& input, const planne
   fmt::print("scene       {} ({}): {} candidates, {} tetrahedra\n", scene.name, scene.path.string(),
              plan.num_candidates, scene.mesh.num_tets());
   fmt::print("target      {}\n", describe_target(input));
-  fmt::print("method      {} (k = {}), {} subsets evaluated, W linearised {}\n",
-             planner::to_string(plan.method), plan.arms, plan.subsets_evaluated,
-             plan.linearisation == planner::Linearisation::kSecant ? "secant to the target" : "at rest");
+  fmt::print("method      {} (k = {}), {} subsets evaluated, W {}\n", planner::to_string(plan.method),
+             plan.arms, plan.subsets_evaluated,
+             plan.linearisation == planner::Linearisation::kSecant ? "secant between rest and the target"
+                                                                   : "linearised at rest");
   fmt::print(
       "grasp       node{} {}: predicted e_f = {:.4g} m^2 (e_s = {:.4g} m^2; no grasp: e_f = {:.4g} m^2)\n",
       plan.arms > 1 ? "s" : "", tags_text(plan.chosen.tags), plan.chosen.predicted_error,

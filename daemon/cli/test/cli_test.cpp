@@ -103,6 +103,24 @@ TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
       << ranking.substr(0, 200);
 }
 
+TEST(CliPlan, SecantLinearisationIsReportedWithItsEstimateTime) {
+  const CliRun r =
+      run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation secant --json",
+          "secant");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("linearisation":\s*"secant")re")))
+      << r.out.substr(0, 600);
+  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("grasp_nodes":\s*\[\s*284\s*\])re")));
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"re("target_configuration":\s*([0-9.eE+-]+))re")));
+  EXPECT_GT(std::stod(m[1].str()), 0.0);
+  const CliRun bad =
+      run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation tangent",
+          "tangent");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--linearisation"), std::string::npos) << bad.err;
+}
+
 TEST(CliSimulate, JsonReportsAHistoryAndALowerTerminalError) {
   const CliRun r =
       run("simulate --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --grasp 284 --json",
@@ -158,6 +176,29 @@ TEST(CliBench, PlannerTwoTrialsWritesItsCsvAndSummary) {
   EXPECT_TRUE(fs::exists(out / "liver_1arm_libfem_histories.csv"));
   EXPECT_TRUE(fs::exists(out / "liver_1arm_libfem_summary.json"));
   EXPECT_NE(read_text(out / "summary.json").find("\"planner_oracle_agreement\""), std::string::npos);
+
+  // The same run judged again against its stored oracle: the same rows.
+  const fs::path again = scratch("bench_again");
+  const CliRun rr = run("bench planner --scene '" + kScene +
+                            "' --trials 2 --arms 1 --source libfem --seed 7 --no-plots --oracle-from '" +
+                            out.string() + "' --out '" + again.string() + "'",
+                        "bench_again");
+  ASSERT_EQ(rr.exit_code, 0) << rr.err;
+  EXPECT_NE(rr.out.find("read back from"), std::string::npos) << rr.out;
+  const auto column = [](const std::string& row, int k) {
+    std::size_t b = 0;
+    for (int i = 0; i < k; ++i) b = row.find(',', b) + 1;
+    return row.substr(b, row.find(',', b) - b);
+  };
+  std::ifstream csv2(again / "liver_1arm_libfem.csv");
+  std::vector<std::string> lines2;
+  while (std::getline(csv2, line)) lines2.push_back(line);
+  ASSERT_EQ(lines2.size(), 3u);
+  for (std::size_t i = 1; i < 3; ++i) {
+    for (const int k : {3, 7, 8, 9, 12}) {  // forced, planner, distance, oracle, oracle_es
+      EXPECT_EQ(column(lines2[i], k), column(lines[i], k)) << "row " << i << " column " << k;
+    }
+  }
 }
 
 TEST(CliBench, HelpListsTheProtocolOptions) {
