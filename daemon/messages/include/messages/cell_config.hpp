@@ -47,7 +47,7 @@ struct ControlSettings {
   double approach_speed_m_s = 0.02;       ///< gripper speed while approaching [m/s]
   std::string default_method = "exact";   ///< grasp selection method
   /// Where the planner linearises W: "rest" (the paper's) or "secant"
-  /// (docs/planner.md, "Linearisation"; for large deformations, ~0.1 s).
+  /// (docs/planner.md, "Linearisation"; for large deformations, 30-150 ms).
   std::string linearisation = "rest";
 };
 
