@@ -331,15 +331,16 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
       ctx.fail(ckey, c, fmt::format("expected a distance >= 0 (m), got {}", clearance));
     }
   }
-  const auto clear_of_fixed = [&](Index i) {
-    if (clearance <= 0.0) return true;
+  std::vector<Index> fixed_nodes;
+  if (clearance > 0.0) {
     for (Index f = 0; f < mesh.num_nodes(); ++f) {
-      if (info.fixed[static_cast<std::size_t>(f)] &&
-          (mesh.nodes.col(f) - mesh.nodes.col(i)).squaredNorm() < clearance * clearance) {
-        return false;
-      }
+      if (info.fixed[static_cast<std::size_t>(f)]) fixed_nodes.push_back(f);
     }
-    return true;
+  }
+  const auto clear_of_fixed = [&](Index i) {
+    return std::none_of(fixed_nodes.begin(), fixed_nodes.end(), [&](Index f) {
+      return (mesh.nodes.col(f) - mesh.nodes.col(i)).squaredNorm() < clearance * clearance;
+    });
   };
   std::vector<Index> pool;
   for (Index i = 0; i < mesh.num_nodes(); ++i) {

@@ -33,18 +33,6 @@ double process_cpu_ms() {
   return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
-std::vector<std::vector<int>> candidate_sets(int n_c, int arms) {
-  std::vector<std::vector<int>> sets;
-  if (arms == 1) {
-    for (int i = 0; i < n_c; ++i) sets.push_back({i});
-  } else {
-    for (int i = 0; i < n_c; ++i) {
-      for (int j = i + 1; j < n_c; ++j) sets.push_back({i, j});
-    }
-  }
-  return sets;
-}
-
 std::vector<int> sorted(std::vector<int> v) {
   std::sort(v.begin(), v.end());
   return v;
@@ -68,6 +56,18 @@ const OracleEntry& BenchTrial::entry(const std::vector<int>& set) const {
 double BenchTrial::planner_regret() const { return regret(planner_entry(), oracle_entry()); }
 double BenchTrial::distance_regret() const { return regret(distance_entry(), oracle_entry()); }
 double BenchTrial::secant_regret() const { return regret(secant_entry(), oracle_entry()); }
+
+std::vector<std::vector<int>> candidate_sets(int n_c, int arms) {
+  std::vector<std::vector<int>> sets;
+  if (arms == 1) {
+    for (int i = 0; i < n_c; ++i) sets.push_back({i});
+  } else {
+    for (int i = 0; i < n_c; ++i) {
+      for (int j = i + 1; j < n_c; ++j) sets.push_back({i, j});
+    }
+  }
+  return sets;
+}
 
 std::string BenchRun::label() const {
   return fmt::format("{}_{}arm_{}", scene_name, arms, to_string(source));
@@ -96,12 +96,17 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
   selection.arms = options.arms;
   const auto t_plan = Clock::now();
   const double cpu_plan = process_cpu_ms();
-  const LinearisationReport lin = linearise(scene, compliance, target, selection);
-  if (lin.status != fem::StepStatus::kOk) {
-    throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
-  }
-  GraspPlan plan = select_grasps(scene, compliance, target, selection);
-  record_linearisation(plan, lin);
+  // W as `so` says (rest, or the secant with its fallback) + selection.
+  const auto plan_with = [&](const SelectionOptions& so) {
+    const LinearisationReport lin = linearise(scene, compliance, target, so);
+    if (lin.status != fem::StepStatus::kOk) {
+      throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
+    }
+    GraspPlan p = select_grasps(scene, compliance, target, so);
+    record_linearisation(p, lin);
+    return p;
+  };
+  const GraspPlan plan = plan_with(selection);
   trial.planning_ms = ms_since(t_plan);
   trial.planning_cpu_ms = process_cpu_ms() - cpu_plan;
   if (options.judge_secant) {
@@ -109,15 +114,11 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
     secant.linearisation = Linearisation::kSecant;
     const auto t_secant = Clock::now();
     const double cpu_secant = process_cpu_ms();
-    const LinearisationReport sl = linearise(scene, compliance, target, secant);
-    if (sl.status != fem::StepStatus::kOk) {
-      throw PlannerError(fmt::format("bench: {}: the compliance at rest failed", target.source));
-    }
-    const GraspPlan sp = select_grasps(scene, compliance, target, secant);
+    const GraspPlan sp = plan_with(secant);
     trial.secant_planning_ms = ms_since(t_secant);
     trial.secant_planning_cpu_ms = process_cpu_ms() - cpu_secant;
     trial.secant_choice = sorted(sp.chosen.candidates);
-    trial.secant_fell_back = sl.used != Linearisation::kSecant;
+    trial.secant_fell_back = sp.linearisation != Linearisation::kSecant;
   }
   trial.planner_choice = sorted(plan.chosen.candidates);
   trial.planner_predicted_error = plan.chosen.predicted_error;
@@ -132,28 +133,27 @@ BenchTrial evaluate_target(const fem::Scene& scene, const FeatureTarget& target,
     trial.oracle = stored_entries(*stored, scene, index, options.arms, target.size(),
                                   trial.forced.empty() ? std::string() : tags_label(trial.forced_tags),
                                   options.loop, options.keep_histories, trial.oracle_ms);
-  }
-  const std::vector<std::vector<int>> sets =
-      stored != nullptr ? std::vector<std::vector<int>>{} : candidate_sets(n_c, options.arms);
-  for (std::vector<int> set : sets) {
-    std::vector<fem::Index> nodes;
-    OracleEntry e;
-    for (const int c : set) {
-      nodes.push_back(scene.candidate_nodes[static_cast<std::size_t>(c)]);
-      e.tags.push_back(scene.mesh.node_tags[static_cast<std::size_t>(nodes.back())]);
+  } else {
+    for (std::vector<int>& set : candidate_sets(n_c, options.arms)) {
+      std::vector<fem::Index> nodes;
+      OracleEntry e;
+      for (const int c : set) {
+        nodes.push_back(scene.candidate_nodes[static_cast<std::size_t>(c)]);
+        e.tags.push_back(scene.mesh.node_tags[static_cast<std::size_t>(nodes.back())]);
+      }
+      e.candidates = std::move(set);
+      const ClosedLoopResult r = simulate_closed_loop(scene, target, nodes, options.loop);
+      e.terminal_error = r.terminal_error;
+      e.terminal_mean_error = r.terminal_mean_error;
+      e.steps = r.steps;
+      e.stop = r.stop;
+      e.ok = r.stop != LoopStop::kWorldFailed && r.stop != LoopStop::kControllerFailed;
+      e.elapsed_ms = r.elapsed_ms;
+      if (options.keep_histories) e.history = r.error_history;
+      trial.oracle.push_back(std::move(e));
     }
-    e.candidates = std::move(set);
-    const ClosedLoopResult r = simulate_closed_loop(scene, target, nodes, options.loop);
-    e.terminal_error = r.terminal_error;
-    e.terminal_mean_error = r.terminal_mean_error;
-    e.steps = r.steps;
-    e.stop = r.stop;
-    e.ok = r.stop != LoopStop::kWorldFailed && r.stop != LoopStop::kControllerFailed;
-    e.elapsed_ms = r.elapsed_ms;
-    if (options.keep_histories) e.history = r.error_history;
-    trial.oracle.push_back(std::move(e));
+    trial.oracle_ms = ms_since(t_oracle);
   }
-  if (stored == nullptr) trial.oracle_ms = ms_since(t_oracle);
 
   // Oracle ranking by terminal e_s, failed runs last.
   std::vector<std::size_t> order(trial.oracle.size());
@@ -259,11 +259,6 @@ BenchRun run_planner_bench(const fem::Scene& scene, const BenchOptions& options,
   CandidateCompliance rest(scene, features);
   if (rest.compute_at_rest() != fem::StepStatus::kOk)
     throw PlannerError("bench: the compliance at rest failed");
-
-  if (!(options.forces.max_feature_motion_fraction >= 0.0) || options.forces.max_motion_cuts < 0) {
-    throw PlannerError(
-        "bench: force draw: expected max_feature_motion_fraction >= 0 and max_motion_cuts >= 0");
-  }
 
   std::optional<StoredOracle> stored;
   if (!options.oracle_from.empty()) stored = load_stored_oracle(options.oracle_from, run.label());

@@ -49,14 +49,11 @@ std::ifstream open(const std::filesystem::path& file) {
   return in;
 }
 
-}  // namespace
-
 /// Calls row(fields, line number) for each data row of a CSV file, with
 /// `columns` resolved to their indices in the header (cols[i] for
 /// columns[i]); a row with fewer fields than the header is an error.
 template <typename Row>
-static void for_each_row(const std::filesystem::path& file, const std::vector<std::string>& columns,
-                         Row&& row) {
+void for_each_row(const std::filesystem::path& file, const std::vector<std::string>& columns, Row&& row) {
   std::ifstream in = open(file);
   std::string line;
   std::getline(in, line);
@@ -77,6 +74,8 @@ static void for_each_row(const std::filesystem::path& file, const std::vector<st
     row(picked, n);
   }
 }
+
+}  // namespace
 
 StoredOracle load_stored_oracle(const std::filesystem::path& dir, const std::string& label) {
   StoredOracle s;
@@ -156,17 +155,8 @@ std::vector<OracleEntry> stored_entries(const StoredOracle& stored, const fem::S
                     stored.csv.string(), index, t.forced, forced_label));
   }
   oracle_ms = t.oracle_ms;
-  const int n_c = static_cast<int>(scene.candidate_nodes.size());
-  std::vector<std::vector<int>> sets;
-  for (int i = 0; i < n_c; ++i) {
-    if (arms == 1) {
-      sets.push_back({i});
-    } else {
-      for (int j = i + 1; j < n_c; ++j) sets.push_back({i, j});
-    }
-  }
   std::vector<OracleEntry> out;
-  for (std::vector<int>& set : sets) {
+  for (std::vector<int>& set : candidate_sets(static_cast<int>(scene.candidate_nodes.size()), arms)) {
     OracleEntry e;
     for (const int c : set) {
       e.tags.push_back(

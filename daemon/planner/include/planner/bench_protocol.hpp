@@ -258,6 +258,10 @@ struct BenchSummary {
 /// Called after each target with (done, total, elapsed ms).
 using BenchProgress = std::function<void(int, int, double)>;
 
+/// Every candidate set the exhaustive oracle runs, in its order: {i} for
+/// arms = 1, {i, j} with i < j for arms = 2 (indices into candidate_nodes).
+[[nodiscard]] std::vector<std::vector<int>> candidate_sets(int n_c, int arms);
+
 /// Random forces for trial `index` (forced candidates and force vectors),
 /// drawn as ForceDraw says; `w_cc` is the candidates' compliance at rest
 /// (CandidateCompliance::w_cc()).
