@@ -27,8 +27,8 @@ void check_grasp_nodes(const fem::Scene& scene, std::span<const fem::Index> node
   std::vector<fem::Index> seen;
   for (const fem::Index node : nodes) {
     if (node < 0 || node >= scene.mesh.num_nodes()) {
-      throw PlannerError(fmt::format("{}: {}: node index {} is out of range (the mesh has {} nodes)", name, what,
-                                     node, scene.mesh.num_nodes()));
+      throw PlannerError(fmt::format("{}: {}: node index {} is out of range (the mesh has {} nodes)", name,
+                                     what, node, scene.mesh.num_nodes()));
     }
     const fem::Tag tag = scene.mesh.node_tags[static_cast<std::size_t>(node)];
     if (std::binary_search(scene.fixed_nodes.begin(), scene.fixed_nodes.end(), node)) {
@@ -38,7 +38,8 @@ void check_grasp_nodes(const fem::Scene& scene, std::span<const fem::Index> node
           name, what, tag));
     }
     if (std::find(seen.begin(), seen.end(), node) != seen.end()) {
-      throw PlannerError(fmt::format("{}: {}: node {} is listed twice (expected distinct grasp nodes)", name, what, tag));
+      throw PlannerError(
+          fmt::format("{}: {}: node {} is listed twice (expected distinct grasp nodes)", name, what, tag));
     }
     seen.push_back(node);
   }
@@ -55,7 +56,8 @@ CandidateCompliance::CandidateCompliance(const fem::Scene& scene, const fem::Mat
   if (candidates.empty()) candidates = scene.candidate_nodes;
   check_grasp_nodes(scene, candidates, "candidates");
   if (features.empty()) {
-    throw PlannerError(fmt::format("{}: the target has no feature point (expected at least one)", scene_name(scene)));
+    throw PlannerError(
+        fmt::format("{}: the target has no feature point (expected at least one)", scene_name(scene)));
   }
   candidates_.assign(candidates.begin(), candidates.end());
   std::vector<fem::ConstraintPoint> grasps;
@@ -63,7 +65,8 @@ CandidateCompliance::CandidateCompliance(const fem::Scene& scene, const fem::Mat
   for (const fem::Index c : candidates_) grasps.push_back(fem::ConstraintPoint::at_node(c));
   model_ = std::make_unique<fem::Model>(scene.mesh, material, scene.fixed_nodes);
   workspace_ = std::make_unique<fem::Workspace>(*model_);
-  compliance_ = std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
+  compliance_ =
+      std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
   // Warm the per-step path once (CHOLMOD's arena, the solve workspace).
   (void)compute_at_rest();
   secant_fc_.resize(compliance_->w_fg().rows(), compliance_->w_fg().cols());

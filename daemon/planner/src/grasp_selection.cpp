@@ -16,9 +16,13 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
 
-std::string scene_name(const fem::Scene& scene) { return scene.path.empty() ? scene.name : scene.path.string(); }
+std::string scene_name(const fem::Scene& scene) {
+  return scene.path.empty() ? scene.name : scene.path.string();
+}
 
 /// ‖W_S x − d‖² for the subset `groups` with forces x (3 per group).
 double residual_squared(const Eigen::MatrixXd& w, const Eigen::VectorXd& d, std::span<const int> groups,
@@ -31,8 +35,8 @@ double residual_squared(const Eigen::MatrixXd& w, const Eigen::VectorXd& d, std:
   return scratch.squaredNorm();
 }
 
-RankedGrasp make_entry(const fem::Scene& scene, std::span<const fem::Index> candidates, std::vector<int> groups,
-                       double predicted_error, double score) {
+RankedGrasp make_entry(const fem::Scene& scene, std::span<const fem::Index> candidates,
+                       std::vector<int> groups, double predicted_error, double score) {
   std::sort(groups.begin(), groups.end());
   RankedGrasp r;
   r.candidates = std::move(groups);
@@ -48,9 +52,12 @@ RankedGrasp make_entry(const fem::Scene& scene, std::span<const fem::Index> cand
 
 qp::SelectionMethod libqp_method(GraspMethod m) {
   switch (m) {
-    case GraspMethod::kSparse: return qp::SelectionMethod::greedy_swap;
-    case GraspMethod::kPaper: return qp::SelectionMethod::paper_top_norm;
-    default: return qp::SelectionMethod::exact;
+    case GraspMethod::kSparse:
+      return qp::SelectionMethod::greedy_swap;
+    case GraspMethod::kPaper:
+      return qp::SelectionMethod::paper_top_norm;
+    default:
+      return qp::SelectionMethod::exact;
   }
 }
 
@@ -60,18 +67,23 @@ bool lexicographic_less(const RankedGrasp& a, const RankedGrasp& b) { return a.c
 
 std::string_view to_string(GraspMethod method) {
   switch (method) {
-    case GraspMethod::kAutomatic: return "auto";
-    case GraspMethod::kExact: return "exact";
-    case GraspMethod::kSparse: return "sparse";
-    case GraspMethod::kPaper: return "paper";
-    case GraspMethod::kDistance: return "distance";
+    case GraspMethod::kAutomatic:
+      return "auto";
+    case GraspMethod::kExact:
+      return "exact";
+    case GraspMethod::kSparse:
+      return "sparse";
+    case GraspMethod::kPaper:
+      return "paper";
+    case GraspMethod::kDistance:
+      return "distance";
   }
   return "unknown";
 }
 
 std::optional<GraspMethod> parse_grasp_method(std::string_view name) {
-  for (const GraspMethod m : {GraspMethod::kAutomatic, GraspMethod::kExact, GraspMethod::kSparse, GraspMethod::kPaper,
-                              GraspMethod::kDistance}) {
+  for (const GraspMethod m : {GraspMethod::kAutomatic, GraspMethod::kExact, GraspMethod::kSparse,
+                              GraspMethod::kPaper, GraspMethod::kDistance}) {
     if (name == to_string(m)) return m;
   }
   if (name == "automatic") return GraspMethod::kAutomatic;
@@ -80,8 +92,8 @@ std::optional<GraspMethod> parse_grasp_method(std::string_view name) {
 
 GraspMethod grasp_method_from_string(std::string_view name, std::string_view what) {
   if (const auto m = parse_grasp_method(name)) return *m;
-  throw PlannerError(
-      fmt::format("{}: unknown selection method '{}' (expected auto, exact, sparse, paper or distance)", what, name));
+  throw PlannerError(fmt::format(
+      "{}: unknown selection method '{}' (expected auto, exact, sparse, paper or distance)", what, name));
 }
 
 std::vector<double> candidate_displacements(const fem::Scene& scene, std::span<const fem::Index> candidates,
@@ -90,7 +102,8 @@ std::vector<double> candidate_displacements(const fem::Scene& scene, std::span<c
   std::vector<double> out(candidates.size(), 0.0);
   const bool registered = target.registered_positions.cols() == scene.mesh.num_nodes() &&
                           target.registered_positions.cols() == positions.cols();
-  if (used != nullptr) *used = registered ? DistanceDisplacement::kRegisteredNode : DistanceDisplacement::kNearestFeature;
+  if (used != nullptr)
+    *used = registered ? DistanceDisplacement::kRegisteredNode : DistanceDisplacement::kNearestFeature;
   for (std::size_t c = 0; c < candidates.size(); ++c) {
     const fem::Index node = candidates[c];
     if (registered) {
@@ -148,8 +161,9 @@ std::vector<int> distance_choice(const fem::Scene& scene, std::span<const fem::I
   // Fewer distinct nearest candidates than k: fill by candidate displacement.
   std::vector<int> by_disp(static_cast<std::size_t>(n));
   std::iota(by_disp.begin(), by_disp.end(), 0);
-  std::stable_sort(by_disp.begin(), by_disp.end(),
-                   [&](int a, int b) { return disp[static_cast<std::size_t>(a)] > disp[static_cast<std::size_t>(b)]; });
+  std::stable_sort(by_disp.begin(), by_disp.end(), [&](int a, int b) {
+    return disp[static_cast<std::size_t>(a)] > disp[static_cast<std::size_t>(b)];
+  });
   for (const int c : by_disp) {
     if (static_cast<int>(chosen.size()) == k) break;
     if (std::find(chosen.begin(), chosen.end(), c) == chosen.end()) chosen.push_back(c);
@@ -158,13 +172,14 @@ std::vector<int> distance_choice(const fem::Scene& scene, std::span<const fem::I
   return chosen;
 }
 
-GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& compliance, const FeatureTarget& target,
-                        const SelectionOptions& options) {
+GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& compliance,
+                        const FeatureTarget& target, const SelectionOptions& options) {
   const std::string name = scene_name(scene);
   const int n = compliance.num_candidates();
   const int k = options.arms;
   if (k < 1 || k > n) {
-    throw PlannerError(fmt::format("{}: arms: expected 1 <= K <= {} (the number of candidates), got {}", name, n, k));
+    throw PlannerError(
+        fmt::format("{}: arms: expected 1 <= K <= {} (the number of candidates), got {}", name, n, k));
   }
   if (target.size() != compliance.num_features()) {
     throw PlannerError(fmt::format("{}: the target has {} feature points but the compliance was built for {}",
@@ -185,8 +200,8 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
     method = subsets <= options.max_enumeration ? GraspMethod::kExact : GraspMethod::kSparse;
   } else if (method == GraspMethod::kExact && subsets > options.max_enumeration) {
     throw PlannerError(fmt::format(
-        "method exact: C({}, {}) = {} subsets exceeds the enumeration limit {} (use method sparse or paper)", n, k,
-        subsets, options.max_enumeration));
+        "method exact: C({}, {}) = {} subsets exceeds the enumeration limit {} (use method sparse or paper)",
+        n, k, subsets, options.max_enumeration));
   }
 
   GraspPlan plan;
@@ -262,7 +277,8 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
       case GraspMethod::kDistance:
         for (const int g : groups) s += disp[static_cast<std::size_t>(g)];
         return s;
-      default: return pe;
+      default:
+        return pe;
     }
   };
   if (k <= 2) {
@@ -319,10 +335,11 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
   plan.timing.planning_ms = plan.timing.compliance_ms + plan.timing.selection_ms + plan.timing.ranking_ms;
 
   if (method == GraspMethod::kPaper && target.size() < n) {
-    plan.notes.push_back(fmt::format(
-        "paper rule with n_f = {} < n_c = {}: Proposition 1 does not hold, the all-candidate fit is not unique "
-        "(minimum-norm solution used)",
-        target.size(), n));
+    plan.notes.push_back(
+        fmt::format("paper rule with n_f = {} < n_c = {}: Proposition 1 does not hold, the all-candidate fit "
+                    "is not unique "
+                    "(minimum-norm solution used)",
+                    target.size(), n));
   }
   return plan;
 }
@@ -348,13 +365,14 @@ LinearisationReport linearise(const fem::Scene& scene, CandidateCompliance& comp
         report.used = Linearisation::kSecant;
         return report;
       }
-      report.note = fmt::format("secant linearisation: the compliance at the target configuration failed ({}); "
-                                "linearised at rest",
-                                fem::to_string(report.status));
-    } else {
       report.note = fmt::format(
-          "secant linearisation: the target configuration was not found ({}); linearised at rest",
-          report.configuration.message);
+          "secant linearisation: the compliance at the target configuration failed ({}); "
+          "linearised at rest",
+          fem::to_string(report.status));
+    } else {
+      report.note =
+          fmt::format("secant linearisation: the target configuration was not found ({}); linearised at rest",
+                      report.configuration.message);
     }
   }
   report.status = compliance.compute_at_rest();

@@ -16,7 +16,6 @@
 // allocates nothing and returns a status.
 
 #include <Eigen/Core>
-
 #include <memory>
 #include <span>
 #include <vector>
@@ -42,7 +41,8 @@ class CandidateCompliance {
   CandidateCompliance(const fem::Scene& scene, std::vector<fem::ConstraintPoint> features,
                       std::span<const fem::Index> candidates = {});
   CandidateCompliance(const fem::Scene& scene, const fem::MaterialParams& material,
-                      std::vector<fem::ConstraintPoint> features, std::span<const fem::Index> candidates = {});
+                      std::vector<fem::ConstraintPoint> features,
+                      std::span<const fem::Index> candidates = {});
   CandidateCompliance(CandidateCompliance&&) noexcept;
   CandidateCompliance& operator=(CandidateCompliance&&) noexcept;
   ~CandidateCompliance();

@@ -33,7 +33,6 @@
 // bad input; nothing here runs on the real-time path.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -194,7 +193,8 @@ void record_linearisation(GraspPlan& plan, const LinearisationReport& report);
 /// The displacement the distance baseline assigns to each candidate (m),
 /// candidate order; `positions` are the configuration the target was made
 /// at (3 × num_nodes).
-[[nodiscard]] std::vector<double> candidate_displacements(const fem::Scene& scene, std::span<const fem::Index> candidates,
+[[nodiscard]] std::vector<double> candidate_displacements(const fem::Scene& scene,
+                                                          std::span<const fem::Index> candidates,
                                                           const FeatureTarget& target,
                                                           const Eigen::Matrix3Xd& positions,
                                                           DistanceDisplacement* used = nullptr);
@@ -204,7 +204,9 @@ void record_linearisation(GraspPlan& plan, const LinearisationReport& report);
 /// displacement. k ≥ 2 (the paper's two-key-point variant): walk the feature
 /// points by decreasing ‖δ_f^r − δ_f‖ and take each one's nearest candidate
 /// not yet taken, until k.
-[[nodiscard]] std::vector<int> distance_choice(const fem::Scene& scene, std::span<const fem::Index> candidates,
-                                               const FeatureTarget& target, const Eigen::Matrix3Xd& positions, int k);
+[[nodiscard]] std::vector<int> distance_choice(const fem::Scene& scene,
+                                               std::span<const fem::Index> candidates,
+                                               const FeatureTarget& target, const Eigen::Matrix3Xd& positions,
+                                               int k);
 
 }  // namespace softgrasp::planner
