@@ -12,6 +12,7 @@ option(SOFTGRASP_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 
 include(SoftgraspCompilerSettings)
 include(SoftgraspDependencies)
+include(SoftgraspLibraries)
 
 if(SOFTGRASP_BUILD_TESTS)
   enable_testing()
@@ -19,14 +20,20 @@ if(SOFTGRASP_BUILD_TESTS)
   add_subdirectory(tests/support)
 endif()
 
-# Dependency order (ARCHITECTURE.md): a library never reaches up this list.
+# In the order of the dependency graph (docs/design.md, "Layout"): each
+# folder uses only folders above it.
+add_subdirectory(libcore)
 add_subdirectory(libqp)
 add_subdirectory(libfem)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/idl/CMakeLists.txt)
-  add_subdirectory(idl)
-endif()
+add_subdirectory(libcloud)
+add_subdirectory(libplanner)
+add_subdirectory(libsim)
+add_subdirectory(libvalidation)
+add_subdirectory(idl)
 add_subdirectory(drivers)
 add_subdirectory(daemon)
-if(SOFTGRASP_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/e2e/CMakeLists.txt)
-  add_subdirectory(tests/e2e)
+if(SOFTGRASP_BUILD_TESTS)
+  add_subdirectory(tests)
 endif()
+
+softgrasp_check_layers()

@@ -1,10 +1,10 @@
-# daemon/: planner, controller loop, DDS bridge, softgraspd and the CLI.
-# Order follows the dependencies: messages and planner first, the programs last.
+# daemon/: softgraspd's libraries (samples, cell config, realtime runtime,
+# control cycle, DDS), the daemon itself and the `softgrasp` CLI, in
+# dependency order.
 add_subdirectory(messages)
-add_subdirectory(planner)
-foreach(sub rt dds loop softgraspd)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+add_subdirectory(config)
+add_subdirectory(rt)
+add_subdirectory(loop)
+add_subdirectory(dds)
+add_subdirectory(softgraspd)
 add_subdirectory(cli)

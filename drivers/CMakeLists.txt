@@ -1,1 +1,2 @@
+# drivers/: the driver <-> daemon contract (ipc) and the driver processes.
 add_subdirectory(ipc)

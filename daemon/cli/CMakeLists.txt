@@ -1,25 +1,31 @@
-# softgrasp: offline command-line tools on the same libraries as the daemon.
-file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-if(cli_sources AND TARGET softgrasp_fem AND TARGET softgrasp_planner)
-  add_executable(softgrasp ${cli_sources})
-  target_link_libraries(softgrasp PRIVATE softgrasp::fem softgrasp::planner CLI11::CLI11 spdlog::spdlog fmt::fmt
-                                          softgrasp_warnings)
-  # monitor, cmd and goal speak DDS.
-  target_link_libraries(softgrasp PRIVATE softgrasp::dds)
-  # bench planner finds scripts/plot_planner_bench.py from anywhere.
-  target_compile_definitions(softgrasp PRIVATE SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(SOFTGRASP_BUILD_TESTS)
-    add_subdirectory(test)
-  endif()
-  # monitor / cmd / goal against a fake daemon endpoint (the DDS test peer);
-  # the test source lives with the DDS tests it shares helpers with.
-  if(SOFTGRASP_BUILD_TESTS AND TARGET dds_test_peer)
-    softgrasp_add_tests(NAME cli_dds_tests LABELS daemon cli e2e TIMEOUT 120
-                        SOURCES ${PROJECT_SOURCE_DIR}/daemon/dds/test/cli/cli_dds_test.cpp LIBS softgrasp::dds)
-    target_include_directories(cli_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/daemon/dds/test)
-    target_compile_definitions(cli_dds_tests PRIVATE SOFTGRASP_BINARY="$<TARGET_FILE:softgrasp>"
-                                                     DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>"
-                                                     DDS_LOOPBACK_CONFIG="${PROJECT_SOURCE_DIR}/config/dds/loopback.xml")
-    add_dependencies(cli_dds_tests softgrasp dds_test_peer)
-  endif()
+# softgrasp: the command-line tools (mesh-info, solve, plan, simulate, bench,
+# and goal/cmd/monitor over DDS) on the same libraries as the daemon.
+add_executable(softgrasp
+  src/bench_command.cpp src/cmd_command.cpp src/command_errors.cpp src/goal_command.cpp src/json_writer.cpp
+  src/main.cpp src/mesh_info_command.cpp src/monitor_command.cpp src/plan_command.cpp src/simulate_command.cpp
+  src/solve_command.cpp src/target_input.cpp)
+target_link_libraries(softgrasp PRIVATE softgrasp::core softgrasp::fem softgrasp::planner softgrasp::sim
+                                        softgrasp::validation softgrasp::config softgrasp::dds CLI11::CLI11
+                                        spdlog::spdlog fmt::fmt softgrasp_warnings)
+# bench planner finds scripts/plot_planner_bench.py from anywhere.
+target_compile_definitions(softgrasp PRIVATE SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+softgrasp_layer(softgrasp cli)
+
+if(SOFTGRASP_BUILD_TESTS)
+  # Run the built `softgrasp` and check exit codes, JSON and the files it writes.
+  softgrasp_add_tests(NAME cli_tests LABELS cli TIMEOUT 300
+    SOURCES test/cli_test.cpp
+    LIBS softgrasp::validation fmt::fmt)
+  target_compile_definitions(cli_tests PRIVATE SOFTGRASP_BINARY="$<TARGET_FILE:softgrasp>"
+                                               SOFTGRASP_CLI_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_dependencies(cli_tests softgrasp)
+  # monitor / cmd / goal against a fake daemon endpoint (the DDS test peer).
+  softgrasp_add_tests(NAME cli_dds_tests LABELS daemon cli e2e TIMEOUT 120
+    SOURCES test/cli_dds_test.cpp
+    LIBS softgrasp::dds)
+  target_include_directories(cli_dds_tests PRIVATE ${PROJECT_SOURCE_DIR}/daemon/dds/test)
+  target_compile_definitions(cli_dds_tests PRIVATE SOFTGRASP_BINARY="$<TARGET_FILE:softgrasp>"
+                                                   DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>"
+                                                   DDS_LOOPBACK_CONFIG="${PROJECT_SOURCE_DIR}/config/dds/loopback.xml")
+  add_dependencies(cli_dds_tests softgrasp dds_test_peer)
 endif()

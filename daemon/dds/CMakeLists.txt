@@ -3,20 +3,11 @@
 # non-RT publisher and command threads). docs/topics.md is the contract.
 find_package(CycloneDDS REQUIRED)
 
-add_library(softgrasp_dds
-  src/bridge.cpp
-  src/conversions.cpp
-  src/endpoint.cpp
-  src/errors.cpp
-  src/participant.cpp
-  src/sample_text.cpp
-  src/topic_qos.cpp
-  src/wakeup.cpp)
-add_library(softgrasp::dds ALIAS softgrasp_dds)
-target_include_directories(softgrasp_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(softgrasp_dds PUBLIC softgrasp::idl softgrasp::messages CycloneDDS::ddsc Threads::Threads
-                                    PRIVATE fmt::fmt softgrasp_warnings)
-set_target_properties(softgrasp_dds PROPERTIES POSITION_INDEPENDENT_CODE ON)
+softgrasp_add_library(dds
+  SOURCES src/bridge.cpp src/conversions.cpp src/endpoint.cpp src/errors.cpp src/participant.cpp
+          src/sample_text.cpp src/topic_qos.cpp src/wakeup.cpp
+  PUBLIC softgrasp::core softgrasp::idl softgrasp::messages CycloneDDS::ddsc Threads::Threads
+  PRIVATE fmt::fmt)
 
 # The loopback config every test, the demo and CI use.
 set(SOFTGRASP_DDS_LOOPBACK_CONFIG "${PROJECT_SOURCE_DIR}/config/dds/loopback.xml")
@@ -27,18 +18,17 @@ if(SOFTGRASP_BUILD_TESTS)
   add_executable(dds_test_peer test/peer/dds_test_peer.cpp)
   target_link_libraries(dds_test_peer PRIVATE softgrasp::dds softgrasp_warnings)
 
-  file(GLOB dds_unit_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/unit/*.cpp)
   softgrasp_add_tests(NAME dds_tests LABELS daemon dds TIMEOUT 120
-                      SOURCES ${dds_unit_tests} LIBS softgrasp::dds)
-  file(GLOB dds_e2e_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/e2e/*.cpp)
+    SOURCES test/unit/bridge_test.cpp test/unit/conversions_test.cpp test/unit/endpoint_test.cpp
+            test/unit/no_allocation_test.cpp test/unit/participant_test.cpp test/unit/sample_text_test.cpp
+    LIBS softgrasp::dds)
   softgrasp_add_tests(NAME dds_e2e_tests LABELS daemon dds e2e TIMEOUT 120
-                      SOURCES ${dds_e2e_tests} LIBS softgrasp::dds)
+    SOURCES test/e2e/two_process_test.cpp
+    LIBS softgrasp::dds)
   foreach(t dds_tests dds_e2e_tests)
-    if(TARGET ${t})
-      target_compile_definitions(${t} PRIVATE DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>"
-                                              DDS_LOOPBACK_CONFIG="${SOFTGRASP_DDS_LOOPBACK_CONFIG}")
-      add_dependencies(${t} dds_test_peer)
-    endif()
+    target_compile_definitions(${t} PRIVATE DDS_TEST_PEER="$<TARGET_FILE:dds_test_peer>"
+                                            DDS_LOOPBACK_CONFIG="${SOFTGRASP_DDS_LOOPBACK_CONFIG}")
+    add_dependencies(${t} dds_test_peer)
   endforeach()
 endif()
 

@@ -1,33 +1,20 @@
-# daemon/rt: the realtime runtime of softgraspd (issue 5): cell config
-# loading, realtime setup (SCHED_FIFO, affinity, mlockall), the fixed-rate
-# LoopRunner with its timing statistics, systemd notification and the
-# shutdown signals. docs/daemon.md describes the config and the policies.
+# rt: the realtime runtime of softgraspd: realtime setup (SCHED_FIFO,
+# affinity, mlockall), the fixed-rate LoopRunner with its timing statistics,
+# systemd notification and the shutdown signals. docs/daemon.md.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 
-add_library(softgrasp_rt
-  src/cell_config_loader.cpp
-  src/clock.cpp
-  src/latency_histogram.cpp
-  src/loop_runner.cpp
-  src/periodic_schedule.cpp
-  src/realtime.cpp
-  src/shutdown_signals.cpp
-  src/systemd_notifier.cpp
-  src/timing_statistics.cpp
-  src/yaml_reader.cpp)
-add_library(softgrasp::rt ALIAS softgrasp_rt)
-target_include_directories(softgrasp_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-                                        PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_features(softgrasp_rt PUBLIC cxx_std_23)
-target_link_libraries(softgrasp_rt
-  PUBLIC softgrasp::messages
-  PRIVATE yaml-cpp fmt::fmt spdlog::spdlog PkgConfig::LIBSYSTEMD Threads::Threads softgrasp_warnings)
+softgrasp_add_library(rt
+  SOURCES src/clock.cpp src/latency_histogram.cpp src/loop_runner.cpp src/periodic_schedule.cpp src/realtime.cpp
+          src/shutdown_signals.cpp src/systemd_notifier.cpp src/timing_statistics.cpp
+  PUBLIC softgrasp::core softgrasp::config
+  PRIVATE fmt::fmt spdlog::spdlog PkgConfig::LIBSYSTEMD Threads::Threads)
 
 if(SOFTGRASP_BUILD_TESTS)
-  file(GLOB rt_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test/*.cpp)
-  softgrasp_add_tests(NAME rt_tests LABELS daemon rt SOURCES ${rt_tests}
-                      LIBS softgrasp::rt fmt::fmt Threads::Threads)
+  softgrasp_add_tests(NAME rt_tests LABELS daemon rt
+    SOURCES test/latency_histogram_test.cpp test/loop_runner_test.cpp test/realtime_test.cpp
+            test/shutdown_signals_test.cpp test/systemd_notifier_test.cpp test/watchdog_gate_test.cpp
+    LIBS softgrasp::rt fmt::fmt Threads::Threads)
 endif()
 
 # The loop-timing benchmark: a plain program (long, wall-clock runs at

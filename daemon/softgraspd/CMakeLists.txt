@@ -1,28 +1,29 @@
-# softgraspd: the control daemon (issue 5). docs/daemon.md.
-# The process structure (Daemon) is a library so tests and the lead's wiring
-# of the control cycle and DDS bridge build on it; main.cpp holds the CLI.
-if(NOT TARGET softgrasp_fem)
-  message(STATUS "softgraspd: libfem not built; skipped")
-  return()
-endif()
-add_library(softgraspd_core STATIC src/daemon.cpp src/cell_runtime.cpp src/planning_worker.cpp)
-target_include_directories(softgraspd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(softgraspd_core
-  PUBLIC softgrasp::rt softgrasp::fem softgrasp::messages softgrasp::loop softgrasp::dds softgrasp::planner softgrasp::ipc
+# softgraspd: the control daemon of one cell. docs/daemon.md.
+# The process (Daemon, CellRuntime, the planning thread) is a library so the
+# tests build on it; main.cpp holds the command line and the exit codes.
+add_library(softgrasp_daemon STATIC src/daemon.cpp src/cell_runtime.cpp src/planning_worker.cpp)
+target_include_directories(softgrasp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(softgrasp_daemon
+  PUBLIC softgrasp::core softgrasp::rt softgrasp::config softgrasp::fem softgrasp::messages softgrasp::loop
+         softgrasp::dds softgrasp::planner softgrasp::ipc
   PRIVATE fmt::fmt spdlog::spdlog Threads::Threads softgrasp_warnings)
+softgrasp_layer(softgrasp_daemon daemon)
 
 add_executable(softgraspd src/main.cpp)
-target_link_libraries(softgraspd PRIVATE softgraspd_core CLI11::CLI11 fmt::fmt spdlog::spdlog softgrasp_warnings)
+target_link_libraries(softgraspd PRIVATE softgrasp_daemon CLI11::CLI11 fmt::fmt spdlog::spdlog softgrasp_warnings)
+softgrasp_layer(softgraspd softgraspd)
 
 if(SOFTGRASP_BUILD_TESTS)
   # Process-spawning tests: the daemon binary under test via SOFTGRASPD_PATH.
   softgrasp_add_tests(NAME softgraspd_tests LABELS daemon e2e TIMEOUT 120
-                      SOURCES test/softgraspd_test.cpp LIBS fmt::fmt)
+    SOURCES test/softgraspd_test.cpp
+    LIBS fmt::fmt)
   target_compile_definitions(softgraspd_tests PRIVATE SOFTGRASPD_PATH="$<TARGET_FILE:softgraspd>")
   add_dependencies(softgraspd_tests softgraspd)
-  # The planning thread in process (goals → cycles, cloud goals, rejections).
+  # The planning thread in process (goals -> cycles, cloud goals, rejections).
   softgrasp_add_tests(NAME planning_worker_tests LABELS daemon TIMEOUT 120
-                      SOURCES test/planning_worker_test.cpp LIBS softgraspd_core softgrasp::planner fmt::fmt)
+    SOURCES test/planning_worker_test.cpp
+    LIBS softgrasp_daemon softgrasp::sim fmt::fmt)
 endif()
 
 # systemd units: `systemd-analyze verify` on copies with the ExecStart paths

@@ -24,11 +24,11 @@
 #include <string>
 #include <vector>
 
-#include "libfem/compliance.hpp"
-#include "libfem/fem_step.hpp"
-#include "libfem/mesh_generators.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/surface.hpp"
+#include "softgrasp/fem/compliance.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/surface.hpp"
 
 namespace softgrasp::fem {
 namespace {

@@ -1,4 +1,4 @@
-#include "libfem/cholmod_solver.hpp"
+#include "softgrasp/fem/cholmod_solver.hpp"
 
 #include <cholmod.h>
 #include <dlfcn.h>
@@ -13,7 +13,7 @@
 #include <vector>
 
 #include "dense_blas.hpp"
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -115,7 +115,7 @@ class ArenaScope {
   ~ArenaScope() {
     t_arena = previous_;
     // Anything CHOLMOD kept from the arena would dangle once it is reused.
-    SOFTGRASP_FEM_INVARIANT(arena_.live == 0);
+    SOFTGRASP_INVARIANT(arena_.live == 0);
   }
   ArenaScope(const ArenaScope&) = delete;
   ArenaScope& operator=(const ArenaScope&) = delete;
@@ -483,12 +483,12 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   if (options.single_threaded) make_single_threaded();
   const Blas& f = blas();
   if (!f.complete()) {
-    throw InputError(
+    throw core::InputError(
         "CholmodSolver: BLAS/LAPACK (dgemm_, dtrsm_, dsyrk_, dpotrf_, dpotrs_) not found in the process");
   }
   if (n <= 0 || col_ptr.size() != static_cast<std::size_t>(n) + 1 ||
       static_cast<std::size_t>(col_ptr.back()) != row_idx.size()) {
-    throw InputError(
+    throw core::InputError(
         fmt::format("CholmodSolver: inconsistent CSC pattern (n = {}, {} column pointers, {} rows)", n,
                     col_ptr.size(), row_idx.size()));
   }
@@ -521,17 +521,19 @@ CholmodSolver::CholmodSolver(int n, std::span<const int> col_ptr, std::span<cons
   A.packed = 1;
   s.L = cholmod_analyze(&A, c);
   if (s.L == nullptr || !s.L->is_super) {
-    throw InputError(fmt::format("CholmodSolver: symbolic analysis failed (CHOLMOD status {})", c->status));
+    throw core::InputError(
+        fmt::format("CholmodSolver: symbolic analysis failed (CHOLMOD status {})", c->status));
   }
   s.flops = c->fl;
   s.lnz = c->lnz;
   A.xtype = CHOLMOD_REAL;
   s.failed_column = n;
   const int* perm = static_cast<const int*>(s.L->Perm);
-  for (int k = 0; k < n; ++k) SOFTGRASP_FEM_INVARIANT(perm[k] == k);  // natural ordering was requested
+  for (int k = 0; k < n; ++k) SOFTGRASP_INVARIANT(perm[k] == k);  // natural ordering was requested
   // Numeric storage for L (supernodal LLᵀ).
   if (!cholmod_change_factor(CHOLMOD_REAL, 1, 1, 1, 1, s.L, c) || s.L->x == nullptr) {
-    throw InputError(fmt::format("CholmodSolver: cannot allocate the factor (CHOLMOD status {})", c->status));
+    throw core::InputError(
+        fmt::format("CholmodSolver: cannot allocate the factor (CHOLMOD status {})", c->status));
   }
   s.nsuper = static_cast<int>(s.L->nsuper);
   s.super = static_cast<const int*>(s.L->super);
@@ -612,7 +614,7 @@ CholmodSolver::Plan CholmodSolver::plan(std::span<const int> rhs_dofs,
     std::vector<char> mark(static_cast<std::size_t>(s.nsuper), 0);
     for (int dof : dofs) {
       if (dof < 0 || dof >= s.n)
-        throw InputError(fmt::format("CholmodSolver::plan: DOF {} out of range", dof));
+        throw core::InputError(fmt::format("CholmodSolver::plan: DOF {} out of range", dof));
       for (int k = s.super_map[static_cast<std::size_t>(dof)];
            k != kEmpty && mark[static_cast<std::size_t>(k)] == 0; k = s.parent(k)) {
         mark[static_cast<std::size_t>(k)] = 1;
@@ -685,7 +687,7 @@ bool CholmodSolver::solve(const double* b, double* x, int nrhs) noexcept {
 
 void CholmodSolver::prepare_solve(int nrhs) {
   Impl& s = *impl_;
-  if (nrhs <= 0) throw InputError("CholmodSolver::prepare_solve: nrhs must be positive");
+  if (nrhs <= 0) throw core::InputError("CholmodSolver::prepare_solve: nrhs must be positive");
   const int ld = padded_rhs_count(nrhs);
   const std::size_t e_needed =
       static_cast<std::size_t>(ld) * static_cast<std::size_t>(std::max(1, s.max_below));

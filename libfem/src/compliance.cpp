@@ -1,4 +1,4 @@
-#include "libfem/compliance.hpp"
+#include "softgrasp/fem/compliance.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <string>
 
 #include "dense_blas.hpp"
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -22,11 +22,11 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
       const double w = points[p].weights[k];
       if (node < 0) continue;
       if (node >= model.num_nodes()) {
-        throw InputError(fmt::format("{}: {} point {} refers to node index {} (the mesh has {} nodes)",
-                                     source, what, p, node, model.num_nodes()));
+        throw core::InputError(fmt::format("{}: {} point {} refers to node index {} (the mesh has {} nodes)",
+                                           source, what, p, node, model.num_nodes()));
       }
       if (!std::isfinite(w)) {
-        throw InputError(fmt::format("{}: {} point {} has a non-finite weight", source, what, p));
+        throw core::InputError(fmt::format("{}: {} point {} has a non-finite weight", source, what, p));
       }
       if (w == 0.0) continue;
       any = true;
@@ -34,7 +34,7 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
         const Tag tag = static_cast<std::size_t>(node) < mesh.node_tags.size()
                             ? mesh.node_tags[static_cast<std::size_t>(node)]
                             : static_cast<Tag>(node + 1);
-        throw InputError(
+        throw core::InputError(
             fmt::format("{}: {} point {} lies on node {} (tag {}), which is fixed or has a prescribed "
                         "displacement; a grasp "
                         "point must be free to move",
@@ -42,7 +42,8 @@ void check_points(const Model& model, const std::vector<ConstraintPoint>& points
       }
     }
     if (!any)
-      throw InputError(fmt::format("{}: {} point {} has no node with a non-zero weight", source, what, p));
+      throw core::InputError(
+          fmt::format("{}: {} point {} has no node with a non-zero weight", source, what, p));
   }
 }
 
@@ -77,8 +78,8 @@ void point_positions(const std::vector<ConstraintPoint>& points, const Eigen::Ma
 Compliance::Compliance(const Model& model, Workspace& ws, std::vector<ConstraintPoint> features,
                        std::vector<ConstraintPoint> grasps, const ComplianceOptions& options)
     : model_(&model), features_(std::move(features)), grasps_(std::move(grasps)), options_(options) {
-  if (&ws.model() != &model) throw InputError("Compliance: the workspace belongs to another model");
-  if (grasps_.empty()) throw InputError("Compliance: at least one grasp point is needed");
+  if (&ws.model() != &model) throw core::InputError("Compliance: the workspace belongs to another model");
+  if (grasps_.empty()) throw core::InputError("Compliance: at least one grasp point is needed");
   check_points(model, features_, "feature", false);
   check_points(model, grasps_, "grasp", true);
   const Eigen::Index n = model.num_dofs();
@@ -100,7 +101,7 @@ Compliance::Compliance(const Model& model, Workspace& ws, std::vector<Constraint
   jacobian_ = Eigen::MatrixXd::Zero(nf, ng);
   delta_lambda_ = Eigen::VectorXd::Zero(ng);
   delta_x_ = Eigen::VectorXd::Zero(n);
-  if (!detail::blas().complete()) throw InputError("Compliance: BLAS/LAPACK not found in the process");
+  if (!detail::blas().complete()) throw core::InputError("Compliance: BLAS/LAPACK not found in the process");
   ws.solver().prepare_solve(static_cast<int>(ng));
   // Which supernodes the solves visit: the right-hand sides live at the grasp
   // DOFs only, so the forward substitution can skip everything that is not

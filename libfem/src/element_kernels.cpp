@@ -1,4 +1,4 @@
-#include "libfem/element_kernels.hpp"
+#include "softgrasp/fem/element_kernels.hpp"
 
 #include <Eigen/SVD>
 

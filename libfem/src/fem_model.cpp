@@ -1,4 +1,4 @@
-#include "libfem/fem_model.hpp"
+#include "softgrasp/fem/fem_model.hpp"
 
 #include <cholmod.h>
 #include <fmt/format.h>
@@ -9,7 +9,7 @@
 #include <numeric>
 #include <utility>
 
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -103,11 +103,11 @@ OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<in
     ok = cholmod_amd(&node_graph.view, nullptr, 0, perm.data(), c);
   }
   if (!ok || c->status < CHOLMOD_OK) {
-    throw InputError(fmt::format("{}: CHOLMOD {} ordering failed (status {})", source,
-                                 which == Ordering::kMetis ? "METIS"
-                                 : which == Ordering::kAmd ? "AMD"
-                                                           : "NESDIS",
-                                 c->status));
+    throw core::InputError(fmt::format("{}: CHOLMOD {} ordering failed (status {})", source,
+                                       which == Ordering::kMetis ? "METIS"
+                                       : which == Ordering::kAmd ? "AMD"
+                                                                 : "NESDIS",
+                                       c->status));
   }
 
   Pattern dof_graph;
@@ -126,7 +126,8 @@ OrderingResult analyse_ordering(Ordering which, const std::vector<std::vector<in
     c->supernodal = CHOLMOD_SUPERNODAL;
     cholmod_factor* L = cholmod_analyze_p(&dof_graph.view, dof_perm.data(), nullptr, 0, c);
     if (L == nullptr) {
-      throw InputError(fmt::format("{}: CHOLMOD symbolic analysis failed (status {})", source, c->status));
+      throw core::InputError(
+          fmt::format("{}: CHOLMOD symbolic analysis failed (status {})", source, c->status));
     }
     const int* P = static_cast<const int*>(L->Perm);
     bool blocked = true;
@@ -159,12 +160,12 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
   const Index n = mesh_.num_nodes();
   const std::string& source = mesh_.source.empty() ? std::string("mesh") : mesh_.source;
   if (n == 0 || mesh_.num_tets() == 0)
-    throw InputError(fmt::format("{}: the mesh has no tetrahedra", source));
+    throw core::InputError(fmt::format("{}: the mesh has no tetrahedra", source));
 
   std::vector<char> constrained(static_cast<std::size_t>(n), 0);
   for (Index c : constrained_nodes) {
     if (c < 0 || c >= n) {
-      throw InputError(
+      throw core::InputError(
           fmt::format("{}: constrained node index {} is out of range (the mesh has {} nodes)", source, c, n));
     }
     constrained[static_cast<std::size_t>(c)] = 1;
@@ -192,7 +193,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
       }
     }
     if (!spans_plane) {
-      throw InputError(
+      throw core::InputError(
           fmt::format("{}: the {} constrained node(s) do not remove rigid-body motion (need at least 3 nodes "
                       "not on one line)",
                       source, constrained_nodes_.size()));
@@ -207,7 +208,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     for (int a = 0; a < 4; ++a) {
       const Index v = mesh_.tets[t][static_cast<std::size_t>(a)];
       if (v < 0 || v >= n) {
-        throw InputError(
+        throw core::InputError(
             fmt::format("{}: tetrahedron {} refers to node index {} out of range", source, t, v));
       }
       X.col(a) = mesh_.nodes.col(v);
@@ -215,8 +216,8 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     rest_[t] = compute_rest_data(X);
     if (!(rest_[t].volume > 0.0) || !rest_[t].grad.allFinite()) {
       const Tag tag = t < mesh_.tet_tags.size() ? mesh_.tet_tags[t] : static_cast<Tag>(t + 1);
-      throw InputError(fmt::format("{}: tetrahedron {} has non-positive rest volume {:.3e} m^3", source, tag,
-                                   rest_[t].volume));
+      throw core::InputError(fmt::format("{}: tetrahedron {} has non-positive rest volume {:.3e} m^3", source,
+                                         tag, rest_[t].volume));
     }
     for (int a = 0; a < 4; ++a) {
       for (int b = a + 1; b < 4; ++b) edge_sum += (X.col(a) - X.col(b)).norm();
@@ -234,7 +235,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     }
   }
   if (free_natural.empty())
-    throw InputError(fmt::format("{}: every node is constrained; nothing to solve", source));
+    throw core::InputError(fmt::format("{}: every node is constrained; nothing to solve", source));
   const int nf = static_cast<int>(free_natural.size());
   std::vector<std::vector<int>> adj(static_cast<std::size_t>(nf));
   for (const auto& tet : mesh_.tets) {
@@ -297,7 +298,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     }
   }
   if (row_idx_.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
-    throw InputError(fmt::format("{}: stiffness matrix too large for 32-bit indices", source));
+    throw core::InputError(fmt::format("{}: stiffness matrix too large for 32-bit indices", source));
   }
 
   // Scatter map. pos[d] is chosen so that values[pos[d] + i] is entry
@@ -308,7 +309,7 @@ Model::Model(TetMesh mesh, const MaterialParams& material, std::span<const Index
     if (row_node == col_node) return start - d;  // diagonal block: rows d..2 first
     const auto& list = lower[static_cast<std::size_t>(col_node)];
     const auto it = std::lower_bound(list.begin(), list.end(), row_node);
-    SOFTGRASP_FEM_INVARIANT(it != list.end() && *it == row_node);
+    SOFTGRASP_INVARIANT(it != list.end() && *it == row_node);
     return start + (3 - d) + 3 * static_cast<int>(it - list.begin());
   };
   scatter_offset_.assign(mesh_.tets.size() + 1, 0);

@@ -1,4 +1,4 @@
-#include "libfem/fem_step.hpp"
+#include "softgrasp/fem/fem_step.hpp"
 
 #include <algorithm>
 #include <limits>

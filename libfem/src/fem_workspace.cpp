@@ -1,9 +1,9 @@
-#include "libfem/fem_workspace.hpp"
+#include "softgrasp/fem/fem_workspace.hpp"
 
 #include <fmt/format.h>
 
-#include "libfem/errors.hpp"
-#include "libfem/fem_step.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/fem_step.hpp"
 
 namespace softgrasp::fem {
 
@@ -16,13 +16,13 @@ Workspace::Workspace(const Model& model, const CholmodOptions& options)
       solver_(model.num_dofs(), model.col_ptr(), model.row_idx(), options),
       dof_scratch_(Eigen::VectorXd::Zero(model.num_dofs())) {
   const StepStatus assembled = assemble(model, *this, true);
-  SOFTGRASP_FEM_INVARIANT(assembled == StepStatus::kOk);  // rest elements are valid (Model checked them)
+  SOFTGRASP_INVARIANT(assembled == StepStatus::kOk);  // rest elements are valid (Model checked them)
   // Three factorisations: the first two are CHOLMOD's warm-up (numeric
   // factor, arena sizing), the third runs the steady-state path once.
   for (int i = 0; i < 3; ++i) {
     const StepStatus s = factorize(model, *this);
     if (s != StepStatus::kOk) {
-      throw InputError(fmt::format(
+      throw core::InputError(fmt::format(
           "{}: the stiffness at rest is not positive definite ({}, at DOF {} of {}): the constrained nodes "
           "({}) do not remove every rigid-body motion",
           model.mesh().source.empty() ? std::string("mesh") : model.mesh().source, to_string(s),

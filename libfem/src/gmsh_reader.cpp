@@ -35,10 +35,10 @@
 #include <utility>
 #include <vector>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_checks.hpp"
-#include "libfem/mesh_io.hpp"
 #include "mesh_text.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_checks.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 
@@ -89,15 +89,17 @@ std::optional<ElementType> supported_type(std::int64_t type) {
     case 12:
     case 17:
       what = fmt::format(
-          "; type {} is a second-order element (mesh with first-order elements: -order 1, Mesh.ElementOrder = 1)",
+          "; type {} is a second-order element (mesh with first-order elements: -order 1, Mesh.ElementOrder "
+          "= 1)",
           type);
       break;
     default:
       break;
   }
-  s.fail(fmt::format("unsupported element type {} (only 4-node tetrahedra, type 4; points, lines and triangles, "
-                     "types 15, 1 and 2, for physical groups){}",
-                     type, what));
+  s.fail(
+      fmt::format("unsupported element type {} (only 4-node tetrahedra, type 4; points, lines and triangles, "
+                  "types 15, 1 and 2, for physical groups){}",
+                  type, what));
 }
 
 struct RawNode {
@@ -136,12 +138,12 @@ struct GmshFile {
 void next_entry(LineScanner& s, std::string_view section, std::string_view what, std::int64_t expected,
                 std::int64_t read) {
   if (!s.next()) {
-    s.fail(fmt::format("end of file inside {} after {} of the {} {} announced (truncated file?)", section, read,
-                       expected, what));
+    s.fail(fmt::format("end of file inside {} after {} of the {} {} announced (truncated file?)", section,
+                       read, expected, what));
   }
   if (s.tokens()[0].front() == '$') {
-    s.fail(fmt::format("{} ends ({}) after {} of the {} {} announced (wrong count or truncated section)", section,
-                       detail::quote_token(s.tokens()[0]), read, expected, what));
+    s.fail(fmt::format("{} ends ({}) after {} of the {} {} announced (wrong count or truncated section)",
+                       section, detail::quote_token(s.tokens()[0]), read, expected, what));
   }
 }
 
@@ -166,7 +168,8 @@ Eigen::Vector3d coordinates(const LineScanner& s, std::size_t first, Tag tag) {
                          detail::quote_token(token)));
     }
     if (!std::isfinite(*value)) {
-      s.fail(fmt::format("node {}: the {} coordinate is not finite ({})", tag, kAxis[k], detail::quote_token(token)));
+      s.fail(fmt::format("node {}: the {} coordinate is not finite ({})", tag, kAxis[k],
+                         detail::quote_token(token)));
     }
     x(static_cast<Eigen::Index>(k)) = *value;
   }
@@ -187,8 +190,9 @@ void parse_format(LineScanner& s, GmshFile& file) {
   } else if (version == "4.1") {
     file.major = 4;
   } else {
-    s.fail(fmt::format("MSH version {} is not supported (only 2.2 and 4.1 ASCII); re-export with -format msh41",
-                       detail::quote_token(version)));
+    s.fail(
+        fmt::format("MSH version {} is not supported (only 2.2 and 4.1 ASCII); re-export with -format msh41",
+                    detail::quote_token(version)));
   }
   expect_end(s, "$MeshFormat", "the format line");
 }
@@ -287,7 +291,8 @@ void parse_nodes(LineScanner& s, GmshFile& file) {
     const std::int64_t parametric = s.integer(2, "parametric flag");
     const std::int64_t n = s.count(3, "number of nodes in the block");
     if (dim < 0 || dim > 3) s.fail(fmt::format("entity dimension must be 0..3, found {}", dim));
-    if (parametric != 0 && parametric != 1) s.fail(fmt::format("parametric flag must be 0 or 1, found {}", parametric));
+    if (parametric != 0 && parametric != 1)
+      s.fail(fmt::format("parametric flag must be 0 or 1, found {}", parametric));
     if (read + n > num_nodes) {
       s.fail(fmt::format("node blocks hold more than the {} nodes the $Nodes header announces (wrong count)",
                          num_nodes));
@@ -340,7 +345,8 @@ void parse_elements(LineScanner& s, GmshFile& file, bool& seen) {
       s.expect_size(3 + static_cast<std::size_t>(num_tags) + static_cast<std::size_t>(type->num_nodes),
                     fmt::format("tag, type, {} tags and {} node tags", num_tags, type->num_nodes));
       e.group_key = num_tags > 0 ? s.integer(3, "physical tag") : 0;
-      for (std::int64_t k = 1; k < num_tags; ++k) static_cast<void>(s.integer(3 + static_cast<std::size_t>(k), "tag"));
+      for (std::int64_t k = 1; k < num_tags; ++k)
+        static_cast<void>(s.integer(3 + static_cast<std::size_t>(k), "tag"));
       read_element_nodes(s, 3 + static_cast<std::size_t>(num_tags), type->num_nodes, e);
       e.dim = static_cast<std::int8_t>(type->dim);
       e.num_nodes = static_cast<std::int8_t>(type->num_nodes);
@@ -370,9 +376,10 @@ void parse_elements(LineScanner& s, GmshFile& file, bool& seen) {
                          type->dim, dim));
     }
     if (read + n > num_elements) {
-      s.fail(fmt::format("element blocks hold more than the {} elements the $Elements header announces (wrong "
-                         "count)",
-                         num_elements));
+      s.fail(
+          fmt::format("element blocks hold more than the {} elements the $Elements header announces (wrong "
+                      "count)",
+                      num_elements));
     }
     const auto block = static_cast<std::int64_t>(file.blocks.size());
     file.blocks.push_back({static_cast<int>(dim), entity, s.line_number()});
@@ -392,8 +399,9 @@ void parse_elements(LineScanner& s, GmshFile& file, bool& seen) {
     read += n;
   }
   if (read != num_elements) {
-    s.fail(fmt::format("the element blocks hold {} elements but the $Elements header announces {} (wrong count)",
-                       read, num_elements));
+    s.fail(
+        fmt::format("the element blocks hold {} elements but the $Elements header announces {} (wrong count)",
+                    read, num_elements));
   }
   expect_end(s, "$Elements", fmt::format("the {} element blocks", num_blocks));
 }
@@ -421,7 +429,8 @@ GmshFile parse(LineScanner& s) {
     }
     first = false;
     if (head.front() != '$' || s.size() != 1) {
-      s.fail(fmt::format("expected a section header such as $Nodes, found {}", detail::quote_token(s.line())));
+      s.fail(
+          fmt::format("expected a section header such as $Nodes, found {}", detail::quote_token(s.line())));
     }
     if (head == "$MeshFormat") {
       if (file.major != 0) s.fail("second $MeshFormat section");
@@ -458,7 +467,8 @@ std::string group_name(const GmshFile& file, int dim, std::int64_t phys) {
 
 // The physical groups (tags, of the element's dimension) an element
 // belongs to.
-std::span<const std::int64_t> element_groups(const GmshFile& file, const std::string& path, const RawElement& e) {
+std::span<const std::int64_t> element_groups(const GmshFile& file, const std::string& path,
+                                             const RawElement& e) {
   if (file.major == 2) {
     if (e.group_key != 0) return {&e.group_key, 1};
     return {};
@@ -467,9 +477,10 @@ std::span<const std::int64_t> element_groups(const GmshFile& file, const std::st
   const ElementBlock& block = file.blocks[static_cast<std::size_t>(e.group_key)];
   const auto it = file.entity_physicals.find({block.dim, block.entity});
   if (it == file.entity_physicals.end()) {
-    throw MeshError(fmt::format("{}:{}: the element block refers to entity {} of dimension {}, which is not in "
-                                "$Entities",
-                                path, block.line, block.entity, block.dim));
+    throw core::InputError(
+        fmt::format("{}:{}: the element block refers to entity {} of dimension {}, which is not in "
+                    "$Entities",
+                    path, block.line, block.entity, block.dim));
   }
   return it->second;
 }
@@ -484,8 +495,9 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
     const RawNode& a = file.nodes[order[i - 1]];
     const RawNode& b = file.nodes[order[i]];
     if (a.tag == b.tag) {
-      throw MeshError(fmt::format("{}:{}: node {}: duplicate node tag {}; node {} (line {}) has the same tag", path,
-                                  b.line, b.tag, b.tag, a.tag, a.line));
+      throw core::InputError(
+          fmt::format("{}:{}: node {}: duplicate node tag {}; node {} (line {}) has the same tag", path,
+                      b.line, b.tag, b.tag, a.tag, a.line));
     }
   }
   const auto find_node = [&](Tag tag) -> std::optional<std::size_t> {
@@ -503,10 +515,10 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
     std::sort(tags.begin(), tags.end());
     for (std::size_t i = 1; i < tags.size(); ++i) {
       if (tags[i].first == tags[i - 1].first) {
-        throw MeshError(fmt::format("{}:{}: element {}: duplicate element tag {}; element {} (line {}) has the "
-                                    "same tag",
-                                    path, tags[i].second, tags[i].first, tags[i].first, tags[i].first,
-                                    tags[i - 1].second));
+        throw core::InputError(fmt::format(
+            "{}:{}: element {}: duplicate element tag {}; element {} (line {}) has the "
+            "same tag",
+            path, tags[i].second, tags[i].first, tags[i].first, tags[i].first, tags[i - 1].second));
       }
     }
   }
@@ -522,8 +534,8 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
       const Tag tag = e.nodes[static_cast<std::size_t>(k)];
       const auto node = find_node(tag);
       if (!node) {
-        throw MeshError(fmt::format("{}:{}: element {} references node tag {}, which is not in $Nodes", path,
-                                    e.line, e.tag, tag));
+        throw core::InputError(fmt::format("{}:{}: element {} references node tag {}, which is not in $Nodes",
+                                           path, e.line, e.tag, tag));
       }
       resolved[i][static_cast<std::size_t>(k)] = *node;
       in_element[*node] = 1;
@@ -532,13 +544,14 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
     if (e.dim == 3) ++num_tets;
   }
   if (num_tets == 0) {
-    throw MeshError(fmt::format(
+    throw core::InputError(fmt::format(
         "{}: no 4-node tetrahedra (element type 4) in $Elements{}", path,
         file.elements.empty()
             ? std::string()
-            : fmt::format(" (only {} points, lines or triangles; with physical groups defined, gmsh saves only "
-                          "their elements: add a Physical Volume)",
-                          file.elements.size())));
+            : fmt::format(
+                  " (only {} points, lines or triangles; with physical groups defined, gmsh saves only "
+                  "their elements: add a Physical Volume)",
+                  file.elements.size())));
   }
 
   // Physical groups must lie on the tetrahedral mesh.
@@ -550,11 +563,12 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
     for (int k = 0; k < e.num_nodes; ++k) {
       const std::size_t node = resolved[i][static_cast<std::size_t>(k)];
       if (in_tet[node] == 0) {
-        throw MeshError(fmt::format(
-            "{}:{}: element {} of physical group '{}' uses node {} (line {}), which belongs to no tetrahedron; "
-            "physical groups must lie on the tetrahedral mesh",
-            path, e.line, e.tag, group_name(file, e.dim, groups.front()), file.nodes[node].tag,
-            file.nodes[node].line));
+        throw core::InputError(
+            fmt::format("{}:{}: element {} of physical group '{}' uses node {} (line {}), which belongs to "
+                        "no tetrahedron; "
+                        "physical groups must lie on the tetrahedral mesh",
+                        path, e.line, e.tag, group_name(file, e.dim, groups.front()), file.nodes[node].tag,
+                        file.nodes[node].line));
       }
     }
   }

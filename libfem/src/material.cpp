@@ -1,24 +1,25 @@
-#include "libfem/material.hpp"
-
-#include <cmath>
+#include "softgrasp/fem/material.hpp"
 
 #include <fmt/format.h>
 
-#include "libfem/errors.hpp"
+#include <cmath>
+
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 
 void validate_material(const MaterialParams& material) {
   if (!(material.young_modulus > 0.0) || !std::isfinite(material.young_modulus)) {
-    throw InputError(fmt::format("material: young_modulus must be a finite number > 0 Pa, got {}",
-                                 material.young_modulus));
+    throw core::InputError(fmt::format("material: young_modulus must be a finite number > 0 Pa, got {}",
+                                       material.young_modulus));
   }
   if (!(material.poisson_ratio > -1.0 && material.poisson_ratio < 0.5)) {
-    throw InputError(
+    throw core::InputError(
         fmt::format("material: poisson_ratio must be in (-1, 0.5), got {}", material.poisson_ratio));
   }
   if (!(material.density > 0.0) || !std::isfinite(material.density)) {
-    throw InputError(fmt::format("material: density must be a finite number > 0 kg/m^3, got {}", material.density));
+    throw core::InputError(
+        fmt::format("material: density must be a finite number > 0 kg/m^3, got {}", material.density));
   }
 }
 

@@ -1,7 +1,6 @@
-#include "libfem/mesh.hpp"
+#include "softgrasp/fem/mesh.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cstddef>
 #include <numeric>

@@ -1,9 +1,8 @@
-#include "libfem/mesh_checks.hpp"
-
-#include <Eigen/Geometry>
+#include "softgrasp/fem/mesh_checks.hpp"
 
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
@@ -11,8 +10,8 @@
 #include <tuple>
 #include <utility>
 
-#include "libfem/errors.hpp"
 #include "mesh_topology.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 
@@ -45,12 +44,12 @@ void fill_default_tags(TetMesh& mesh, const MeshLocator& locate) {
     std::iota(mesh.tet_tags.begin(), mesh.tet_tags.end(), Tag{1});
   }
   if (mesh.node_tags.size() != num_nodes) {
-    throw MeshError(fmt::format("{}: the mesh has {} nodes but {} node tags", locate.node_file(), num_nodes,
-                                mesh.node_tags.size()));
+    throw core::InputError(fmt::format("{}: the mesh has {} nodes but {} node tags", locate.node_file(),
+                                       num_nodes, mesh.node_tags.size()));
   }
   if (mesh.tet_tags.size() != mesh.tets.size()) {
-    throw MeshError(fmt::format("{}: the mesh has {} tetrahedra but {} element tags", locate.tet_file(),
-                                mesh.tets.size(), mesh.tet_tags.size()));
+    throw core::InputError(fmt::format("{}: the mesh has {} tetrahedra but {} element tags",
+                                       locate.tet_file(), mesh.tets.size(), mesh.tet_tags.size()));
   }
 }
 
@@ -65,8 +64,8 @@ void check_unique_tags(const std::vector<Tag>& tags, At at, Ref ref, std::string
     const auto a = static_cast<std::size_t>(order[i - 1]);
     const auto b = static_cast<std::size_t>(order[i]);
     if (tags[a] == tags[b]) {
-      throw MeshError(fmt::format("{}: duplicate {} tag {}; {} has the same tag", at(order[i]), what, tags[b],
-                                  ref(order[i - 1])));
+      throw core::InputError(fmt::format("{}: duplicate {} tag {}; {} has the same tag", at(order[i]), what,
+                                         tags[b], ref(order[i - 1])));
     }
   }
 }
@@ -74,8 +73,8 @@ void check_unique_tags(const std::vector<Tag>& tags, At at, Ref ref, std::string
 void check_coordinates(const TetMesh& mesh, const MeshLocator& locate) {
   for (Index i = 0; i < mesh.num_nodes(); ++i) {
     if (!mesh.nodes.col(i).allFinite()) {
-      throw MeshError(fmt::format("{} has a non-finite coordinate ({}, {}, {})", locate.node_at(i),
-                                  mesh.nodes(0, i), mesh.nodes(1, i), mesh.nodes(2, i)));
+      throw core::InputError(fmt::format("{} has a non-finite coordinate ({}, {}, {})", locate.node_at(i),
+                                         mesh.nodes(0, i), mesh.nodes(1, i), mesh.nodes(2, i)));
     }
   }
 }
@@ -86,12 +85,13 @@ void check_connectivity(const TetMesh& mesh, const MeshLocator& locate) {
     const auto& tet = mesh.tets[static_cast<std::size_t>(t)];
     for (std::size_t k = 0; k < 4; ++k) {
       if (tet[k] < 0 || tet[k] >= n) {
-        throw MeshError(fmt::format("{} references node index {}, outside 0..{}", locate.tet_at(t), tet[k], n - 1));
+        throw core::InputError(
+            fmt::format("{} references node index {}, outside 0..{}", locate.tet_at(t), tet[k], n - 1));
       }
       for (std::size_t l = 0; l < k; ++l) {
         if (tet[k] == tet[l]) {
-          throw MeshError(fmt::format("{} is degenerate: it references {} twice", locate.tet_at(t),
-                                      locate.node_ref(tet[k])));
+          throw core::InputError(fmt::format("{} is degenerate: it references {} twice", locate.tet_at(t),
+                                             locate.node_ref(tet[k])));
         }
       }
     }
@@ -105,9 +105,9 @@ void check_connectivity(const TetMesh& mesh, const MeshLocator& locate) {
     if (used[static_cast<std::size_t>(i)] == 0) unused.push_back(i);
   }
   if (!unused.empty()) {
-    throw MeshError(fmt::format("{} is not referenced by any tetrahedron (unreferenced node){}",
-                                locate.node_at(unused.front()),
-                                list_more(unused, [&locate](Index i) { return locate.node_ref(i); })));
+    throw core::InputError(fmt::format("{} is not referenced by any tetrahedron (unreferenced node){}",
+                                       locate.node_at(unused.front()),
+                                       list_more(unused, [&locate](Index i) { return locate.node_ref(i); })));
   }
   // Two tetrahedra on the same four nodes.
   std::vector<std::pair<std::array<Index, 4>, Index>> sorted;
@@ -120,8 +120,9 @@ void check_connectivity(const TetMesh& mesh, const MeshLocator& locate) {
   std::sort(sorted.begin(), sorted.end());
   for (std::size_t i = 1; i < sorted.size(); ++i) {
     if (sorted[i].first == sorted[i - 1].first) {
-      throw MeshError(fmt::format("{} has the same four nodes as {} (duplicate tetrahedron)",
-                                  locate.tet_at(sorted[i].second), locate.tet_ref(sorted[i - 1].second)));
+      throw core::InputError(fmt::format("{} has the same four nodes as {} (duplicate tetrahedron)",
+                                         locate.tet_at(sorted[i].second),
+                                         locate.tet_ref(sorted[i - 1].second)));
     }
   }
 }
@@ -149,7 +150,7 @@ void check_and_orient(TetMesh& mesh, const MeshValidationOptions& options, const
   }
   if (!degenerate.empty()) {
     const Index t = degenerate.front();
-    throw MeshError(fmt::format(
+    throw core::InputError(fmt::format(
         "{} is degenerate (flat): volume {:.3g} m^3, below the tolerance {:.3g} m^3 ({:g} x bounding-box "
         "diagonal^3){}",
         locate.tet_at(t), volume[static_cast<std::size_t>(t)], tolerance, options.degenerate_volume_tolerance,
@@ -162,18 +163,20 @@ void check_and_orient(TetMesh& mesh, const MeshValidationOptions& options, const
     return;
   }
   if (all_negative) {
-    throw MeshError(fmt::format(
-        "{} is negatively oriented (signed volume {:.3g} m^3), as are all {} tetrahedra; this source requires "
-        "det[x1-x0, x2-x0, x3-x0] > 0",
-        locate.tet_at(0), volume[0], mesh.tets.size()));
+    throw core::InputError(
+        fmt::format("{} is negatively oriented (signed volume {:.3g} m^3), as are all {} tetrahedra; this "
+                    "source requires "
+                    "det[x1-x0, x2-x0, x3-x0] > 0",
+                    locate.tet_at(0), volume[0], mesh.tets.size()));
   }
   if (!negative.empty()) {
     // Mixed signs: the minority is inverted (when only positive is accepted:
     // the negative ones).
-    const bool name_positive = options.accept_uniform_negative_orientation && positive.size() < negative.size();
+    const bool name_positive =
+        options.accept_uniform_negative_orientation && positive.size() < negative.size();
     const auto& inverted = name_positive ? positive : negative;
     const Index t = inverted.front();
-    throw MeshError(fmt::format(
+    throw core::InputError(fmt::format(
         "{} is inverted: signed volume {:.3g} m^3 while {} of the {} tetrahedra have the opposite sign "
         "(det[x1-x0, x2-x0, x3-x0] must have one sign throughout){}",
         locate.tet_at(t), volume[static_cast<std::size_t>(t)], mesh.tets.size() - inverted.size(),
@@ -186,9 +189,9 @@ void check_groups(TetMesh& mesh, const MeshLocator& locate) {
     std::sort(members.begin(), members.end());
     members.erase(std::unique(members.begin(), members.end()), members.end());
     if (!members.empty() && (members.front() < 0 || members.back() >= mesh.num_nodes())) {
-      throw MeshError(fmt::format("{}: node group '{}' holds node index {}, outside 0..{}", locate.node_file(),
-                                  name, members.front() < 0 ? members.front() : members.back(),
-                                  mesh.num_nodes() - 1));
+      throw core::InputError(
+          fmt::format("{}: node group '{}' holds node index {}, outside 0..{}", locate.node_file(), name,
+                      members.front() < 0 ? members.front() : members.back(), mesh.num_nodes() - 1));
     }
   }
 }
@@ -199,7 +202,7 @@ void validate_mesh(TetMesh& mesh, const MeshValidationOptions& options, const Me
   const MeshLocator locate(mesh, &where);
   fill_default_tags(mesh, locate);
   if (mesh.tets.empty()) {
-    throw MeshError(fmt::format("{}: the mesh contains no tetrahedra", locate.tet_file()));
+    throw core::InputError(fmt::format("{}: the mesh contains no tetrahedra", locate.tet_file()));
   }
   check_coordinates(mesh, locate);
   check_unique_tags(

@@ -1,21 +1,23 @@
-#include "libfem/mesh_generators.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <array>
 #include <string>
 
-#include <fmt/format.h>
-
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 
-TetMesh make_box_mesh(int nx, int ny, int nz, double lx, double ly, double lz, const Eigen::Vector3d& origin) {
+TetMesh make_box_mesh(int nx, int ny, int nz, double lx, double ly, double lz,
+                      const Eigen::Vector3d& origin) {
   if (nx < 1 || ny < 1 || nz < 1) {
-    throw InputError(fmt::format("make_box_mesh: cell counts must be >= 1, got {} x {} x {}", nx, ny, nz));
+    throw core::InputError(
+        fmt::format("make_box_mesh: cell counts must be >= 1, got {} x {} x {}", nx, ny, nz));
   }
   if (!(lx > 0.0) || !(ly > 0.0) || !(lz > 0.0)) {
-    throw InputError(fmt::format("make_box_mesh: lengths must be > 0 m, got {} x {} x {}", lx, ly, lz));
+    throw core::InputError(fmt::format("make_box_mesh: lengths must be > 0 m, got {} x {} x {}", lx, ly, lz));
   }
   const int px = nx + 1;
   const int py = ny + 1;
@@ -28,16 +30,15 @@ TetMesh make_box_mesh(int nx, int ny, int nz, double lx, double ly, double lz, c
   for (int k = 0; k < pz; ++k) {
     for (int j = 0; j < py; ++j) {
       for (int i = 0; i < px; ++i) {
-        mesh.nodes.col(id(i, j, k)) =
-            origin + Eigen::Vector3d(lx * i / nx, ly * j / ny, lz * k / nz);
+        mesh.nodes.col(id(i, j, k)) = origin + Eigen::Vector3d(lx * i / nx, ly * j / ny, lz * k / nz);
       }
     }
   }
 
   // Kuhn subdivision: one tet per permutation of the axes, along the path
   // 000 -> e_p0 -> e_p0 + e_p1 -> 111.
-  constexpr std::array<std::array<int, 3>, 6> kPerms = {{{0, 1, 2}, {0, 2, 1}, {1, 0, 2},
-                                                          {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  constexpr std::array<std::array<int, 3>, 6> kPerms = {
+      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
   mesh.tets.reserve(static_cast<std::size_t>(6) * nx * ny * nz);
   for (int k = 0; k < nz; ++k) {
     for (int j = 0; j < ny; ++j) {

@@ -1,4 +1,4 @@
-#include "libfem/mesh_io.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <cctype>
 #include <string>
 
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
 
@@ -15,9 +15,10 @@ TetMesh read_mesh(const std::filesystem::path& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
   if (ext == ".msh") return read_gmsh(path);
   if (ext == ".node" || ext == ".ele") return read_tetgen(path);
-  throw MeshError(fmt::format("{}: unsupported mesh file type '{}' (expected .msh for Gmsh 2.2/4.1 ASCII, or "
-                              ".node/.ele for TetGen)",
-                              path.string(), path.extension().string()));
+  throw core::InputError(
+      fmt::format("{}: unsupported mesh file type '{}' (expected .msh for Gmsh 2.2/4.1 ASCII, or "
+                  ".node/.ele for TetGen)",
+                  path.string(), path.extension().string()));
 }
 
 }  // namespace softgrasp::fem

@@ -1,7 +1,6 @@
-#include "libfem/mesh_quality.hpp"
+#include "softgrasp/fem/mesh_quality.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <array>
 #include <cmath>

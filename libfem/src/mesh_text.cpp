@@ -12,7 +12,7 @@
 #include <system_error>
 #include <utility>
 
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem::detail {
 
@@ -20,18 +20,18 @@ std::string read_text_file(const std::filesystem::path& path, std::string_view w
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) {
-    throw MeshError(fmt::format("{}: cannot open {}: no such file", path.string(), what));
+    throw core::InputError(fmt::format("{}: cannot open {}: no such file", path.string(), what));
   }
   if (std::filesystem::is_directory(status)) {
-    throw MeshError(fmt::format("{}: cannot read {}: it is a directory", path.string(), what));
+    throw core::InputError(fmt::format("{}: cannot read {}: it is a directory", path.string(), what));
   }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw MeshError(fmt::format("{}: cannot open {}: {}", path.string(), what, std::strerror(errno)));
+    throw core::InputError(fmt::format("{}: cannot open {}: {}", path.string(), what, std::strerror(errno)));
   }
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) {
-    throw MeshError(fmt::format("{}: error while reading {}", path.string(), what));
+    throw core::InputError(fmt::format("{}: error while reading {}", path.string(), what));
   }
   return text;
 }
@@ -85,13 +85,13 @@ bool LineScanner::next() {
     tokens_.clear();
     std::size_t i = 0;
     while (i < line.size()) {
-      while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == '\f' ||
-                                 line[i] == '\v')) {
+      while (i < line.size() &&
+             (line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == '\f' || line[i] == '\v')) {
         ++i;
       }
       const std::size_t start = i;
-      while (i < line.size() && !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == '\f' ||
-                                  line[i] == '\v')) {
+      while (i < line.size() &&
+             !(line[i] == ' ' || line[i] == '\t' || line[i] == '\r' || line[i] == '\f' || line[i] == '\v')) {
         ++i;
       }
       if (i > start) tokens_.push_back(line.substr(start, i - start));
@@ -107,11 +107,11 @@ bool LineScanner::next() {
 }
 
 void LineScanner::fail(std::string_view message) const {
-  throw MeshError(fmt::format("{}:{}: {}", file_, line_number_, message));
+  throw core::InputError(fmt::format("{}:{}: {}", file_, line_number_, message));
 }
 
 void LineScanner::fail_file(std::string_view message) const {
-  throw MeshError(fmt::format("{}: {}", file_, message));
+  throw core::InputError(fmt::format("{}: {}", file_, message));
 }
 
 void LineScanner::expect_size(std::size_t n, std::string_view what) const {

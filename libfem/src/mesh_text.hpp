@@ -10,9 +10,11 @@
 #include <string_view>
 #include <vector>
 
+#include "softgrasp/core/error.hpp"
+
 namespace softgrasp::fem::detail {
 
-/// Reads a whole file. Throws MeshError naming the path if it is missing, a
+/// Reads a whole file. Throws core::InputError naming the path if it is missing, a
 /// directory or unreadable. `what` describes the file ("Gmsh mesh").
 [[nodiscard]] std::string read_text_file(const std::filesystem::path& path, std::string_view what);
 
@@ -40,9 +42,9 @@ class LineScanner {
   [[nodiscard]] std::size_t size() const { return tokens_.size(); }
   [[nodiscard]] const std::string& file() const { return file_; }
 
-  /// Throws MeshError "file:line: message" for the current line.
+  /// Throws core::InputError "file:line: message" for the current line.
   [[noreturn]] void fail(std::string_view message) const;
-  /// Throws MeshError "file: message" (no line).
+  /// Throws core::InputError "file: message" (no line).
   [[noreturn]] void fail_file(std::string_view message) const;
 
   /// Requires exactly `n` tokens on the current line; `what` names them.

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <tuple>
 
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem::detail {
 
@@ -99,8 +99,8 @@ BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& loc
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {
     for (Index v : mesh.tets[t]) {
       if (v < 0 || v >= mesh.nodes.cols()) {
-        throw MeshError(fmt::format("{} references node index {}, outside 0..{}",
-                                    locate.tet_at(static_cast<Index>(t)), v, mesh.nodes.cols() - 1));
+        throw core::InputError(fmt::format("{} references node index {}, outside 0..{}",
+                                           locate.tet_at(static_cast<Index>(t)), v, mesh.nodes.cols() - 1));
       }
     }
   }
@@ -134,7 +134,7 @@ BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& loc
       out.owners.push_back(faces[i].tet);
     } else if (j - i == 2) {
       if (faces[i].parity == faces[i + 1].parity) {
-        throw MeshError(fmt::format(
+        throw core::InputError(fmt::format(
             "{} and {} lie on the same side of their common face ({}, {}, {}): the tetrahedra overlap",
             locate.tet_at(faces[i].tet), locate.tet_ref(faces[i + 1].tet), locate.node_name(key[0]),
             locate.node_name(key[1]), locate.node_name(key[2])));
@@ -145,7 +145,7 @@ BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& loc
         others += (k == i + 1 ? "" : ", ") + locate.tet_ref(faces[k].tet);
       }
       if (j - i > 6) others += ", ...";
-      throw MeshError(fmt::format(
+      throw core::InputError(fmt::format(
           "{}: non-manifold mesh: the face ({}, {}, {}) is shared by {} tetrahedra ({} and {}); a face can "
           "belong to at most 2",
           locate.tet_at(faces[i].tet), locate.node_name(key[0]), locate.node_name(key[1]),
@@ -177,19 +177,21 @@ BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& loc
     const std::size_t n = j - i;
     const Index owner = out.owners[static_cast<std::size_t>(edges[i].triangle)];
     if (n != 2) {
-      throw MeshError(fmt::format(
+      throw core::InputError(fmt::format(
           "{}: non-manifold surface: the boundary edge between {} and {} is shared by {} boundary triangle{} "
           "(first in {}); every boundary edge must be shared by exactly 2 (do two parts of the mesh touch "
           "along an edge?)",
-          locate.tet_file(), locate.node_name(edges[i].lo), locate.node_name(edges[i].hi), n, n == 1 ? "" : "s",
-          locate.tet_ref(owner)));
+          locate.tet_file(), locate.node_name(edges[i].lo), locate.node_name(edges[i].hi), n,
+          n == 1 ? "" : "s", locate.tet_ref(owner)));
     }
     if (edges[i].forward == edges[i + 1].forward) {
-      throw MeshError(fmt::format(
-          "{}: inconsistently oriented surface: the boundary edge between {} and {} runs the same way in both "
-          "of its triangles (of {} and {})",
-          locate.tet_file(), locate.node_name(edges[i].lo), locate.node_name(edges[i].hi), locate.tet_ref(owner),
-          locate.tet_ref(out.owners[static_cast<std::size_t>(edges[i + 1].triangle)])));
+      throw core::InputError(
+          fmt::format("{}: inconsistently oriented surface: the boundary edge between {} and {} runs the "
+                      "same way in both "
+                      "of its triangles (of {} and {})",
+                      locate.tet_file(), locate.node_name(edges[i].lo), locate.node_name(edges[i].hi),
+                      locate.tet_ref(owner),
+                      locate.tet_ref(out.owners[static_cast<std::size_t>(edges[i + 1].triangle)])));
     }
     i = j;
   }
@@ -233,11 +235,12 @@ BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& loc
       cur = it->second;
     }
     if (steps != k || cur != first) {
-      throw MeshError(fmt::format(
-          "{}: non-manifold surface at boundary {}: its {} boundary triangles form more than one fan (two parts "
-          "of the mesh touch at this node; first in {})",
-          locate.node_file(), locate.node_ref(static_cast<Index>(v)), k,
-          locate.tet_ref(out.owners[static_cast<std::size_t>(incident[start[v]])])));
+      throw core::InputError(
+          fmt::format("{}: non-manifold surface at boundary {}: its {} boundary triangles form more than one "
+                      "fan (two parts "
+                      "of the mesh touch at this node; first in {})",
+                      locate.node_file(), locate.node_ref(static_cast<Index>(v)), k,
+                      locate.tet_ref(out.owners[static_cast<std::size_t>(incident[start[v]])])));
     }
   }
   return out;

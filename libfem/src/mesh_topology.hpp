@@ -6,8 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "libfem/mesh.hpp"
-#include "libfem/mesh_checks.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh.hpp"
+#include "softgrasp/fem/mesh_checks.hpp"
 
 namespace softgrasp::fem::detail {
 
@@ -53,7 +54,7 @@ struct BoundaryTriangles {
 /// Computes the boundary and checks it: every face in at most two
 /// tetrahedra, on opposite sides; every boundary edge in exactly two
 /// boundary triangles with opposite directions; one fan of triangles around
-/// every boundary node (and node indices in range). Throws MeshError.
+/// every boundary node (and node indices in range). Throws core::InputError.
 [[nodiscard]] BoundaryTriangles boundary_triangles(const TetMesh& mesh, const MeshLocator& locate);
 
 }  // namespace softgrasp::fem::detail

@@ -4,16 +4,16 @@
 #include <cstddef>
 #include <limits>
 
-#include "libfem/errors.hpp"
-#include "libfem/surface.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/surface.hpp"
 
 namespace softgrasp::fem {
 
 namespace {
 
 void check_positions(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x) {
-  SOFTGRASP_FEM_INVARIANT(!surface.triangles.empty() && !surface.nodes.empty());
-  SOFTGRASP_FEM_INVARIANT(surface.nodes.front() >= 0 && surface.nodes.back() < x.cols());
+  SOFTGRASP_INVARIANT(!surface.triangles.empty() && !surface.nodes.empty());
+  SOFTGRASP_INVARIANT(surface.nodes.front() >= 0 && surface.nodes.back() < x.cols());
 }
 
 }  // namespace
@@ -109,8 +109,8 @@ Index closest_surface_node(const SurfaceMesh& surface, const Eigen::Matrix3Xd& x
 
 std::vector<Index> farthest_point_sampling(const Eigen::Matrix3Xd& x, std::span<const Index> pool,
                                            int count) {
-  SOFTGRASP_FEM_INVARIANT(count > 0 && static_cast<std::size_t>(count) <= pool.size());
-  for (Index v : pool) SOFTGRASP_FEM_INVARIANT(v >= 0 && v < x.cols());
+  SOFTGRASP_INVARIANT(count > 0 && static_cast<std::size_t>(count) <= pool.size());
+  for (Index v : pool) SOFTGRASP_INVARIANT(v >= 0 && v < x.cols());
 
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (Index v : pool) centroid += x.col(v);

@@ -1,4 +1,4 @@
-#include "libfem/scene.hpp"
+#include "softgrasp/fem/scene.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -13,8 +13,8 @@
 #include <sstream>
 #include <utility>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -39,10 +39,10 @@ struct Context {
   [[noreturn]] void fail(std::string_view key, const YAML::Node& at, std::string_view message) const {
     std::string where;
     if (at.IsDefined() && at.Mark().line >= 0) where = fmt::format(" (line {})", at.Mark().line + 1);
-    throw SceneError(fmt::format("{}: {}: {}{}", file, key, message, where));
+    throw core::InputError(fmt::format("{}: {}: {}{}", file, key, message, where));
   }
   [[noreturn]] void fail(std::string_view key, std::string_view message) const {
-    throw SceneError(fmt::format("{}: {}: {}", file, key, message));
+    throw core::InputError(fmt::format("{}: {}: {}", file, key, message));
   }
 };
 
@@ -444,7 +444,7 @@ Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
   try {
     scene.mesh = read_mesh(scene.mesh_path);
     scene.surface = extract_surface(scene.mesh);
-  } catch (const MeshError& e) {
+  } catch (const core::InputError& e) {
     ctx.fail("mesh", mesh_node, e.what());
   }
 
@@ -482,15 +482,15 @@ Scene parse_text(std::string_view text, const fs::path& path) {
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
-    throw SceneError(fmt::format("{}: invalid YAML at line {}, column {}: {}", ctx.file, e.mark.line + 1,
-                                 e.mark.column + 1, e.msg));
+    throw core::InputError(fmt::format("{}: invalid YAML at line {}, column {}: {}", ctx.file,
+                                       e.mark.line + 1, e.mark.column + 1, e.msg));
   }
   try {
     return parse(ctx, root, path);
   } catch (const YAML::Exception& e) {
     // yaml-cpp should not throw past the checks above; never let it escape
-    // as anything but a SceneError.
-    throw SceneError(fmt::format("{}: {}", ctx.file, e.what()));
+    // as anything but a core::InputError.
+    throw core::InputError(fmt::format("{}: {}", ctx.file, e.what()));
   }
 }
 
@@ -507,8 +507,8 @@ Scene load_scene(const fs::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     std::error_code ec;
-    throw SceneError(fmt::format("{}: cannot open scene file ({})", path.string(),
-                                 fs::exists(path, ec) ? "not readable" : "no such file"));
+    throw core::InputError(fmt::format("{}: cannot open scene file ({})", path.string(),
+                                       fs::exists(path, ec) ? "not readable" : "no such file"));
   }
   std::ostringstream text;
   text << in.rdbuf();

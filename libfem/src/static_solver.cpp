@@ -1,13 +1,13 @@
-#include "libfem/static_solver.hpp"
+#include "softgrasp/fem/static_solver.hpp"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
-#include <fmt/format.h>
-
-#include "libfem/errors.hpp"
-#include "libfem/fem_step.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/fem_step.hpp"
 
 namespace softgrasp::fem {
 
@@ -58,7 +58,8 @@ double StaticSolver::residual(const Model& model, const Workspace& ws, double& r
   double f_ext2 = 0.0;
   for (std::size_t k = 0; k < free_nodes.size(); ++k) {
     const Index node = free_nodes[k];
-    r_.segment<3>(static_cast<Eigen::Index>(3 * k)) = target_forces_.col(node) - ws.internal_forces().col(node);
+    r_.segment<3>(static_cast<Eigen::Index>(3 * k)) =
+        target_forces_.col(node) - ws.internal_forces().col(node);
     f_ext2 += target_forces_.col(node).squaredNorm();
   }
   double reaction2 = 0.0;
@@ -67,7 +68,8 @@ double StaticSolver::residual(const Model& model, const Workspace& ws, double& r
   return r_.norm();
 }
 
-StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& ws, const StaticSettings& settings) {
+StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& ws,
+                                                 const StaticSettings& settings) {
   NewtonOutcome out;
   const CorotationalTangent tangent = settings.corotational_tangent;
   StepStatus s = assemble(model, ws, true, tangent);
@@ -123,7 +125,8 @@ StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& 
     const bool residual_already_ok = rnorm <= tol;
     const double pi0 = potential(model, ws);
     const double slope = r_.dot(dx_);  // −dΠ/dα at α = 0 (> 0 for SPD K)
-    const double pi_roundoff = 1e-12 * (std::abs(ws.strain_energy()) + std::abs(pi0 - ws.strain_energy())) + 1e-300;
+    const double pi_roundoff =
+        1e-12 * (std::abs(ws.strain_energy()) + std::abs(pi0 - ws.strain_energy())) + 1e-300;
     double alpha = 1.0;
     bool accepted = false;
     bool any_valid = false;
@@ -163,10 +166,12 @@ StaticSolver::NewtonOutcome StaticSolver::newton(const Model& model, Workspace& 
 }
 
 StaticReport StaticSolver::solve(const Model& model, Workspace& ws, const Eigen::Matrix3Xd& forces,
-                                 const Eigen::Matrix3Xd& constrained_displacements, const StaticSettings& settings) {
+                                 const Eigen::Matrix3Xd& constrained_displacements,
+                                 const StaticSettings& settings) {
   StaticReport report;
   const Index n = model.num_nodes();
-  if (&model != model_ || &ws.model() != model_ || forces.cols() != n || constrained_displacements.cols() != n) {
+  if (&model != model_ || &ws.model() != model_ || forces.cols() != n ||
+      constrained_displacements.cols() != n) {
     report.status = StaticStatus::kSolveFailed;
     report.message = "StaticSolver::solve: model, workspace or load sizes do not match";
     return report;
@@ -214,20 +219,23 @@ StaticReport StaticSolver::solve(const Model& model, Workspace& ws, const Eigen:
       (void)assemble(model, ws, true);  // leave ws consistent with the accepted state
       report.status = last_failure;
       report.message = fmt::format(
-          "static solve failed: {} at load factor {:.6g} (increment {:.3g}) after {} cuts and {} Newton iterations; "
+          "static solve failed: {} at load factor {:.6g} (increment {:.3g}) after {} cuts and {} Newton "
+          "iterations; "
           "reached load factor {:.6g}",
           to_string(last_failure), t_try, 2.0 * dt, report.step_cuts, report.total_iterations, t);
       return report;
     }
   }
   report.status = StaticStatus::kConverged;
-  report.message = fmt::format("converged: {} load increment(s), {} Newton iteration(s), {} cut(s), |r| = {:.3e} N",
-                               report.steps.size(), report.total_iterations, report.step_cuts, report.residual_norm);
+  report.message =
+      fmt::format("converged: {} load increment(s), {} Newton iteration(s), {} cut(s), |r| = {:.3e} N",
+                  report.steps.size(), report.total_iterations, report.step_cuts, report.residual_norm);
   return report;
 }
 
-StaticResult solve_static(const TetMesh& mesh, const MaterialParams& material, std::span<const Index> fixed_nodes,
-                          const Loads& loads, const StaticSettings& settings) {
+StaticResult solve_static(const TetMesh& mesh, const MaterialParams& material,
+                          std::span<const Index> fixed_nodes, const Loads& loads,
+                          const StaticSettings& settings) {
   const Index n = mesh.num_nodes();
   const std::string source = mesh.source.empty() ? std::string("mesh") : mesh.source;
   auto tag_of = [&](Index i) {
@@ -236,7 +244,8 @@ StaticResult solve_static(const TetMesh& mesh, const MaterialParams& material, s
   };
   auto check_index = [&](Index i, const char* what) {
     if (i < 0 || i >= n) {
-      throw InputError(fmt::format("{}: {} node index {} is out of range (the mesh has {} nodes)", source, what, i, n));
+      throw core::InputError(
+          fmt::format("{}: {} node index {} is out of range (the mesh has {} nodes)", source, what, i, n));
     }
   };
   // 0 free, 1 fixed, 2 prescribed
@@ -251,15 +260,17 @@ StaticResult solve_static(const TetMesh& mesh, const MaterialParams& material, s
   for (const NodalDisplacement& d : loads.displacements) {
     check_index(d.node, "prescribed-displacement");
     if (!d.displacement.allFinite()) {
-      throw InputError(fmt::format("{}: prescribed displacement of node {} is not finite", source, tag_of(d.node)));
+      throw core::InputError(
+          fmt::format("{}: prescribed displacement of node {} is not finite", source, tag_of(d.node)));
     }
     char& k = kind[static_cast<std::size_t>(d.node)];
     if (k == 1) {
-      throw InputError(
-          fmt::format("{}: node {} is both fixed and given a prescribed displacement", source, tag_of(d.node)));
+      throw core::InputError(fmt::format("{}: node {} is both fixed and given a prescribed displacement",
+                                         source, tag_of(d.node)));
     }
     if (k == 2) {
-      throw InputError(fmt::format("{}: node {} has two prescribed displacements", source, tag_of(d.node)));
+      throw core::InputError(
+          fmt::format("{}: node {} has two prescribed displacements", source, tag_of(d.node)));
     }
     k = 2;
     u.col(d.node) = d.displacement;
@@ -269,13 +280,13 @@ StaticResult solve_static(const TetMesh& mesh, const MaterialParams& material, s
   for (const NodalForce& load : loads.forces) {
     check_index(load.node, "loaded");
     if (!load.force.allFinite()) {
-      throw InputError(fmt::format("{}: force on node {} is not finite", source, tag_of(load.node)));
+      throw core::InputError(fmt::format("{}: force on node {} is not finite", source, tag_of(load.node)));
     }
     if (kind[static_cast<std::size_t>(load.node)] != 0) {
-      throw InputError(fmt::format("{}: a force is applied to node {}, which is {}; it would be taken by the support",
-                                   source, tag_of(load.node),
-                                   kind[static_cast<std::size_t>(load.node)] == 1 ? "fixed"
-                                                                                  : "given a prescribed displacement"));
+      throw core::InputError(fmt::format(
+          "{}: a force is applied to node {}, which is {}; it would be taken by the support", source,
+          tag_of(load.node),
+          kind[static_cast<std::size_t>(load.node)] == 1 ? "fixed" : "given a prescribed displacement"));
     }
     f.col(load.node) += load.force;
   }

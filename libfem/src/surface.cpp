@@ -1,7 +1,6 @@
-#include "libfem/surface.hpp"
+#include "softgrasp/fem/surface.hpp"
 
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cstddef>
 #include <tuple>
@@ -34,7 +33,8 @@ SurfaceMesh extract_surface(const TetMesh& mesh) {
     const Eigen::Vector3d area_vector = 0.5 * (mesh.nodes.col(tri[1]) - a).cross(mesh.nodes.col(tri[2]) - a);
     const double area = area_vector.norm();
     surface.triangle_areas(t) = area;
-    surface.triangle_normals.col(t) = area > 0.0 ? Eigen::Vector3d(area_vector / area) : Eigen::Vector3d::Zero();
+    surface.triangle_normals.col(t) =
+        area > 0.0 ? Eigen::Vector3d(area_vector / area) : Eigen::Vector3d::Zero();
     for (Index v : tri) {
       const auto it = std::lower_bound(surface.nodes.begin(), surface.nodes.end(), v);
       surface.node_normals.col(it - surface.nodes.begin()) += area_vector;

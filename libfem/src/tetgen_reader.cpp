@@ -21,10 +21,10 @@
 #include <string>
 #include <vector>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_checks.hpp"
-#include "libfem/mesh_io.hpp"
 #include "mesh_text.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_checks.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 
@@ -40,8 +40,8 @@ void expect_no_more(LineScanner& s, std::int64_t count, std::string_view what) {
 
 void next_entry(LineScanner& s, std::string_view what, std::int64_t expected, std::int64_t read) {
   if (!s.next()) {
-    s.fail(fmt::format("end of file after {} of the {} {} the header announces (truncated file?)", read, expected,
-                       what));
+    s.fail(fmt::format("end of file after {} of the {} {} the header announces (truncated file?)", read,
+                       expected, what));
   }
 }
 
@@ -64,8 +64,9 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   } else if (lower == ".ele") {
     node_path.replace_extension(upper ? ".NODE" : ".node");
   } else {
-    throw MeshError(fmt::format("{}: a TetGen mesh is a .node/.ele pair; expected a path ending in .node or .ele",
-                                node_or_ele_path.string()));
+    throw core::InputError(
+        fmt::format("{}: a TetGen mesh is a .node/.ele pair; expected a path ending in .node or .ele",
+                    node_or_ele_path.string()));
   }
 
   TetMesh mesh;
@@ -87,14 +88,15 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   if (num_markers != 0 && num_markers != 1) {
     s.fail(fmt::format("number of boundary markers must be 0 or 1, found {}", num_markers));
   }
-  const std::size_t point_values = 4 + static_cast<std::size_t>(num_attributes) + static_cast<std::size_t>(num_markers);
+  const std::size_t point_values =
+      4 + static_cast<std::size_t>(num_attributes) + static_cast<std::size_t>(num_markers);
   mesh.nodes.resize(3, static_cast<Eigen::Index>(num_points));
   mesh.node_tags.reserve(static_cast<std::size_t>(num_points));
   where.node_lines.reserve(static_cast<std::size_t>(num_points));
   for (std::int64_t i = 0; i < num_points; ++i) {
     next_entry(s, "points", num_points, i);
-    s.expect_size(point_values, fmt::format("index, x, y, z, {} attributes, {} boundary marker", num_attributes,
-                                            num_markers));
+    s.expect_size(point_values, fmt::format("index, x, y, z, {} attributes, {} boundary marker",
+                                            num_attributes, num_markers));
     const Tag tag = s.integer(0, "point index");
     const auto col = static_cast<Eigen::Index>(i);
     mesh.nodes(0, col) = s.real(1, fmt::format("x coordinate of point {}", tag));
@@ -105,7 +107,8 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
     }
     if (num_markers == 1) {
       const std::int64_t marker = s.integer(point_values - 1, "boundary marker");
-      if (marker != 0) mesh.node_groups[fmt::format("boundary_marker_{}", marker)].push_back(static_cast<Index>(i));
+      if (marker != 0)
+        mesh.node_groups[fmt::format("boundary_marker_{}", marker)].push_back(static_cast<Index>(i));
     }
     mesh.node_tags.push_back(tag);
     where.node_lines.push_back(s.line_number());
@@ -119,9 +122,9 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
     const auto a = static_cast<std::size_t>(mesh.nodes_by_tag[i - 1]);
     const auto b = static_cast<std::size_t>(mesh.nodes_by_tag[i]);
     if (mesh.node_tags[a] == mesh.node_tags[b]) {
-      throw MeshError(fmt::format("{}:{}: point {}: duplicate point index {}; point {} (line {}) has the same index",
-                                  where.node_file, where.node_lines[b], mesh.node_tags[b], mesh.node_tags[b],
-                                  mesh.node_tags[a], where.node_lines[a]));
+      throw core::InputError(fmt::format(
+          "{}:{}: point {}: duplicate point index {}; point {} (line {}) has the same index", where.node_file,
+          where.node_lines[b], mesh.node_tags[b], mesh.node_tags[b], mesh.node_tags[a], where.node_lines[a]));
     }
   }
 
@@ -134,8 +137,9 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   const std::int64_t nodes_per_tet = e.integer(1, "nodes per tetrahedron");
   const std::int64_t num_tet_attributes = e.count(2, "number of attributes");
   if (nodes_per_tet != 4) {
-    e.fail(fmt::format("{}-node tetrahedra are not supported (only 4-node tetrahedra; run tetgen without -o2)",
-                       nodes_per_tet));
+    e.fail(
+        fmt::format("{}-node tetrahedra are not supported (only 4-node tetrahedra; run tetgen without -o2)",
+                    nodes_per_tet));
   }
   const std::size_t tet_values = 5 + static_cast<std::size_t>(num_tet_attributes);
   mesh.tets.reserve(static_cast<std::size_t>(num_tets));

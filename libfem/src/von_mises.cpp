@@ -1,17 +1,17 @@
-#include "libfem/von_mises.hpp"
+#include "softgrasp/fem/von_mises.hpp"
 
 #include <fmt/format.h>
 
-#include "libfem/element_kernels.hpp"
-#include "libfem/errors.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/element_kernels.hpp"
 
 namespace softgrasp::fem {
 
 std::vector<double> von_mises_stress(const TetMesh& mesh, const MaterialParams& material,
                                      const Eigen::Matrix3Xd& displacement) {
   if (displacement.cols() != mesh.num_nodes()) {
-    throw InputError(fmt::format("von_mises_stress: {} displacement columns for {} nodes", displacement.cols(),
-                                 mesh.num_nodes()));
+    throw core::InputError(fmt::format("von_mises_stress: {} displacement columns for {} nodes",
+                                       displacement.cols(), mesh.num_nodes()));
   }
   std::vector<double> out(mesh.tets.size());
   for (std::size_t t = 0; t < mesh.tets.size(); ++t) {

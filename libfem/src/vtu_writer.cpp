@@ -10,8 +10,8 @@
 #include <string>
 #include <system_error>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 
@@ -25,14 +25,16 @@ void append_doubles(std::string& out, const Eigen::Matrix3Xd& m) {
   }
 }
 
-std::string render(const TetMesh& mesh, const Eigen::Matrix3Xd* displacement, std::span<const double> von_mises) {
+std::string render(const TetMesh& mesh, const Eigen::Matrix3Xd* displacement,
+                   std::span<const double> von_mises) {
   std::string out;
   out.reserve(static_cast<std::size_t>(mesh.num_nodes()) * 80 + mesh.tets.size() * 40 + 1024);
   auto it = std::back_inserter(out);
   out += "<?xml version=\"1.0\"?>\n";
   out += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\">\n";
   out += "<UnstructuredGrid>\n";
-  fmt::format_to(it, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", mesh.num_nodes(), mesh.num_tets());
+  fmt::format_to(it, "<Piece NumberOfPoints=\"{}\" NumberOfCells=\"{}\">\n", mesh.num_nodes(),
+                 mesh.num_tets());
 
   out += "<PointData>\n";
   out += "<DataArray type=\"Int64\" Name=\"node_tag\" format=\"ascii\">\n";
@@ -83,17 +85,17 @@ std::filesystem::path temporary_sibling(const std::filesystem::path& path) {
 
 void write_vtu(const std::filesystem::path& path, const TetMesh& mesh, const Eigen::Matrix3Xd* displacement,
                std::span<const double> von_mises) {
-  SOFTGRASP_FEM_INVARIANT(mesh.node_tags.size() == static_cast<std::size_t>(mesh.num_nodes()));
-  SOFTGRASP_FEM_INVARIANT(mesh.tet_tags.size() == mesh.tets.size());
-  SOFTGRASP_FEM_INVARIANT(displacement == nullptr || displacement->cols() == mesh.num_nodes());
-  SOFTGRASP_FEM_INVARIANT(von_mises.empty() || von_mises.size() == mesh.tets.size());
+  SOFTGRASP_INVARIANT(mesh.node_tags.size() == static_cast<std::size_t>(mesh.num_nodes()));
+  SOFTGRASP_INVARIANT(mesh.tet_tags.size() == mesh.tets.size());
+  SOFTGRASP_INVARIANT(displacement == nullptr || displacement->cols() == mesh.num_nodes());
+  SOFTGRASP_INVARIANT(von_mises.empty() || von_mises.size() == mesh.tets.size());
 
   const std::string text = render(mesh, displacement, von_mises);
   const std::filesystem::path tmp = temporary_sibling(path);
   const auto fail = [&](const std::string& why) {
     std::error_code ignored;
     std::filesystem::remove(tmp, ignored);
-    throw InputError(fmt::format("{}: cannot write VTU file: {}", path.string(), why));
+    throw core::InputError(fmt::format("{}: cannot write VTU file: {}", path.string(), why));
   };
 
   std::FILE* f = std::fopen(tmp.c_str(), "wb");

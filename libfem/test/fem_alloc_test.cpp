@@ -5,11 +5,11 @@
 #include <gtest/gtest.h>
 
 #include "fem_test_util.hpp"
-#include "libfem/compliance.hpp"
-#include "libfem/fem_step.hpp"
-#include "libfem/mesh_generators.hpp"
-#include "libfem/von_mises.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/fem/compliance.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
+#include "softgrasp/fem/von_mises.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -64,7 +64,7 @@ TEST_P(FemAllocation, ControlStepAndUpdateAllocateNothing) {
   std::vector<double> vm(static_cast<std::size_t>(model.num_tets()));
 
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     for (int step = 0; step < 3; ++step) {
       ASSERT_EQ(control_step(model, ws, c), StepStatus::kOk);
       ASSERT_EQ(c.apply_grasp_displacement(model, ws, dd), StepStatus::kOk);
@@ -76,24 +76,24 @@ TEST_P(FemAllocation, ControlStepAndUpdateAllocateNothing) {
   }
   // Stage by stage.
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     ASSERT_EQ(assemble(model, ws), StepStatus::kOk);
     EXPECT_EQ(counter.allocations(), 0u) << "assemble";
   }
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     ASSERT_EQ(factorize(model, ws), StepStatus::kOk);
     EXPECT_EQ(counter.allocations(), 0u) << "factorize";
   }
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     ASSERT_EQ(c.compute(model, ws), StepStatus::kOk);
     EXPECT_EQ(counter.allocations(), 0u) << "compliance";
   }
   EXPECT_EQ(ws.solver().arena_fallbacks(), 0u);
   // The counter itself works (this test can fail).
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     std::vector<double> v(100);
     EXPECT_GT(counter.allocations(), 0u);
   }

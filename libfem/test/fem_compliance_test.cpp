@@ -6,11 +6,11 @@
 #include <Eigen/Eigenvalues>
 
 #include "fem_test_util.hpp"
-#include "libfem/compliance.hpp"
-#include "libfem/errors.hpp"
-#include "libfem/fem_step.hpp"
-#include "libfem/mesh_generators.hpp"
-#include "libfem/static_solver.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/compliance.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
+#include "softgrasp/fem/static_solver.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -224,19 +224,20 @@ TEST(FemCompliance, SetupRejectsGraspsOnFixedNodesAndBadPoints) {
   const Model model(box.mesh, material(MaterialModel::kCorotational), box.fixed);
   Workspace ws(model);
   const auto features = box.points(box.feature_nodes);
-  EXPECT_THROW(Compliance(model, ws, features, {ConstraintPoint::at_node(box.fixed[3])}), InputError);
+  EXPECT_THROW(Compliance(model, ws, features, {ConstraintPoint::at_node(box.fixed[3])}), core::InputError);
   ConstraintPoint touching;
   touching.nodes = {box.fixed[0], box.grasp_nodes[0], -1};
   touching.weights = {0.5, 0.5, 0.0};
-  EXPECT_THROW(Compliance(model, ws, features, {touching}), InputError);
-  EXPECT_THROW(Compliance(model, ws, features, {}), InputError);
-  EXPECT_THROW(Compliance(model, ws, features, {ConstraintPoint::at_node(box.mesh.num_nodes())}), InputError);
+  EXPECT_THROW(Compliance(model, ws, features, {touching}), core::InputError);
+  EXPECT_THROW(Compliance(model, ws, features, {}), core::InputError);
+  EXPECT_THROW(Compliance(model, ws, features, {ConstraintPoint::at_node(box.mesh.num_nodes())}),
+               core::InputError);
   ConstraintPoint zero;
   zero.nodes = {box.grasp_nodes[0], -1, -1};
-  EXPECT_THROW(Compliance(model, ws, features, {zero}), InputError);
+  EXPECT_THROW(Compliance(model, ws, features, {zero}), core::InputError);
   try {
     Compliance bad(model, ws, features, {ConstraintPoint::at_node(box.fixed[3])});
-  } catch (const InputError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("fixed"), std::string::npos) << e.what();
   }
   // Features may touch fixed nodes: those rows of W are zero.

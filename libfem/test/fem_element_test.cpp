@@ -7,7 +7,7 @@
 #include <random>
 
 #include "fem_test_util.hpp"
-#include "libfem/element_kernels.hpp"
+#include "softgrasp/fem/element_kernels.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -63,8 +63,9 @@ class FemElementLaw : public ::testing::TestWithParam<MaterialModel> {};
 class FemNonlinearLaw : public ::testing::TestWithParam<MaterialModel> {};
 
 // Internal forces of one element; for Neo-Hookean also the energy.
-Matrix34d element_force(MaterialModel law, const TetRestData& rest, const Matrix34d& x, Matrix12d* K = nullptr,
-                        double* energy = nullptr, CorotationalTangent tangent = CorotationalTangent::kSofa) {
+Matrix34d element_force(MaterialModel law, const TetRestData& rest, const Matrix34d& x,
+                        Matrix12d* K = nullptr, double* energy = nullptr,
+                        CorotationalTangent tangent = CorotationalTangent::kSofa) {
   const MaterialParams m = material(law);
   Matrix34d f;
   if (law == MaterialModel::kLinear) {
@@ -91,7 +92,8 @@ TEST_P(FemNonlinearLaw, ZeroForceUnderLargeRigidMotion) {
     const double scale = kE * rest.volume / 0.01;
     EXPECT_LT(f.norm(), 1e-10 * scale) << trial;
     // ... and the same stress-free element under stretch is not force-free.
-    const Matrix34d stretched = deform(X, Q * Eigen::Vector3d(1.01, 1.0, 1.0).asDiagonal(), Eigen::Vector3d::Zero());
+    const Matrix34d stretched =
+        deform(X, Q * Eigen::Vector3d(1.01, 1.0, 1.0).asDiagonal(), Eigen::Vector3d::Zero());
     EXPECT_GT(element_force(GetParam(), rest, stretched).norm(), 1e-3 * scale);
   }
 }
@@ -171,7 +173,8 @@ TEST_P(FemElementLaw, TangentVersusFiniteDifferences) {
       Matrix34d xm = x;
       xp(k, b) += h;
       xm(k, b) -= h;
-      const Matrix34d df = (element_force(GetParam(), rest, xp) - element_force(GetParam(), rest, xm)) / (2 * h);
+      const Matrix34d df =
+          (element_force(GetParam(), rest, xp) - element_force(GetParam(), rest, xm)) / (2 * h);
       fd.col(3 * b + k) = Eigen::Map<const Eigen::Matrix<double, 12, 1>>(df.data());
     }
   }
@@ -196,10 +199,14 @@ TEST_P(FemElementLaw, TangentVersusFiniteDifferences) {
 INSTANTIATE_TEST_SUITE_P(Fem, FemElementLaw,
                          ::testing::Values(MaterialModel::kLinear, MaterialModel::kCorotational,
                                            MaterialModel::kNeoHookean),
-                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) {
+                           return std::string(to_string(p.param));
+                         });
 INSTANTIATE_TEST_SUITE_P(Fem, FemNonlinearLaw,
                          ::testing::Values(MaterialModel::kCorotational, MaterialModel::kNeoHookean),
-                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) {
+                           return std::string(to_string(p.param));
+                         });
 
 TEST(FemElement, NeoHookeanMatchesTheAbaqusForm) {
   // W = C10 (Ī1 − 3) + (J − 1)² / D1 evaluated by hand for one F.
@@ -219,8 +226,9 @@ TEST(FemElement, NeoHookeanMatchesTheAbaqusForm) {
   const Matrix34d X = test::random_tet(rng, 0.01);
   const TetRestData rest = compute_rest_data(X);
   Matrix34d f = Matrix34d::Constant(42.0);
-  EXPECT_FALSE(neo_hookean_element(rest, deform(X, Eigen::Vector3d(1, 1, -0.5).asDiagonal(), Eigen::Vector3d::Zero()),
-                                   c, nullptr, f, nullptr));
+  EXPECT_FALSE(
+      neo_hookean_element(rest, deform(X, Eigen::Vector3d(1, 1, -0.5).asDiagonal(), Eigen::Vector3d::Zero()),
+                          c, nullptr, f, nullptr));
   EXPECT_EQ(f(0, 0), 42.0);
 }
 

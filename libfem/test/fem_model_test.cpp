@@ -1,20 +1,20 @@
 // Model setup (DOF map, ordering, CSC pattern and scatter map), assembly
 // against a dense reference, the CHOLMOD wrapper, and setup errors.
 
+#include "softgrasp/fem/fem_model.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
-
 #include <random>
 #include <set>
 
 #include "fem_test_util.hpp"
-#include "libfem/errors.hpp"
-#include "libfem/fem_model.hpp"
-#include "libfem/fem_step.hpp"
-#include "libfem/fem_workspace.hpp"
-#include "libfem/mesh_generators.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/fem/fem_workspace.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -31,8 +31,8 @@ MaterialParams material(MaterialModel m) {
 Eigen::MatrixXd dense_from_csc(const Model& model, std::span<const double> values) {
   Eigen::MatrixXd K = Eigen::MatrixXd::Zero(model.num_dofs(), model.num_dofs());
   for (int c = 0; c < model.num_dofs(); ++c) {
-    for (int p = model.col_ptr()[static_cast<std::size_t>(c)]; p < model.col_ptr()[static_cast<std::size_t>(c) + 1];
-         ++p) {
+    for (int p = model.col_ptr()[static_cast<std::size_t>(c)];
+         p < model.col_ptr()[static_cast<std::size_t>(c) + 1]; ++p) {
       const int r = model.row_idx()[static_cast<std::size_t>(p)];
       EXPECT_GE(r, c);
       K(r, c) = values[static_cast<std::size_t>(p)];
@@ -87,8 +87,8 @@ TEST(FemBoxMesh, CountsGroupsAndVolume) {
     volume += v;
   }
   EXPECT_NEAR(volume, 0.3 * 0.2 * 0.4, 1e-15);
-  EXPECT_THROW((void)make_box_mesh(0, 1, 1, 1, 1, 1), InputError);
-  EXPECT_THROW((void)make_box_mesh(1, 1, 1, 1, -1, 1), InputError);
+  EXPECT_THROW((void)make_box_mesh(0, 1, 1, 1, 1, 1), core::InputError);
+  EXPECT_THROW((void)make_box_mesh(1, 1, 1, 1, -1, 1), core::InputError);
 }
 
 TEST(FemModel, DofMapEliminatesConstrainedNodes) {
@@ -121,7 +121,8 @@ TEST_P(FemAssembly, ScatteredMatrixEqualsDenseAssembly) {
   // A smooth, finite, non-rigid deformation.
   for (Index i = 0; i < mesh.num_nodes(); ++i) {
     const Eigen::Vector3d X = mesh.nodes.col(i);
-    ws.positions().col(i) = X + Eigen::Vector3d(0.1 * X.z() * X.x() / 0.04, 0.05 * X.y(), -0.2 * X.x() * X.x() / 0.04);
+    ws.positions().col(i) =
+        X + Eigen::Vector3d(0.1 * X.z() * X.x() / 0.04, 0.05 * X.y(), -0.2 * X.x() * X.x() / 0.04);
   }
   ASSERT_EQ(assemble(model, ws), StepStatus::kOk);
   Eigen::Matrix3Xd f_ref;
@@ -136,7 +137,9 @@ TEST_P(FemAssembly, ScatteredMatrixEqualsDenseAssembly) {
 INSTANTIATE_TEST_SUITE_P(Fem, FemAssembly,
                          ::testing::Values(MaterialModel::kLinear, MaterialModel::kCorotational,
                                            MaterialModel::kNeoHookean),
-                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) {
+                           return std::string(to_string(p.param));
+                         });
 
 TEST(FemCholmod, FactorisationSolvesLikeADenseCholesky) {
   const TetMesh mesh = make_box_mesh(5, 3, 3, 0.05, 0.03, 0.03);
@@ -179,7 +182,8 @@ TEST(FemCholmod, OwnNumericFactorisationEqualsCholmods) {
   for (Workspace* ws : {&own, &reference}) {
     for (Index i = 0; i < mesh.num_nodes(); ++i) {
       const Eigen::Vector3d X = mesh.nodes.col(i);
-      if (!model.is_constrained(i)) ws->positions().col(i) += Eigen::Vector3d(0.1 * X.z(), -0.05 * X.z(), 0.2 * X.x() * X.z() / 0.06);
+      if (!model.is_constrained(i))
+        ws->positions().col(i) += Eigen::Vector3d(0.1 * X.z(), -0.05 * X.z(), 0.2 * X.x() * X.z() / 0.06);
     }
     ASSERT_EQ(assemble(model, *ws), StepStatus::kOk);
     ASSERT_EQ(factorize(model, *ws), StepStatus::kOk);
@@ -223,22 +227,22 @@ TEST(FemModel, SetupErrorsAreInputErrors) {
   const std::vector<Index> fixed = mesh.node_groups.at("zmin");
   MaterialParams bad = material(MaterialModel::kLinear);
   bad.poisson_ratio = 0.5;
-  EXPECT_THROW(Model(mesh, bad, fixed), InputError);
+  EXPECT_THROW(Model(mesh, bad, fixed), core::InputError);
   bad = material(MaterialModel::kLinear);
   bad.young_modulus = -1.0;
-  EXPECT_THROW(Model(mesh, bad, fixed), InputError);
+  EXPECT_THROW(Model(mesh, bad, fixed), core::InputError);
   const std::vector<Index> out_of_range = {0, 1, mesh.num_nodes()};
-  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), out_of_range), InputError);
+  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), out_of_range), core::InputError);
   // Rigid-body motion not removed: nothing fixed, or only a line of nodes.
-  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), std::vector<Index>{}), InputError);
+  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), std::vector<Index>{}), core::InputError);
   const std::vector<Index> line = {0, 1, 2};  // nodes (0..2, 0, 0) are collinear
-  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), line), InputError);
+  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), line), core::InputError);
   std::vector<Index> all(static_cast<std::size_t>(mesh.num_nodes()));
   std::iota(all.begin(), all.end(), 0);
-  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), all), InputError);
+  EXPECT_THROW(Model(mesh, material(MaterialModel::kLinear), all), core::InputError);
   try {
     (void)Model(mesh, material(MaterialModel::kLinear), out_of_range);
-  } catch (const InputError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("out of range"), std::string::npos) << e.what();
   }
 }

@@ -5,17 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-
 #include <cmath>
 #include <numeric>
 #include <random>
 
 #include "fem_test_util.hpp"
-#include "libfem/errors.hpp"
-#include "libfem/fem_step.hpp"
-#include "libfem/mesh_generators.hpp"
-#include "libfem/static_solver.hpp"
-#include "libfem/von_mises.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/fem/mesh_generators.hpp"
+#include "softgrasp/fem/static_solver.hpp"
+#include "softgrasp/fem/von_mises.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -56,7 +55,8 @@ TEST_P(FemPatch, HomogeneousDeformationIsReproducedExactly) {
   }
   Eigen::Matrix3d F;
   if (GetParam().large) {
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    const Eigen::Matrix3d R =
+        Eigen::AngleAxisd(0.6, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
     Eigen::Matrix3d S;
     S << 1.06, 0.02, -0.01, 0.02, 0.96, 0.03, -0.01, 0.03, 1.03;
     F = R * S;
@@ -93,14 +93,15 @@ TEST_P(FemPatch, HomogeneousDeformationIsReproducedExactly) {
   EXPECT_GT(*mn, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Fem, FemPatch,
-    ::testing::Values(PatchCase{MaterialModel::kLinear, false}, PatchCase{MaterialModel::kCorotational, false},
-                      PatchCase{MaterialModel::kCorotational, true}, PatchCase{MaterialModel::kNeoHookean, false},
-                      PatchCase{MaterialModel::kNeoHookean, true}),
-    [](const ::testing::TestParamInfo<PatchCase>& p) {
-      return std::string(to_string(p.param.law)) + (p.param.large ? "_large" : "_small");
-    });
+INSTANTIATE_TEST_SUITE_P(Fem, FemPatch,
+                         ::testing::Values(PatchCase{MaterialModel::kLinear, false},
+                                           PatchCase{MaterialModel::kCorotational, false},
+                                           PatchCase{MaterialModel::kCorotational, true},
+                                           PatchCase{MaterialModel::kNeoHookean, false},
+                                           PatchCase{MaterialModel::kNeoHookean, true}),
+                         [](const ::testing::TestParamInfo<PatchCase>& p) {
+                           return std::string(to_string(p.param.law)) + (p.param.large ? "_large" : "_small");
+                         });
 
 // ---------------------------------------------------------------------------
 // Cantilever: length L along x, square section a × a, clamped at x = 0,
@@ -156,8 +157,9 @@ TEST(FemCantilever, ConvergesToTimoshenkoUnderRefinement) {
     ASSERT_TRUE(r.converged()) << r.message;
     const double d = tip_deflection(c, r.displacement);
     errors.push_back((reference - d) / reference);
-    std::printf("  cantilever %2d x %d x %d cells (%6d tets): tip %.6e m, Timoshenko %.6e m, error %+.2f %%\n",
-                10 * m, m, m, c.mesh.num_tets(), d, reference, 100 * errors.back());
+    std::printf(
+        "  cantilever %2d x %d x %d cells (%6d tets): tip %.6e m, Timoshenko %.6e m, error %+.2f %%\n",
+        10 * m, m, m, c.mesh.num_tets(), d, reference, 100 * errors.back());
   }
   // Linear tets are too stiff: deflection short of the reference, the error
   // falling monotonically with refinement, below 10 % on the finest mesh.
@@ -183,7 +185,8 @@ TEST(FemStatic, LinearProblemTakesOneNewtonIteration) {
 TEST(FemStatic, TheThreeLawsAgreeAtSmallStrain) {
   const Cantilever c = make_cantilever(2, 0.1, 0.01, 1e-5);  // tip ~1e-5 of the length
   std::vector<Eigen::Matrix3Xd> u;
-  for (MaterialModel law : {MaterialModel::kLinear, MaterialModel::kCorotational, MaterialModel::kNeoHookean}) {
+  for (MaterialModel law :
+       {MaterialModel::kLinear, MaterialModel::kCorotational, MaterialModel::kNeoHookean}) {
     StaticSettings s;
     s.residual_tolerance = 1e-12;
     const StaticResult r = solve_static(c.mesh, material(law, 1e6), c.clamped, c.loads, s);
@@ -198,7 +201,8 @@ TEST(FemStatic, TheThreeLawsAgreeAtSmallStrain) {
   const Cantilever big = make_cantilever(2, 0.1, 0.01, 2.0);
   StaticSettings s;
   s.load_steps = 4;
-  const StaticResult lin = solve_static(big.mesh, material(MaterialModel::kLinear, 1e6), big.clamped, big.loads, s);
+  const StaticResult lin =
+      solve_static(big.mesh, material(MaterialModel::kLinear, 1e6), big.clamped, big.loads, s);
   const StaticResult cor =
       solve_static(big.mesh, material(MaterialModel::kCorotational, 1e6), big.clamped, big.loads, s);
   ASSERT_TRUE(lin.converged() && cor.converged()) << lin.message << " / " << cor.message;
@@ -219,10 +223,12 @@ TEST_P(FemLargeDeformation, LoadSteppingConvergesAndReports) {
   EXPECT_GE(r.steps.size(), 5u);
   EXPECT_DOUBLE_EQ(r.steps.back().load_factor, 1.0);
   EXPECT_DOUBLE_EQ(r.load_factor, 1.0);
-  for (std::size_t k = 1; k < r.steps.size(); ++k) EXPECT_GT(r.steps[k].load_factor, r.steps[k - 1].load_factor);
+  for (std::size_t k = 1; k < r.steps.size(); ++k)
+    EXPECT_GT(r.steps[k].load_factor, r.steps[k - 1].load_factor);
   EXPECT_LE(r.relative_residual, s.residual_tolerance);
   EXPECT_EQ(r.total_iterations,
-            std::accumulate(r.steps.begin(), r.steps.end(), 0, [](int n, const LoadStepReport& st) { return n + st.iterations; }));
+            std::accumulate(r.steps.begin(), r.steps.end(), 0,
+                            [](int n, const LoadStepReport& st) { return n + st.iterations; }));
   const double d = tip_deflection(c, r.displacement);
   EXPECT_GT(d, 0.2 * 0.1);
   EXPECT_LT(d, 0.6 * 0.1);
@@ -248,7 +254,9 @@ TEST_P(FemLargeDeformation, LoadSteppingConvergesAndReports) {
 
 INSTANTIATE_TEST_SUITE_P(Fem, FemLargeDeformation,
                          ::testing::Values(MaterialModel::kCorotational, MaterialModel::kNeoHookean),
-                         [](const ::testing::TestParamInfo<MaterialModel>& p) { return std::string(to_string(p.param)); });
+                         [](const ::testing::TestParamInfo<MaterialModel>& p) {
+                           return std::string(to_string(p.param));
+                         });
 
 TEST(FemStatic, ContinuationFromAPreviousEquilibrium) {
   const Cantilever c = make_cantilever(2, 0.1, 0.01, 1.5);
@@ -282,7 +290,8 @@ TEST(FemStatic, NonConvergenceIsAStatusNotAnException) {
   s.max_iterations = 1;  // a nonlinear problem cannot converge in one iteration
   s.max_step_cuts = 3;
   s.residual_tolerance = 1e-12;
-  const StaticResult r = solve_static(c.mesh, material(MaterialModel::kNeoHookean, 1e6), c.clamped, c.loads, s);
+  const StaticResult r =
+      solve_static(c.mesh, material(MaterialModel::kNeoHookean, 1e6), c.clamped, c.loads, s);
   EXPECT_FALSE(r.converged());
   EXPECT_EQ(r.status, StaticStatus::kNotConverged);
   EXPECT_EQ(r.step_cuts, 4);
@@ -320,7 +329,7 @@ TEST(FemStatic, InputErrorsThrowWithAClearMessage) {
   auto message = [&](const Loads& loads, std::span<const Index> fixed) {
     try {
       (void)solve_static(c.mesh, m, fixed, loads);
-    } catch (const InputError& e) {
+    } catch (const core::InputError& e) {
       return std::string(e.what());
     }
     return std::string("no exception");

@@ -3,12 +3,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
-
 #include <random>
 #include <vector>
 
-#include "libfem/element_kernels.hpp"
-#include "libfem/mesh.hpp"
+#include "softgrasp/fem/element_kernels.hpp"
+#include "softgrasp/fem/mesh.hpp"
 
 namespace softgrasp::fem::test {
 

@@ -1,5 +1,7 @@
 // validate_mesh() on meshes built in memory.
 
+#include "softgrasp/fem/mesh_checks.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -7,10 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh.hpp"
-#include "libfem/mesh_checks.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -57,20 +58,21 @@ TEST(MeshValidate, NegativeOrientationCanBeRefused) {
   MeshValidationOptions options;
   options.accept_uniform_negative_orientation = false;
   EXPECT_THAT([&] { validate_mesh(mesh, options); },
-              ThrowsMessage<MeshError>(HasSubstr("gen: element 1 is negatively oriented")));
+              ThrowsMessage<core::InputError>(HasSubstr("gen: element 1 is negatively oriented")));
 }
 
 TEST(MeshValidate, MixedOrientationNamesTheMinority) {
   TetMesh mesh = testing::kuhn_cube(2);
   for (auto& t : mesh.tets) std::swap(t[1], t[2]);  // all negative...
-  std::swap(mesh.tets[7][1], mesh.tets[7][2]);     // ...but element 8
-  std::swap(mesh.tets[30][1], mesh.tets[30][2]);   // and element 31
+  std::swap(mesh.tets[7][1], mesh.tets[7][2]);      // ...but element 8
+  std::swap(mesh.tets[30][1], mesh.tets[30][2]);    // and element 31
   EXPECT_THAT([&] { validate_mesh(mesh); },
-              ThrowsMessage<MeshError>(HasSubstr("(in-memory mesh): element 8 is inverted: signed volume 0.167 m^3 "
-                                                 "while 46 of the 48 tetrahedra have the opposite sign")));
+              ThrowsMessage<core::InputError>(
+                  HasSubstr("(in-memory mesh): element 8 is inverted: signed volume 0.167 m^3 "
+                            "while 46 of the 48 tetrahedra have the opposite sign")));
   try {
     validate_mesh(mesh);
-  } catch (const MeshError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("; 1 more: element 31"));
   }
 }
@@ -88,7 +90,8 @@ TEST(MeshValidate, DegenerateToleranceIsRelativeToTheMeshSize) {
   const Eigen::Vector3d n = (b - a).cross(c - a).normalized();
   const Eigen::Vector3d foot = mesh.nodes.col(3) - n * n.dot(mesh.nodes.col(3) - a);
   flat.nodes.col(3) = foot + 1e-14 * n;
-  EXPECT_THAT([&] { validate_mesh(flat); }, ThrowsMessage<MeshError>(HasSubstr("element 1 is degenerate (flat)")));
+  EXPECT_THAT([&] { validate_mesh(flat); },
+              ThrowsMessage<core::InputError>(HasSubstr("element 1 is degenerate (flat)")));
   TetMesh thin = mesh;
   thin.nodes.col(3) = foot + 1e-6 * n;  // thin but real
   EXPECT_NO_THROW(validate_mesh(thin));
@@ -97,20 +100,24 @@ TEST(MeshValidate, DegenerateToleranceIsRelativeToTheMeshSize) {
 TEST(MeshValidate, SizeMismatchesAndBadIndices) {
   TetMesh mesh = testing::kuhn_cube(1);
   mesh.node_tags = {1, 2, 3};
-  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<MeshError>(HasSubstr("has 8 nodes but 3 node tags")));
+  EXPECT_THAT([&] { validate_mesh(mesh); },
+              ThrowsMessage<core::InputError>(HasSubstr("has 8 nodes but 3 node tags")));
   mesh = testing::kuhn_cube(1);
   mesh.tet_tags = {1};
-  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<MeshError>(HasSubstr("has 6 tetrahedra but 1 element tags")));
+  EXPECT_THAT([&] { validate_mesh(mesh); },
+              ThrowsMessage<core::InputError>(HasSubstr("has 6 tetrahedra but 1 element tags")));
   mesh = testing::kuhn_cube(1);
   mesh.tets[2][3] = 8;
   EXPECT_THAT([&] { validate_mesh(mesh); },
-              ThrowsMessage<MeshError>(HasSubstr("element 3 references node index 8, outside 0..7")));
+              ThrowsMessage<core::InputError>(HasSubstr("element 3 references node index 8, outside 0..7")));
   mesh = testing::kuhn_cube(1);
   mesh.node_groups["top"] = {7, 3, 9};
-  EXPECT_THAT([&] { validate_mesh(mesh); },
-              ThrowsMessage<MeshError>(HasSubstr("node group 'top' holds node index 9, outside 0..7")));
+  EXPECT_THAT(
+      [&] { validate_mesh(mesh); },
+      ThrowsMessage<core::InputError>(HasSubstr("node group 'top' holds node index 9, outside 0..7")));
   mesh = TetMesh{};
-  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<MeshError>(HasSubstr("contains no tetrahedra")));
+  EXPECT_THAT([&] { validate_mesh(mesh); },
+              ThrowsMessage<core::InputError>(HasSubstr("contains no tetrahedra")));
 }
 
 TEST(MeshValidate, GroupsAreSortedAndUnique) {
@@ -123,14 +130,17 @@ TEST(MeshValidate, GroupsAreSortedAndUnique) {
 TEST(MeshValidate, DuplicateTagsAndNonFiniteNodes) {
   TetMesh mesh = testing::kuhn_cube(1);
   mesh.node_tags = {1, 2, 3, 4, 5, 6, 7, 3};
-  EXPECT_THAT([&] { validate_mesh(mesh); },
-              ThrowsMessage<MeshError>(HasSubstr("node 3: duplicate node tag 3; node 3 has the same tag")));
+  EXPECT_THAT(
+      [&] { validate_mesh(mesh); },
+      ThrowsMessage<core::InputError>(HasSubstr("node 3: duplicate node tag 3; node 3 has the same tag")));
   mesh = testing::kuhn_cube(1);
   mesh.tet_tags = {9, 8, 7, 6, 5, 9};
-  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<MeshError>(HasSubstr("duplicate element tag 9")));
+  EXPECT_THAT([&] { validate_mesh(mesh); },
+              ThrowsMessage<core::InputError>(HasSubstr("duplicate element tag 9")));
   mesh = testing::kuhn_cube(1);
   mesh.nodes(1, 6) = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<MeshError>(HasSubstr("node 7 has a non-finite coordinate")));
+  EXPECT_THAT([&] { validate_mesh(mesh); },
+              ThrowsMessage<core::InputError>(HasSubstr("node 7 has a non-finite coordinate")));
 }
 
 TEST(MeshValidate, SourceMapLinesAppearInMessages) {
@@ -140,7 +150,7 @@ TEST(MeshValidate, SourceMapLinesAppearInMessages) {
   MeshSourceMap where;
   where.tet_lines = {100, 101, 102, 103, 104, 105};
   EXPECT_THAT([&] { validate_mesh(mesh, MeshValidationOptions{}, where); },
-              ThrowsMessage<MeshError>(HasSubstr("box.msh:104: element 5 is inverted")));
+              ThrowsMessage<core::InputError>(HasSubstr("box.msh:104: element 5 is inverted")));
 }
 
 }  // namespace

@@ -9,16 +9,16 @@
 #include <numbers>
 #include <string>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/mesh_quality.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/mesh_quality.hpp"
 
 namespace softgrasp::fem {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::data_path;
+using ::testing::HasSubstr;
 using testing::TempDir;
 
 constexpr double kRadius = 0.05;  // sphere.geo
@@ -122,7 +122,8 @@ TEST(MeshGmsh, HandWrittenMsh41) {
   EXPECT_EQ(mesh.node_groups.at("tissue"), (std::vector<Index>{0, 1, 2, 3, 4}));
   EXPECT_EQ(mesh.node_groups.at("7"), (std::vector<Index>{0}));  // unnamed group: its number
   EXPECT_EQ(mesh.node_groups.size(), 3U);
-  for (Index t = 0; t < mesh.num_tets(); ++t) EXPECT_NEAR(tet_signed_volume(mesh, t), 1.0 / 6.0 * (t == 0 ? 1 : 2), 1e-15);
+  for (Index t = 0; t < mesh.num_tets(); ++t)
+    EXPECT_NEAR(tet_signed_volume(mesh, t), 1.0 / 6.0 * (t == 0 ? 1 : 2), 1e-15);
 }
 
 TEST(MeshGmsh, HandWrittenMsh22EqualsMsh41) {
@@ -136,8 +137,10 @@ TEST(MeshGmsh, WindowsLineEndingsAndBlankLinesAreAccepted) {
   TempDir dir;
   std::string crlf;
   for (char c : std::string(testing::kTwoTetsMsh22)) {
-    if (c == '\n') crlf += "\r\n";
-    else crlf += c;
+    if (c == '\n')
+      crlf += "\r\n";
+    else
+      crlf += c;
   }
   crlf += "\r\n\r\n";
   const TetMesh mesh = read_gmsh(dir.write("crlf.msh", crlf));
@@ -179,8 +182,8 @@ TEST(MeshGmsh, ExtraNodeInPhysicalGroupIsAnError) {
   const auto path = dir.write("grouped.msh", text);
   try {
     static_cast<void>(read_gmsh(path));
-    FAIL() << "expected MeshError";
-  } catch (const MeshError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path.string() + ":20: element 12 of physical group '7' uses node 9"));
     EXPECT_THAT(e.what(), HasSubstr("belongs to no tetrahedron"));
   }
@@ -194,8 +197,8 @@ TEST(MeshGmsh, StrayNodeInNoElementIsAnError) {
   const auto path = dir.write("stray.msh", text);
   try {
     static_cast<void>(read_gmsh(path));
-    FAIL() << "expected MeshError";
-  } catch (const MeshError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr(path.string() + ":16: node 9 is not referenced by any tetrahedron"));
   }
 }

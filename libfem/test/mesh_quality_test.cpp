@@ -1,13 +1,14 @@
 // Geometric quality figures.
 
+#include "softgrasp/fem/mesh_quality.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "libfem/mesh_io.hpp"
-#include "libfem/mesh_quality.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 namespace {

@@ -14,7 +14,8 @@
 #include <string_view>
 #include <utility>
 
-#include "libfem/mesh.hpp"
+#include "softgrasp/fem/mesh.hpp"
+#include "softgrasp/test_support/test_files.hpp"
 
 namespace softgrasp::fem::testing {
 
@@ -23,41 +24,7 @@ inline std::filesystem::path data_path(std::string_view name) {
   return std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "libfem" / "test" / "data" / name;
 }
 
-/// A fresh directory under the system temp dir, removed with its contents.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = "softgrasp-mesh-";
-    if (info != nullptr) name += std::string(info->test_suite_name()) + "-" + info->name();
-    for (char& c : name) {
-      if (c == '/') c = '_';
-    }
-    path_ = std::filesystem::temp_directory_path() /
-            (name + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
-  /// Writes `content` to `name` in this directory and returns its path.
-  [[nodiscard]] std::filesystem::path write(std::string_view name, std::string_view content) const {
-    const auto p = path_ / name;
-    std::ofstream out(p, std::ios::binary);
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    return p;
-  }
-
- private:
-  std::filesystem::path path_;
-};
+using test_support::TempDir;
 
 inline std::string read_file(const std::filesystem::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -78,7 +45,8 @@ inline TetMesh kuhn_cube(int n, double h = 1.0) {
     }
   }
   // The 6 monotone paths from corner 000 to 111 (one per axis permutation).
-  constexpr std::array<std::array<int, 3>, 6> kPaths{{{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
+  constexpr std::array<std::array<int, 3>, 6> kPaths{
+      {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}}};
   for (int k = 0; k < n; ++k) {
     for (int j = 0; j < n; ++j) {
       for (int i = 0; i < n; ++i) {

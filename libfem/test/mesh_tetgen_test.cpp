@@ -1,16 +1,15 @@
 // TetGen .node/.ele reading.
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <fmt/format.h>
-
 #include <string>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/mesh_quality.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/mesh_quality.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -22,7 +21,8 @@ using testing::TempDir;
 // TetGen's (negative) orientation unless `positive`.
 void write_cube(const TempDir& dir, const std::string& stem, int base, bool positive, bool extras) {
   const TetMesh cube = testing::kuhn_cube(2, 0.01);
-  std::string node = fmt::format("# Kuhn cube\n{} 3 {} {}\n", cube.num_nodes(), extras ? 1 : 0, extras ? 1 : 0);
+  std::string node =
+      fmt::format("# Kuhn cube\n{} 3 {} {}\n", cube.num_nodes(), extras ? 1 : 0, extras ? 1 : 0);
   for (Index i = 0; i < cube.num_nodes(); ++i) {
     node += fmt::format("{}  {} {} {}", i + base, cube.nodes(0, i), cube.nodes(1, i), cube.nodes(2, i));
     if (extras) {
@@ -35,7 +35,8 @@ void write_cube(const TempDir& dir, const std::string& stem, int base, bool posi
   for (Index t = 0; t < cube.num_tets(); ++t) {
     auto tet = cube.tets[static_cast<std::size_t>(t)];
     if (!positive) std::swap(tet[0], tet[1]);
-    ele += fmt::format("{} {} {} {} {}", t + base, tet[0] + base, tet[1] + base, tet[2] + base, tet[3] + base);
+    ele +=
+        fmt::format("{} {} {} {} {}", t + base, tet[0] + base, tet[1] + base, tet[2] + base, tet[3] + base);
     if (extras) ele += fmt::format(" {}", t < 24 ? 1 : 2);  // region attribute
     ele += "   # tet\n";
   }
@@ -98,7 +99,7 @@ TEST(MeshTetgen, MixedOrientationNamesTheInvertedElement) {
   ele.replace(at, end - at, fmt::format("5 {} {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1, t[3] + 1));
   static_cast<void>(dir.write("cube.ele", ele));
   EXPECT_THAT([&] { static_cast<void>(read_tetgen(dir.path() / "cube.ele")); },
-              ::testing::ThrowsMessage<MeshError>(HasSubstr("cube.ele:6: element 5 is inverted")));
+              ::testing::ThrowsMessage<core::InputError>(HasSubstr("cube.ele:6: element 5 is inverted")));
 }
 
 }  // namespace

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -55,7 +55,8 @@ Vtu parse_vtu(const std::string& text) {
     Array a;
     std::smatch am;
     if (std::regex_search(attributes, am, std::regex(R"re(type="(\w+)")re"))) a.type = am[1];
-    if (std::regex_search(attributes, am, std::regex(R"re(NumberOfComponents="(\d+)")re"))) a.components = std::stoi(am[1]);
+    if (std::regex_search(attributes, am, std::regex(R"re(NumberOfComponents="(\d+)")re")))
+      a.components = std::stoi(am[1]);
     std::string name = "Points";
     if (std::regex_search(attributes, am, std::regex(R"re(Name="(\w+)")re"))) name = am[1];
     std::istringstream values(text.substr(close + 1, end - close - 1));
@@ -101,7 +102,8 @@ TEST(Vtu, WritesCountsTagsDisplacementAndStress) {
   EXPECT_EQ(d.components, 3);
   ASSERT_EQ(d.values.size(), 27U * 3U);
   for (Eigen::Index i = 0; i < u.cols(); ++i) {
-    for (int k = 0; k < 3; ++k) EXPECT_EQ(to_double(d.values[static_cast<std::size_t>(3 * i + k)]), u(k, i));  // exact round trip
+    for (int k = 0; k < 3; ++k)
+      EXPECT_EQ(to_double(d.values[static_cast<std::size_t>(3 * i + k)]), u(k, i));  // exact round trip
   }
   ASSERT_TRUE(vtu.arrays.contains("von_mises"));
   ASSERT_EQ(vtu.arrays.at("von_mises").values.size(), 48U);
@@ -151,14 +153,16 @@ TEST(Vtu, UnwritablePathIsAnErrorNamingItAndWritesNothing) {
   validate_mesh(mesh);
   TempDir dir;
   const auto missing = dir.path() / "no" / "such" / "dir" / "out.vtu";
-  EXPECT_THAT([&] { write_vtu(missing, mesh); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr(missing.string() + ": cannot write VTU file")));
+  EXPECT_THAT(
+      [&] { write_vtu(missing, mesh); },
+      ::testing::ThrowsMessage<core::InputError>(HasSubstr(missing.string() + ": cannot write VTU file")));
   // Renaming onto a directory fails after the temporary was written: the
   // directory stays and the temporary is removed.
   const auto directory = dir.path() / "taken.vtu";
   std::filesystem::create_directory(directory);
-  EXPECT_THAT([&] { write_vtu(directory, mesh); },
-              ::testing::ThrowsMessage<InputError>(HasSubstr(directory.string() + ": cannot write VTU file")));
+  EXPECT_THAT(
+      [&] { write_vtu(directory, mesh); },
+      ::testing::ThrowsMessage<core::InputError>(HasSubstr(directory.string() + ": cannot write VTU file")));
   EXPECT_TRUE(std::filesystem::is_directory(directory));
   int files = 0;
   for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir.path())) ++files;

@@ -1,4 +1,4 @@
-// Bad scenes give a SceneError naming the file, the key path and the
+// Bad scenes give a core::InputError naming the file, the key path and the
 // expected form; good variants of each form load.
 
 #include <fmt/format.h>
@@ -13,11 +13,11 @@
 #include <string>
 #include <string_view>
 
-#include "calculix_reference.hpp"
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/scene.hpp"
-#include "libfem/surface.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/fem/surface.hpp"
+#include "softgrasp/test_support/test_files.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -29,8 +29,8 @@ using ::testing::HasSubstr;
 /// A scratch directory for scene files, one per test process (removed at
 /// exit when every test passed).
 fs::path scratch() {
-  static const test::ScratchRoot root(fs::temp_directory_path() /
-                                      ("softgrasp-scene-test-" + std::to_string(::getpid())));
+  static const test_support::ScratchRoot root(fs::temp_directory_path() /
+                                              ("softgrasp-scene-test-" + std::to_string(::getpid())));
   return root.path();
 }
 
@@ -42,7 +42,7 @@ fs::path write_file(const std::string& name, std::string_view text) {
 }
 
 const std::string& liver_msh() {
-  static const std::string p = test::scene_file("liver.msh").string();
+  static const std::string p = test_support::scene_file("liver.msh").string();
   return p;
 }
 
@@ -57,13 +57,13 @@ struct Parts {
   [[nodiscard]] std::string text() const { return mesh + material + fixed + candidates + features + extra; }
 };
 
-/// Loads `text` as scene file `name`; returns the SceneError message, or
+/// Loads `text` as scene file `name`; returns the core::InputError message, or
 /// fails the test if it loads.
 std::string error_of(std::string_view text, const std::string& name = "bad.yaml") {
   const fs::path p = write_file(name, text);
   try {
     (void)load_scene(p);
-  } catch (const SceneError& e) {
+  } catch (const core::InputError& e) {
     return e.what();
   }
   ADD_FAILURE() << "scene loaded but should not have:\n" << text;
@@ -177,14 +177,14 @@ TEST(SceneErrors, TooFewFixedNodesLeaveRigidMotion) {
 
 TEST(SceneErrors, CollinearFixedNodesLeaveRigidMotion) {
   // Three nodes on the beam's edge y = z = 0 are collinear.
-  const TetMesh beam = read_mesh(test::scene_file("beam.msh"));
+  const TetMesh beam = read_mesh(test_support::scene_file("beam.msh"));
   std::vector<Tag> line;
   for (Index i = 0; i < beam.num_nodes() && line.size() < 4; ++i) {
     if (beam.nodes(1, i) == 0.0 && beam.nodes(2, i) == 0.0) line.push_back(beam.node_tags[i]);
   }
   ASSERT_EQ(line.size(), 4u);
   Parts p;
-  p.mesh = "mesh: " + test::scene_file("beam.msh").string() + "\n";
+  p.mesh = "mesh: " + test_support::scene_file("beam.msh").string() + "\n";
   p.fixed = fmt::format("fixed: {{nodes: [{}, {}, {}, {}]}}\n", line[0], line[1], line[2], line[3]);
   EXPECT_THAT(error_of(p.text()), AllOf(names("fixed"), HasSubstr("collinear")));
 }
@@ -386,7 +386,7 @@ TEST(SceneErrors, MissingSceneFile) {
   try {
     (void)load_scene(scratch() / "does-not-exist.yaml");
     FAIL() << "loaded a missing file";
-  } catch (const SceneError& e) {
+  } catch (const core::InputError& e) {
     EXPECT_THAT(std::string(e.what()),
                 AllOf(HasSubstr("does-not-exist.yaml: cannot open scene file"), HasSubstr("no such file")));
   }
@@ -395,7 +395,7 @@ TEST(SceneErrors, MissingSceneFile) {
 TEST(SceneErrors, SceneErrorIsAnInputError) {
   Parts p;
   p.fixed = "fixed: {box: [0]}\n";
-  EXPECT_THROW((void)load_scene(write_file("input.yaml", p.text())), InputError);
+  EXPECT_THROW((void)load_scene(write_file("input.yaml", p.text())), core::InputError);
 }
 
 // --- Good variants of each form --------------------------------------------

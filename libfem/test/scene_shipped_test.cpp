@@ -11,16 +11,16 @@
 #include <string>
 #include <utility>
 
-#include "calculix_reference.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/mesh_quality.hpp"
-#include "libfem/scene.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/mesh_quality.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/test_support/test_files.hpp"
 
 namespace softgrasp::fem {
 namespace {
 
 namespace fs = std::filesystem;
-using test::scene_file;
+using test_support::scene_file;
 
 struct Expected {
   std::string file;

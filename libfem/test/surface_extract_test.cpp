@@ -8,11 +8,11 @@
 #include <map>
 #include <numbers>
 
-#include "libfem/errors.hpp"
-#include "libfem/mesh_io.hpp"
-#include "libfem/mesh_quality.hpp"
-#include "libfem/surface.hpp"
 #include "mesh_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/mesh_quality.hpp"
+#include "softgrasp/fem/surface.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -46,8 +46,8 @@ TEST(SurfaceExtract, UnitCubeHasSixAxisAlignedFaces) {
     EXPECT_DOUBLE_EQ(c(axis), sign > 0 ? 1.0 : 0.0);
     // Orientation convention: (b − a) × (c − a) is the stored normal.
     const auto& tri = s.triangles[static_cast<std::size_t>(t)];
-    const Eigen::Vector3d cross =
-        (mesh.nodes.col(tri[1]) - mesh.nodes.col(tri[0])).cross(mesh.nodes.col(tri[2]) - mesh.nodes.col(tri[0]));
+    const Eigen::Vector3d cross = (mesh.nodes.col(tri[1]) - mesh.nodes.col(tri[0]))
+                                      .cross(mesh.nodes.col(tri[2]) - mesh.nodes.col(tri[0]));
     EXPECT_NEAR((cross.normalized() - n).norm(), 0.0, 1e-15);
   }
   ASSERT_EQ(area_by_direction.size(), 6U);
@@ -125,7 +125,7 @@ TEST(SurfaceExtract, NonManifoldMeshThrows) {
   mesh.tets = {{0, 1, 2, 3}, {0, 1, 4, 5}};
   mesh.node_tags = {1, 2, 3, 4, 5, 6};
   EXPECT_THAT([&] { static_cast<void>(extract_surface(mesh)); },
-              ::testing::ThrowsMessage<MeshError>(
+              ::testing::ThrowsMessage<core::InputError>(
                   HasSubstr("edge.msh: non-manifold surface: the boundary edge between node 1 and node 2")));
 }
 
@@ -133,7 +133,8 @@ TEST(SurfaceExtract, OutOfRangeNodeIndexThrowsInsteadOfCrashing) {
   TetMesh mesh = testing::kuhn_cube(1);
   mesh.tets[3][1] = 42;
   EXPECT_THAT([&] { static_cast<void>(extract_surface(mesh)); },
-              ::testing::ThrowsMessage<MeshError>(HasSubstr("element 4 references node index 42, outside 0..7")));
+              ::testing::ThrowsMessage<core::InputError>(
+                  HasSubstr("element 4 references node index 42, outside 0..7")));
 }
 
 }  // namespace

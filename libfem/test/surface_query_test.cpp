@@ -10,10 +10,10 @@
 #include <set>
 #include <vector>
 
-#include "libfem/mesh_io.hpp"
-#include "libfem/surface.hpp"
 #include "mesh_test_support.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/fem/mesh_io.hpp"
+#include "softgrasp/fem/surface.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::fem {
 namespace {
@@ -40,13 +40,13 @@ TEST_F(SurfaceQuery, ClosestPointOnFacesEdgesAndCorners) {
     Eigen::Vector3d expected;
   };
   const std::vector<Probe> probes{
-      {{2.0, 0.3, 0.6}, {1.0, 0.3, 0.6}},     // off a face
-      {{0.3, 0.6, -4.0}, {0.3, 0.6, 0.0}},    // below the bottom
-      {{2.0, 2.0, 2.0}, {1.0, 1.0, 1.0}},     // off a corner
-      {{-1.0, -1.0, 0.25}, {0.0, 0.0, 0.25}}, // off an edge
-      {{0.5, 0.5, 0.1}, {0.5, 0.5, 0.0}},     // inside, nearest the bottom
-      {{0.25, 0.5, 0.5}, {0.0, 0.5, 0.5}},    // inside, nearest x = 0
-      {{1.0, 0.5, 0.5}, {1.0, 0.5, 0.5}},     // on the surface
+      {{2.0, 0.3, 0.6}, {1.0, 0.3, 0.6}},      // off a face
+      {{0.3, 0.6, -4.0}, {0.3, 0.6, 0.0}},     // below the bottom
+      {{2.0, 2.0, 2.0}, {1.0, 1.0, 1.0}},      // off a corner
+      {{-1.0, -1.0, 0.25}, {0.0, 0.0, 0.25}},  // off an edge
+      {{0.5, 0.5, 0.1}, {0.5, 0.5, 0.0}},      // inside, nearest the bottom
+      {{0.25, 0.5, 0.5}, {0.0, 0.5, 0.5}},     // inside, nearest x = 0
+      {{1.0, 0.5, 0.5}, {1.0, 0.5, 0.5}},      // on the surface
   };
   for (const auto& probe : probes) {
     const SurfacePoint q = closest_surface_point(surface_, mesh_.nodes, probe.p);
@@ -75,8 +75,8 @@ TEST_F(SurfaceQuery, ClosestPointMatchesDenseSampling) {
         for (int j = 0; i + j <= kSteps; ++j) {
           const double u = static_cast<double>(i) / kSteps;
           const double v = static_cast<double>(j) / kSteps;
-          const Eigen::Vector3d s =
-              (1 - u - v) * mesh_.nodes.col(tri[0]) + u * mesh_.nodes.col(tri[1]) + v * mesh_.nodes.col(tri[2]);
+          const Eigen::Vector3d s = (1 - u - v) * mesh_.nodes.col(tri[0]) + u * mesh_.nodes.col(tri[1]) +
+                                    v * mesh_.nodes.col(tri[2]);
           sampled = std::min(sampled, (s - p).norm());
         }
       }
@@ -92,7 +92,7 @@ TEST_F(SurfaceQuery, ClosestPointUsesTheGivenPositionsAndDoesNotAllocate) {
   const Eigen::Vector3d p(12.0, 0.3, 0.6);
   SurfacePoint q;
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     q = closest_surface_point(surface_, moved, p);
     const Index n = closest_surface_node(surface_, moved, p);
     EXPECT_EQ(counter.allocations(), 0U);

@@ -11,12 +11,12 @@
 // Counters: n, m (general rows), active (final working-set size),
 // iters (active-set changes per solve).
 
-#include <libqp/active_set_solver.hpp>
-
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
 #include <random>
+
+#include "softgrasp/qp/active_set_solver.hpp"
 
 namespace {
 

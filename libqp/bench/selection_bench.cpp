@@ -4,14 +4,14 @@
 // so the Gram products are included. W is compliance-like (smooth kernel of
 // the feature-candidate distance on a sphere, see the test support).
 
-#include <libqp/group_selection.hpp>
-
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
 #include <cmath>
 #include <random>
 #include <vector>
+
+#include "softgrasp/qp/group_selection.hpp"
 
 namespace {
 
@@ -74,9 +74,9 @@ void BM_Select_exact(benchmark::State& s) { run(s, SelectionMethod::exact); }
 void BM_Select_greedy_swap(benchmark::State& s) { run(s, SelectionMethod::greedy_swap); }
 void BM_Select_paper_top_norm(benchmark::State& s) { run(s, SelectionMethod::paper_top_norm); }
 
-#define SEL_SIZES                                                                                            \
-  ->Args({20, 1})->Args({20, 2})->Args({100, 1})->Args({100, 2})->Args({500, 1})->Args({500, 2})            \
-      ->Unit(benchmark::kMicrosecond)
+#define SEL_SIZES                                                                                       \
+  ->Args({20, 1})->Args({20, 2})->Args({100, 1})->Args({100, 2})->Args({500, 1})->Args({500, 2})->Unit( \
+      benchmark::kMicrosecond)
 BENCHMARK(BM_Select_exact) SEL_SIZES;
 BENCHMARK(BM_Select_greedy_swap) SEL_SIZES;
 BENCHMARK(BM_Select_paper_top_norm) SEL_SIZES;

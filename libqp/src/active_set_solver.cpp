@@ -1,13 +1,15 @@
+#include "softgrasp/qp/active_set_solver.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <libqp/active_set_solver.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "dense_linalg.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -51,12 +53,10 @@ ActiveSetSolver::ActiveSetSolver(const QpProblem& problem, const Settings& setti
 
 void ActiveSetSolver::setup(const QpDimensions& dims, const Settings& settings) {
   if (dims.n < 1)
-    throw std::invalid_argument("libqp::ActiveSetSolver::setup: n must be >= 1, got " +
-                                std::to_string(dims.n));
+    throw core::InputError("libqp::ActiveSetSolver::setup: n must be >= 1, got " + std::to_string(dims.n));
   if (dims.m_ineq < 0 || dims.m_eq < 0)
-    throw std::invalid_argument(
-        "libqp::ActiveSetSolver::setup: constraint counts must be >= 0, got m_ineq = " +
-        std::to_string(dims.m_ineq) + ", m_eq = " + std::to_string(dims.m_eq));
+    throw core::InputError("libqp::ActiveSetSolver::setup: constraint counts must be >= 0, got m_ineq = " +
+                           std::to_string(dims.m_ineq) + ", m_eq = " + std::to_string(dims.m_eq));
   settings_ = settings;
   n_ = dims.n;
   mi_ = dims.m_ineq;

@@ -1,14 +1,16 @@
+#include "softgrasp/qp/group_selection.hpp"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <libqp/group_selection.hpp>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
 #include "dense_linalg.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -437,14 +439,13 @@ GroupSelector::GroupSelector(const SelectionDimensions& dims, const SelectionSet
 
 void GroupSelector::setup(const SelectionDimensions& dims, const SelectionSettings& settings) {
   if (dims.rows < 1 || dims.groups < 1)
-    throw std::invalid_argument(
-        "libqp::GroupSelector::setup: rows and groups must be >= 1 (got rows = " + std::to_string(dims.rows) +
-        ", groups = " + std::to_string(dims.groups) + ")");
+    throw core::InputError("libqp::GroupSelector::setup: rows and groups must be >= 1 (got rows = " +
+                           std::to_string(dims.rows) + ", groups = " + std::to_string(dims.groups) + ")");
   if (dims.k < 1 || dims.k > dims.groups)
-    throw std::invalid_argument("libqp::GroupSelector::setup: k must be in [1, groups = " +
-                                std::to_string(dims.groups) + "], got " + std::to_string(dims.k));
+    throw core::InputError("libqp::GroupSelector::setup: k must be in [1, groups = " +
+                           std::to_string(dims.groups) + "], got " + std::to_string(dims.k));
   if (!std::isfinite(settings.ridge) || settings.ridge < 0.0)
-    throw std::invalid_argument("libqp::GroupSelector::setup: ridge must be finite and >= 0");
+    throw core::InputError("libqp::GroupSelector::setup: ridge must be finite and >= 0");
   auto impl = std::make_unique<Impl>();
   Impl& p = *impl;
   p.s = settings;

@@ -1,6 +1,7 @@
+#include "softgrasp/qp/kkt_check.hpp"
+
 #include <algorithm>
 #include <cmath>
-#include <libqp/kkt_check.hpp>
 
 namespace softgrasp::qp {
 namespace {

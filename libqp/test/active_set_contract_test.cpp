@@ -2,13 +2,6 @@
 // a message (never a crash or a loop), limits are honoured, warm starts
 // agree with cold starts, and update_*/solve allocate nothing.
 
-#include "qp_test_support.hpp"
-
-#include <libqp/active_set_solver.hpp>
-#include <libqp/kkt_check.hpp>
-
-#include "softgrasp_test/alloc_counter.hpp"
-
 #include <fmt/core.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -17,6 +10,12 @@
 #include <functional>
 #include <limits>
 #include <stdexcept>
+
+#include "qp_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/qp/active_set_solver.hpp"
+#include "softgrasp/qp/kkt_check.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -29,10 +28,9 @@ QpProblem small_problem() {
   return testing::generate(testing::Family::feasible_pd, 6, 4, 2, rng).problem;
 }
 
-
 TEST(ActiveSetContract, SetupRejectsBadDimensions) {
-  EXPECT_THROW(ActiveSetSolver(QpDimensions{0, 0, 0}), std::invalid_argument);
-  EXPECT_THROW(ActiveSetSolver(QpDimensions{3, -1, 0}), std::invalid_argument);
+  EXPECT_THROW(ActiveSetSolver(QpDimensions{0, 0, 0}), core::InputError);
+  EXPECT_THROW(ActiveSetSolver(QpDimensions{3, -1, 0}), core::InputError);
   ActiveSetSolver unset;
   EXPECT_EQ(unset.solve().status, Status::invalid_input);
 }
@@ -48,7 +46,8 @@ TEST(ActiveSetContract, InvalidDataIsReportedWithAMessage) {
       {"NaN in Q", [](QpProblem& p) { p.q(1, 2) = p.q(2, 1) = kNaN; }, "Q(2, 1) is not finite"},
       {"Inf in Q", [](QpProblem& p) { p.q(0, 0) = kInf; }, "Q(0, 0) is not finite"},
       {"asymmetric Q", [](QpProblem& p) { p.q(0, 1) += 1.0; }, "not symmetric"},
-      {"indefinite Q", [](QpProblem& p) { p.q -= 10.0 * Eigen::MatrixXd::Identity(6, 6); }, "positive semidefinite"},
+      {"indefinite Q", [](QpProblem& p) { p.q -= 10.0 * Eigen::MatrixXd::Identity(6, 6); },
+       "positive semidefinite"},
       {"NaN in c", [](QpProblem& p) { p.c(3) = kNaN; }, "c(3) is not finite"},
       {"Inf in c", [](QpProblem& p) { p.c(0) = -kInf; }, "c(0) is not finite"},
       {"NaN in A", [](QpProblem& p) { p.a_ineq(1, 1) = kNaN; }, "A_ineq(1, 1) is not finite"},
@@ -56,11 +55,28 @@ TEST(ActiveSetContract, InvalidDataIsReportedWithAMessage) {
       {"NaN in b_eq", [](QpProblem& p) { p.b_eq(1) = kNaN; }, "b_eq(1) is not finite"},
       {"NaN bound", [](QpProblem& p) { p.lower(2) = kNaN; }, "box bound 2 is NaN"},
       {"l > u box", [](QpProblem& p) { p.lower(1) = p.upper(1) + 1.0; }, "box bounds of row 1 are empty"},
-      {"l > u ineq", [](QpProblem& p) { p.lower_ineq(0) = 1.0, p.upper_ineq(0) = 0.0; }, "inequality bounds of row 0"},
-      {"lower = +inf", [](QpProblem& p) { p.lower(0) = kInf, p.upper(0) = kInf; }, "box bounds of row 0 are empty"},
-      {"wrong c size", [](QpProblem& p) { p.c.resize(5); p.c.setZero(); }, "c must have n = 6 entries"},
-      {"wrong A size", [](QpProblem& p) { p.a_ineq.resize(4, 5); p.a_ineq.setZero(); }, "A_ineq must be"},
-      {"wrong Q size", [](QpProblem& p) { p.q.resize(6, 5); p.q.setZero(); }, "Q must be n x n"},
+      {"l > u ineq", [](QpProblem& p) { p.lower_ineq(0) = 1.0, p.upper_ineq(0) = 0.0; },
+       "inequality bounds of row 0"},
+      {"lower = +inf", [](QpProblem& p) { p.lower(0) = kInf, p.upper(0) = kInf; },
+       "box bounds of row 0 are empty"},
+      {"wrong c size",
+       [](QpProblem& p) {
+         p.c.resize(5);
+         p.c.setZero();
+       },
+       "c must have n = 6 entries"},
+      {"wrong A size",
+       [](QpProblem& p) {
+         p.a_ineq.resize(4, 5);
+         p.a_ineq.setZero();
+       },
+       "A_ineq must be"},
+      {"wrong Q size",
+       [](QpProblem& p) {
+         p.q.resize(6, 5);
+         p.q.setZero();
+       },
+       "Q must be n x n"},
   };
   ActiveSetSolver solver(good.dimensions());
   for (const Case& c : cases) {
@@ -115,7 +131,8 @@ TEST(ActiveSetContract, WarmStartAgreesWithColdStartAndSavesIterations) {
     testing::Rng rng(static_cast<std::uint64_t>(seed) + 900u);
     const Eigen::Index n = 10 + seed % 40;
     const bool psd = seed % 3 == 0;
-    auto g = testing::generate(psd ? testing::Family::feasible_psd : testing::Family::feasible_pd, n, n, n / 5, rng);
+    auto g = testing::generate(psd ? testing::Family::feasible_psd : testing::Family::feasible_pd, n, n,
+                               n / 5, rng);
     Settings cold_settings;
     cold_settings.warm_start = false;
     ActiveSetSolver warm(g.problem), cold(g.problem, cold_settings);
@@ -178,7 +195,7 @@ TEST(ActiveSetContract, UpdatesAndSolvesDoNotAllocate) {
       Eigen::VectorXd c2 = p.c + 0.01 * testing::gaussian_vector(n, rng);
       QpProblem bad = p;
       bad.c(0) = kNaN;
-      softgrasp_test::AllocationCounter counter;
+      softgrasp::test_support::AllocationCounter counter;
       solver.update(p);
       const Status s1 = solver.solve().status;
       solver.update_c(c2);
@@ -203,7 +220,7 @@ TEST(ActiveSetContract, UpdatesAndSolvesDoNotAllocate) {
     auto g = testing::generate(testing::Family::feasible_pd, n, 0, 0, rng);
     ActiveSetSolver solver(g.problem.dimensions());
     const Eigen::VectorXd c2 = g.problem.c * 1.01;
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     solver.update(g.problem);
     const SolveResult r1 = solver.solve();
     solver.update_c(c2);

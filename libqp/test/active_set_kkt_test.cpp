@@ -8,11 +8,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <libqp/active_set_solver.hpp>
-#include <libqp/kkt_check.hpp>
 #include <map>
 
 #include "qp_test_support.hpp"
+#include "softgrasp/qp/active_set_solver.hpp"
+#include "softgrasp/qp/kkt_check.hpp"
 
 namespace softgrasp::qp {
 namespace {

@@ -1,13 +1,12 @@
 // ActiveSetSolver against a brute-force reference (every active set of a
 // tiny problem, qp_test_support.hpp), and against closed-form solutions.
 
-#include "qp_test_support.hpp"
-
-#include <libqp/active_set_solver.hpp>
-#include <libqp/kkt_check.hpp>
-
 #include <fmt/core.h>
 #include <gtest/gtest.h>
+
+#include "qp_test_support.hpp"
+#include "softgrasp/qp/active_set_solver.hpp"
+#include "softgrasp/qp/kkt_check.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -21,11 +20,11 @@ TEST(ActiveSetReference, AgreesWithBruteForceOnTinyProblems) {
     const Eigen::Index mi = static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 4.0));
     const Eigen::Index me = static_cast<Eigen::Index>(testing::uniform(rng, 0.0, 1.99));
     const int pick = seed % 5;
-    const auto family = pick == 3 ? testing::Family::infeasible
+    const auto family = pick == 3   ? testing::Family::infeasible
                         : pick == 4 ? testing::Family::degenerate
                                     : testing::Family::feasible_pd;
-    auto g = testing::generate(family, n, family == testing::Family::infeasible ? std::max<Eigen::Index>(mi, 1) : mi,
-                               me, rng);
+    auto g = testing::generate(
+        family, n, family == testing::Family::infeasible ? std::max<Eigen::Index>(mi, 1) : mi, me, rng);
     QpProblem& p = g.problem;
     if (p.q.rows() + p.a_ineq.rows() > 8) continue;  // 3^8 active sets at most
     // Random shifts make some of the "feasible" problems infeasible too.
@@ -36,7 +35,8 @@ TEST(ActiveSetReference, AgreesWithBruteForceOnTinyProblems) {
     const testing::BruteForceResult ref = testing::brute_force(p);
     ActiveSetSolver solver(p);
     const SolveResult r = solver.solve();
-    const std::string label = fmt::format("seed {} n={} mi={} me={}", seed, n, p.a_ineq.rows(), p.a_eq.rows());
+    const std::string label =
+        fmt::format("seed {} n={} mi={} me={}", seed, n, p.a_ineq.rows(), p.a_eq.rows());
     if (!ref.feasible) {
       ++infeasible;
       EXPECT_EQ(r.status, Status::primal_infeasible) << label << " " << r.message;
@@ -46,14 +46,17 @@ TEST(ActiveSetReference, AgreesWithBruteForceOnTinyProblems) {
     ASSERT_EQ(r.status, Status::solved) << label << " " << r.message;
     ++compared;
     const double dobj = std::abs(r.objective - ref.objective) / (1.0 + std::abs(ref.objective));
-    const double dx = (solver.x() - ref.x).lpNorm<Eigen::Infinity>() / (1.0 + ref.x.lpNorm<Eigen::Infinity>());
+    const double dx =
+        (solver.x() - ref.x).lpNorm<Eigen::Infinity>() / (1.0 + ref.x.lpNorm<Eigen::Infinity>());
     worst_obj = std::max(worst_obj, dobj);
     worst_x = std::max(worst_x, dx);
     EXPECT_LT(dobj, 1e-8) << label;
     EXPECT_LT(dx, 1e-6) << label;  // Q is positive definite: x is unique
   }
-  fmt::print("[libqp] brute force: {} feasible compared ({} infeasible agreed); worst rel objective {:.2e}, x {:.2e}\n",
-             compared, infeasible, worst_obj, worst_x);
+  fmt::print(
+      "[libqp] brute force: {} feasible compared ({} infeasible agreed); worst rel objective {:.2e}, x "
+      "{:.2e}\n",
+      compared, infeasible, worst_obj, worst_x);
   EXPECT_GT(feasible, 200);
   EXPECT_GT(infeasible, 30);
 }

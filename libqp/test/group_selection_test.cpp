@@ -2,17 +2,19 @@
 // bounded), the paper's rule against a direct dense solve, the fallback's
 // regret against exact enumeration (printed), and the real-time contract.
 
+#include "softgrasp/qp/group_selection.hpp"
+
 #include <fmt/core.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <libqp/group_selection.hpp>
 #include <limits>
 #include <stdexcept>
 
 #include "selection_test_support.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::qp {
 namespace {
@@ -256,12 +258,12 @@ TEST(GroupSelection, EvaluateSubsetMatchesBruteForceBeforeAndAfterSelect) {
 }
 
 TEST(GroupSelection, InvalidInput) {
-  EXPECT_THROW(GroupSelector({10, 5, 0}), std::invalid_argument);
-  EXPECT_THROW(GroupSelector({10, 5, 6}), std::invalid_argument);
-  EXPECT_THROW(GroupSelector({0, 5, 1}), std::invalid_argument);
+  EXPECT_THROW(GroupSelector({10, 5, 0}), core::InputError);
+  EXPECT_THROW(GroupSelector({10, 5, 6}), core::InputError);
+  EXPECT_THROW(GroupSelector({0, 5, 1}), core::InputError);
   SelectionSettings bad;
   bad.ridge = -1.0;
-  EXPECT_THROW(GroupSelector({10, 5, 1}, bad), std::invalid_argument);
+  EXPECT_THROW(GroupSelector({10, 5, 1}, bad), core::InputError);
   GroupSelector sel({10, 5, 2});
   EXPECT_EQ(sel.select().status, Status::invalid_input);  // no data yet
   Eigen::MatrixXd w = Eigen::MatrixXd::Random(10, 15);
@@ -297,7 +299,7 @@ TEST(GroupSelection, SelectDoesNotAllocate) {
     st.method = c.method;
     st.bounded = c.bounded;
     GroupSelector sel({225, 100, c.k}, st);
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     sel.update_w(s.w);
     sel.update_e(s.e);
     sel.update_bounds(lo, hi);

@@ -2,18 +2,20 @@
 // Random QP families with known classification, and a brute-force
 // reference solver for tiny problems, shared by the libqp tests.
 
-#include <libqp/qp_problem.hpp>
-
 #include <Eigen/Dense>
 #include <cstdint>
 #include <random>
 #include <vector>
 
+#include "softgrasp/qp/qp_problem.hpp"
+
 namespace softgrasp::qp::testing {
 
 using Rng = std::mt19937_64;
 
-inline double uniform(Rng& rng, double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); }
+inline double uniform(Rng& rng, double a, double b) {
+  return std::uniform_real_distribution<double>(a, b)(rng);
+}
 inline double gauss(Rng& rng) { return std::normal_distribution<double>(0.0, 1.0)(rng); }
 inline bool coin(Rng& rng, double p) { return uniform(rng, 0.0, 1.0) < p; }
 
@@ -47,13 +49,13 @@ inline Eigen::MatrixXd random_psd(Eigen::Index n, Eigen::Index zero_eigs, double
 }
 
 enum class Family : std::uint8_t {
-  feasible_pd,       ///< PD Q, random mix of finite/infinite bounds: solvable.
-  feasible_psd,      ///< PSD Q, all box bounds finite: solvable.
-  degenerate,        ///< PD Q, duplicated rows and many constraints through one point.
-  redundant_eq,      ///< Equalities with dependent (consistent) rows.
-  infeasible,        ///< A constraint contradicting a positive combination of others.
-  unbounded,         ///< PSD Q with a descent recession direction.
-  lp_box,            ///< Q = 0 with a finite box: solvable (an LP).
+  feasible_pd,   ///< PD Q, random mix of finite/infinite bounds: solvable.
+  feasible_psd,  ///< PSD Q, all box bounds finite: solvable.
+  degenerate,    ///< PD Q, duplicated rows and many constraints through one point.
+  redundant_eq,  ///< Equalities with dependent (consistent) rows.
+  infeasible,    ///< A constraint contradicting a positive combination of others.
+  unbounded,     ///< PSD Q with a descent recession direction.
+  lp_box,        ///< Q = 0 with a finite box: solvable (an LP).
 };
 
 struct Generated {
@@ -77,8 +79,12 @@ inline Generated generate(Family family, Eigen::Index n, Eigen::Index m_ineq, Ei
       p.q = random_psd(n, std::max<Eigen::Index>(1, n / 4), 1e3, rng, &basis);
       d = basis.col(0);
       break;
-    case Family::lp_box: p.q = Eigen::MatrixXd::Zero(n, n); break;
-    default: p.q = random_psd(n, 0, 1e4, rng); break;
+    case Family::lp_box:
+      p.q = Eigen::MatrixXd::Zero(n, n);
+      break;
+    default:
+      p.q = random_psd(n, 0, 1e4, rng);
+      break;
   }
   const Eigen::VectorXd x0 = gaussian_vector(n, rng);
   g.x_feasible = x0;
@@ -112,8 +118,10 @@ inline Generated generate(Family family, Eigen::Index n, Eigen::Index m_ineq, Ei
   for (Eigen::Index j = 0; j < m_ineq; ++j) {
     p.lower_ineq(j) = ax(j) - uniform(rng, 0.0, 1.0);
     p.upper_ineq(j) = ax(j) + uniform(rng, 0.0, 1.0);
-    if (coin(rng, 0.3)) p.lower_ineq(j) = -kInf;
-    else if (coin(rng, 0.3)) p.upper_ineq(j) = kInf;
+    if (coin(rng, 0.3))
+      p.lower_ineq(j) = -kInf;
+    else if (coin(rng, 0.3))
+      p.upper_ineq(j) = kInf;
     if (family == Family::degenerate && coin(rng, 0.3)) p.lower_ineq(j) = p.upper_ineq(j) = ax(j);
     if (family == Family::unbounded) {
       const double ad = a.row(j).dot(d);
@@ -147,7 +155,8 @@ inline Generated generate(Family family, Eigen::Index n, Eigen::Index m_ineq, Ei
 
   if (family == Family::degenerate) {
     // Duplicates of existing rows, and extra rows active at a common point x0.
-    for (Eigen::Index j = 0; j < m_ineq && j < 3; ++j) append_ineq(p.a_ineq.row(j), p.lower_ineq(j), p.upper_ineq(j));
+    for (Eigen::Index j = 0; j < m_ineq && j < 3; ++j)
+      append_ineq(p.a_ineq.row(j), p.lower_ineq(j), p.upper_ineq(j));
     const Eigen::Index extra = n + 2;  // more rows through x0 than variables
     for (Eigen::Index j = 0; j < extra; ++j) {
       const Eigen::RowVectorXd row = gaussian_matrix(1, n, rng);
@@ -160,7 +169,7 @@ inline Generated generate(Family family, Eigen::Index n, Eigen::Index m_ineq, Ei
   if (family == Family::redundant_eq && me > 0) {
     append_eq(p.a_eq.row(0), p.b_eq(0));  // duplicate
     const Eigen::RowVectorXd comb = 2.0 * p.a_eq.row(0) - 0.5 * p.a_eq.row(me - 1);
-    append_eq(comb, comb.dot(x0));  // combination
+    append_eq(comb, comb.dot(x0));                                // combination
     append_eq(-3.0 * p.a_eq.row(me - 1), -3.0 * p.b_eq(me - 1));  // scaled
   }
   if (family == Family::infeasible) {

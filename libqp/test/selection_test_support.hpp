@@ -1,12 +1,11 @@
 #pragma once
 // Random grasp-selection instances and a brute-force reference.
 
-#include "qp_test_support.hpp"
-
-#include <libqp/group_selection.hpp>
-
 #include <Eigen/Dense>
 #include <vector>
+
+#include "qp_test_support.hpp"
+#include "softgrasp/qp/group_selection.hpp"
 
 namespace softgrasp::qp::testing {
 
@@ -77,7 +76,8 @@ void for_each_subset(int n, int k, F&& visit) {
     while (i >= 0 && idx[static_cast<std::size_t>(i)] == n - k + i) --i;
     if (i < 0) return;
     ++idx[static_cast<std::size_t>(i)];
-    for (int j = i + 1; j < k; ++j) idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
+    for (int j = i + 1; j < k; ++j)
+      idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)] + 1;
   }
 }
 

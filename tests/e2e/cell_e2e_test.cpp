@@ -21,15 +21,15 @@
 #include <thread>
 #include <vector>
 
-#include "dds/endpoint.hpp"
-#include "dds/participant.hpp"
-#include "dds/sample_text.hpp"
-#include "dds/topic_traits.hpp"
-#include "ipc/segment_name.hpp"
-#include "messages/goal_cloud.hpp"
-#include "messages/samples.hpp"
-#include "planner/key_points.hpp"
-#include "planner/point_cloud_io.hpp"
+#include "softgrasp/cloud/key_points.hpp"
+#include "softgrasp/cloud/point_cloud_io.hpp"
+#include "softgrasp/dds/endpoint.hpp"
+#include "softgrasp/dds/participant.hpp"
+#include "softgrasp/dds/sample_text.hpp"
+#include "softgrasp/dds/topic_traits.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
+#include "softgrasp/messages/goal_cloud.hpp"
+#include "softgrasp/messages/samples.hpp"
 #include "support/child_process.hpp"
 
 namespace {
@@ -187,7 +187,7 @@ messages::Goal liver_goal(std::uint64_t id) {
   auto g = messages::Goal{};
   g.request_id = id;
   g.arm_count = 1;
-  const std::vector<planner::KeyPoint> kps = planner::read_key_points(kKeyPoints);
+  const std::vector<cloud::KeyPoint> kps = cloud::read_key_points(kKeyPoints);
   g.key_point_count = static_cast<std::uint32_t>(kps.size());
   for (std::size_t i = 0; i < kps.size(); ++i) {
     g.key_point_current_m[i] = {kps[i].current.x(), kps[i].current.y(), kps[i].current.z()};
@@ -202,7 +202,7 @@ std::unique_ptr<messages::Goal> liver_cloud_goal(std::uint64_t id) {
   auto g = std::make_unique<messages::Goal>();
   g->request_id = id;
   g->arm_count = 1;
-  (void)messages::fill_goal_cloud(planner::read_point_cloud(kCloud).points, *g);
+  (void)messages::fill_goal_cloud(cloud::read_point_cloud(kCloud).points, *g);
   return g;
 }
 

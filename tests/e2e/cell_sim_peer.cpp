@@ -9,7 +9,7 @@
 // jaws on request: a grasp succeeds on the mesh node nearest the gripper if
 // it is within --grasp-radius, else the grasp is reported empty. Publishes
 // ArmState every period. Camera thread (≤ 30 Hz): once grasped, prescribes
-// the gripper's displacement at the grasp node in a planner::TissueWorld
+// the gripper's displacement at the grasp node in a sim::TissueWorld
 // (Neo-Hookean, the scene's E: not the controller's corotational model),
 // solves, and publishes the world positions of the key points' feature
 // nodes (ids = mesh node tags, as softgraspd maps the same CSV), or with
@@ -33,14 +33,14 @@
 #include <thread>
 #include <vector>
 
-#include "ipc/clock.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/payloads.hpp"
-#include "ipc/ring_channel.hpp"
-#include "ipc/segment_name.hpp"
-#include "libfem/scene.hpp"
-#include "planner/closed_loop.hpp"
-#include "planner/targets.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
+#include "softgrasp/planner/targets.hpp"
+#include "softgrasp/sim/closed_loop.hpp"
 
 namespace {
 
@@ -124,7 +124,7 @@ void camera_main(const Options& o, const fem::Scene& scene, const std::vector<fe
         static_cast<std::uint32_t>(scene.mesh.node_tags[static_cast<std::size_t>(feature_nodes[i])]);
     obs->key_points[i].valid = 1;
   }
-  std::unique_ptr<planner::TissueWorld> world;
+  std::unique_ptr<sim::TissueWorld> world;
   Eigen::Vector3d applied = Eigen::Vector3d::Zero();
   fem::MaterialParams material = scene.material;
   material.model = fem::MaterialModel::kNeoHookean;
@@ -142,7 +142,7 @@ void camera_main(const Options& o, const fem::Scene& scene, const std::vector<fe
     }
     if (node && !world) {
       const std::vector<fem::Index> grasp{*node};
-      world = std::make_unique<planner::TissueWorld>(scene.mesh, material, scene.fixed_nodes, grasp);
+      world = std::make_unique<sim::TissueWorld>(scene.mesh, material, scene.fixed_nodes, grasp);
     }
     if (world && (target - applied).norm() > 1e-9) {
       const fem::StaticReport r = world->move_grasps(target - applied);

@@ -1,4 +1,4 @@
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 #include <cerrno>
 #include <cstdlib>
@@ -23,7 +23,6 @@ void* __libc_calloc(std::size_t, std::size_t);
 void* __libc_realloc(void*, std::size_t);
 void* __libc_memalign(std::size_t, std::size_t);
 void __libc_free(void*);
-
 
 void* malloc(std::size_t size) {
   ++g_thread_allocations;
@@ -76,8 +75,8 @@ void* operator new(std::size_t size, std::align_val_t align) {
 #if SOFTGRASP_COUNT_NEW_ONLY
   ++g_thread_allocations;
 #endif
-  void* p = std::aligned_alloc(static_cast<std::size_t>(align),
-                               (size + static_cast<std::size_t>(align) - 1) & ~(static_cast<std::size_t>(align) - 1));
+  void* p = std::aligned_alloc(static_cast<std::size_t>(align), (size + static_cast<std::size_t>(align) - 1) &
+                                                                    ~(static_cast<std::size_t>(align) - 1));
   if (p == nullptr) throw std::bad_alloc();
   return p;
 }
@@ -91,10 +90,10 @@ void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
-namespace softgrasp_test {
+namespace softgrasp::test_support {
 
 AllocationCounter::AllocationCounter() : start_(g_thread_allocations) {}
 AllocationCounter::~AllocationCounter() = default;
 std::size_t AllocationCounter::allocations() const { return g_thread_allocations - start_; }
 
-}  // namespace softgrasp_test
+}  // namespace softgrasp::test_support

@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "libfem/scene.hpp"
-#include "planner/bench_protocol.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/validation/bench_protocol.hpp"
 
 namespace {
 
@@ -167,7 +167,7 @@ TEST(CliBench, PlannerTwoTrialsWritesItsCsvAndSummary) {
   std::vector<std::string> lines;
   while (std::getline(csv, line)) lines.push_back(line);
   ASSERT_EQ(lines.size(), 3u);
-  EXPECT_EQ(lines[0], softgrasp::planner::kBenchCsvHeader);
+  EXPECT_EQ(lines[0], softgrasp::validation::kBenchCsvHeader);
   const auto fields = [](const std::string& s) { return std::count(s.begin(), s.end(), ',') + 1; };
   EXPECT_EQ(fields(lines[1]), fields(lines[0]));
   EXPECT_EQ(fields(lines[2]), fields(lines[0]));

@@ -27,8 +27,8 @@
 #include <thread>
 #include <vector>
 
-#include "dds/bridge.hpp"
-#include "dds/endpoint.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/dds/endpoint.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "dds/bridge.hpp"
+#include "softgrasp/dds/bridge.hpp"
 
 #include <pthread.h>
 #include <sched.h>

@@ -1,4 +1,4 @@
-#include "dds/conversions.hpp"
+#include "softgrasp/dds/conversions.hpp"
 
 #include <algorithm>
 #include <cstring>

@@ -1,4 +1,4 @@
-#include "dds/endpoint.hpp"
+#include "softgrasp/dds/endpoint.hpp"
 
 #include <thread>
 

@@ -1,6 +1,8 @@
-#include "dds/errors.hpp"
+#include "softgrasp/dds/errors.hpp"
 
 #include <fmt/format.h>
+
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::dds {
 
@@ -10,9 +12,8 @@ std::string retcode_text(dds_return_t code) {
 }
 
 DdsError::DdsError(std::string_view call, std::string_view subject, dds_return_t code)
-    : std::runtime_error(
-          fmt::format("DDS: {} failed for {}: {} ({})", call, subject, retcode_text(code), code)),
-      code_(code) {}
+    : core::SystemError(
+          fmt::format("DDS: {} failed for {}: {} ({})", call, subject, retcode_text(code), code), code) {}
 
 dds_return_t check(dds_return_t code, std::string_view call, std::string_view subject) {
   if (code < 0) throw DdsError(call, subject, code);

@@ -1,4 +1,4 @@
-#include "dds/participant.hpp"
+#include "softgrasp/dds/participant.hpp"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,8 @@
 #include <map>
 #include <mutex>
 
-#include "dds/errors.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/dds/errors.hpp"
 
 namespace softgrasp::dds {
 
@@ -33,13 +34,14 @@ std::map<std::uint32_t, DomainEntry>& domains() {
 void require_readable(const std::filesystem::path& file, std::string_view origin) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) {
-    throw DdsConfigError(
+    throw core::InputError(
         fmt::format("{}: DDS config file not found ({}); expected a Cyclone DDS XML such as "
                     "config/dds/loopback.xml",
                     file.string(), origin));
   }
   std::ifstream in(file);
-  if (!in) throw DdsConfigError(fmt::format("{}: DDS config file not readable ({})", file.string(), origin));
+  if (!in)
+    throw core::InputError(fmt::format("{}: DDS config file not readable ({})", file.string(), origin));
 }
 
 // The first element of a CYCLONEDDS_URI list if it names a file, else "".
@@ -66,7 +68,7 @@ Participant::Participant(const ParticipantSettings& settings) : domain_id_(setti
       const dds_entity_t domain = dds_create_domain(domain_id_, config_source_.c_str());
       if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
         domains().erase(domain_id_);
-        throw DdsConfigError(
+        throw core::InputError(
             fmt::format("{}: Cyclone DDS rejected the configuration for domain {}: {} (see the "
                         "Cyclone messages above for the line)",
                         file.string(), domain_id_, retcode_text(domain)));
@@ -76,8 +78,8 @@ Participant::Participant(const ParticipantSettings& settings) : domain_id_(setti
       entry.domain = domain > 0 ? domain : 0;
       entry.source = config_source_;
     } else if (entry.source != config_source_) {
-      throw DdsConfigError(fmt::format("{}: domain {} is already configured from {} in this process",
-                                       file.string(), domain_id_, entry.source));
+      throw core::InputError(fmt::format("{}: domain {} is already configured from {} in this process",
+                                         file.string(), domain_id_, entry.source));
     }
     ++entry.participants;
     holds_domain_ = true;
@@ -98,8 +100,8 @@ Participant::Participant(const ParticipantSettings& settings) : domain_id_(setti
         domains().erase(domain_id_);
       }
     }
-    throw DdsConfigError(fmt::format("DDS: creating a participant on {} from {} failed: {}", subject,
-                                     config_source_, retcode_text(p)));
+    throw core::InputError(fmt::format("DDS: creating a participant on {} from {} failed: {}", subject,
+                                       config_source_, retcode_text(p)));
   }
   participant_ = Entity(p);
 }

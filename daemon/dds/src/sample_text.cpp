@@ -1,4 +1,4 @@
-#include "dds/sample_text.hpp"
+#include "softgrasp/dds/sample_text.hpp"
 
 #include <unistd.h>
 

@@ -1,4 +1,4 @@
-#include "dds/topic_qos.hpp"
+#include "softgrasp/dds/topic_qos.hpp"
 
 #include <cmath>
 

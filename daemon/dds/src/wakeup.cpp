@@ -1,4 +1,4 @@
-#include "dds/wakeup.hpp"
+#include "softgrasp/dds/wakeup.hpp"
 
 #include <linux/futex.h>
 #include <sys/syscall.h>

@@ -19,9 +19,9 @@
 #include <thread>
 #include <vector>
 
-#include "libfem/scene.hpp"
-#include "loop/compliance_updater.hpp"
-#include "loop/control_cycle.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
 
 namespace softgrasp::loop {
 namespace {

@@ -1,4 +1,4 @@
-#include "loop/bounded_text.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
 
 #include <cstdarg>
 #include <cstdio>

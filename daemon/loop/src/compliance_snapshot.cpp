@@ -1,4 +1,4 @@
-#include "loop/compliance_snapshot.hpp"
+#include "softgrasp/loop/compliance_snapshot.hpp"
 
 #include <utility>
 

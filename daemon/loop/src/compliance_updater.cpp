@@ -1,15 +1,16 @@
-#include "loop/compliance_updater.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
 
 #include <chrono>
 #include <utility>
+
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::loop {
 
 ComplianceUpdater::ComplianceUpdater(ComplianceLink link, UpdaterOptions options)
     : link_(std::move(link)), options_(std::move(options)) {
   if (link_.model == nullptr || link_.configurations == nullptr || link_.snapshots == nullptr) {
-    throw std::invalid_argument(
-        "ComplianceUpdater: the link is incomplete (use ControlCycle::compliance_link())");
+    throw core::InputError("ComplianceUpdater: the link is incomplete (use ControlCycle::compliance_link())");
   }
   engine_ = std::make_unique<ComplianceEngine>(*link_.model, link_.features, link_.grasps);
 }

@@ -3,7 +3,7 @@
 // holds: cycle_safety.cpp; the approach: cycle_approach.cpp; the
 // manipulation step (QP, limits, eq. 9): control_law.cpp.
 
-#include "loop/control_cycle.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,8 @@
 #include <string>
 
 #include "cycle_math.hpp"
-#include "loop/bounded_text.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
 
 namespace softgrasp::loop {
 
@@ -24,7 +25,7 @@ using messages::CommandKind;
 namespace {
 
 void require(bool ok, const std::string& what) {
-  if (!ok) throw LoopConfigError("loop config: " + what);
+  if (!ok) throw core::InputError("loop config: " + what);
 }
 
 }  // namespace
@@ -43,7 +44,7 @@ const char* to_string(InputStatus status) noexcept {
 
 // ------------------------------------------------------------------ setup
 
-CycleConfig cycle_config_from(const messages::CellConfig& cell) {
+CycleConfig cycle_config_from(const config::CellConfig& cell) {
   require(std::isfinite(cell.loop_rate_hz) && cell.loop_rate_hz > 0.0,
           cell.source_file + ": loop_rate_hz: expected a rate > 0 Hz");
   CycleConfig c;

@@ -8,9 +8,9 @@
 #include <limits>
 
 #include "cycle_math.hpp"
-#include "libfem/fem_step.hpp"
-#include "loop/bounded_text.hpp"
-#include "loop/control_cycle.hpp"
+#include "softgrasp/fem/fem_step.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
 
 namespace softgrasp::loop {
 

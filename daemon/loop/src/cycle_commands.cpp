@@ -6,8 +6,8 @@
 #include <limits>
 
 #include "cycle_math.hpp"
-#include "loop/bounded_text.hpp"
-#include "loop/control_cycle.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
 
 namespace softgrasp::loop {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ipc/payloads.hpp"
+#include "softgrasp/ipc/payloads.hpp"
 
 namespace softgrasp::loop::detail {
 

@@ -1,4 +1,4 @@
-#include "loop/loop_io.hpp"
+#include "softgrasp/loop/loop_io.hpp"
 
 namespace softgrasp::loop {
 

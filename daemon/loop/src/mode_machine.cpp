@@ -1,4 +1,4 @@
-#include "loop/mode_machine.hpp"
+#include "softgrasp/loop/mode_machine.hpp"
 
 #include <array>
 

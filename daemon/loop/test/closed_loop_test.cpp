@@ -1,4 +1,4 @@
-// The cycle closing the loop in-process against a planner::TissueWorld
+// The cycle closing the loop in-process against a sim::TissueWorld
 // (Neo-Hookean ground truth; the controller's model is the scene's
 // corotational law) on the shipped liver, with a fake clock: a camera frame
 // every 3 ticks shows the world's feature nodes, the arm follows the
@@ -7,15 +7,15 @@
 // force on the grasp candidate. Reaches converged with the RMS feature error
 // below tolerance; a camera outage mid-run holds; an arm fault faults.
 
-#include "planner/closed_loop.hpp"
+#include "softgrasp/sim/closed_loop.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-#include "loop/compliance_updater.hpp"
 #include "loop_test_support.hpp"
-#include "planner/synthetic_target.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
+#include "softgrasp/sim/synthetic_target.hpp"
 
 namespace softgrasp::loop {
 namespace {
@@ -28,11 +28,11 @@ struct WorldCell {
     const fem::Scene& scene = cell.scene;
     const fem::Index grasp = cell.cycle.grasp_nodes()[0];
     const std::vector<fem::NodalForce> forces{{grasp, Eigen::Vector3d(0.3, -0.2, 1.5)}};
-    target = planner::make_synthetic_target(scene, forces, scene.material);
+    target = sim::make_synthetic_target(scene, forces, scene.material);
     fem::MaterialParams law = scene.material;
     law.model = fem::MaterialModel::kNeoHookean;
     const std::vector<fem::Index> grasps{grasp};
-    world = std::make_unique<planner::TissueWorld>(scene.mesh, law, scene.fixed_nodes, grasps);
+    world = std::make_unique<sim::TissueWorld>(scene.mesh, law, scene.fixed_nodes, grasps);
     std::vector<Eigen::Vector3d> goal;
     for (const auto& f : target.target.features) goal.push_back(f.target);
     cell.send_targets(goal);
@@ -75,8 +75,8 @@ struct WorldCell {
   }
 
   FakeCell cell;
-  planner::SyntheticTarget target;
-  std::unique_ptr<planner::TissueWorld> world;
+  sim::SyntheticTarget target;
+  std::unique_ptr<sim::TissueWorld> world;
   Eigen::Vector3d grasp_at_close = Eigen::Vector3d::Zero();
   int ticks = 0;
   int camera_every = 3;

@@ -3,15 +3,15 @@
 // for the configurations the loop publishes, and the cycle swaps them in
 // and reports their age.
 
-#include "loop/compliance_updater.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <thread>
 
-#include "loop/triple_buffer.hpp"
 #include "loop_test_support.hpp"
+#include "softgrasp/loop/triple_buffer.hpp"
 
 namespace softgrasp::loop {
 namespace {

@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "loop/compliance_updater.hpp"
 #include "loop_test_support.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::loop {
 namespace {
@@ -28,7 +28,7 @@ std::size_t counted_ticks(FakeCell& cell, int ticks, ComplianceUpdater* updater)
     // A short camera outage every 200 ticks: hold, then resume (texts).
     cell.in.observation_status = (k % 200) < 5 && k > 0 ? InputStatus::kStale : InputStatus::kFresh;
     {
-      softgrasp_test::AllocationCounter counter;
+      softgrasp::test_support::AllocationCounter counter;
       cell.cycle.step(cell.in, *cell.out);
       allocations += counter.allocations();
     }
@@ -100,7 +100,7 @@ TEST(CycleAllocation, EveryModeTransitionAndCommandAllocatesNothing) {
 }
 
 TEST(CycleAllocation, TheCounterCounts) {
-  softgrasp_test::AllocationCounter counter;
+  softgrasp::test_support::AllocationCounter counter;
   std::vector<double> v(10);
   EXPECT_GT(counter.allocations(), 0u);
 }

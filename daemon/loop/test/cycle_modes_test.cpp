@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "loop_test_support.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::loop {
 namespace {
@@ -275,7 +276,7 @@ TEST(CycleSetupErrors, NameTheFieldAndWhatWasExpected) {
   const auto message = [&](const CycleSetup& s, const CycleConfig& c) {
     try {
       ControlCycle cycle(scene, s, c);
-    } catch (const LoopConfigError& e) {
+    } catch (const core::InputError& e) {
       return std::string(e.what());
     }
     return std::string("(no error)");

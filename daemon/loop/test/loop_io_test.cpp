@@ -3,15 +3,15 @@
 // ring, samples in the queues, slots are delivered by sequence, and read()
 // / write() allocate nothing.
 
-#include "loop/loop_io.hpp"
+#include "softgrasp/loop/loop_io.hpp"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <string>
 
-#include "ipc/segment_name.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::loop {
 namespace {
@@ -108,7 +108,7 @@ TEST(LoopIo, ReadsChannelsAndSlotsWritesRingAndQueues) {
   out.transition_count = 1;
   out.has_reply = true;
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     for (int k = 0; k < 10; ++k) {
       g_now_ns += 1'000'000;
       io.read(g_now_ns, 2, in);

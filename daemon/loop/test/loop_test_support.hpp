@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "libfem/scene.hpp"
-#include "loop/bounded_text.hpp"
-#include "loop/control_cycle.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::loop::test {
 
@@ -117,7 +117,7 @@ struct FakeCell {
     in.consecutive_overruns = overruns;
     in.command_drops = command_drops;
     {
-      softgrasp_test::AllocationCounter counter;  // step() only: the harness allocates
+      softgrasp::test_support::AllocationCounter counter;  // step() only: the harness allocates
       cycle.step(in, *out);
       step_allocations += counter.allocations();
     }

@@ -1,7 +1,7 @@
 // The transition table, checked exhaustively: for every (mode, event) the
 // expected next mode or "not allowed", written out independently here.
 
-#include "loop/mode_machine.hpp"
+#include "softgrasp/loop/mode_machine.hpp"
 
 #include <gtest/gtest.h>
 
@@ -70,13 +70,14 @@ TEST(ModeMachine, EngagedModes) {
 }  // namespace
 }  // namespace softgrasp::loop
 
-#include "loop/control_cycle.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
 
 namespace softgrasp::loop {
 namespace {
 
 TEST(CycleConfigFrom, TakesRateSafetyAndControlFromTheCell) {
-  messages::CellConfig cell;
+  config::CellConfig cell;
   cell.loop_rate_hz = 1000.0;
   cell.safety.max_grasp_force_n = 2.5;
   cell.control.convergence_tolerance_m = 4e-4;
@@ -87,7 +88,7 @@ TEST(CycleConfigFrom, TakesRateSafetyAndControlFromTheCell) {
   EXPECT_EQ(c.compliance, ComplianceMode::kAsynchronous);
   cell.loop_rate_hz = 0.0;
   cell.source_file = "cell.yaml";
-  EXPECT_THROW((void)cycle_config_from(cell), LoopConfigError);
+  EXPECT_THROW((void)cycle_config_from(cell), core::InputError);
 }
 
 }  // namespace

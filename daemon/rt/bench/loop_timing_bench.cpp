@@ -25,10 +25,10 @@
 #include <thread>
 #include <vector>
 
-#include "rt/clock.hpp"
-#include "rt/config_error.hpp"
-#include "rt/loop_runner.hpp"
-#include "rt/realtime.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/rt/clock.hpp"
+#include "softgrasp/rt/loop_runner.hpp"
+#include "softgrasp/rt/realtime.hpp"
 
 namespace {
 
@@ -86,9 +86,9 @@ RateResult run_rate(const Options& o, double rate_hz) {
   std::string error;
   std::thread loop([&] {
     if (o.realtime != "off") {
-      messages::RealtimeSettings s;
-      s.policy = o.realtime == "enforce" ? messages::RealtimePolicy::kEnforce
-                                         : messages::RealtimePolicy::kBestEffort;
+      config::RealtimeSettings s;
+      s.policy =
+          o.realtime == "enforce" ? config::RealtimePolicy::kEnforce : config::RealtimePolicy::kBestEffort;
       s.priority = o.priority;
       s.cpu = o.cpu;
       s.mlockall = !o.no_mlockall;

@@ -1,10 +1,10 @@
-#include "rt/clock.hpp"
+#include "softgrasp/rt/clock.hpp"
 
 #include <time.h>
 
 #include <cerrno>
 
-#include "ipc/atomic_word.hpp"
+#include "softgrasp/ipc/atomic_word.hpp"
 
 namespace softgrasp::rt {
 

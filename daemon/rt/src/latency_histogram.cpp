@@ -1,4 +1,4 @@
-#include "rt/latency_histogram.hpp"
+#include "softgrasp/rt/latency_histogram.hpp"
 
 #include <bit>
 #include <cmath>

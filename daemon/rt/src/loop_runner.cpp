@@ -1,6 +1,6 @@
-#include "rt/loop_runner.hpp"
+#include "softgrasp/rt/loop_runner.hpp"
 
-#include "rt/periodic_schedule.hpp"
+#include "softgrasp/rt/periodic_schedule.hpp"
 
 namespace softgrasp::rt {
 

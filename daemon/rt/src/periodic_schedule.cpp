@@ -1,4 +1,4 @@
-#include "rt/periodic_schedule.hpp"
+#include "softgrasp/rt/periodic_schedule.hpp"
 
 namespace softgrasp::rt {
 

@@ -1,4 +1,4 @@
-#include "rt/realtime.hpp"
+#include "softgrasp/rt/realtime.hpp"
 
 #include <fmt/format.h>
 #include <pthread.h>
@@ -10,12 +10,12 @@
 #include <cerrno>
 #include <cstring>
 
-#include "rt/config_error.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::rt {
 namespace {
 
-using messages::RealtimePolicy;
+using config::RealtimePolicy;
 
 std::string error_text(int error) { return std::strerror(error); }
 
@@ -105,7 +105,7 @@ std::string RealtimeReport::summary() const {
                      describe(stack, "stack prefault"), describe(timer_slack, "timer slack"));
 }
 
-RealtimeReport apply_realtime(const messages::RealtimeSettings& settings, RealtimeSystem& system) {
+RealtimeReport apply_realtime(const config::RealtimeSettings& settings, RealtimeSystem& system) {
   RealtimeReport report;
   // Memory first: once locked, the pages the later steps touch are locked too.
   if (settings.mlockall) {
@@ -125,12 +125,12 @@ RealtimeReport apply_realtime(const messages::RealtimeSettings& settings, Realti
   return report;
 }
 
-RealtimeReport apply_realtime(const messages::RealtimeSettings& settings) {
+RealtimeReport apply_realtime(const config::RealtimeSettings& settings) {
   LinuxRealtimeSystem system;
   return apply_realtime(settings, system);
 }
 
-StepResult apply_worker_priority(int priority, messages::RealtimePolicy policy, RealtimeSystem& system) {
+StepResult apply_worker_priority(int priority, config::RealtimePolicy policy, RealtimeSystem& system) {
   StepResult step;
   if (priority <= 0) {
     settle(step, system.set_other_scheduler(), "SCHED_OTHER (worker)", policy);
@@ -141,7 +141,7 @@ StepResult apply_worker_priority(int priority, messages::RealtimePolicy policy, 
   return step;
 }
 
-StepResult apply_worker_priority(int priority, messages::RealtimePolicy policy) {
+StepResult apply_worker_priority(int priority, config::RealtimePolicy policy) {
   LinuxRealtimeSystem system;
   return apply_worker_priority(priority, policy, system);
 }

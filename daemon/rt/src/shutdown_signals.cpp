@@ -1,4 +1,4 @@
-#include "rt/shutdown_signals.hpp"
+#include "softgrasp/rt/shutdown_signals.hpp"
 
 #include <poll.h>
 #include <pthread.h>

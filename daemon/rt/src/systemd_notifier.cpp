@@ -1,4 +1,4 @@
-#include "rt/systemd_notifier.hpp"
+#include "softgrasp/rt/systemd_notifier.hpp"
 
 #include <spdlog/spdlog.h>
 #include <systemd/sd-daemon.h>

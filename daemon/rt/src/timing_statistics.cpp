@@ -1,4 +1,4 @@
-#include "rt/timing_statistics.hpp"
+#include "softgrasp/rt/timing_statistics.hpp"
 
 namespace softgrasp::rt {
 namespace {

@@ -1,7 +1,7 @@
 // LatencyHistogram: bucket layout, percentile accuracy against exact ranks,
 // edge cases.
 
-#include "rt/latency_histogram.hpp"
+#include "softgrasp/rt/latency_histogram.hpp"
 
 #include <gtest/gtest.h>
 

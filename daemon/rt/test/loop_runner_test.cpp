@@ -2,7 +2,7 @@
 // time, overruns and the skip policy, persistent overruns, stopping, and no
 // allocation per tick.
 
-#include "rt/loop_runner.hpp"
+#include "softgrasp/rt/loop_runner.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <thread>
 #include <vector>
 
-#include "rt/periodic_schedule.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/rt/periodic_schedule.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::rt {
 namespace {
@@ -224,7 +224,7 @@ TEST(LoopRunner, TicksDoNotAllocate) {
   });
   auto runner =
       std::make_unique<LoopRunner>(clock, LoopRunnerOptions{.period_ns = kPeriod, .max_ticks = 10'000});
-  softgrasp_test::AllocationCounter counter;
+  softgrasp::test_support::AllocationCounter counter;
   runner->run(handler);
   EXPECT_EQ(counter.allocations(), 0u);
   EXPECT_EQ(calls, 10'000u);

@@ -1,6 +1,6 @@
 // apply_realtime's policy logic against a fake RealtimeSystem.
 
-#include "rt/realtime.hpp"
+#include "softgrasp/rt/realtime.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -9,13 +9,13 @@
 #include <string>
 #include <vector>
 
-#include "rt/config_error.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::rt {
 namespace {
 
-using messages::RealtimePolicy;
-using messages::RealtimeSettings;
+using config::RealtimePolicy;
+using config::RealtimeSettings;
 using ::testing::HasSubstr;
 
 /// Records the calls; each returns the errno configured for it.

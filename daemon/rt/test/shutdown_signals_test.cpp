@@ -1,7 +1,7 @@
 // ShutdownSignals: SIGTERM / SIGINT raised at the process arrive on the
 // signalfd instead of killing it.
 
-#include "rt/shutdown_signals.hpp"
+#include "softgrasp/rt/shutdown_signals.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>

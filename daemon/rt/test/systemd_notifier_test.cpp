@@ -1,7 +1,7 @@
 // SystemdNotifier against a fake NOTIFY_SOCKET: a unix datagram socket bound
 // in a temp dir, as systemd's would be.
 
-#include "rt/systemd_notifier.hpp"
+#include "softgrasp/rt/systemd_notifier.hpp"
 
 #include <gtest/gtest.h>
 #include <poll.h>
@@ -13,7 +13,7 @@
 #include <cstring>
 #include <string>
 
-#include "temp_dir.hpp"
+#include "softgrasp/test_support/test_files.hpp"
 
 namespace softgrasp::rt {
 namespace {
@@ -56,7 +56,7 @@ class SystemdNotifierTest : public ::testing::Test {
     unsetenv("WATCHDOG_PID");
   }
   void TearDown() override { SetUp(); }
-  test::TempDir dir_;
+  test_support::TempDir dir_;
 };
 
 TEST_F(SystemdNotifierTest, SendsReadyStatusWatchdogStopping) {

@@ -1,6 +1,6 @@
 // WatchdogGate: pet only when the loop advanced and was on time since the last check.
 
-#include "rt/watchdog_gate.hpp"
+#include "softgrasp/rt/watchdog_gate.hpp"
 
 #include <gtest/gtest.h>
 

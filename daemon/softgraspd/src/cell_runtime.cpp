@@ -6,9 +6,10 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ipc/segment_name.hpp"
-#include "loop/bounded_text.hpp"
 #include "planning_worker.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
 
 namespace softgrasp::daemon {
 namespace {
@@ -23,15 +24,15 @@ bool swappable(messages::Mode mode) noexcept {
 
 }  // namespace
 
-CellRuntime::CellRuntime(const messages::CellConfig& config, const fem::Scene& scene)
+CellRuntime::CellRuntime(const config::CellConfig& config, const fem::Scene& scene)
     : config_(config),
       scene_(scene),
       period_s_(1.0 / config.loop_rate_hz),
       stats_period_ns_(seconds_to_ns(config.dds.stats_period_s)) {
-  const messages::ChannelNames& names = config.channels;
+  const config::ChannelNames& names = config.channels;
   if (names.arm_state.empty() || names.arm_state.size() != names.gripper_command.size() ||
       names.arm_state.size() > messages::kMaxArms) {
-    throw loop::LoopConfigError(fmt::format(
+    throw core::InputError(fmt::format(
         "{}: channels: expected 1..{} arms with one arm_state and one "
         "gripper_command channel each, got {} and {}",
         config.source_file, messages::kMaxArms, names.arm_state.size(), names.gripper_command.size()));

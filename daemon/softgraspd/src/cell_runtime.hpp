@@ -22,14 +22,14 @@
 #include <vector>
 
 #include "cycle_bundle.hpp"
-#include "dds/bridge.hpp"
-#include "dds/participant.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
-#include "libfem/scene.hpp"
-#include "loop/loop_io.hpp"
-#include "messages/cell_config.hpp"
-#include "rt/loop_runner.hpp"
+#include "softgrasp/config/cell_config.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/dds/participant.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/loop/loop_io.hpp"
+#include "softgrasp/rt/loop_runner.hpp"
 
 namespace softgrasp::daemon {
 
@@ -40,7 +40,7 @@ class CellRuntime final : public rt::TickHandler {
   /// Opens the shm channels (absent producers are fine: the readers report
   /// absent), creates the DDS participant and bridge, the initial cycle and
   /// the planning thread (not started). Throws on setup errors.
-  CellRuntime(const messages::CellConfig& config, const fem::Scene& scene);
+  CellRuntime(const config::CellConfig& config, const fem::Scene& scene);
   ~CellRuntime() override;
   CellRuntime(const CellRuntime&) = delete;
   CellRuntime& operator=(const CellRuntime&) = delete;
@@ -64,7 +64,7 @@ class CellRuntime final : public rt::TickHandler {
   /// Health of the daemon, the camera and each arm (every stats period).
   void publish_health_(const rt::TickInfo& tick, std::uint64_t window_overruns) noexcept;
 
-  const messages::CellConfig& config_;
+  const config::CellConfig& config_;
   const fem::Scene& scene_;
   double period_s_;
   std::int64_t stats_period_ns_;

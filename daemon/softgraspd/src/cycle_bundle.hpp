@@ -15,11 +15,12 @@
 #include <memory>
 #include <vector>
 
-#include "libfem/scene.hpp"
-#include "loop/compliance_updater.hpp"
-#include "loop/control_cycle.hpp"
-#include "messages/in_process_queue.hpp"
-#include "messages/samples.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/loop/compliance_updater.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
+#include "softgrasp/messages/in_process_queue.hpp"
+#include "softgrasp/messages/samples.hpp"
 
 namespace softgrasp::daemon {
 
@@ -34,11 +35,11 @@ struct CycleBundle {
   }
 };
 
-/// Builds a bundle (allocates, throws loop::LoopConfigError / fem::InputError)
+/// Builds a bundle (allocates, throws core::InputError / core::InputError)
 /// and starts its updater thread at `factorization_priority` (best effort).
 [[nodiscard]] std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
                                                        const loop::CycleConfig& config,
-                                                       const messages::RealtimeSettings& realtime,
+                                                       const config::RealtimeSettings& realtime,
                                                        std::uint64_t serial);
 
 struct CycleExchange {

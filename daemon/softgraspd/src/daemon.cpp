@@ -11,12 +11,12 @@
 #include <thread>
 
 #include "exit_codes.hpp"
-#include "rt/cell_config_loader.hpp"
-#include "rt/clock.hpp"
-#include "rt/config_error.hpp"
-#include "rt/realtime.hpp"
-#include "rt/systemd_notifier.hpp"
-#include "rt/watchdog_gate.hpp"
+#include "softgrasp/config/cell_config_loader.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/rt/clock.hpp"
+#include "softgrasp/rt/realtime.hpp"
+#include "softgrasp/rt/systemd_notifier.hpp"
+#include "softgrasp/rt/watchdog_gate.hpp"
 
 namespace softgrasp::daemon {
 namespace {
@@ -67,10 +67,10 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {}
 Daemon::~Daemon() = default;
 
 void Daemon::setup() {
-  config_ = rt::load_cell_config(options_.config_path);
+  config_ = config::load_cell_config(options_.config_path);
   spdlog::info("cell '{}' from {}: scene {}, {} Hz, realtime {}, spin before release {} us", config_.name,
                config_.source_file, config_.scene_file, config_.loop_rate_hz,
-               config_.realtime.policy == messages::RealtimePolicy::kEnforce ? "enforce" : "best_effort",
+               config_.realtime.policy == config::RealtimePolicy::kEnforce ? "enforce" : "best_effort",
                config_.realtime.spin_before_release_us);
   scene_ = std::make_unique<fem::Scene>(fem::load_scene(config_.scene_file));
   spdlog::info("scene '{}': {} nodes, {} tetrahedra, {} fixed, {} candidates, {} features", scene_->name,

@@ -21,10 +21,11 @@
 #include <optional>
 #include <string>
 
-#include "libfem/scene.hpp"
-#include "messages/cell_config.hpp"
-#include "rt/loop_runner.hpp"
-#include "rt/shutdown_signals.hpp"
+#include "softgrasp/config/cell_config.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/rt/loop_runner.hpp"
+#include "softgrasp/rt/shutdown_signals.hpp"
 
 namespace softgrasp::daemon {
 
@@ -51,9 +52,9 @@ class Daemon {
   Daemon& operator=(const Daemon&) = delete;
 
   /// Loads and validates the cell config and its scene. Throws
-  /// rt::ConfigError or fem::InputError (SceneError, MeshError).
+  /// core::InputError or core::InputError (SceneError, MeshError).
   void setup();
-  [[nodiscard]] const messages::CellConfig& config() const { return config_; }
+  [[nodiscard]] const config::CellConfig& config() const { return config_; }
   [[nodiscard]] const fem::Scene& scene() const { return *scene_; }
 
   /// The per-tick work (default: nothing). Must outlive run(); noexcept, no allocation.
@@ -66,7 +67,7 @@ class Daemon {
 
  private:
   DaemonOptions options_;
-  messages::CellConfig config_;
+  config::CellConfig config_;
   std::unique_ptr<fem::Scene> scene_;
   rt::TickHandler* handler_ = nullptr;
   DaemonHooks hooks_;

@@ -14,13 +14,9 @@
 
 #include "cell_runtime.hpp"
 #include "daemon.hpp"
-#include "dds/errors.hpp"
 #include "exit_codes.hpp"
-#include "ipc/errors.hpp"
-#include "libfem/errors.hpp"
-#include "loop/control_cycle.hpp"
-#include "rt/config_error.hpp"
-#include "rt/shutdown_signals.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/rt/shutdown_signals.hpp"
 
 namespace {
 
@@ -35,6 +31,26 @@ extern "C" void forward_to_main_thread(int sig) {
   const int saved = errno;
   (void)syscall(SYS_tgkill, getpid(), g_main_tid, sig);
   errno = saved;
+}
+
+/// Call inside a catch (...) during setup: prints the exception and returns
+/// softgraspd's exit code for its branch (docs/daemon.md, "Exit codes"):
+/// bad input (cell config, scene, channel names, DDS config) is
+/// kExitBadConfig, which a restart cannot fix; anything else kExitRuntimeError.
+int report_setup_failure() noexcept {
+  using namespace softgrasp;
+  try {
+    throw;
+  } catch (const core::InputError& e) {
+    fmt::print(stderr, "softgraspd: invalid configuration: {}\n", e.what());
+    return daemon::kExitBadConfig;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "softgraspd: setup failed: {}\n", e.what());
+    return daemon::kExitRuntimeError;
+  } catch (...) {
+    fmt::print(stderr, "softgraspd: setup failed: unknown exception\n");
+    return daemon::kExitRuntimeError;
+  }
 }
 
 void forward_stray_shutdown_signals() {
@@ -82,12 +98,8 @@ int main(int argc, char** argv) {
   daemon::Daemon d(options);
   try {
     d.setup();
-  } catch (const rt::ConfigError& e) {
-    fmt::print(stderr, "softgraspd: invalid cell config: {}\n", e.what());
-    return daemon::kExitBadConfig;
-  } catch (const fem::InputError& e) {
-    fmt::print(stderr, "softgraspd: invalid scene: {}\n", e.what());
-    return daemon::kExitBadConfig;
+  } catch (...) {
+    return report_setup_failure();
   }
   if (check_only) {
     fmt::print("{}: OK (cell '{}', scene '{}')\n", options.config_path, d.config().name, d.scene().name);
@@ -98,18 +110,8 @@ int main(int argc, char** argv) {
   std::unique_ptr<daemon::CellRuntime> cell;
   try {
     cell = std::make_unique<daemon::CellRuntime>(d.config(), d.scene());
-  } catch (const dds::DdsConfigError& e) {
-    fmt::print(stderr, "softgraspd: invalid DDS config: {}\n", e.what());
-    return daemon::kExitBadConfig;
-  } catch (const ipc::ConfigError& e) {
-    fmt::print(stderr, "softgraspd: invalid channel config: {}\n", e.what());
-    return daemon::kExitBadConfig;
-  } catch (const loop::LoopConfigError& e) {
-    fmt::print(stderr, "softgraspd: invalid loop config: {}\n", e.what());
-    return daemon::kExitBadConfig;
-  } catch (const std::exception& e) {
-    fmt::print(stderr, "softgraspd: setup failed: {}\n", e.what());
-    return daemon::kExitRuntimeError;
+  } catch (...) {
+    return report_setup_failure();
   }
   d.set_tick_handler(*cell);
   d.hooks().status_text = [&](const rt::LoopProgress& p) { return cell->status_text(p); };

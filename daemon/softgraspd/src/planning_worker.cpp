@@ -10,11 +10,11 @@
 #include <exception>
 #include <string_view>
 
-#include "libfem/errors.hpp"
-#include "planner/grasp_selection.hpp"
-#include "planner/key_points.hpp"
-#include "rt/clock.hpp"
-#include "rt/realtime.hpp"
+#include "softgrasp/cloud/key_points.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/planner/grasp_selection.hpp"
+#include "softgrasp/rt/clock.hpp"
+#include "softgrasp/rt/realtime.hpp"
 
 namespace softgrasp::daemon {
 namespace {
@@ -47,17 +47,17 @@ std::string text_of(const messages::BoundedText& t) {
 
 std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
                                          const loop::CycleConfig& config,
-                                         const messages::RealtimeSettings& realtime, std::uint64_t serial) {
+                                         const config::RealtimeSettings& realtime, std::uint64_t serial) {
   auto bundle = std::make_unique<CycleBundle>();
   bundle->serial = serial;
   bundle->cycle = std::make_unique<loop::ControlCycle>(scene, setup, config);
   if (config.compliance == loop::ComplianceMode::kAsynchronous) {
     loop::UpdaterOptions options;
     const int priority = realtime.factorization_priority;
-    const messages::RealtimePolicy policy = realtime.policy;
+    const config::RealtimePolicy policy = realtime.policy;
     options.on_thread_start = [priority, policy] {
       try {
-        if (priority > 0) (void)rt::apply_worker_priority(priority, messages::RealtimePolicy::kBestEffort);
+        if (priority > 0) (void)rt::apply_worker_priority(priority, config::RealtimePolicy::kBestEffort);
       } catch (...) {
         // best effort on this thread (noexcept): the loop's own setup enforces
       }
@@ -70,7 +70,7 @@ std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::Cy
   return bundle;
 }
 
-PlanningWorker::PlanningWorker(const messages::CellConfig& config, const fem::Scene& scene,
+PlanningWorker::PlanningWorker(const config::CellConfig& config, const fem::Scene& scene,
                                const loop::CycleConfig& cycle_config, CycleExchange& exchange,
                                dds::BridgeChannels& channels)
     : config_(config),
@@ -86,8 +86,8 @@ PlanningWorker::~PlanningWorker() { stop(); }
 
 std::vector<fem::Index> PlanningWorker::placeholder_grasps_(int arms) const {
   if (static_cast<int>(scene_.candidate_nodes.size()) < arms) {
-    throw loop::LoopConfigError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms",
-                                            scene_.name, scene_.candidate_nodes.size(), arms));
+    throw core::InputError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms", scene_.name,
+                                       scene_.candidate_nodes.size(), arms));
   }
   return {scene_.candidate_nodes.begin(), scene_.candidate_nodes.begin() + arms};
 }
@@ -164,7 +164,7 @@ std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::F
     return fmt::format("scene '{}' has {} feature points, the loop carries at most {}", scene_.name,
                        scene_.feature_nodes.size(), messages::kMaxFeatures);
   }
-  planner::PointCloud cloud;
+  cloud::PointCloud cloud;
   cloud.source = fmt::format("goal {} cloud", id);
   cloud.points.resize(3, goal.cloud_count);
   std::uint32_t non_finite = 0;
@@ -185,16 +185,16 @@ std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::F
   }
   // The planner checks these too (cloud_target.cpp), with longer messages
   // than a reply carries: the same bounds, said briefly.
-  const planner::Aabb mesh_box = planner::bounding_box(scene_.mesh.nodes);
+  const cloud::Aabb mesh_box = cloud::bounding_box(scene_.mesh.nodes);
   const double size = mesh_box.diagonal();
-  const double offset = (planner::centroid(cloud.points) - mesh_box.center()).norm();
+  const double offset = (cloud::centroid(cloud.points) - mesh_box.center()).norm();
   if (offset > options.max_centroid_offset * size) {
     return fmt::format(
         "cloud far from the organ: its centre is {:.3f} m from the mesh's, more than {:g} x the mesh size "
         "{:.3f} m (wrong frame or units?)",
         offset, options.max_centroid_offset, size);
   }
-  const double extent = planner::bounding_box(cloud.points).diagonal();
+  const double extent = cloud::bounding_box(cloud.points).diagonal();
   if (extent > options.max_extent_ratio * size) {
     return fmt::format("cloud spans {:.3f} m, more than {:g} x the mesh size {:.3f} m (background or units?)",
                        extent, options.max_extent_ratio, size);
@@ -255,7 +255,7 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
       spdlog::info("goal {}: {} key points given, its {} cloud points are ignored", id, goal.key_point_count,
                    goal.cloud_count);
     }
-    std::vector<planner::KeyPoint> key_points(goal.key_point_count);
+    std::vector<cloud::KeyPoint> key_points(goal.key_point_count);
     for (std::uint32_t i = 0; i < goal.key_point_count; ++i) {
       // Cell frame (the goal's) → mesh frame (the FE model's).
       const ipc::Vec3& c = goal.key_point_current_m[i];
@@ -266,13 +266,13 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     }
     try {
       kept.target = planner::key_point_target(scene_, key_points, fmt::format("goal {}", id));
-    } catch (const fem::InputError& e) {
+    } catch (const core::InputError& e) {
       return reject(e.what());
     }
   }
   try {
     planner::require_feature_count(kept.target, kept.arms, "grasp selection");
-  } catch (const fem::InputError& e) {
+  } catch (const core::InputError& e) {
     return reject(e.what());
   }
   if (kept.target.features.size() > messages::kMaxFeatures) {

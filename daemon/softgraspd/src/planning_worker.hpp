@@ -28,17 +28,17 @@
 #include <thread>
 
 #include "cycle_bundle.hpp"
-#include "dds/bridge.hpp"
-#include "libfem/scene.hpp"
-#include "loop/control_cycle.hpp"
-#include "messages/cell_config.hpp"
-#include "planner/targets.hpp"
+#include "softgrasp/config/cell_config.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
+#include "softgrasp/planner/targets.hpp"
 
 namespace softgrasp::daemon {
 
 class PlanningWorker {
  public:
-  PlanningWorker(const messages::CellConfig& config, const fem::Scene& scene,
+  PlanningWorker(const config::CellConfig& config, const fem::Scene& scene,
                  const loop::CycleConfig& cycle_config, CycleExchange& exchange,
                  dds::BridgeChannels& channels);
   ~PlanningWorker();
@@ -63,7 +63,7 @@ class PlanningWorker {
   void reply_(std::uint64_t request_id, bool accepted, const std::string& text) noexcept;
   [[nodiscard]] std::vector<fem::Index> placeholder_grasps_(int arms) const;
 
-  const messages::CellConfig& config_;
+  const config::CellConfig& config_;
   const fem::Scene& scene_;
   loop::CycleConfig cycle_config_;
   /// The mesh's origin in the cell frame (cycle_config_.mesh_to_cell_m):

@@ -20,15 +20,15 @@
 #include <thread>
 
 #include "cycle_bundle.hpp"
-#include "dds/bridge.hpp"
-#include "libfem/scene.hpp"
-#include "loop/control_cycle.hpp"
-#include "messages/goal_cloud.hpp"
-#include "messages/samples.hpp"
-#include "planner/key_points.hpp"
-#include "planner/point_cloud_io.hpp"
-#include "planner/targets.hpp"
-#include "rt/cell_config_loader.hpp"
+#include "softgrasp/cloud/key_points.hpp"
+#include "softgrasp/cloud/point_cloud_io.hpp"
+#include "softgrasp/config/cell_config_loader.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/loop/control_cycle.hpp"
+#include "softgrasp/messages/goal_cloud.hpp"
+#include "softgrasp/messages/samples.hpp"
+#include "softgrasp/planner/targets.hpp"
 
 namespace {
 
@@ -47,13 +47,13 @@ std::unique_ptr<messages::Goal> cloud_goal(std::uint64_t id) {
   auto g = std::make_unique<messages::Goal>();
   g->request_id = id;
   g->arm_count = 1;
-  (void)messages::fill_goal_cloud(planner::read_point_cloud(kCloud).points, *g);
+  (void)messages::fill_goal_cloud(cloud::read_point_cloud(kCloud).points, *g);
   return g;
 }
 
 /// The goal's cloud as the planner's PointCloud (the worker's conversion).
-planner::PointCloud as_cloud(const messages::Goal& g) {
-  planner::PointCloud c;
+cloud::PointCloud as_cloud(const messages::Goal& g) {
+  cloud::PointCloud c;
   c.source = "test";
   c.points.resize(3, g.cloud_count);
   for (std::uint32_t i = 0; i < g.cloud_count; ++i)
@@ -80,7 +80,7 @@ std::optional<messages::CommandReply> send_goal(dds::BridgeChannels& channels,
 class PlanningWorkerTest : public ::testing::Test {
  protected:
   PlanningWorkerTest()
-      : config_(rt::load_cell_config(kSource + "/config/cells/mock_liver.yaml")),
+      : config_(config::load_cell_config(kSource + "/config/cells/mock_liver.yaml")),
         scene_(fem::load_scene(config_.scene_file)),
         cycle_config_(loop::cycle_config_from(config_)),
         channels_(std::make_unique<dds::BridgeChannels>()) {
@@ -111,7 +111,7 @@ class PlanningWorkerTest : public ::testing::Test {
     EXPECT_EQ(take_pending(), nullptr) << "a rejected goal handed a cycle over";
   }
 
-  messages::CellConfig config_;
+  config::CellConfig config_;
   fem::Scene scene_;
   loop::CycleConfig cycle_config_;
   daemon::CycleExchange exchange_;
@@ -238,8 +238,8 @@ TEST_F(PlanningWorkerTest, CloudTheModelCannotFitIsRejected) {
   // Twice the liver's size about its centre: plausible for the frame and
   // units checks, but no deformation of the held organ explains it.
   auto goal = cloud_goal(27);
-  const planner::PointCloud c = as_cloud(*goal);
-  const Eigen::Vector3d centre = planner::centroid(c.points);
+  const cloud::PointCloud c = as_cloud(*goal);
+  const Eigen::Vector3d centre = cloud::centroid(c.points);
   for (std::uint32_t i = 0; i < goal->cloud_count; ++i) {
     const Eigen::Vector3d p = centre + 2.0 * (c.points.col(i) - centre);
     goal->cloud[i] = {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
@@ -263,7 +263,7 @@ TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
   // A key-point goal, then a bad cloud goal: planning still plans the first.
   messages::Goal kp;
   kp.request_id = 31;
-  const auto points = planner::read_key_points(kKeyPoints);
+  const auto points = cloud::read_key_points(kKeyPoints);
   kp.key_point_count = static_cast<std::uint32_t>(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
     kp.key_point_current_m[i] = {points[i].current.x(), points[i].current.y(), points[i].current.z()};
@@ -293,7 +293,7 @@ TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
 // in a cell with O = 0, and the cycle gets it back in the cell frame.
 TEST_F(PlanningWorkerTest, GoalsAreInTheCellFrameShiftedByTheMeshOrigin) {
   const Eigen::Vector3d origin(0.5, -0.2, 0.1);
-  const auto points = planner::read_key_points(kKeyPoints);
+  const auto points = cloud::read_key_points(kKeyPoints);
   const auto key_point_goal = [&](std::uint64_t id, const Eigen::Vector3d& shift) {
     messages::Goal g;
     g.request_id = id;

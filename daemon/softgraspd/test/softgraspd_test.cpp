@@ -24,6 +24,8 @@
 #include <thread>
 #include <vector>
 
+#include "softgrasp/test_support/test_files.hpp"
+
 extern char** environ;
 
 namespace {
@@ -34,28 +36,7 @@ using namespace std::chrono_literals;
 
 const std::string kMockCell = SOFTGRASP_SOURCE_DIR "/config/cells/mock_liver.yaml";
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "softgraspd-test-XXXXXX").string();
-    if (mkdtemp(tmpl.data()) == nullptr) std::abort();
-    path_ = tmpl;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  fs::path write(const std::string& name, const std::string& text) const {
-    std::ofstream(path_ / name) << text;
-    return path_ / name;
-  }
-
- private:
-  fs::path path_;
-};
+using softgrasp::test_support::TempDir;
 
 std::string read_file(const fs::path& p) {
   std::ifstream in(p);
@@ -219,7 +200,7 @@ TEST(SoftgraspdCheckConfig, BadSceneExitsTwoNamingTheScene) {
   const fs::path cell = dir.write("cell.yaml", "scene: scene.yaml\n");
   Daemon d(dir, {"--config", cell.string(), "--check-config"});
   EXPECT_EQ(d.wait(60s), 2);
-  EXPECT_THAT(d.err(), HasSubstr("invalid scene"));
+  EXPECT_THAT(d.err(), HasSubstr("invalid configuration"));
   EXPECT_THAT(d.err(), HasSubstr(scene.string() + ": material.model"));
 }
 

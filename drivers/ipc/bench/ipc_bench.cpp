@@ -25,11 +25,11 @@
 #include <thread>
 #include <vector>
 
-#include "ipc/clock.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/payloads.hpp"
-#include "ipc/ring_channel.hpp"
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "ipc/clock.hpp"
+#include "softgrasp/ipc/clock.hpp"
 
 #include <ctime>
 

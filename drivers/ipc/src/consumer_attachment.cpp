@@ -1,13 +1,13 @@
-#include "ipc/consumer_attachment.hpp"
+#include "softgrasp/ipc/consumer_attachment.hpp"
 
 #include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <string>
 
-#include "ipc/atomic_word.hpp"
-#include "ipc/errors.hpp"
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/atomic_word.hpp"
+#include "softgrasp/ipc/errors.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 namespace softgrasp::ipc {
 

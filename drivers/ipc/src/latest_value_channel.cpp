@@ -1,4 +1,4 @@
-#include "ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
 
 namespace softgrasp::ipc::detail {
 

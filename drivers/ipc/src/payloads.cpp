@@ -1,8 +1,8 @@
 // Compile-time checks of the shipped payloads: instantiating PayloadTraits
 // runs every static_assert (trivially copyable, standard layout, ids...).
-#include "ipc/payloads.hpp"
+#include "softgrasp/ipc/payloads.hpp"
 
-#include "ipc/payload_traits.hpp"
+#include "softgrasp/ipc/payload_traits.hpp"
 
 namespace softgrasp::ipc {
 

@@ -1,4 +1,4 @@
-#include "ipc/producer_segment.hpp"
+#include "softgrasp/ipc/producer_segment.hpp"
 
 #include <grp.h>
 #include <sys/mman.h>
@@ -12,10 +12,11 @@
 #include <string>
 #include <vector>
 
-#include "ipc/atomic_word.hpp"
-#include "ipc/errors.hpp"
-#include "ipc/segment_name.hpp"
-#include "ipc/spsc_ring.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/atomic_word.hpp"
+#include "softgrasp/ipc/errors.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
+#include "softgrasp/ipc/spsc_ring.hpp"
 
 namespace softgrasp::ipc {
 
@@ -42,7 +43,7 @@ std::optional<gid_t> resolve_group(const std::string& group, const std::string& 
   }
   if (rc != 0) throw SystemError(channel, "getgrnam_r(\"" + group + "\")", rc);
   if (found == nullptr) {
-    throw ConfigError("ipc channel '" + channel + "': group '" + group + "' does not exist");
+    throw core::InputError("ipc channel '" + channel + "': group '" + group + "' does not exist");
   }
   return found->gr_gid;
 }
@@ -77,8 +78,8 @@ ProducerSegment::ProducerSegment(const WriterOptions& options, const ExpectedLay
     : name_(options.name), unlink_on_close_(options.unlink_on_close) {
   validate_segment_name(name_);
   if (layout.kind == ChannelKind::kSpscRing && !RingLayout::valid_capacity(ring_capacity)) {
-    throw ConfigError("ipc channel '" + name_ + "': ring_capacity " + std::to_string(ring_capacity) +
-                      " is not a power of two in [1, " + std::to_string(RingLayout::kMaxCapacity) + "]");
+    throw core::InputError("ipc channel '" + name_ + "': ring_capacity " + std::to_string(ring_capacity) +
+                           " is not a power of two in [1, " + std::to_string(RingLayout::kMaxCapacity) + "]");
   }
   if (layout.kind == ChannelKind::kLatestValue) ring_capacity = 0;
   const std::optional<gid_t> gid = resolve_group(options.group, name_);

@@ -1,4 +1,4 @@
-#include "ipc/read_status.hpp"
+#include "softgrasp/ipc/read_status.hpp"
 
 namespace softgrasp::ipc {
 

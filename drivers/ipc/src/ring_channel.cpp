@@ -1,4 +1,4 @@
-#include "ipc/ring_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 
 namespace softgrasp::ipc::detail {
 

@@ -1,11 +1,12 @@
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 #include <sys/mman.h>
 
 #include <cerrno>
 #include <climits>
 
-#include "ipc/errors.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
 
 namespace softgrasp::ipc {
 
@@ -16,11 +17,11 @@ bool is_word_char(char c) {
 }
 
 void check_part(std::string_view what, std::string_view value) {
-  if (value.empty()) throw ConfigError("ipc segment name: " + std::string(what) + " is empty");
+  if (value.empty()) throw core::InputError("ipc segment name: " + std::string(what) + " is empty");
   for (const char c : value) {
     if (!is_word_char(c)) {
-      throw ConfigError("ipc segment name: " + std::string(what) + " '" + std::string(value) +
-                        "' may contain only [A-Za-z0-9_-]");
+      throw core::InputError("ipc segment name: " + std::string(what) + " '" + std::string(value) +
+                             "' may contain only [A-Za-z0-9_-]");
     }
   }
 }
@@ -42,13 +43,13 @@ void validate_segment_name(std::string_view name) {
   // NAME_MAX applies to the name without the leading slash (it becomes a
   // file in /dev/shm).
   if (name.size() < 2 || name.front() != '/' || name.size() - 1 > NAME_MAX) {
-    throw ConfigError("ipc segment name '" + std::string(name) + "': expected '/' followed by 1.." +
-                      std::to_string(NAME_MAX) + " characters");
+    throw core::InputError("ipc segment name '" + std::string(name) + "': expected '/' followed by 1.." +
+                           std::to_string(NAME_MAX) + " characters");
   }
   for (const char c : name.substr(1)) {
     if (!is_word_char(c) && c != '.') {
-      throw ConfigError("ipc segment name '" + std::string(name) +
-                        "': after the leading '/' only [A-Za-z0-9._-] are allowed");
+      throw core::InputError("ipc segment name '" + std::string(name) +
+                             "': after the leading '/' only [A-Za-z0-9._-] are allowed");
     }
   }
 }

@@ -1,4 +1,4 @@
-#include "ipc/seqlock_slot.hpp"
+#include "softgrasp/ipc/seqlock_slot.hpp"
 
 #include <atomic>
 

@@ -1,4 +1,4 @@
-#include "ipc/shm_segment.hpp"
+#include "softgrasp/ipc/shm_segment.hpp"
 
 #include <fcntl.h>
 #include <sys/mman.h>

@@ -1,9 +1,9 @@
-#include "ipc/spsc_ring.hpp"
+#include "softgrasp/ipc/spsc_ring.hpp"
 
 #include <atomic>
 #include <cstring>
 
-#include "ipc/atomic_word.hpp"
+#include "softgrasp/ipc/atomic_word.hpp"
 
 namespace softgrasp::ipc {
 

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "child_process.hpp"
-#include "ipc/clock.hpp"
-#include "ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc::testing {

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <string>
 
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 namespace softgrasp::ipc::testing {
 

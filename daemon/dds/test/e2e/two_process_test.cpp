@@ -9,7 +9,7 @@
 #include <set>
 #include <string>
 
-#include "dds/endpoint.hpp"
+#include "softgrasp/dds/endpoint.hpp"
 #include "support/child_process.hpp"
 #include "support/dds_test_helpers.hpp"
 

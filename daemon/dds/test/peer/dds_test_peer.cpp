@@ -18,9 +18,9 @@
 #include <string_view>
 #include <thread>
 
-#include "dds/bridge.hpp"
-#include "dds/endpoint.hpp"
-#include "dds/sample_text.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/dds/endpoint.hpp"
+#include "softgrasp/dds/sample_text.hpp"
 
 namespace {
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <string_view>
 
-#include "dds/sample_text.hpp"
-#include "messages/samples.hpp"
+#include "softgrasp/dds/sample_text.hpp"
+#include "softgrasp/messages/samples.hpp"
 
 namespace softgrasp::dds::test {
 

@@ -1,7 +1,7 @@
 // DdsBridge: the publisher thread drains the loop's queues in order; the
 // command thread hands goals and commands to the loop's slots; stop() joins.
 
-#include "dds/bridge.hpp"
+#include "softgrasp/dds/bridge.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // messages:: <-> idl C types, both directions, bounds respected.
 
-#include "dds/conversions.hpp"
+#include "softgrasp/dds/conversions.hpp"
 
 #include <gtest/gtest.h>
 

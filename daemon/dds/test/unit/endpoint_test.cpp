@@ -1,7 +1,7 @@
 // Writer/Reader per topic in one process: round trips, QoS behaviour
 // (transient-local late joiners, deadline missed, liveliness).
 
-#include "dds/endpoint.hpp"
+#include "softgrasp/dds/endpoint.hpp"
 
 #include <gtest/gtest.h>
 

@@ -5,9 +5,9 @@
 
 #include <memory>
 
-#include "dds/bridge.hpp"
-#include "dds/conversions.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/dds/conversions.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::dds {
 namespace {
@@ -32,7 +32,7 @@ TEST(NoAllocation, ConversionsBothWays) {
   messages::Command command;
   CommandWire command_wire;
 
-  const softgrasp_test::AllocationCounter counter;
+  const softgrasp::test_support::AllocationCounter counter;
   for (int i = 0; i < 10; ++i) {
     state->step = static_cast<std::uint64_t>(i);
     EXPECT_TRUE(to_wire(*state, *state_wire));
@@ -56,7 +56,7 @@ TEST(NoAllocation, LoopSidePushAndNotify) {
   auto goal = std::make_unique<messages::Goal>();
   messages::Command command;
 
-  const softgrasp_test::AllocationCounter counter;
+  const softgrasp::test_support::AllocationCounter counter;
   int pushed = 0;
   for (int i = 0; i < 100; ++i) {  // past capacity: drop-newest, still no allocation
     state->step = static_cast<std::uint64_t>(i);

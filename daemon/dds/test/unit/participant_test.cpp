@@ -1,7 +1,7 @@
 // Participant setup: the loopback config works and stays on 127.0.0.1;
-// a missing or invalid config is a clear DdsConfigError.
+// a missing or invalid config is a clear core::InputError.
 
-#include "dds/participant.hpp"
+#include "softgrasp/dds/participant.hpp"
 
 #include <dds/dds.h>
 #include <gmock/gmock.h>
@@ -16,8 +16,9 @@
 #include <sstream>
 #include <string>
 
-#include "dds/endpoint.hpp"
-#include "dds/errors.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/dds/endpoint.hpp"
+#include "softgrasp/dds/errors.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {
@@ -51,8 +52,8 @@ TEST(Participant, LoopbackConfigCreatesAParticipant) {
 TEST(Participant, MissingConfigFileNamesTheFile) {
   try {
     Participant p({"/nonexistent/dir/cyclone.xml", 3});
-    FAIL() << "expected DdsConfigError";
-  } catch (const DdsConfigError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/dir/cyclone.xml"));
     EXPECT_THAT(e.what(), HasSubstr("not found"));
   }
@@ -63,8 +64,8 @@ TEST(Participant, InvalidConfigFileIsRejectedWithTheFileName) {
                              "<CycloneDDS><Domain><NoSuchElement>1</NoSuchElement></Domain></CycloneDDS>");
   try {
     Participant p({bad.string(), 4});
-    FAIL() << "expected DdsConfigError";
-  } catch (const DdsConfigError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr(bad.string()));
     EXPECT_THAT(e.what(), HasSubstr("rejected"));
   }
@@ -75,7 +76,7 @@ TEST(Participant, MissingFileInCycloneUriIsReported) {
   const char* saved = std::getenv("CYCLONEDDS_URI");
   const std::string keep = saved != nullptr ? saved : "";
   ::setenv("CYCLONEDDS_URI", "file:///nonexistent/uri.xml", 1);
-  EXPECT_THROW(Participant p({"", 5}), DdsConfigError);
+  EXPECT_THROW(Participant p({"", 5}), core::InputError);
   if (saved != nullptr) {
     ::setenv("CYCLONEDDS_URI", keep.c_str(), 1);
   } else {

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "e2e_support.hpp"
-#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 
 namespace softgrasp::ipc {
 namespace {

@@ -24,9 +24,9 @@
 #include <string>
 #include <string_view>
 
-#include "ipc/clock.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 #include "stress_payload.hpp"
 
 namespace {

@@ -4,11 +4,11 @@
 
 #include <memory>
 
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/payloads.hpp"
-#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
-#include "softgrasp_test/alloc_counter.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/test_support/alloc_counter.hpp"
 
 namespace softgrasp::ipc {
 namespace {
@@ -34,7 +34,7 @@ void expect_no_allocations_for_latest_value() {
   auto copy = std::make_unique<T>();
 
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     for (int i = 0; i < 200; ++i) {
       value->frame_id = static_cast<std::uint64_t>(i);
       writer->write(*value);
@@ -56,7 +56,7 @@ void expect_no_allocations_for_latest_value() {
   restarted.write(*value);
   {
     // ... and the reader's switch to the new segment allocates nothing.
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     const ReadInfo r = reader.read();
     EXPECT_EQ(r.status, Status::kFresh);
     EXPECT_EQ(r.generation, 2u);
@@ -76,14 +76,14 @@ TEST(NoAllocation, ArmStateChannelAndAbsentReader) {
   ro.reattach_interval_ns = 0;
   LatestValueReader<ArmState> reader(ro);
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     for (int i = 0; i < 100; ++i) EXPECT_EQ(reader.read().status, Status::kAbsent);  // shm_open ENOENT path
     EXPECT_EQ(counter.allocations(), 0u);
   }
   LatestValueWriter<ArmState> writer{WriterOptions(name)};
   ArmState s{};
   {
-    softgrasp_test::AllocationCounter counter;
+    softgrasp::test_support::AllocationCounter counter;
     for (int i = 0; i < 100; ++i) {
       s.time_ns = i;
       writer.write(s);
@@ -103,7 +103,7 @@ TEST(NoAllocation, GripperCommandRing) {
   RingReader<GripperCommand> reader(ro);
   GripperCommand c{};
   GripperCommand out{};
-  softgrasp_test::AllocationCounter counter;
+  softgrasp::test_support::AllocationCounter counter;
   for (std::uint64_t i = 1; i <= 100; ++i) {
     c.sequence = i;
     for (int k = 0; k < 20; ++k) (void)writer.push(c);  // includes full (dropped) pushes

@@ -5,10 +5,10 @@
 
 #include <string>
 
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/payloads.hpp"
-#include "ipc/ring_channel.hpp"
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 namespace softgrasp::ipc {
 namespace {

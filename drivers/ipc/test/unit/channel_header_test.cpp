@@ -1,11 +1,11 @@
-#include "ipc/channel_header.hpp"
+#include "softgrasp/ipc/channel_header.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 
-#include "ipc/seqlock_slot.hpp"
-#include "ipc/spsc_ring.hpp"
+#include "softgrasp/ipc/seqlock_slot.hpp"
+#include "softgrasp/ipc/spsc_ring.hpp"
 
 namespace softgrasp::ipc {
 namespace {

@@ -1,6 +1,6 @@
 // Setup errors throw typed exceptions that name the channel, the call and
 // the errno text.
-#include "ipc/errors.hpp"
+#include "softgrasp/ipc/errors.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {

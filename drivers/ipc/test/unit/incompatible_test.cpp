@@ -9,10 +9,10 @@
 #include <memory>
 #include <string>
 
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
-#include "ipc/shm_segment.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/shm_segment.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {

@@ -11,10 +11,11 @@
 #include <optional>
 #include <string>
 
-#include "ipc/errors.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/shm_segment.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/shm_segment.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {
@@ -292,8 +293,8 @@ TEST(LatestValue, UnknownGroupIsAConfigErrorNamingIt) {
   o.group = "no-such-group-softgrasp";
   try {
     LatestValueWriter<StressPayload> writer(o);
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("group 'no-such-group-softgrasp' does not exist"));
     EXPECT_THAT(e.what(), HasSubstr(name.str()));
   }
@@ -311,8 +312,8 @@ TEST(LatestValue, UnlinkOnCloseNeverRemovesASuccessorsSegment) {
 }
 
 TEST(LatestValue, InvalidNameIsAConfigError) {
-  EXPECT_THROW(LatestValueWriter<StressPayload>{WriterOptions("no-slash")}, ConfigError);
-  EXPECT_THROW(LatestValueReader<StressPayload>{ReaderOptions("/a/b")}, ConfigError);
+  EXPECT_THROW(LatestValueWriter<StressPayload>{WriterOptions("no-slash")}, core::InputError);
+  EXPECT_THROW(LatestValueReader<StressPayload>{ReaderOptions("/a/b")}, core::InputError);
 }
 
 }  // namespace

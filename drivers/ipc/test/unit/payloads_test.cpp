@@ -1,11 +1,11 @@
-#include "ipc/payloads.hpp"
+#include "softgrasp/ipc/payloads.hpp"
 
 #include <gtest/gtest.h>
 
 #include <set>
 #include <type_traits>
 
-#include "ipc/payload_traits.hpp"
+#include "softgrasp/ipc/payload_traits.hpp"
 
 namespace softgrasp::ipc {
 namespace {

@@ -4,10 +4,11 @@
 #include <memory>
 #include <string>
 
-#include "ipc/errors.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {
@@ -108,7 +109,7 @@ TEST(Ring, CapacityMustBeAPowerOfTwo) {
     try {
       RingWriter<StressMessage> writer(writer_options(name, bad));
       FAIL() << bad;
-    } catch (const ConfigError& e) {
+    } catch (const core::InputError& e) {
       EXPECT_THAT(e.what(), HasSubstr("ring_capacity " + std::to_string(bad)));
     }
   }

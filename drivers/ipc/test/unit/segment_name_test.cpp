@@ -1,11 +1,12 @@
-#include "ipc/segment_name.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <string>
 
-#include "ipc/errors.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
 
 namespace softgrasp::ipc {
 namespace {
@@ -18,14 +19,14 @@ TEST(SegmentName, BuildsSoftgraspCellChannel) {
 }
 
 TEST(SegmentName, RejectsEmptyPartsAndSeparators) {
-  EXPECT_THROW((void)segment_name("", "arm_state"), ConfigError);
-  EXPECT_THROW((void)segment_name("cell", ""), ConfigError);
-  EXPECT_THROW((void)segment_name("cell.1", "arm"), ConfigError);
-  EXPECT_THROW((void)segment_name("cell", "arm/state"), ConfigError);
+  EXPECT_THROW((void)segment_name("", "arm_state"), core::InputError);
+  EXPECT_THROW((void)segment_name("cell", ""), core::InputError);
+  EXPECT_THROW((void)segment_name("cell.1", "arm"), core::InputError);
+  EXPECT_THROW((void)segment_name("cell", "arm/state"), core::InputError);
   try {
     (void)segment_name("cell", "arm state");
-    FAIL() << "expected ConfigError";
-  } catch (const ConfigError& e) {
+    FAIL() << "expected core::InputError";
+  } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("channel 'arm state'"));
     EXPECT_THAT(e.what(), HasSubstr("[A-Za-z0-9_-]"));
   }
@@ -33,10 +34,10 @@ TEST(SegmentName, RejectsEmptyPartsAndSeparators) {
 
 TEST(SegmentName, ValidatesFullNames) {
   EXPECT_NO_THROW(validate_segment_name("/softgrasp.a.b"));
-  EXPECT_THROW(validate_segment_name("softgrasp.a.b"), ConfigError);  // no leading slash
-  EXPECT_THROW(validate_segment_name("/"), ConfigError);
-  EXPECT_THROW(validate_segment_name("/a/b"), ConfigError);
-  EXPECT_THROW(validate_segment_name("/" + std::string(300, 'a')), ConfigError);
+  EXPECT_THROW(validate_segment_name("softgrasp.a.b"), core::InputError);  // no leading slash
+  EXPECT_THROW(validate_segment_name("/"), core::InputError);
+  EXPECT_THROW(validate_segment_name("/a/b"), core::InputError);
+  EXPECT_THROW(validate_segment_name("/" + std::string(300, 'a')), core::InputError);
 }
 
 }  // namespace

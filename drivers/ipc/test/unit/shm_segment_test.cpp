@@ -1,4 +1,4 @@
-#include "ipc/shm_segment.hpp"
+#include "softgrasp/ipc/shm_segment.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>

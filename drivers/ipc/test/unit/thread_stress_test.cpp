@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <thread>
 
-#include "ipc/clock.hpp"
-#include "ipc/latest_value_channel.hpp"
-#include "ipc/ring_channel.hpp"
 #include "ipc_test_support.hpp"
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
 #include "stress_payload.hpp"
 
 namespace softgrasp::ipc {

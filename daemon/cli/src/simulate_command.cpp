@@ -1,0 +1,122 @@
+// `softgrasp simulate`: the closed-loop manipulation from given grasp
+// points towards a target, on a forward nonlinear FEM world (the paper's
+// §5.2 validation): prints the feature-error history and the terminal
+// figures (e_f, e_s = e_f / n_f, Chamfer). JSON with --json.
+
+#include <fmt/core.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "json_writer.hpp"
+#include "loop_options.hpp"
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/scene.hpp"
+#include "softgrasp/sim/closed_loop.hpp"
+#include "target_input.hpp"
+
+namespace softgrasp::cli {
+namespace {
+
+std::string tags_text(const std::vector<fem::Tag>& tags) {
+  std::string s;
+  for (std::size_t i = 0; i < tags.size(); ++i) s += fmt::format("{}{}", i ? "," : "", tags[i]);
+  return s;
+}
+
+void chamfer_json(JsonWriter& j, const cloud::ChamferResult& c) {
+  j.begin_object();
+  j.key("distance").value(c.distance);
+  j.key("a_to_b").value(c.a_to_b);
+  j.key("b_to_a").value(c.b_to_a);
+  j.end_object();
+}
+
+}  // namespace
+
+int run_simulate(const SimulateOptions& options) {
+  try {
+    const fem::Scene scene = fem::load_scene(options.scene);
+    const std::vector<fem::Index> grasp = sim::parse_grasp_tags(scene, options.grasp, "--grasp");
+    const sim::ClosedLoopOptions loop = closed_loop_options(options.loop);
+    const TargetInput input = load_target_input(scene, options.target_keypoints, options.target_cloud);
+    fmt::print(stderr, "softgrasp simulate: closed loop from node(s) {} ({} world, at most {} steps) ...\n",
+               options.grasp, fem::to_string(loop.world_material), loop.max_steps);
+    std::fflush(stderr);
+    const sim::ClosedLoopResult r =
+        sim::simulate_closed_loop(scene, input.target, grasp, loop, input.cloud_or_null());
+    const bool ok = r.stop != sim::LoopStop::kWorldFailed && r.stop != sim::LoopStop::kControllerFailed;
+    if (!ok) fmt::print(stderr, "softgrasp simulate: {}: {}\n", sim::to_string(r.stop), r.message);
+
+    const double nf = static_cast<double>(r.num_features);
+    if (options.json) {
+      JsonWriter j;
+      j.begin_object();
+      j.key("scene").value(scene.path.string());
+      j.key("target").value(input.target.source);
+      j.key("grasp_nodes").integers(std::vector<std::int64_t>(r.grasp_tags.begin(), r.grasp_tags.end()));
+      j.key("world_material").value(fem::to_string(loop.world_material));
+      j.key("world_stiffness_scale").value(loop.world_stiffness_scale);
+      j.key("features").value(r.num_features);
+      j.key("error_history").numbers(r.error_history);
+      j.key("initial_error").value(r.initial_error);
+      j.key("terminal_error").value(r.terminal_error);
+      j.key("terminal_mean_error").value(r.terminal_mean_error);
+      j.key("best_error").value(r.best_error);
+      j.key("best_step").value(r.best_step);
+      j.key("chamfer_against").value(r.chamfer_against_cloud ? "cloud" : "features");
+      j.key("chamfer_initial");
+      chamfer_json(j, r.chamfer_initial);
+      j.key("chamfer_terminal");
+      chamfer_json(j, r.chamfer_terminal);
+      j.key("steps").value(r.steps);
+      j.key("stop").value(sim::to_string(r.stop));
+      j.key("step_bound_cuts").value(r.step_bound_cuts);
+      j.key("message").value(r.message);
+      j.key("grasp_travel_m")
+          .numbers({r.grasp_travel.data(), static_cast<std::size_t>(r.grasp_travel.size())});
+      j.key("timing_ms").begin_object();
+      j.key("total").value(r.elapsed_ms);
+      j.key("controller").value(r.controller_ms);
+      j.key("world").value(r.world_ms);
+      j.key("target").value(input.target.diagnostics.elapsed_ms);
+      j.end_object();
+      j.key("world_newton_iterations").value(r.world_newton_iterations);
+      j.end_object();
+      fmt::print("{}", j.str());
+    } else {
+      fmt::print("scene       {} ({})\n", scene.name, scene.path.string());
+      fmt::print("target      {}\n", describe_target(input));
+      fmt::print("grasp       node{} {}\n", grasp.size() > 1 ? "s" : "", tags_text(r.grasp_tags));
+      fmt::print("world       {} (E = {:.4g} x scene), controller {} with the {} update\n",
+                 fem::to_string(loop.world_material), loop.world_stiffness_scale,
+                 fem::to_string(scene.material.model),
+                 loop.update == sim::ControllerUpdate::kModelPropagation ? "eq. 9" : "world-position");
+      fmt::print("history     {:>5} {:>14} {:>14}\n", "step", "e_f (m^2)", "e_s (m^2)");
+      for (std::size_t k = 0; k < r.error_history.size(); ++k) {
+        fmt::print("            {:>5} {:>14.4e} {:>14.4e}\n", k, r.error_history[k], r.error_history[k] / nf);
+      }
+      fmt::print("stop        {} after {} steps: {}\n", sim::to_string(r.stop), r.steps, r.message);
+      fmt::print(
+          "terminal    e_f = {:.4e} m^2, e_s = {:.4e} m^2 (initial e_f = {:.4e} m^2, best {:.4e} at step "
+          "{})\n",
+          r.terminal_error, r.terminal_mean_error, r.initial_error, r.best_error, r.best_step);
+      fmt::print(
+          "chamfer     {:.4g} -> {:.4g} m ({})\n", r.chamfer_initial.distance, r.chamfer_terminal.distance,
+          r.chamfer_against_cloud ? "world surface vs target cloud" : "feature points vs their targets");
+      std::string travel;
+      for (Eigen::Index i = 0; i < r.grasp_travel.size(); ++i)
+        travel += fmt::format("{}{:+.4g}", i ? ", " : "", r.grasp_travel[i]);
+      fmt::print("travel      ({}) m\n", travel);
+      fmt::print("timing      {:.0f} ms (controller {:.1f} ms, world {:.0f} ms, {} Newton iterations)\n",
+                 r.elapsed_ms, r.controller_ms, r.world_ms, r.world_newton_iterations);
+    }
+    return ok ? kExitOk : kExitFailed;
+  } catch (...) {
+    return report_exception("simulate");
+  }
+}
+
+}  // namespace softgrasp::cli

@@ -1,0 +1,293 @@
+#include "softgrasp/config/cell_config_loader.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "softgrasp/core/error.hpp"
+#include "softgrasp/messages/samples.hpp"
+#include "yaml_reader.hpp"
+
+namespace softgrasp::config {
+namespace {
+
+namespace fs = std::filesystem;
+using config::CellConfig;
+using detail::YamlReader;
+
+/// A strictly positive number (e.g. a rate, a timeout).
+double positive(const YamlReader& r, const YAML::Node& n, const std::string& key, std::string_view unit) {
+  const double v = r.number(n, key);
+  if (!(v > 0.0)) r.fail(key, n, fmt::format("expected a number > 0 ({}), got {}", unit, v));
+  return v;
+}
+
+long long integer_in(const YamlReader& r, const YAML::Node& n, const std::string& key, long long lo,
+                     long long hi) {
+  const std::string what = fmt::format("an integer in [{}, {}]", lo, hi);
+  const long long v = r.integer(n, key, what);
+  if (v < lo || v > hi) r.fail(key, n, fmt::format("expected {}, got {}", what, v));
+  return v;
+}
+
+/// A path relative to the cell file's directory (absolute paths stay), which must exist.
+std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::string& key,
+                          const fs::path& cell, std::string_view what) {
+  const std::string given = r.text(n, key, what);
+  fs::path p(given);
+  if (p.is_relative()) p = cell.parent_path() / p;
+  p = fs::absolute(p).lexically_normal();
+  std::error_code ec;
+  if (!fs::is_regular_file(p, ec)) {
+    r.fail(key, n, fmt::format("{} '{}' not found (resolved to {})", what, given, p.string()));
+  }
+  return p.string();
+}
+
+void read_vec3(const YamlReader& r, const YAML::Node& n, const std::string& key, double (&out)[3]) {
+  if (!n.IsSequence() || n.size() != 3) {
+    r.fail(key, n, fmt::format("expected 3 numbers [x, y, z] (m), got {}", YamlReader::describe(n)));
+  }
+  for (std::size_t i = 0; i < 3; ++i) out[i] = r.number(n[i], fmt::format("{}[{}]", key, i));
+}
+
+std::vector<std::string> channel_list(const YamlReader& r, const YAML::Node& n, const std::string& key) {
+  const std::string what = fmt::format("a list of 1 to {} channel names (one per arm)", messages::kMaxArms);
+  std::vector<std::string> out;
+  if (n.IsScalar()) {
+    out.push_back(r.text(n, key, what));
+  } else if (n.IsSequence() && n.size() >= 1 && n.size() <= messages::kMaxArms) {
+    for (std::size_t i = 0; i < n.size(); ++i)
+      out.push_back(r.text(n[i], fmt::format("{}[{}]", key, i), "a channel name"));
+  } else {
+    r.fail(key, n, fmt::format("expected {}, got {}", what, YamlReader::describe(n)));
+  }
+  return out;
+}
+
+void parse_channels(const YamlReader& r, const YAML::Node& n, config::ChannelNames& c) {
+  const auto e =
+      r.entries(n, "channels", {"key_points", "cloud", "arm_state", "gripper_command", "shm_group"});
+  if (auto it = e.find("key_points"); it != e.end())
+    c.key_points = r.text(it->second, "channels.key_points", "a channel name");
+  if (auto it = e.find("cloud"); it != e.end())
+    c.cloud = r.text(it->second, "channels.cloud", "a channel name");
+  if (auto it = e.find("arm_state"); it != e.end())
+    c.arm_state = channel_list(r, it->second, "channels.arm_state");
+  if (auto it = e.find("gripper_command"); it != e.end()) {
+    c.gripper_command = channel_list(r, it->second, "channels.gripper_command");
+  }
+  if (c.arm_state.size() != c.gripper_command.size()) {
+    r.fail("channels.gripper_command", e.contains("gripper_command") ? e.at("gripper_command") : n,
+           fmt::format("expected one gripper command channel per arm state channel ({}), got {}",
+                       c.arm_state.size(), c.gripper_command.size()));
+  }
+  if (auto it = e.find("shm_group"); it != e.end()) {
+    c.shm_group = r.text_or_empty(it->second, "channels.shm_group", "a group name or ''");
+  }
+}
+
+void parse_safety(const YamlReader& r, const YAML::Node& n, config::SafetyLimits& s) {
+  const auto e = r.entries(
+      n, "safety",
+      {"max_gripper_speed_m_s", "max_step_m", "max_displacement_m", "workspace_min_m", "workspace_max_m",
+       "max_grasp_force_n", "observation_timeout_s", "arm_state_timeout_s", "max_consecutive_overruns"});
+  const auto pos = [&](const char* key, double& out, std::string_view unit) {
+    if (auto it = e.find(key); it != e.end())
+      out = positive(r, it->second, fmt::format("safety.{}", key), unit);
+  };
+  pos("max_gripper_speed_m_s", s.max_gripper_speed_m_s, "m/s");
+  if (auto it = e.find("max_step_m"); it != e.end()) {
+    s.max_step_m = r.number(it->second, "safety.max_step_m");
+    if (s.max_step_m < 0.0) {
+      r.fail("safety.max_step_m", it->second,
+             fmt::format("expected a number >= 0 (m; 0: speed x period), got {}", s.max_step_m));
+    }
+  }
+  pos("max_displacement_m", s.max_displacement_m, "m");
+  if (auto it = e.find("workspace_min_m"); it != e.end())
+    read_vec3(r, it->second, "safety.workspace_min_m", s.workspace_min_m);
+  if (auto it = e.find("workspace_max_m"); it != e.end())
+    read_vec3(r, it->second, "safety.workspace_max_m", s.workspace_max_m);
+  for (int i = 0; i < 3; ++i) {
+    if (!(s.workspace_min_m[i] < s.workspace_max_m[i])) {
+      const YAML::Node at = e.contains("workspace_max_m") ? e.at("workspace_max_m") : n;
+      r.fail("safety.workspace_max_m", at,
+             fmt::format("expected workspace_max_m > workspace_min_m on every axis, axis {}: {} <= {}",
+                         "xyz"[i], s.workspace_max_m[i], s.workspace_min_m[i]));
+    }
+  }
+  pos("max_grasp_force_n", s.max_grasp_force_n, "N");
+  pos("observation_timeout_s", s.observation_timeout_s, "s");
+  pos("arm_state_timeout_s", s.arm_state_timeout_s, "s");
+  if (auto it = e.find("max_consecutive_overruns"); it != e.end()) {
+    s.max_consecutive_overruns =
+        static_cast<std::uint32_t>(integer_in(r, it->second, "safety.max_consecutive_overruns", 1, 1000000));
+  }
+}
+
+void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSettings& c) {
+  const auto e = r.entries(n, "control",
+                           {"convergence_tolerance_m", "stall_window_s", "stall_min_decrease",
+                            "approach_speed_m_s", "default_method", "linearisation"});
+  if (auto it = e.find("convergence_tolerance_m"); it != e.end()) {
+    c.convergence_tolerance_m = positive(r, it->second, "control.convergence_tolerance_m", "m");
+  }
+  if (auto it = e.find("stall_window_s"); it != e.end())
+    c.stall_window_s = positive(r, it->second, "control.stall_window_s", "s");
+  if (auto it = e.find("stall_min_decrease"); it != e.end()) {
+    c.stall_min_decrease = r.number(it->second, "control.stall_min_decrease");
+    if (!(c.stall_min_decrease >= 0.0 && c.stall_min_decrease < 1.0)) {
+      r.fail("control.stall_min_decrease", it->second,
+             fmt::format("expected a relative decrease in [0, 1), got {}", c.stall_min_decrease));
+    }
+  }
+  if (auto it = e.find("approach_speed_m_s"); it != e.end()) {
+    c.approach_speed_m_s = positive(r, it->second, "control.approach_speed_m_s", "m/s");
+  }
+  if (auto it = e.find("default_method"); it != e.end()) {
+    constexpr std::string_view kMethods = "auto, exact, sparse, paper or distance";
+    c.default_method = r.text(it->second, "control.default_method", kMethods);
+    if (c.default_method != "auto" && c.default_method != "exact" && c.default_method != "sparse" &&
+        c.default_method != "paper" && c.default_method != "distance") {
+      r.fail("control.default_method", it->second,
+             fmt::format("expected {}, got '{}'", kMethods, c.default_method));
+    }
+  }
+  if (auto it = e.find("linearisation"); it != e.end()) {
+    constexpr std::string_view kLinearisations = "rest or secant";
+    c.linearisation = r.text(it->second, "control.linearisation", kLinearisations);
+    if (c.linearisation != "rest" && c.linearisation != "secant") {
+      r.fail("control.linearisation", it->second,
+             fmt::format("expected {}, got '{}'", kLinearisations, c.linearisation));
+    }
+  }
+}
+
+void parse_realtime(const YamlReader& r, const YAML::Node& n, config::RealtimeSettings& rt) {
+  const auto e = r.entries(
+      n, "realtime",
+      {"policy", "priority", "cpu", "mlockall", "factorization_priority", "spin_before_release_us"});
+  if (auto it = e.find("policy"); it != e.end()) {
+    const std::string p = r.text(it->second, "realtime.policy", "enforce or best_effort");
+    if (p == "enforce") {
+      rt.policy = config::RealtimePolicy::kEnforce;
+    } else if (p == "best_effort") {
+      rt.policy = config::RealtimePolicy::kBestEffort;
+    } else {
+      r.fail("realtime.policy", it->second, fmt::format("expected enforce or best_effort, got '{}'", p));
+    }
+  }
+  if (auto it = e.find("priority"); it != e.end()) {
+    rt.priority = static_cast<int>(integer_in(r, it->second, "realtime.priority", 1, 99));
+  }
+  if (auto it = e.find("cpu"); it != e.end()) {
+    rt.cpu = static_cast<int>(integer_in(r, it->second, "realtime.cpu", -1, 1023));
+  }
+  if (auto it = e.find("mlockall"); it != e.end()) rt.mlockall = r.boolean(it->second, "realtime.mlockall");
+  if (auto it = e.find("factorization_priority"); it != e.end()) {
+    rt.factorization_priority =
+        static_cast<int>(integer_in(r, it->second, "realtime.factorization_priority", 0, 98));
+  }
+  if (auto it = e.find("spin_before_release_us"); it != e.end()) {
+    rt.spin_before_release_us =
+        static_cast<int>(integer_in(r, it->second, "realtime.spin_before_release_us", 0, 1'000'000));
+  }
+  if (rt.factorization_priority >= rt.priority) {
+    const YAML::Node at = e.contains("factorization_priority") ? e.at("factorization_priority") : n;
+    r.fail("realtime.factorization_priority", at,
+           fmt::format("expected a priority below the loop's (realtime.priority = {}) or 0, got {}",
+                       rt.priority, rt.factorization_priority));
+  }
+}
+
+void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, config::DdsSettings& d) {
+  const auto e = r.entries(n, "dds", {"config_file", "domain_id", "topic_prefix", "stats_period_s"});
+  if (auto it = e.find("config_file"); it != e.end()) {
+    d.config_file = existing_path(r, it->second, "dds.config_file", cell, "Cyclone DDS XML file");
+  }
+  if (auto it = e.find("domain_id"); it != e.end()) {
+    d.domain_id = static_cast<std::uint32_t>(integer_in(r, it->second, "dds.domain_id", 0, 230));
+  }
+  if (auto it = e.find("topic_prefix"); it != e.end()) {
+    constexpr std::string_view kWhat = "a topic prefix of letters, digits, '_' and '/'";
+    d.topic_prefix = r.text(it->second, "dds.topic_prefix", kWhat);
+    for (char ch : d.topic_prefix) {
+      const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+                      ch == '_' || ch == '/';
+      if (!ok)
+        r.fail("dds.topic_prefix", it->second, fmt::format("expected {}, got '{}'", kWhat, d.topic_prefix));
+    }
+  }
+  if (auto it = e.find("stats_period_s"); it != e.end()) {
+    d.stats_period_s = positive(r, it->second, "dds.stats_period_s", "s");
+  }
+}
+
+CellConfig parse(std::string_view yaml_text, const fs::path& path) {
+  const YamlReader r(path.string());
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(yaml_text));
+  } catch (const YAML::Exception& e) {
+    r.fail("(yaml)", fmt::format("not valid YAML: {} (line {})", e.msg, e.mark.line + 1));
+  }
+  if (!root.IsDefined() || root.IsNull()) r.fail("(top level)", "empty file (expected at least 'scene:')");
+  const auto e = r.entries(root, "",
+                           {"name", "description", "scene", "loop_rate_hz", "mesh_origin_in_cell_m",
+                            "channels", "safety", "control", "realtime", "dds"});
+  CellConfig c;
+  c.source_file = path.string();
+  c.name = path.stem().string();
+  if (auto it = e.find("name"); it != e.end()) c.name = r.text(it->second, "name", "a cell name");
+  if (auto it = e.find("description"); it != e.end())
+    c.description = r.text_or_empty(it->second, "description", "text");
+  if (!e.contains("scene")) r.fail("scene", root, "missing (expected the scene YAML, relative to this file)");
+  c.scene_file = existing_path(r, e.at("scene"), "scene", path, "scene file");
+  if (auto it = e.find("loop_rate_hz"); it != e.end()) {
+    c.loop_rate_hz = r.number(it->second, "loop_rate_hz");
+    if (!(c.loop_rate_hz > 0.0 && c.loop_rate_hz <= 10000.0)) {
+      r.fail("loop_rate_hz", it->second,
+             fmt::format("expected a rate in (0, 10000] Hz, got {}", c.loop_rate_hz));
+    }
+  }
+  if (auto it = e.find("mesh_origin_in_cell_m"); it != e.end())
+    read_vec3(r, it->second, "mesh_origin_in_cell_m", c.mesh_origin_in_cell_m);
+  if (auto it = e.find("channels"); it != e.end()) parse_channels(r, it->second, c.channels);
+  if (auto it = e.find("safety"); it != e.end()) parse_safety(r, it->second, c.safety);
+  if (auto it = e.find("control"); it != e.end()) parse_control(r, it->second, c.control);
+  if (auto it = e.find("realtime"); it != e.end()) {
+    parse_realtime(r, it->second, c.realtime);
+    // Spinning a whole period would never sleep: one CPU at 100 %.
+    const double period_us = 1e6 / c.loop_rate_hz;
+    if (c.realtime.spin_before_release_us > 0 && c.realtime.spin_before_release_us >= 0.5 * period_us) {
+      r.fail("realtime.spin_before_release_us", it->second["spin_before_release_us"],
+             fmt::format("expected less than half the loop period ({:.0f} us at loop_rate_hz = {}), got {}",
+                         0.5 * period_us, c.loop_rate_hz, c.realtime.spin_before_release_us));
+    }
+  }
+  if (auto it = e.find("dds"); it != e.end()) parse_dds(r, it->second, path, c.dds);
+  return c;
+}
+
+}  // namespace
+
+CellConfig load_cell_config(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    std::error_code ec;
+    throw core::InputError(fmt::format("{}: cannot open cell config ({})", path.string(),
+                                       fs::exists(path, ec) ? "not readable" : "no such file"));
+  }
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse(text.str(), path);
+}
+
+CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) {
+  return parse(yaml_text, path);
+}
+
+}  // namespace softgrasp::config

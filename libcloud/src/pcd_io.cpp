@@ -1,0 +1,277 @@
+// PCD v0.7 reader (DATA ascii, binary) and writer. Points are rows of
+// FIELDS, each field SIZE bytes × COUNT values; only x, y, z are kept.
+
+#include <array>
+#include <cstdint>
+#include <cstring>
+#include <optional>
+
+#include "cloud_parsing.hpp"
+
+namespace softgrasp::cloud::detail {
+
+namespace {
+
+struct PcdField {
+  std::string name;
+  std::size_t size = 4;
+  char type = 'F';
+  std::size_t count = 1;
+  std::size_t offset = 0;  // byte offset in a binary point
+  std::size_t column = 0;  // first token in an ascii line
+};
+
+enum class PcdData { kAscii, kBinary };
+
+struct PcdHeader {
+  std::vector<PcdField> fields;
+  std::size_t points = 0;
+  std::size_t point_bytes = 0;
+  std::size_t point_tokens = 0;
+  std::array<std::size_t, 3> xyz{};  // field indices
+  PcdData data = PcdData::kAscii;
+  std::size_t data_offset = 0;
+  int data_line = 0;
+};
+
+std::optional<std::size_t> find_field(const std::vector<PcdField>& fields, std::string_view name) {
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (fields[i].name == name) return i;
+  }
+  return std::nullopt;
+}
+
+double field_value(const PcdField& f, const char* p) {
+  auto load = [p]<typename T>(T) {
+    T v;
+    std::memcpy(&v, p, sizeof(T));
+    return static_cast<double>(v);
+  };
+  return f.size == 8 ? load(double{}) : load(float{});
+}
+
+PcdHeader parse_header(std::string_view bytes, std::string_view source) {
+  LineCursor cursor(bytes);
+  std::string_view line;
+  PcdHeader header;
+  std::vector<std::size_t> sizes;
+  std::vector<char> types;
+  std::vector<std::size_t> counts;
+  std::optional<std::size_t> width;
+  std::optional<std::size_t> height;
+  std::optional<std::size_t> points;
+  bool have_version = false;
+  bool have_data = false;
+  int fields_line = 0;
+  while (cursor.next(line)) {
+    const std::string where = fmt::format("line {}", cursor.line_number());
+    const std::string_view text = trim(line);
+    if (text.empty() || text.front() == '#') continue;
+    const auto tokens = split_fields(text);
+    const std::string key = to_lower(tokens[0]);
+    auto one_count = [&](std::string_view what) {
+      std::size_t v = 0;
+      if (tokens.size() != 2 || !parse_count(tokens[1], v)) {
+        fail(source, where, fmt::format("{}: expected one non-negative integer", what));
+      }
+      return v;
+    };
+    if (key == "version") {
+      if (tokens.size() != 2 || (tokens[1] != "0.7" && tokens[1] != ".7")) {
+        fail(source, where,
+             fmt::format("unsupported PCD version '{}' (only v0.7 is read)",
+                         tokens.size() > 1 ? tokens[1] : std::string_view()));
+      }
+      have_version = true;
+    } else if (key == "fields") {
+      fields_line = cursor.line_number();
+      for (std::size_t i = 1; i < tokens.size(); ++i) header.fields.push_back({std::string(tokens[i])});
+    } else if (key == "size") {
+      for (std::size_t i = 1; i < tokens.size(); ++i) {
+        std::size_t v = 0;
+        if (!parse_count(tokens[i], v) || (v != 1 && v != 2 && v != 4 && v != 8)) {
+          fail(source, where, fmt::format("SIZE: expected 1, 2, 4 or 8, got '{}'", tokens[i]));
+        }
+        sizes.push_back(v);
+      }
+    } else if (key == "type") {
+      for (std::size_t i = 1; i < tokens.size(); ++i) {
+        if (tokens[i].size() != 1 || (tokens[i][0] != 'F' && tokens[i][0] != 'I' && tokens[i][0] != 'U')) {
+          fail(source, where, fmt::format("TYPE: expected F, I or U, got '{}'", tokens[i]));
+        }
+        types.push_back(tokens[i][0]);
+      }
+    } else if (key == "count") {
+      for (std::size_t i = 1; i < tokens.size(); ++i) {
+        std::size_t v = 0;
+        if (!parse_count(tokens[i], v) || v == 0) {
+          fail(source, where, fmt::format("COUNT: expected a positive integer, got '{}'", tokens[i]));
+        }
+        counts.push_back(v);
+      }
+    } else if (key == "width") {
+      width = one_count("WIDTH");
+    } else if (key == "height") {
+      height = one_count("HEIGHT");
+    } else if (key == "points") {
+      points = one_count("POINTS");
+    } else if (key == "viewpoint") {
+      // The sensor pose; the cloud is taken as given in its own frame (an
+      // explicit camera-to-mesh transform is an option of the target pipeline).
+    } else if (key == "data") {
+      if (tokens.size() != 2) fail(source, where, "expected 'DATA ascii|binary'");
+      const std::string kind = to_lower(tokens[1]);
+      if (kind == "ascii") {
+        header.data = PcdData::kAscii;
+      } else if (kind == "binary") {
+        header.data = PcdData::kBinary;
+      } else if (kind == "binary_compressed") {
+        fail(source, where,
+             "DATA binary_compressed (LZF) is not supported; convert it first, e.g. "
+             "'pcl_convert_pcd_ascii_binary in.pcd out.pcd 1' (1 = binary)");
+      } else {
+        fail(source, where, fmt::format("unknown DATA kind '{}' (expected ascii or binary)", tokens[1]));
+      }
+      have_data = true;
+      break;
+    } else {
+      fail(source, where, fmt::format("unknown PCD header keyword '{}'", tokens[0]));
+    }
+  }
+  if (!have_version) fail(source, "header", "no VERSION line (a PCD v0.7 file starts with VERSION 0.7)");
+  if (!have_data) fail(source, "header", "no DATA line");
+  header.data_line = cursor.line_number();
+  header.data_offset = cursor.offset();
+  if (header.fields.empty()) fail(source, "header", "no FIELDS");
+  const std::string fields_where = fmt::format("line {}", fields_line);
+  if (sizes.size() != header.fields.size()) {
+    fail(source, "header", fmt::format("SIZE has {} entries, FIELDS {}", sizes.size(), header.fields.size()));
+  }
+  if (types.size() != header.fields.size()) {
+    fail(source, "header", fmt::format("TYPE has {} entries, FIELDS {}", types.size(), header.fields.size()));
+  }
+  if (counts.empty()) counts.assign(header.fields.size(), 1);  // COUNT is optional
+  if (counts.size() != header.fields.size()) {
+    fail(source, "header",
+         fmt::format("COUNT has {} entries, FIELDS {}", counts.size(), header.fields.size()));
+  }
+  for (std::size_t i = 0; i < header.fields.size(); ++i) {
+    PcdField& f = header.fields[i];
+    f.size = sizes[i];
+    f.type = types[i];
+    f.count = counts[i];
+    f.offset = header.point_bytes;
+    f.column = header.point_tokens;
+    header.point_bytes += f.size * f.count;
+    header.point_tokens += f.count;
+  }
+  static constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
+  for (std::size_t a = 0; a < 3; ++a) {
+    const auto idx = find_field(header.fields, kAxes[a]);
+    if (!idx) fail(source, fields_where, fmt::format("FIELDS has no '{}'", kAxes[a]));
+    const PcdField& f = header.fields[*idx];
+    if (f.type != 'F' || (f.size != 4 && f.size != 8) || f.count != 1) {
+      fail(source, "header",
+           fmt::format("field '{}' must be TYPE F, SIZE 4 or 8, COUNT 1 (got {} {} {})", kAxes[a], f.type,
+                       f.size, f.count));
+    }
+    header.xyz[a] = *idx;
+  }
+  if (!width) fail(source, "header", "no WIDTH");
+  if (!height) height = 1;
+  const std::size_t grid = *width * *height;
+  if (points && *points != grid) {
+    fail(source, "header",
+         fmt::format("POINTS {} differs from WIDTH × HEIGHT = {} × {}", *points, *width, *height));
+  }
+  header.points = points.value_or(grid);
+  return header;
+}
+
+PointCloud parse_ascii(std::string_view bytes, std::string_view source, const PcdHeader& header,
+                       const CloudReadOptions& options) {
+  LineCursor cursor(bytes.substr(header.data_offset));
+  std::string_view line;
+  PointSink sink(source, options.non_finite, header.points);
+  std::size_t read = 0;
+  while (cursor.next(line)) {
+    const int line_no = header.data_line + cursor.line_number();
+    if (trim(line).empty()) continue;
+    const std::string where = fmt::format("line {}", line_no);
+    if (read == header.points)
+      fail(source, where, fmt::format("more point lines than POINTS = {}", header.points));
+    const auto tokens = split_fields(line);
+    if (tokens.size() != header.point_tokens) {
+      fail(source, where,
+           fmt::format("{} values, FIELDS/COUNT declare {}", tokens.size(), header.point_tokens));
+    }
+    std::array<double, 3> xyz{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      const PcdField& f = header.fields[header.xyz[a]];
+      if (!parse_double(tokens[f.column], xyz[a])) {
+        fail(source, where, fmt::format("field '{}': expected a number, got '{}'", f.name, tokens[f.column]));
+      }
+      // A SIZE 4 field holds a float: the same value a binary file would.
+      if (f.size == 4) xyz[a] = static_cast<float>(xyz[a]);
+    }
+    sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });
+    ++read;
+  }
+  if (read != header.points) {
+    fail(source, "data", fmt::format("{} point lines, POINTS declares {} (truncated?)", read, header.points));
+  }
+  return sink.finish();
+}
+
+PointCloud parse_binary(std::string_view bytes, std::string_view source, const PcdHeader& header,
+                        const CloudReadOptions& options) {
+  const std::size_t available = bytes.size() - header.data_offset;
+  if (header.point_bytes > 0 && available / header.point_bytes < header.points) {
+    fail(source, "binary data",
+         fmt::format("{} bytes for {} points of {} bytes each ({} needed; truncated?)", available,
+                     header.points, header.point_bytes, header.points * header.point_bytes));
+  }
+  PointSink sink(source, options.non_finite, header.points);
+  const char* base = bytes.data() + header.data_offset;
+  for (std::size_t i = 0; i < header.points; ++i) {
+    const char* p = base + i * header.point_bytes;
+    std::array<double, 3> xyz{};
+    for (std::size_t a = 0; a < 3; ++a) {
+      const PcdField& f = header.fields[header.xyz[a]];
+      xyz[a] = field_value(f, p + f.offset);
+    }
+    sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("point {}", i); });
+  }
+  return sink.finish();
+}
+
+}  // namespace
+
+PointCloud parse_pcd(std::string_view bytes, std::string_view source, const CloudReadOptions& options) {
+  if (bytes.empty()) return PointSink(source, options.non_finite, 0).finish();
+  const PcdHeader header = parse_header(bytes, source);
+  return header.data == PcdData::kAscii ? parse_ascii(bytes, source, header, options)
+                                        : parse_binary(bytes, source, header, options);
+}
+
+std::string encode_pcd(const Eigen::Matrix3Xd& points, const CloudWriteOptions& options) {
+  const int size = options.double_precision ? 8 : 4;
+  std::string out = "# .PCD v0.7 - Point Cloud Data file format\n";
+  if (!options.comment.empty()) out += fmt::format("# {}\n", single_line(options.comment));
+  out += fmt::format(
+      "VERSION 0.7\nFIELDS x y z\nSIZE {0} {0} {0}\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {1}\nHEIGHT 1\n"
+      "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {1}\nDATA {2}\n",
+      size, points.cols(), options.binary ? "binary" : "ascii");
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (options.binary) {
+      for (int a = 0; a < 3; ++a) append_binary_coordinate(out, points(a, i), options.double_precision);
+    } else {
+      out += fmt::format("{} {} {}\n", format_coordinate(points(0, i), options.double_precision),
+                         format_coordinate(points(1, i), options.double_precision),
+                         format_coordinate(points(2, i), options.double_precision));
+    }
+  }
+  return out;
+}
+
+}  // namespace softgrasp::cloud::detail

@@ -1,0 +1,52 @@
+#pragma once
+// Material laws and their parameters. Units: Pa, dimensionless, kg/m^3.
+
+#include <string_view>
+
+#include "softgrasp/core/error.hpp"
+
+namespace softgrasp::fem {
+
+enum class MaterialModel {
+  /// Small-strain linear elasticity: K constant, f_int = K u.
+  kLinear,
+  /// Corotational linear elasticity (SOFA's large-displacement tetrahedra):
+  /// per-element rotation R from the polar decomposition of the deformation
+  /// gradient, f_e = R K0_e (Rᵀ x_e − X_e), tangent R K0_e Rᵀ. The
+  /// controller's model.
+  kCorotational,
+  /// Compressible Neo-Hookean in the Abaqus/CalculiX form
+  /// W = C10 (Ī1 − 3) + (J − 1)² / D1, C10 = μ/2, D1 = 2/κ, with the consistent
+  /// tangent. The ground truth of the simulator, and what CalculiX's
+  /// *HYPERELASTIC, NEO HOOKE solves, so the two can be compared.
+  kNeoHookean,
+};
+
+struct MaterialParams {
+  MaterialModel model = MaterialModel::kCorotational;
+  /// Young's modulus E (Pa), > 0.
+  double young_modulus = 100e3;
+  /// Poisson's ratio ν, in (-1, 0.5).
+  double poisson_ratio = 0.3;
+  /// Mass density (kg/m^3), > 0. Used for gravity loads.
+  double density = 1000.0;
+
+  /// Lamé's first parameter λ (Pa).
+  [[nodiscard]] double lame_lambda() const {
+    return young_modulus * poisson_ratio / ((1.0 + poisson_ratio) * (1.0 - 2.0 * poisson_ratio));
+  }
+  /// Shear modulus μ (Pa).
+  [[nodiscard]] double shear_modulus() const { return young_modulus / (2.0 * (1.0 + poisson_ratio)); }
+  /// Bulk modulus κ (Pa).
+  [[nodiscard]] double bulk_modulus() const { return young_modulus / (3.0 * (1.0 - 2.0 * poisson_ratio)); }
+};
+
+/// Throws core::InputError unless E > 0, −1 < ν < 0.5 and density > 0 (all finite).
+void validate_material(const MaterialParams& material);
+
+/// "linear", "corotational", "neohookean".
+[[nodiscard]] std::string_view to_string(MaterialModel model);
+/// Parses the names above; returns false for anything else.
+[[nodiscard]] bool parse_material_model(std::string_view name, MaterialModel& out);
+
+}  // namespace softgrasp::fem

@@ -1,0 +1,2 @@
+# Cross-process and whole-tree tests.
+add_subdirectory(e2e)
