@@ -99,7 +99,7 @@ def summarize_csv(path, requested=None):
         s["refined_oracle_agreement"] = share(lambda r: r["refined"] == r["oracle"])
         s["refined_mean_error_m2"] = sum(float(r["refined_ef"]) for r in rows) / n
         s["refined_reduction_over_distance"] = 1 - s["refined_mean_error_m2"] / d if d > 0 else 0.0
-    # The secant planner (CSVs from before session 4 have none).
+    # The secant planner (older CSVs have none).
     if all(r.get("secant") for r in rows):
         s["secant_oracle_agreement"] = share(lambda r: r["secant"] == r["oracle"])
         s["secant_forced_agreement"] = share(lambda r: r["secant"] == r["forced"])

@@ -42,8 +42,9 @@ fem::Scene liver_with_candidates(int n) {
   return s;
 }
 
-// The shipped tissue sheet as session 3 sampled its candidates: {auto: 20}
-// without the 2 cm clearance from the clamp (docs/bench/planner.md).
+// The shipped tissue sheet with its candidates sampled as {auto: 20}, without
+// the 2 cm clearance from the clamp: the scene of the stored run in
+// docs/bench/planner/session3/ (docs/bench/planner.md).
 fem::Scene tissue_without_clearance() {
   const std::filesystem::path dir = std::filesystem::path(SOFTGRASP_SOURCE_DIR) / "config/scenes";
   const std::filesystem::path file = std::filesystem::path(::testing::TempDir()) / "tissue_no_clearance.yaml";
@@ -229,7 +230,7 @@ TEST(BenchProtocol, FeatureMotionBoundHalvesTheForcesUntilTheTargetIsWithinIt) {
 }
 
 // The adaptive step bound (sim::ClosedLoopOptions::adaptive_step, off by
-// default): on tissue target 24 of seed 1 with session 3's candidates (2.9
+// default): on tissue target 24 of seed 1 with the candidates above (2.9
 // mm of feature motion) the paper's fixed 5 mm bound overshoots from the
 // forced node and the loop stalls at e_s ~1e-6 m²; halving the bound when
 // e_f rises lets the same grasp go on down (docs/bench/planner.md).

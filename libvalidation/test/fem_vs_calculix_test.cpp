@@ -1,5 +1,5 @@
 // softgrasp's static solver against an independent FEM code, CalculiX 2.20
-// (C3D4), on the same meshes, supports and loads (issue 2, "Validation").
+// (C3D4), on the same meshes, supports and loads.
 // Linear: within 1e-4 of the largest displacement. Neo-Hookean under large
 // deformation against ccx NLGEOM *HYPERELASTIC, NEO HOOKE: within 1e-3.
 // The .frd keeps 6 significant digits, so ~1e-5 is the comparison's floor.

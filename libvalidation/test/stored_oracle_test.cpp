@@ -26,8 +26,8 @@ TEST(StoredOracle, StopIsRecoveredByTheLoopsRule) {
   for (int k = 0; k <= 100; ++k) long_run.push_back(1e-3 * std::pow(0.9, k));
   EXPECT_EQ(stored_stop(long_run, nf, loop, "h"), sim::LoopStop::kMaxSteps);
   // Rounding to the file's 7 digits: a stall test the run passed by a hair
-  // (improvement 0.0999 99 % vs the 0.1 % tolerance, session 3's liver
-  // dual-arm trial 47) is not taken as another loop's stop.
+  // (improvement 0.0999 99 % vs the 0.1 % tolerance: trial 47 of the
+  // liver dual-arm run stored in docs/bench/planner/session3/) is not taken as another loop's stop.
   {
     std::vector<double> h{1.0, 0.5, 0.4, 0.3, 0.2, 0.1};
     const double before = 0.1;

@@ -1,4 +1,4 @@
-// End to end (issue 5, "Tests and benchmarks"): softgraspd + cell_sim_peer
+// End to end: softgraspd + cell_sim_peer
 // (camera and arm on shm, a Neo-Hookean world) + this process as the DDS
 // operator/subscriber on loopback. Each test writes its own cell config
 // (unique cell name → unique shm segments; unique DDS topic prefix) into a

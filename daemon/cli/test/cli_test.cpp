@@ -1,4 +1,4 @@
-// The `softgrasp` command line as a user runs it (issue 4, "CLI"): the
+// The `softgrasp` command line as a user runs it: the
 // built binary on the shipped liver scene and target. plan --json names the
 // grasp node and ranks every candidate; simulate --json reports a decreasing
 // error; a bad target is a non-zero exit naming the file; bench planner

@@ -1,13 +1,14 @@
 #pragma once
-// softgraspd's process structure, so main() stays a few lines and wiring the
-// control cycle and the DDS bridge in is a few more:
+// softgraspd's process structure: the cell config and scene, the loop
+// thread and the supervision around it. main() (main.cpp) is:
 //
 //   Daemon daemon(options);
-//   daemon.setup();                        // config + scene; throws on bad input (exit 2)
-//   ControlCycle cycle(daemon.config(), daemon.scene());   // (later: h-loop)
-//   daemon.set_tick_handler(cycle_handler);                // runs on the loop thread
-//   daemon.hooks().status_text = [&] { return mode_text(); };
-//   daemon.hooks().on_shutdown = [&] { cycle.hold(); bridge.publish_final(); };
+//   daemon.setup();                          // config + scene; throws core::InputError on bad input
+//   CellRuntime cell(daemon.config(), daemon.scene());  // shm, DDS bridge, cycle, planning thread
+//   daemon.set_tick_handler(cell);           // runs on the loop thread
+//   daemon.hooks().status_text = [&](const rt::LoopProgress& p) { return cell.status_text(p); };
+//   daemon.hooks().on_shutdown = [&] { cell.shutdown(); };
+//   cell.start();
 //   return daemon.run(signals);
 //
 // run(): starts the loop thread (realtime settings applied there first), waits
