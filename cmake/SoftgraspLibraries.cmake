@@ -24,7 +24,7 @@ set(SOFTGRASP_LAYERS
   "ipc:core"
   "messages:core,ipc"
   "config:core,ipc,messages,qp,planner"
-  "rt:core,config"
+  "rt:core,ipc,messages,config"
   "loop:core,fem,qp,control,ipc,messages,config"
   "dds:core,idl,messages"
   "daemon:core,fem,qp,cloud,planner,control,ipc,messages,config,rt,loop,dds"

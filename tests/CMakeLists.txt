@@ -1,2 +1,3 @@
 # Cross-process and whole-tree tests.
 add_subdirectory(e2e)
+add_subdirectory(layering)
