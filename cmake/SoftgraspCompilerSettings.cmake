@@ -17,6 +17,11 @@ if(SOFTGRASP_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
                           ${SOFTGRASP_CCACHE})
   set(CMAKE_C_COMPILER_LAUNCHER ${_softgrasp_launcher})
   set(CMAKE_CXX_COMPILER_LAUNCHER ${_softgrasp_launcher})
+else()
+  # __FILE__ and std::source_location (SOFTGRASP_INVARIANT's message)
+  # relative to the source tree, so an installed binary names no checkout.
+  # Under ccache, CCACHE_BASEDIR already hands the compiler relative paths.
+  add_compile_options(-fmacro-prefix-map=${PROJECT_SOURCE_DIR}/=)
 endif()
 
 set(SOFTGRASP_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined")

@@ -4,7 +4,7 @@
 # in CI. docs/daemon.md documents every key, its default and its unit.
 name: mock_liver
 description: Mock cell (mock camera + one mock arm) on the liver scene, DDS on loopback.
-scene: ../scenes/liver.yaml        # relative to this file
+scene: ../scenes/liver.yaml        # a relative path is relative to this file
 loop_rate_hz: 500                  # Hz
 mesh_origin_in_cell_m: [0, 0, 0]   # m: the mesh's origin in the cell frame (a translation)
 

@@ -12,6 +12,7 @@ softgrasp_layer(softgrasp_daemon daemon)
 add_executable(softgraspd src/main.cpp)
 target_link_libraries(softgraspd PRIVATE softgrasp_daemon CLI11::CLI11 fmt::fmt spdlog::spdlog softgrasp_warnings)
 softgrasp_layer(softgraspd softgraspd)
+install(TARGETS softgraspd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 if(SOFTGRASP_BUILD_TESTS)
   # Process-spawning tests: the daemon binary under test via SOFTGRASPD_PATH.
@@ -24,14 +25,4 @@ if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME planning_worker_tests LABELS daemon TIMEOUT 120
     SOURCES test/planning_worker_test.cpp
     LIBS softgrasp_daemon softgrasp::sim fmt::fmt)
-endif()
-
-# systemd units: `systemd-analyze verify` on copies with the ExecStart paths
-# resolved to this build (systemd/verify-units.sh explains the flags).
-find_program(SYSTEMD_ANALYZE systemd-analyze)
-if(SOFTGRASP_BUILD_TESTS AND SYSTEMD_ANALYZE)
-  add_test(NAME systemd_units_verify
-           COMMAND ${PROJECT_SOURCE_DIR}/systemd/verify-units.sh ${PROJECT_SOURCE_DIR}/systemd
-                   $<TARGET_FILE:softgraspd> ${CMAKE_CURRENT_BINARY_DIR}/systemd-verify)
-  set_tests_properties(systemd_units_verify PROPERTIES LABELS "daemon;systemd" TIMEOUT 60)
 endif()

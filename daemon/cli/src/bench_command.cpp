@@ -5,7 +5,8 @@
 // DIR/<scene>_<k>arm_<source>.csv (one row per target),
 // ..._histories.csv (every candidate's e_f history), ..._summary.json, and
 // for the whole invocation DIR/summary.txt and DIR/summary.json; then calls
-// scripts/plot_planner_bench.py for the PNG plots.
+// the plot script (plot_planner_bench.py in the data directory, data_dir.hpp)
+// for the PNG plots.
 
 #include <fmt/core.h>
 
@@ -16,16 +17,13 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "data_dir.hpp"
 #include "loop_options.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/validation/bench_protocol.hpp"
 #include "softgrasp/validation/calculix.hpp"
 #include "target_input.hpp"
-
-#ifndef SOFTGRASP_SOURCE_DIR
-#define SOFTGRASP_SOURCE_DIR "."
-#endif
 
 namespace softgrasp::cli {
 namespace {
@@ -71,9 +69,7 @@ std::string shell_quote(const std::string& s) {
 
 std::filesystem::path plot_script(const BenchPlannerOptions& options) {
   if (options.plot_script) return *options.plot_script;
-  const std::filesystem::path local = "scripts/plot_planner_bench.py";
-  if (std::filesystem::exists(local)) return local;
-  return std::filesystem::path(SOFTGRASP_SOURCE_DIR) / local;
+  return default_plot_script();
 }
 
 // Runs the plot script on `dir`; false (with the reason on stderr) if

@@ -4,6 +4,8 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "data_dir.hpp"
+#include "softgrasp/core/error.hpp"
 
 int main(int argc, char** argv) {
   using namespace softgrasp::cli;
@@ -174,9 +176,17 @@ int main(int argc, char** argv) {
                    "Read the oracle back from an earlier run's CSVs in this directory (same scene, arms, "
                    "source, seed and loop options) instead of running it")
       ->check(CLI::ExistingDirectory);
-  bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call scripts/plot_planner_bench.py");
+  bench_planner_cmd->add_flag("--no-plots", bench.no_plots, "Do not call the plot script");
+  // The default as this executable resolves it (data_dir.hpp), so --help
+  // shows where an installed or a built tree looks.
+  std::string default_plot_script_text;
+  try {
+    default_plot_script_text = default_plot_script().string();
+  } catch (const softgrasp::core::Error& e) {
+    default_plot_script_text = e.what();
+  }
   bench_planner_cmd->add_option("--plot-script", bench.plot_script,
-                                "Plot script (default scripts/plot_planner_bench.py)");
+                                "Plot script (default " + default_plot_script_text + ")");
   add_loop_options(bench_planner_cmd, bench.loop);
 
   // DDS tools (docs/topics.md): --dds-config / --domain / --prefix on each.

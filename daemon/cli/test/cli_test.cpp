@@ -5,6 +5,7 @@
 // writes its CSV with the documented header.
 
 #include <gtest/gtest.h>
+#include <stdlib.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -213,6 +214,24 @@ TEST(CliBench, HelpListsTheProtocolOptions) {
 TEST(CliBench, UnknownSourceIsAUsageError) {
   const CliRun r = run("bench planner --source abaqus --trials 1", "usage");
   EXPECT_EQ(r.exit_code, 2);
+}
+
+// The plot script is looked up in the data directory relative to the
+// executable (src/data_dir.hpp): in the build tree, the mirror of the
+// installed share/softgrasp next to the binary. SOFTGRASP_DATA_DIR overrides.
+TEST(CliBench, LooksForThePlotScriptInTheDataDirectory) {
+  ::unsetenv("SOFTGRASP_DATA_DIR");
+  const fs::path mirrored =
+      (fs::path(SOFTGRASP_BINARY).parent_path() / SOFTGRASP_DATA_FROM_BINDIR / "plot_planner_bench.py")
+          .lexically_normal();
+  EXPECT_TRUE(fs::exists(mirrored)) << mirrored;
+  const CliRun r = run("bench planner --help", "help_data_dir");
+  EXPECT_NE(r.out.find(mirrored.string()), std::string::npos) << r.out;
+
+  ::setenv("SOFTGRASP_DATA_DIR", "/opt/elsewhere/data", 1);
+  const CliRun o = run("bench planner --help", "help_data_dir_env");
+  ::unsetenv("SOFTGRASP_DATA_DIR");
+  EXPECT_NE(o.out.find("/opt/elsewhere/data/plot_planner_bench.py"), std::string::npos) << o.out;
 }
 
 }  // namespace

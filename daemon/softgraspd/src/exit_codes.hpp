@@ -1,5 +1,5 @@
 #pragma once
-// softgraspd's exit codes (docs/daemon.md; systemd/softgraspd.service lists
+// softgraspd's exit codes (docs/daemon.md; systemd/softgraspd.service.in lists
 // the ones a restart cannot fix in RestartPreventExitStatus=).
 
 namespace softgrasp::daemon {
