@@ -41,3 +41,4 @@ if(SOFTGRASP_BUILD_TESTS)
 endif()
 
 softgrasp_check_layers()
+include(SoftgraspPackaging)

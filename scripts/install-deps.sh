@@ -13,6 +13,8 @@ packages=(
   cyclonedds-dev cyclonedds-tools libsystemd-dev systemd
   gmsh calculix-ccx
   python3 python3-matplotlib python3-numpy
+  # cpack -G DEB: dpkg-shlibdeps (dpkg-dev) derives Depends, on the ELF files `file` finds
+  dpkg-dev file
 )
 
 if [[ $(id -u) -ne 0 ]]; then

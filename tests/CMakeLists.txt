@@ -1,3 +1,4 @@
 # Cross-process and whole-tree tests.
 add_subdirectory(e2e)
+add_subdirectory(install)
 add_subdirectory(layering)
