@@ -3,7 +3,7 @@
 # (paper §5.2), with its re-ranking of a plan (refinement).
 softgrasp_add_library(sim
   SOURCES src/closed_loop.cpp src/refinement.cpp src/synthetic_target.cpp
-  PUBLIC softgrasp::core softgrasp::fem softgrasp::qp softgrasp::cloud softgrasp::planner Eigen3::Eigen
+  PUBLIC softgrasp::core softgrasp::fem softgrasp::qp softgrasp::cloud softgrasp::planner softgrasp::control Eigen3::Eigen
   PRIVATE fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)

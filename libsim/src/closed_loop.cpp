@@ -76,13 +76,22 @@ std::string_view to_string(LoopStop stop) {
 
 // ---------------------------------------------------------------- controller
 
-GraspController::GraspController(const fem::TetMesh& mesh, const fem::MaterialParams& material,
-                                 std::span<const fem::Index> fixed_nodes,
-                                 std::vector<fem::ConstraintPoint> features,
-                                 std::span<const fem::Index> grasp_nodes, const ControllerSettings& settings)
-    : settings_(settings) {
-  check_not_fixed(mesh, fixed_nodes, grasp_nodes, "controller");
-  if (features.empty()) throw core::InputError("controller: expected at least one feature point");
+control::Settings law_settings(const ControllerSettings& settings) {
+  control::Settings s;
+  s.damping = settings.damping;
+  s.displacement_box = settings.max_travel > 0.0;
+  // The paper's step QP has the step box only: the workspace box and the
+  // norm and grasp-force scalings are the cell's safety limits (docs/loop.md).
+  s.workspace_box = false;
+  s.norm_scaling = false;
+  s.force_scaling = false;
+  s.qp = settings.qp;
+  return s;
+}
+
+namespace {
+
+void check_settings(const ControllerSettings& settings) {
   if (!std::isfinite(settings.step_bound) || settings.step_bound < 0.0) {
     throw core::InputError(
         fmt::format("controller: step_bound: expected a finite length >= 0 m, got {}", settings.step_bound));
@@ -95,25 +104,44 @@ GraspController::GraspController(const fem::TetMesh& mesh, const fem::MaterialPa
     throw core::InputError(
         fmt::format("controller: max_travel: expected a finite length >= 0 m, got {}", settings.max_travel));
   }
+}
+
+std::unique_ptr<fem::Model> checked_model(const fem::TetMesh& mesh, const fem::MaterialParams& material,
+                                          std::span<const fem::Index> fixed_nodes,
+                                          const std::vector<fem::ConstraintPoint>& features,
+                                          std::span<const fem::Index> grasp_nodes,
+                                          const ControllerSettings& settings) {
+  check_not_fixed(mesh, fixed_nodes, grasp_nodes, "controller");
+  if (features.empty()) throw core::InputError("controller: expected at least one feature point");
+  check_settings(settings);
+  return std::make_unique<fem::Model>(mesh, material, fixed_nodes);
+}
+
+control::Limits law_limits(const ControllerSettings& settings, const fem::Model& model) {
+  control::Limits l;
+  l.step_m = settings.step_bound > 0.0 ? settings.step_bound : 0.25 * model.edge_length();
+  l.displacement_m = settings.max_travel;
+  return l;
+}
+
+}  // namespace
+
+GraspController::GraspController(const fem::TetMesh& mesh, const fem::MaterialParams& material,
+                                 std::span<const fem::Index> fixed_nodes,
+                                 std::vector<fem::ConstraintPoint> features,
+                                 std::span<const fem::Index> grasp_nodes, const ControllerSettings& settings)
+    : model_(checked_model(mesh, material, fixed_nodes, features, grasp_nodes, settings)),
+      law_(control::Dimensions{static_cast<int>(features.size()), static_cast<int>(grasp_nodes.size())},
+           law_settings(settings), law_limits(settings, *model_)),
+      grasp_(law_.make_state()) {
   std::vector<fem::ConstraintPoint> grasps;
   for (const fem::Index g : grasp_nodes) grasps.push_back(fem::ConstraintPoint::at_node(g));
-  model_ = std::make_unique<fem::Model>(mesh, material, fixed_nodes);
   workspace_ = std::make_unique<fem::Workspace>(*model_);
   compliance_ =
       std::make_unique<fem::Compliance>(*model_, *workspace_, std::move(features), std::move(grasps));
-  step_bound_ = settings.step_bound > 0.0 ? settings.step_bound : 0.25 * model_->edge_length();
-
-  const Eigen::Index ng = 3 * compliance_->num_grasps();
   const Eigen::Index nf = 3 * compliance_->num_features();
   error_ = Eigen::VectorXd::Zero(nf);
   residual_ = Eigen::VectorXd::Zero(nf);
-  q_ = Eigen::MatrixXd::Zero(ng, ng);
-  c_ = Eigen::VectorXd::Zero(ng);
-  lower_ = Eigen::VectorXd::Zero(ng);
-  upper_ = Eigen::VectorXd::Zero(ng);
-  delta_ = Eigen::VectorXd::Zero(ng);
-  travel_ = Eigen::VectorXd::Zero(ng);
-  qp_ = std::make_unique<qp::ActiveSetSolver>(qp::QpDimensions{ng, 0, 0}, settings.qp);
   // Warm the per-step path once at rest (CHOLMOD arena, solve workspace).
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(nf);
   (void)step(zero, zero);
@@ -124,6 +152,12 @@ GraspController::GraspController(GraspController&&) noexcept = default;
 GraspController& GraspController::operator=(GraspController&&) noexcept = default;
 GraspController::~GraspController() = default;
 
+void GraspController::set_step_bound(double bound) noexcept {
+  control::Limits l = law_.limits();
+  l.step_m = bound;
+  (void)law_.update_limits(l);  // refused (kept) unless finite and > 0
+}
+
 ControlStatus GraspController::step(const Eigen::Ref<const Eigen::VectorXd>& observed,
                                     const Eigen::Ref<const Eigen::VectorXd>& target) noexcept {
   if (observed.size() != error_.size() || target.size() != error_.size())
@@ -132,61 +166,33 @@ ControlStatus GraspController::step(const Eigen::Ref<const Eigen::VectorXd>& obs
   if (model_status_ != fem::StepStatus::kOk) return ControlStatus::kModelFailed;
   const Eigen::MatrixXd& j = compliance_->jacobian();
   error_ = target - observed;
-  // Q = Jᵀ J + ρ I, in row blocks (small GEMM buffers, on the stack).
-  constexpr Eigen::Index kRows = 48;
-  q_.setZero();
-  for (Eigen::Index r = 0; r < j.rows(); r += kRows) {
-    const Eigen::Index m = std::min(kRows, j.rows() - r);
-    q_.noalias() += j.middleRows(r, m).transpose() * j.middleRows(r, m);
-  }
-  q_.diagonal().array() += settings_.damping;
-  c_.noalias() = j.transpose() * error_;
-  c_ = -c_;
-  const double b = step_bound_;
-  const double t = settings_.max_travel;
-  for (Eigen::Index i = 0; i < lower_.size(); ++i) {
-    lower_[i] = -b;
-    upper_[i] = b;
-    if (t > 0.0) {
-      lower_[i] = std::max(lower_[i], -t - travel_[i]);
-      upper_[i] = std::min(upper_[i], t - travel_[i]);
-      if (lower_[i] > upper_[i]) lower_[i] = upper_[i] = 0.0;
-    }
-  }
-  if (!qp_->update_q(q_) || !qp_->update_c(c_) || !qp_->update_bounds(lower_, upper_)) {
-    qp_status_ = qp::Status::invalid_input;
-    return ControlStatus::kQpFailed;
-  }
-  const qp::SolveResult r = qp_->solve();
-  qp_status_ = r.status;
-  if (!qp::is_solved(r.status)) return ControlStatus::kQpFailed;
-  delta_ = qp_->x();
-  residual_.noalias() = j * delta_;
+  if (law_.step(j, error_, grasp_) != control::Status::kOk) return ControlStatus::kQpFailed;
+  residual_.noalias() = j * law_.result().step;
   residual_ -= error_;
   predicted_error_ = residual_.squaredNorm();
   return ControlStatus::kOk;
 }
 
 ControlStatus GraspController::propagate() noexcept {
-  model_status_ = compliance_->apply_grasp_displacement(*model_, *workspace_, delta_);
+  model_status_ = compliance_->apply_grasp_displacement(*model_, *workspace_, law_.result().step);
   if (model_status_ != fem::StepStatus::kOk) return ControlStatus::kModelFailed;
-  travel_ += delta_;
+  law_.advance(grasp_);
   return ControlStatus::kOk;
 }
 
 ControlStatus GraspController::sync(const Eigen::Matrix3Xd& positions) noexcept {
   if (positions.cols() != workspace_->positions().cols()) return ControlStatus::kInvalidArgument;
   workspace_->positions() = positions;
-  travel_ += delta_;
+  law_.advance(grasp_);
   return ControlStatus::kOk;
 }
 
 void GraspController::reset() noexcept {
   workspace_->reset_positions();
-  travel_.setZero();
-  delta_.setZero();
+  grasp_.position.setZero();
+  grasp_.close_grasp();
   predicted_error_ = 0.0;
-  qp_->reset_warm_start();
+  law_.reset();
 }
 
 // --------------------------------------------------------------------- world

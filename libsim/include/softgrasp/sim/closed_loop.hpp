@@ -11,7 +11,9 @@
 //      refactorisation, W_fg, W_gg, J = W_fg W_gg⁻¹ (eq. 8);
 //   3. the QP  min_u ‖J u − (δ_f^r − δ_f)‖² + ρ ‖u‖²
 //              s.t. |u_i| ≤ step_bound, |t_i + u_i| ≤ max_travel
-//      (u = Δδ_g, t = the grasp travel so far; libqp, warm started);
+//      (u = Δδ_g, t = the grasp travel so far): control::ControlLaw, the
+//      daemon loop's law, with the cell's extra limits switched off
+//      (law_settings());
 //   4. the controller updates its model by eq. 9, x_{k+1} = x_k + K⁻¹ H_gᵀ
 //      W_gg⁻¹ u (the paper's update: the model is propagated, not reset to
 //      the world, which a real controller cannot see inside), or — as an
@@ -24,12 +26,11 @@
 // solve (kWorldFailed) or controller step (kControllerFailed).
 //
 // GraspController is the per-step controller in Model/Workspace style: its
-// constructor allocates and throws (core::InputError / core::InputError), step()
-// and propagate() allocate nothing and return statuses. TissueWorld is the
+// constructor allocates and throws core::InputError, step() and
+// propagate() allocate nothing and return statuses. TissueWorld is the
 // simulator side (it may allocate: it is not the controller).
 
 #include <Eigen/Core>
-#include <cmath>
 #include <memory>
 #include <span>
 #include <string>
@@ -37,6 +38,7 @@
 #include <vector>
 
 #include "softgrasp/cloud/chamfer.hpp"
+#include "softgrasp/control/control_law.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/compliance.hpp"
 #include "softgrasp/fem/fem_model.hpp"
@@ -45,11 +47,13 @@
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/fem/static_solver.hpp"
 #include "softgrasp/planner/targets.hpp"
-#include "softgrasp/qp/active_set_solver.hpp"
 #include "softgrasp/qp/settings.hpp"
+#include "softgrasp/qp/status.hpp"
 
 namespace softgrasp::sim {
 
+/// The controller's settings; law_settings() says how they configure the
+/// control law.
 struct ControllerSettings {
   /// Largest grasp motion per step and axis (m), |Δδ_g,i| ≤ step_bound;
   /// 0: a quarter of the mesh's mean edge length (5 mm on the liver).
@@ -103,22 +107,20 @@ class GraspController {
   void reset() noexcept;
 
   /// Δδ_g of the last step (m), 3 n_g.
-  [[nodiscard]] const Eigen::VectorXd& delta_grasp() const { return delta_; }
+  [[nodiscard]] const Eigen::VectorXd& delta_grasp() const { return law_.result().step; }
   /// δ_g − δ_g(0) (m), 3 n_g.
-  [[nodiscard]] const Eigen::VectorXd& grasp_travel() const { return travel_; }
+  [[nodiscard]] const Eigen::VectorXd& grasp_travel() const { return grasp_.travel; }
   /// J of the last step (3 n_f × 3 n_g).
   [[nodiscard]] const Eigen::MatrixXd& jacobian() const { return compliance_->jacobian(); }
   /// ‖J Δδ_g − (δ_f^r − δ_f)‖² of the last step (m²): the linear prediction.
   [[nodiscard]] double predicted_error() const { return predicted_error_; }
   /// Status of the last fem step (for kModelFailed) and QP (for kQpFailed).
   [[nodiscard]] fem::StepStatus model_status() const { return model_status_; }
-  [[nodiscard]] qp::Status qp_status() const { return qp_status_; }
-  [[nodiscard]] double step_bound() const { return step_bound_; }
+  [[nodiscard]] qp::Status qp_status() const { return law_.result().qp_status; }
+  [[nodiscard]] double step_bound() const { return law_.limits().step_m; }
   /// Changes the per-step bound for the next steps (m, > 0; the closed
   /// loop's adaptive option). Allocation-free.
-  void set_step_bound(double bound) noexcept {
-    if (bound > 0.0 && std::isfinite(bound)) step_bound_ = bound;
-  }
+  void set_step_bound(double bound) noexcept;
   [[nodiscard]] int num_grasps() const { return compliance_->num_grasps(); }
   [[nodiscard]] int num_features() const { return compliance_->num_features(); }
   [[nodiscard]] const fem::Model& model() const { return *model_; }
@@ -128,19 +130,18 @@ class GraspController {
   std::unique_ptr<fem::Model> model_;
   std::unique_ptr<fem::Workspace> workspace_;
   std::unique_ptr<fem::Compliance> compliance_;
-  std::unique_ptr<qp::ActiveSetSolver> qp_;
-  ControllerSettings settings_;
-  double step_bound_ = 0.0;
-  Eigen::VectorXd error_;  // δ_f^r − δ_f
-  Eigen::MatrixXd q_;      // Jᵀ J + ρ I
-  Eigen::VectorXd c_;      // −Jᵀ e
-  Eigen::VectorXd lower_, upper_;
-  Eigen::VectorXd delta_, travel_;
+  control::ControlLaw law_;    // the step QP (libcontrol), as the daemon's loop runs it
+  control::GraspState grasp_;  // travel since rest (the law's displacement box)
+  Eigen::VectorXd error_;      // δ_f^r − δ_f
   Eigen::VectorXd residual_;
   double predicted_error_ = 0.0;
   fem::StepStatus model_status_ = fem::StepStatus::kOk;
-  qp::Status qp_status_ = qp::Status::solved;
 };
+
+/// How the controller's settings configure the control law: the paper's
+/// step QP, a per-axis step box and the optional travel box; the cell's
+/// safety limits (workspace box, norm and grasp-force scaling) are off.
+[[nodiscard]] control::Settings law_settings(const ControllerSettings& settings);
 
 /// The simulated tissue: a forward nonlinear FEM whose constrained nodes
 /// are the fixed nodes and the grasp nodes (moved by prescribed
