@@ -8,13 +8,14 @@ softgrasp_add_library(loop
           src/control_law.cpp src/cycle_approach.cpp src/cycle_commands.cpp src/cycle_safety.cpp src/loop_io.cpp
           src/mode_machine.cpp
   PUBLIC softgrasp::core softgrasp::messages softgrasp::config softgrasp::ipc softgrasp::fem softgrasp::qp
-         Eigen3::Eigen Threads::Threads)
+         softgrasp::control Eigen3::Eigen Threads::Threads)
 
 if(SOFTGRASP_BUILD_TESTS)
   # The closed-loop tests drive the cycle against the simulated world.
   softgrasp_add_tests(NAME loop_tests LABELS daemon loop
-    SOURCES test/closed_loop_test.cpp test/compliance_updater_test.cpp test/cycle_alloc_test.cpp
-            test/cycle_modes_test.cpp test/cycle_safety_test.cpp test/loop_io_test.cpp test/mode_machine_test.cpp
+    SOURCES test/closed_loop_test.cpp test/compliance_updater_test.cpp test/control_law_shared_test.cpp
+            test/cycle_alloc_test.cpp test/cycle_modes_test.cpp test/cycle_safety_test.cpp test/loop_io_test.cpp
+            test/mode_machine_test.cpp
     LIBS softgrasp::loop softgrasp::sim)
 endif()
 

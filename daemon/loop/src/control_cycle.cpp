@@ -132,30 +132,28 @@ ControlCycle::ControlCycle(const fem::Scene& scene, const CycleSetup& setup, con
   snapshot_ = config.compliance == ComplianceMode::kAsynchronous ? &snapshots_->front() : &sync_snapshot_;
 
   positions_ = model_->mesh().nodes;
-  const Eigen::Index ng = 3 * num_arms_;
   const Eigen::Index nf = 3 * static_cast<Eigen::Index>(features_.size());
-  lambda_ = Eigen::VectorXd::Zero(ng);
   dx_ = Eigen::VectorXd::Zero(model_->num_dofs());
-  qp_ = std::make_unique<qp::ActiveSetSolver>(qp::QpDimensions{ng, 0, 0}, config.qp);
-  q_ = Eigen::MatrixXd::Zero(ng, ng);
-  c_ = Eigen::VectorXd::Zero(ng);
-  lower_ = Eigen::VectorXd::Zero(ng);
-  upper_ = Eigen::VectorXd::Zero(ng);
-  u_ = Eigen::VectorXd::Zero(ng);
-  dlambda_ = Eigen::VectorXd::Zero(ng);
-  travel_ = Eigen::VectorXd::Zero(ng);
+  control::Settings law_settings;  // every limit of the cell on
+  law_settings.damping = config.damping;
+  law_settings.qp = config.qp;
+  control::Limits limits;
+  limits.step_m = step_bound_m_;
+  limits.displacement_m = s.max_displacement_m;
+  for (std::size_t d = 0; d < 3; ++d) {
+    limits.workspace_min_m[d] = s.workspace_min_m[d];
+    limits.workspace_max_m[d] = s.workspace_max_m[d];
+  }
+  limits.grasp_force_n = s.max_grasp_force_n;
+  law_ = std::make_unique<control::ControlLaw>(
+      control::Dimensions{static_cast<int>(features_.size()), num_arms_}, law_settings, limits);
+  grasp_ = law_->make_state();
   error_ = Eigen::VectorXd::Zero(nf);
   target_ = Eigen::VectorXd::Zero(nf);
   measured_ = Eigen::VectorXd::Zero(nf);
   model_at_measurement_ = Eigen::VectorXd::Zero(nf);
   measured_valid_.assign(features_.size(), 0);
   for (auto& o : orientation_) o = ipc::Quaternion{};
-  // Warm the QP's solve path once (its first solve must not be on the loop).
-  q_.setIdentity();
-  lower_.setConstant(-1.0);
-  upper_.setConstant(1.0);
-  if (qp_->update_q(q_) && qp_->update_c(c_) && qp_->update_bounds(lower_, upper_)) (void)qp_->solve();
-  qp_->reset_warm_start();
 }
 
 ControlCycle::~ControlCycle() = default;
@@ -169,14 +167,13 @@ Eigen::Vector3d ControlCycle::grasp_point_cell(int a) const noexcept {
 }
 
 Eigen::Vector3d ControlCycle::predicted_grasp_force(int a) const noexcept {
-  return lambda_.segment<3>(3 * a);
+  return grasp_.grasp_force.segment<3>(3 * a);
 }
 
 void ControlCycle::reset_model_(std::int64_t now_ns) noexcept {
   positions_ = model_->mesh().nodes;
-  lambda_.setZero();
-  travel_.setZero();
-  qp_->reset_warm_start();
+  grasp_.close_grasp();
+  law_->reset();
   std::fill(measured_valid_.begin(), measured_valid_.end(), std::uint8_t{0});
   if (config_.compliance == ComplianceMode::kSynchronous) {
     sync_config_.positions = positions_;

@@ -1,11 +1,12 @@
 // The manipulation tick: compliance refresh, holds, progress (converged /
-// stalled), and the control step — feature estimate, the control QP for
-// Δδ_g (paper eq. 8 and §4.3: a small QP with step and workspace bounds),
-// the speed / displacement / grasp-force scaling, and eq. 9 on the model.
+// stalled), and the control step — feature estimate, the control law
+// (libcontrol: the step QP with its bounds and scalings), and eq. 9 on the
+// model.
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string_view>
 
 #include "cycle_math.hpp"
 #include "softgrasp/fem/fem_step.hpp"
@@ -14,7 +15,6 @@
 
 namespace softgrasp::loop {
 
-using detail::max_scale_in_ball;
 using detail::to_eigen;
 
 void ControlCycle::manipulate_tick_(const CycleInputs& in, CycleOutputs& out) noexcept {
@@ -71,9 +71,6 @@ void ControlCycle::check_progress_(const CycleInputs& in, CycleOutputs& out) noe
 
 bool ControlCycle::control_step_(const CycleInputs& in, CycleOutputs& out) noexcept {
   const ComplianceSnapshot& snap = *snapshot_;
-  const Eigen::MatrixXd& j = snap.jacobian;
-  const auto& s = config_.safety;
-  const Eigen::Index n = u_.size();
 
   // Feature estimate: the last measurement of each feature moved by what the
   // model predicts since (eq. 9 between camera frames); the model alone for
@@ -88,94 +85,36 @@ bool ControlCycle::control_step_(const CycleInputs& in, CycleOutputs& out) noexc
     error_.segment<3>(k) = target_.segment<3>(k) - estimate;
   }
 
-  // QP: min ½ uᵀ (JᵀJ + ρI) u − (Jᵀe)ᵀ u over the box. J has 3 n_g ≤ 6
-  // columns: Q by column dot products (no GEMM blocking buffers).
-  for (Eigen::Index a = 0; a < n; ++a) {
-    for (Eigen::Index b = a; b < n; ++b) q_(a, b) = q_(b, a) = j.col(a).dot(j.col(b));
-    q_(a, a) += config_.damping;
-    c_[a] = -j.col(a).dot(error_);
-  }
-  // Box: per-tick step (per axis), displacement from the grasp point (per
-  // axis; the norm is enforced below), workspace box for the new setpoint.
-  const double r = s.max_displacement_m;
-  for (int a = 0; a < num_arms_; ++a) {
-    for (int d = 0; d < 3; ++d) {
-      const Eigen::Index i = 3 * a + d;
-      double lo = std::max(-step_bound_m_, -r - travel_[i]);
-      double hi = std::min(step_bound_m_, r - travel_[i]);
-      const double p = setpoint_[static_cast<std::size_t>(a)][d];
-      const double ws_lo = s.workspace_min_m[d] - p;
-      const double ws_hi = s.workspace_max_m[d] - p;
-      workspace_side_[static_cast<std::size_t>(i)] = 0;
-      if (ws_lo > lo) {
-        lo = ws_lo;
-        workspace_side_[static_cast<std::size_t>(i)] = -1;
-      }
-      if (ws_hi < hi) {
-        hi = ws_hi;
-        workspace_side_[static_cast<std::size_t>(i)] = 1;
-      }
-      if (lo > hi) lo = hi = 0.0;
-      lower_[i] = std::min(lo, 0.0);  // 0 is always feasible: the setpoint is inside (checked)
-      upper_[i] = std::max(hi, 0.0);
-    }
-  }
-  if (!qp_->update_q(q_) || !qp_->update_c(c_) || !qp_->update_bounds(lower_, upper_)) {
+  // The control law (libcontrol) with every limit of the cell: the QP over
+  // the step, displacement and workspace box, then one common scale for the
+  // step, displacement and predicted grasp force balls.
+  for (int a = 0; a < num_arms_; ++a)
+    grasp_.position.segment<3>(3 * a) = setpoint_[static_cast<std::size_t>(a)];
+  const control::Status status = law_->step(snap.jacobian, error_, grasp_, &snap.w_gg_inverse);
+  if (status == control::Status::kInvalidInput) {
     ++counters_.qp_failures;
     (void)transition_(Event::kFault, in.now_ns, out, "control QP: invalid data (non-finite J or error)");
     return false;
   }
-  const qp::SolveResult res = qp_->solve();
-  if (!qp::is_solved(res.status)) {
+  if (status != control::Status::kOk) {
     ++counters_.qp_failures;
-    const std::string_view what = qp::to_string(res.status);
+    const std::string_view what = qp::to_string(law_->result().qp_status);
     (void)transition_(Event::kFault, in.now_ns, out, "control QP failed: %.*s", static_cast<int>(what.size()),
                       what.data());
     return false;
   }
-  u_ = qp_->x();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const std::int8_t side = workspace_side_[static_cast<std::size_t>(i)];
-    if ((side < 0 && u_[i] <= lower_[i] + 1e-15) || (side > 0 && u_[i] >= upper_[i] - 1e-15)) {
-      out.flags |= flags::kWorkspaceLimited;
-    }
-  }
-
-  // Norm bounds, one common scale for all arms (keeps the joint direction):
-  // speed / step, displacement from the grasp point, predicted grasp force
-  // |λ_g + W_gg⁻¹ Δδ_g| (λ_g: Σ Δλ_g applied to the model by eq. 9).
-  double scale = 1.0;
-  for (int a = 0; a < num_arms_; ++a) {
-    const Eigen::Vector3d ua = u_.segment<3>(3 * a);
-    const double norm = ua.norm();
-    if (norm > step_bound_m_) {
-      scale = std::min(scale, step_bound_m_ / norm);
-      out.flags |= flags::kStepLimited;
-    }
-    const double sd = max_scale_in_ball(travel_.segment<3>(3 * a), ua, r);
-    if (sd < 1.0) {
-      scale = std::min(scale, sd);
-      out.flags |= flags::kDisplacementLimited;
-    }
-  }
-  dlambda_.noalias() = snap.w_gg_inverse * u_;
-  for (int a = 0; a < num_arms_; ++a) {
-    const double sf =
-        max_scale_in_ball(lambda_.segment<3>(3 * a), dlambda_.segment<3>(3 * a), s.max_grasp_force_n);
-    if (sf < 1.0) {
-      scale = std::min(scale, sf);
-      out.flags |= flags::kForceLimited;
-    }
-  }
-  u_ *= scale;
-  dlambda_ *= scale;
+  const std::uint32_t limited = law_->result().limited;
+  if ((limited & control::limit::kStep) != 0) out.flags |= flags::kStepLimited;
+  if ((limited & control::limit::kDisplacement) != 0) out.flags |= flags::kDisplacementLimited;
+  if ((limited & control::limit::kWorkspace) != 0) out.flags |= flags::kWorkspaceLimited;
+  if ((limited & control::limit::kForce) != 0) out.flags |= flags::kForceLimited;
 
   // Eq. 9 on the controller's model with the snapshot's X = K⁻¹ H_gᵀ.
-  dx_.noalias() = snap.response_t.transpose() * dlambda_;
+  dx_.noalias() = snap.response_t.transpose() * law_->result().force_increment;
   fem::scatter_add_free(*model_, dx_, 1.0, positions_);
-  lambda_ += dlambda_;
-  travel_ += u_;
-  for (int a = 0; a < num_arms_; ++a) setpoint_[static_cast<std::size_t>(a)] += u_.segment<3>(3 * a);
+  law_->advance(grasp_);
+  for (int a = 0; a < num_arms_; ++a)
+    setpoint_[static_cast<std::size_t>(a)] = grasp_.position.segment<3>(3 * a);
   arm_command_ = ArmCommand::kMove;
   gripper_action_ = ipc::GripperAction::kKeep;
 

@@ -63,8 +63,7 @@ void ControlCycle::approach_tick_(const CycleInputs& in, CycleOutputs& out) noex
                       num_arms_ > 1 ? " (and the others)" : "");
     for (int a = 0; a < num_arms_; ++a)
       grasp_at_close_[static_cast<std::size_t>(a)] = setpoint_[static_cast<std::size_t>(a)];
-    travel_.setZero();
-    lambda_.setZero();
+    grasp_.close_grasp();
     best_rms_ = window_start_best_ =
         measured_rms_ >= 0.0 ? measured_rms_ : std::numeric_limits<double>::infinity();
     window_elapsed_s_ = 0.0;

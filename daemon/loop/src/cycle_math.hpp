@@ -2,27 +2,10 @@
 // Small helpers of the cycle's sources (private).
 
 #include <Eigen/Core>
-#include <algorithm>
-#include <cmath>
 
 #include "softgrasp/ipc/payloads.hpp"
 
 namespace softgrasp::loop::detail {
-
-/// The largest s in [0, 1] with |p + s d| ≤ r. If |p| > r already, the
-/// largest s that does not increase |p + s d| beyond |p| (0 if d points
-/// outwards, up to the closest approach otherwise): the step may only
-/// bring the point back inside.
-inline double max_scale_in_ball(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double r) noexcept {
-  const double a = d.squaredNorm();
-  if (a <= 0.0) return 1.0;
-  const double b = p.dot(d);
-  const double c = p.squaredNorm() - r * r;
-  if (c > 0.0) return b < 0.0 ? std::min(1.0, -b / a) : 0.0;
-  if ((p + d).squaredNorm() <= r * r) return 1.0;
-  const double disc = std::max(0.0, b * b - a * c);
-  return std::clamp((-b + std::sqrt(disc)) / a, 0.0, 1.0);
-}
 
 inline double ms(double s) noexcept { return 1e3 * s; }
 

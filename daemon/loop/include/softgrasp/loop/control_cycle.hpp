@@ -32,13 +32,13 @@
 #include <vector>
 
 #include "softgrasp/config/cell_config.hpp"
+#include "softgrasp/control/control_law.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/loop/compliance_snapshot.hpp"
 #include "softgrasp/loop/compliance_updater.hpp"
 #include "softgrasp/loop/cycle_io.hpp"
 #include "softgrasp/loop/mode_machine.hpp"
-#include "softgrasp/qp/active_set_solver.hpp"
 #include "softgrasp/qp/settings.hpp"
 
 namespace softgrasp::loop {
@@ -58,7 +58,7 @@ struct CycleConfig {
   ComplianceMode compliance = ComplianceMode::kSynchronous;
   int sync_every_ticks = 1;            ///< synchronous mode: ticks between updates (≥ 1)
   double max_compliance_age_s = 0.5;   ///< older snapshot while manipulating → hold [s]
-  double damping = 1e-3;               ///< ρ in the QP (dimensionless; as sim::ControllerSettings)
+  double damping = 1e-3;               ///< ρ in the QP (dimensionless; control::Settings::damping)
   double approach_tolerance_m = 5e-4;  ///< arm within this of the grasp point → close [m]
   double grasp_timeout_s = 5.0;        ///< closing without kGrasped for this long → fault [s]
   ipc::Vec3 mesh_to_cell_m{};          ///< cell-frame position of the mesh origin (translation only) [m]
@@ -174,25 +174,20 @@ class ControlCycle {
   int ticks_since_update_ = 0;
   std::uint64_t last_published_config_tick_ = 0;  // tick of the newest configuration handed to the updater
   Eigen::Matrix3Xd positions_;                    // controller model x (mesh frame)
-  Eigen::VectorXd lambda_;                        // Σ Δλ_g (N), 3 n_g
   Eigen::VectorXd dx_;                            // eq. 9 increment, num_dofs
 
-  // QP and control buffers
-  std::unique_ptr<qp::ActiveSetSolver> qp_;
-  Eigen::MatrixXd q_;
-  Eigen::VectorXd c_, lower_, upper_, u_, dlambda_;
+  // the control law and its grasp state (position = setpoint, travel, Σ Δλ_g)
+  std::unique_ptr<control::ControlLaw> law_;
+  control::GraspState grasp_;
   Eigen::VectorXd error_;                 // δ_f^r − δ̂_f, 3 n_f (mesh frame)
   Eigen::VectorXd target_;                // δ_f^r, 3 n_f (mesh frame)
   Eigen::VectorXd measured_;              // last valid measurement per feature, 3 n_f (mesh frame)
   Eigen::VectorXd model_at_measurement_;  // model's feature positions when it was measured
   std::vector<std::uint8_t> measured_valid_;
-  Eigen::VectorXd travel_;                                  // δ_g − δ_g(closing), 3 n_g [m]
   std::array<Eigen::Vector3d, kMaxArms> setpoint_{};        // commanded gripper position, cell frame
   std::array<Eigen::Vector3d, kMaxArms> grasp_at_close_{};  // setpoint when the grasp closed, cell frame
   std::array<Eigen::Vector3d, kMaxArms> approach_target_{};
   std::array<ipc::Quaternion, kMaxArms> orientation_{};  // held through the task (position control only)
-  std::array<std::int8_t, 3 * kMaxArms>
-      workspace_side_{};  // QP bound from the workspace box: -1 lower, +1 upper
 
   // mode machine
   Mode mode_ = Mode::kIdle;
