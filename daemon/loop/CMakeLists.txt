@@ -1,12 +1,14 @@
 # loop: softgraspd's control cycle: ControlCycle (the tick as a plain
-# function), the mode machine, the safety checks, the compliance snapshot
+# function) over its pieces (mode machine, safety gate, controller model,
+# feature estimator, control step via libcontrol, approach, progress), the compliance snapshot
 # exchange and its updater thread, and LoopIo (shm channels and in-process
 # queues <-> CycleInputs/CycleOutputs). No DDS, no YAML: the daemon wires
 # them (docs/loop.md).
 softgrasp_add_library(loop
-  SOURCES src/bounded_text.cpp src/compliance_snapshot.cpp src/compliance_updater.cpp src/control_cycle.cpp
-          src/control_law.cpp src/cycle_approach.cpp src/cycle_commands.cpp src/cycle_safety.cpp src/loop_io.cpp
-          src/mode_machine.cpp
+  SOURCES src/approach.cpp src/bounded_text.cpp src/compliance_snapshot.cpp src/compliance_updater.cpp
+          src/control_cycle.cpp src/control_step.cpp src/controller_model.cpp src/cycle_commands.cpp
+          src/feature_estimator.cpp src/gripper_commander.cpp src/loop_io.cpp src/mode_machine.cpp
+          src/progress_monitor.cpp src/safety_gate.cpp
   PUBLIC softgrasp::core softgrasp::messages softgrasp::config softgrasp::ipc softgrasp::fem softgrasp::qp
          softgrasp::control Eigen3::Eigen Threads::Threads)
 

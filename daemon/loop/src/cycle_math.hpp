@@ -1,5 +1,6 @@
 #pragma once
-// Small helpers of the cycle's sources (private).
+// Small helpers of the cycle's sources (private): units, names, and the
+// conversions between the payloads' Vec3 and Eigen.
 
 #include <Eigen/Core>
 

@@ -1,6 +1,8 @@
 #include "softgrasp/loop/mode_machine.hpp"
 
 #include <array>
+#include <cstdarg>
+#include <cstdio>
 
 namespace softgrasp::loop {
 namespace {
@@ -77,5 +79,46 @@ std::optional<Mode> next_mode(Mode from, Event event, Mode paused_from) noexcept
 }
 
 bool is_engaged(Mode mode) noexcept { return (kEngaged & bit(mode)) != 0; }
+
+bool ModeMachine::grasp_held() const noexcept {
+  return mode_ == Mode::kManipulating || mode_ == Mode::kConverged || mode_ == Mode::kStalled ||
+         (mode_ == Mode::kPaused && paused_from_ == Mode::kManipulating);
+}
+
+namespace {
+
+// One transition record, while there is room in `out`.
+void record(CycleOutputs& out, std::int64_t now_ns, Mode from, Mode to, const char* format,
+            va_list args) noexcept {
+  if (out.transition_count >= kMaxTransitionsPerTick) return;
+  messages::ModeTransition& t = out.transitions[out.transition_count++];
+  t.time_ns = now_ns;
+  t.from = from;
+  t.to = to;
+  std::vsnprintf(t.reason.chars.data(), t.reason.chars.size(), format, args);
+}
+
+}  // namespace
+
+bool ModeMachine::raise(Event event, std::int64_t now_ns, CycleOutputs& out, const char* format,
+                        ...) noexcept {
+  const std::optional<Mode> next = next_mode(mode_, event, paused_from_);
+  if (!next) return false;
+  va_list args;
+  va_start(args, format);
+  record(out, now_ns, mode_, *next, format, args);
+  va_end(args);
+  if (event == Event::kPause) paused_from_ = mode_;
+  mode_ = *next;
+  ++changes_;
+  return true;
+}
+
+void ModeMachine::note(std::int64_t now_ns, CycleOutputs& out, const char* format, ...) noexcept {
+  va_list args;
+  va_start(args, format);
+  record(out, now_ns, mode_, mode_, format, args);
+  va_end(args);
+}
 
 }  // namespace softgrasp::loop

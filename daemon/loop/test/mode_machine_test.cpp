@@ -67,6 +67,39 @@ TEST(ModeMachine, EngagedModes) {
   EXPECT_TRUE(is_engaged(M::kPaused));
 }
 
+TEST(ModeMachine, RaisesAllowedEventsWithTheirReasonAndNotesTheRest) {
+  ModeMachine m;
+  CycleOutputs out;
+  EXPECT_FALSE(m.raise(Event::kStart, 1, out, "start %d", 1));  // not allowed in idle
+  EXPECT_EQ(out.transition_count, 0u);
+  EXPECT_EQ(m.changes(), 0u);
+  ASSERT_TRUE(m.raise(Event::kTaskReady, 2, out, "goal %d ready", 7));
+  ASSERT_TRUE(m.raise(Event::kStart, 3, out, "operator start"));
+  ASSERT_TRUE(m.raise(Event::kGrasped, 4, out, "grasped"));
+  EXPECT_EQ(m.mode(), M::kManipulating);
+  EXPECT_TRUE(m.grasp_held());
+  ASSERT_TRUE(m.raise(Event::kPause, 5, out, "pause"));
+  EXPECT_EQ(m.paused_from(), M::kManipulating);
+  EXPECT_TRUE(m.grasp_held());
+  EXPECT_EQ(m.changes(), 4u);
+  EXPECT_EQ(out.transition_count, 4u);
+  EXPECT_EQ(out.transitions[0].from, M::kIdle);
+  EXPECT_EQ(out.transitions[0].to, M::kPlanned);
+  EXPECT_STREQ(out.transitions[0].reason.chars.data(), "goal 7 ready");
+  // Records beyond kMaxTransitionsPerTick are dropped, the mode still changes.
+  ASSERT_TRUE(m.raise(Event::kResume, 6, out, "resume"));
+  m.note(6, out, "a note");
+  EXPECT_EQ(out.transition_count, kMaxTransitionsPerTick);
+  EXPECT_EQ(m.mode(), M::kManipulating);
+  out.transition_count = 0;
+  m.note(7, out, "hold: %s", "why");
+  ASSERT_EQ(out.transition_count, 1u);
+  EXPECT_EQ(out.transitions[0].from, M::kManipulating);
+  EXPECT_EQ(out.transitions[0].to, M::kManipulating);
+  EXPECT_STREQ(out.transitions[0].reason.chars.data(), "hold: why");
+  EXPECT_EQ(m.changes(), 5u);
+}
+
 }  // namespace
 }  // namespace softgrasp::loop
 
