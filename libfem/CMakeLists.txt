@@ -4,7 +4,7 @@
 softgrasp_add_library(fem
   SOURCES src/cholmod_solver.cpp src/compliance.cpp src/dense_blas.cpp src/element_kernels.cpp src/fem_model.cpp
           src/fem_step.cpp src/fem_workspace.cpp src/gmsh_reader.cpp src/material.cpp src/mesh.cpp
-          src/mesh_checks.cpp src/mesh_generators.cpp src/mesh_io.cpp src/mesh_quality.cpp src/mesh_text.cpp
+          src/mesh_checks.cpp src/mesh_generators.cpp src/mesh_io.cpp src/mesh_quality.cpp
           src/mesh_topology.cpp src/sampling.cpp src/scene.cpp src/static_solver.cpp src/surface.cpp
           src/tetgen_reader.cpp src/von_mises.cpp src/vtu_writer.cpp
   PUBLIC softgrasp::core Eigen3::Eigen

@@ -1,8 +1,8 @@
 #pragma once
 // Private helpers shared by the point-cloud readers and writers
-// (ply_io.cpp, pcd_io.cpp, xyz_io.cpp): a line cursor that keeps line
-// numbers for messages, tokenising, strict number parsing, and a point sink
-// that applies the NaN/Inf policy.
+// (ply_io.cpp, pcd_io.cpp, xyz_io.cpp): a point sink that applies the
+// NaN/Inf policy, and the formatting of written coordinates. Lines, tokens
+// and numbers are read with core::LineScanner and core/text.hpp.
 
 #include <fmt/format.h>
 
@@ -18,46 +18,6 @@
 
 namespace softgrasp::cloud::detail {
 
-/// Walks text line by line ("\n" or "\r\n"); line numbers are 1-based.
-class LineCursor {
- public:
-  explicit LineCursor(std::string_view text) : text_(text) {}
-
-  /// The next line without its terminator; false at the end of the text.
-  bool next(std::string_view& line) {
-    if (offset_ >= text_.size()) return false;
-    const std::size_t end = text_.find('\n', offset_);
-    const std::size_t stop = end == std::string_view::npos ? text_.size() : end;
-    line = text_.substr(offset_, stop - offset_);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    offset_ = end == std::string_view::npos ? text_.size() : end + 1;
-    ++line_;
-    return true;
-  }
-  /// Number of the line last returned by next().
-  [[nodiscard]] int line_number() const { return line_; }
-  /// Byte offset just past the line last returned (where binary data starts).
-  [[nodiscard]] std::size_t offset() const { return offset_; }
-
- private:
-  std::string_view text_;
-  std::size_t offset_ = 0;
-  int line_ = 0;
-};
-
-[[nodiscard]] std::string_view trim(std::string_view s);
-[[nodiscard]] std::string to_lower(std::string_view s);
-
-/// Splits on spaces/tabs (and commas if `commas`); empty fields between two
-/// commas are kept as empty tokens so "1,,2" is reported, not misread.
-[[nodiscard]] std::vector<std::string_view> split_fields(std::string_view line, bool commas = false);
-
-/// The whole token as a double (from_chars: decimal or exponent notation,
-/// "nan", "inf"; a leading '+' is accepted). False if anything is left over.
-[[nodiscard]] bool parse_double(std::string_view token, double& out);
-/// The whole token as a non-negative integer.
-[[nodiscard]] bool parse_count(std::string_view token, std::size_t& out);
-
 /// "<source>: <where>: <what>" as a core::InputError.
 [[noreturn]] void fail(std::string_view source, std::string_view where, std::string_view what);
 
@@ -69,17 +29,17 @@ class PointSink {
     coords_.reserve(3 * expected);
   }
 
-  /// `where` is called only on error, for the location ("line 12", "point 7").
-  template <typename Where>
-  void add(double x, double y, double z, Where&& where) {
+  /// `fail_here(message)` is called only on error and throws with the
+  /// point's location (a text line, "vertex 7" of a binary body).
+  template <typename Fail>
+  void add(double x, double y, double z, Fail&& fail_here) {
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z)) {
       if (policy_ == NonFinitePolicy::kDrop) {
         ++dropped_;
         return;
       }
-      fail(source_, where(),
-           fmt::format("non-finite coordinate ({}, {}, {}); use NonFinitePolicy::kDrop to skip such points",
-                       x, y, z));
+      fail_here(fmt::format(
+          "non-finite coordinate ({}, {}, {}); use NonFinitePolicy::kDrop to skip such points", x, y, z));
     }
     coords_.push_back(x);
     coords_.push_back(y);
@@ -110,7 +70,8 @@ class PointSink {
 [[nodiscard]] std::string single_line(std::string_view text);
 /// Shortest round-trip text of a coordinate at the written precision.
 [[nodiscard]] std::string format_coordinate(double value, bool double_precision);
-/// Appends the little-endian bytes of a coordinate at the written precision.
-void append_binary_coordinate(std::string& out, double value, bool double_precision);
+/// Appends the points: "x y z" lines, or each coordinate's little-endian
+/// bytes, at the written precision (float or double).
+void append_points(std::string& out, const Eigen::Matrix3Xd& points, bool binary, bool double_precision);
 
 }  // namespace softgrasp::cloud::detail

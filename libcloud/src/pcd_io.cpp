@@ -1,12 +1,15 @@
 // PCD v0.7 reader (DATA ascii, binary) and writer. Points are rows of
 // FIELDS, each field SIZE bytes × COUNT values; only x, y, z are kept.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
 #include <optional>
 
 #include "cloud_parsing.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::cloud::detail {
 
@@ -30,8 +33,7 @@ struct PcdHeader {
   std::size_t point_tokens = 0;
   std::array<std::size_t, 3> xyz{};  // field indices
   PcdData data = PcdData::kAscii;
-  std::size_t data_offset = 0;
-  int data_line = 0;
+  std::size_t data_offset = 0;  // just past the DATA line
 };
 
 std::optional<std::size_t> find_field(const std::vector<PcdField>& fields, std::string_view name) {
@@ -50,9 +52,8 @@ double field_value(const PcdField& f, const char* p) {
   return f.size == 8 ? load(double{}) : load(float{});
 }
 
-PcdHeader parse_header(std::string_view bytes, std::string_view source) {
-  LineCursor cursor(bytes);
-  std::string_view line;
+PcdHeader parse_header(core::LineScanner& s) {
+  const std::string& source = s.file();
   PcdHeader header;
   std::vector<std::size_t> sizes;
   std::vector<char> types;
@@ -62,52 +63,45 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
   std::optional<std::size_t> points;
   bool have_version = false;
   bool have_data = false;
-  int fields_line = 0;
-  while (cursor.next(line)) {
-    const std::string where = fmt::format("line {}", cursor.line_number());
-    const std::string_view text = trim(line);
-    if (text.empty() || text.front() == '#') continue;
-    const auto tokens = split_fields(text);
-    const std::string key = to_lower(tokens[0]);
+  std::int64_t fields_line = 0;
+  while (s.next()) {
+    const auto tokens = s.tokens();
+    const std::string key = core::to_lower(tokens[0]);
     auto one_count = [&](std::string_view what) {
-      std::size_t v = 0;
-      if (tokens.size() != 2 || !parse_count(tokens[1], v)) {
-        fail(source, where, fmt::format("{}: expected one non-negative integer", what));
-      }
-      return v;
+      if (tokens.size() != 2) s.fail(fmt::format("{}: expected one non-negative integer", what));
+      return static_cast<std::size_t>(s.count(1, what));
     };
     if (key == "version") {
       if (tokens.size() != 2 || (tokens[1] != "0.7" && tokens[1] != ".7")) {
-        fail(source, where,
-             fmt::format("unsupported PCD version '{}' (only v0.7 is read)",
-                         tokens.size() > 1 ? tokens[1] : std::string_view()));
+        s.fail(fmt::format("unsupported PCD version {} (only v0.7 is read)",
+                           core::quote_token(tokens.size() > 1 ? tokens[1] : std::string_view())));
       }
       have_version = true;
     } else if (key == "fields") {
-      fields_line = cursor.line_number();
+      fields_line = s.line_number();
       for (std::size_t i = 1; i < tokens.size(); ++i) header.fields.push_back({std::string(tokens[i])});
     } else if (key == "size") {
       for (std::size_t i = 1; i < tokens.size(); ++i) {
-        std::size_t v = 0;
-        if (!parse_count(tokens[i], v) || (v != 1 && v != 2 && v != 4 && v != 8)) {
-          fail(source, where, fmt::format("SIZE: expected 1, 2, 4 or 8, got '{}'", tokens[i]));
+        const auto v = core::parse_integer(tokens[i]);
+        if (!v || (*v != 1 && *v != 2 && *v != 4 && *v != 8)) {
+          s.fail(fmt::format("SIZE: expected 1, 2, 4 or 8, got {}", core::quote_token(tokens[i])));
         }
-        sizes.push_back(v);
+        sizes.push_back(static_cast<std::size_t>(*v));
       }
     } else if (key == "type") {
       for (std::size_t i = 1; i < tokens.size(); ++i) {
         if (tokens[i].size() != 1 || (tokens[i][0] != 'F' && tokens[i][0] != 'I' && tokens[i][0] != 'U')) {
-          fail(source, where, fmt::format("TYPE: expected F, I or U, got '{}'", tokens[i]));
+          s.fail(fmt::format("TYPE: expected F, I or U, got {}", core::quote_token(tokens[i])));
         }
         types.push_back(tokens[i][0]);
       }
     } else if (key == "count") {
       for (std::size_t i = 1; i < tokens.size(); ++i) {
-        std::size_t v = 0;
-        if (!parse_count(tokens[i], v) || v == 0) {
-          fail(source, where, fmt::format("COUNT: expected a positive integer, got '{}'", tokens[i]));
+        const auto v = core::parse_integer(tokens[i]);
+        if (!v || *v < 1) {
+          s.fail(fmt::format("COUNT: expected a positive integer, got {}", core::quote_token(tokens[i])));
         }
-        counts.push_back(v);
+        counts.push_back(static_cast<std::size_t>(*v));
       }
     } else if (key == "width") {
       width = one_count("WIDTH");
@@ -119,31 +113,29 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
       // The sensor pose; the cloud is taken as given in its own frame (an
       // explicit camera-to-mesh transform is an option of the target pipeline).
     } else if (key == "data") {
-      if (tokens.size() != 2) fail(source, where, "expected 'DATA ascii|binary'");
-      const std::string kind = to_lower(tokens[1]);
+      if (tokens.size() != 2) s.fail("expected 'DATA ascii|binary'");
+      const std::string kind = core::to_lower(tokens[1]);
       if (kind == "ascii") {
         header.data = PcdData::kAscii;
       } else if (kind == "binary") {
         header.data = PcdData::kBinary;
       } else if (kind == "binary_compressed") {
-        fail(source, where,
-             "DATA binary_compressed (LZF) is not supported; convert it first, e.g. "
-             "'pcl_convert_pcd_ascii_binary in.pcd out.pcd 1' (1 = binary)");
+        s.fail(
+            "DATA binary_compressed (LZF) is not supported; convert it first, e.g. "
+            "'pcl_convert_pcd_ascii_binary in.pcd out.pcd 1' (1 = binary)");
       } else {
-        fail(source, where, fmt::format("unknown DATA kind '{}' (expected ascii or binary)", tokens[1]));
+        s.fail(fmt::format("unknown DATA kind {} (expected ascii or binary)", core::quote_token(tokens[1])));
       }
       have_data = true;
       break;
     } else {
-      fail(source, where, fmt::format("unknown PCD header keyword '{}'", tokens[0]));
+      s.fail(fmt::format("unknown PCD header keyword {}", core::quote_token(tokens[0])));
     }
   }
   if (!have_version) fail(source, "header", "no VERSION line (a PCD v0.7 file starts with VERSION 0.7)");
   if (!have_data) fail(source, "header", "no DATA line");
-  header.data_line = cursor.line_number();
-  header.data_offset = cursor.offset();
+  header.data_offset = s.offset();
   if (header.fields.empty()) fail(source, "header", "no FIELDS");
-  const std::string fields_where = fmt::format("line {}", fields_line);
   if (sizes.size() != header.fields.size()) {
     fail(source, "header", fmt::format("SIZE has {} entries, FIELDS {}", sizes.size(), header.fields.size()));
   }
@@ -168,7 +160,7 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
   static constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
   for (std::size_t a = 0; a < 3; ++a) {
     const auto idx = find_field(header.fields, kAxes[a]);
-    if (!idx) fail(source, fields_where, fmt::format("FIELDS has no '{}'", kAxes[a]));
+    if (!idx) s.fail_at(fields_line, fmt::format("FIELDS has no '{}'", kAxes[a]));
     const PcdField& f = header.fields[*idx];
     if (f.type != 'F' || (f.size != 4 && f.size != 8) || f.count != 1) {
       fail(source, "header",
@@ -188,37 +180,36 @@ PcdHeader parse_header(std::string_view bytes, std::string_view source) {
   return header;
 }
 
-PointCloud parse_ascii(std::string_view bytes, std::string_view source, const PcdHeader& header,
-                       const CloudReadOptions& options) {
-  LineCursor cursor(bytes.substr(header.data_offset));
-  std::string_view line;
-  PointSink sink(source, options.non_finite, header.points);
+/// The text body, read on from the header's scanner (so line numbers are the file's).
+PointCloud parse_ascii(core::LineScanner& s, const PcdHeader& header, const CloudReadOptions& options,
+                       std::size_t bytes) {
+  // A corrupt WIDTH must not reserve more than the file can hold.
+  PointSink sink(s.file(), options.non_finite, std::min(header.points, bytes));
+  const auto fail_here = [&](std::string_view what) { s.fail(what); };
   std::size_t read = 0;
-  while (cursor.next(line)) {
-    const int line_no = header.data_line + cursor.line_number();
-    if (trim(line).empty()) continue;
-    const std::string where = fmt::format("line {}", line_no);
-    if (read == header.points)
-      fail(source, where, fmt::format("more point lines than POINTS = {}", header.points));
-    const auto tokens = split_fields(line);
+  while (s.next()) {
+    if (read == header.points) s.fail(fmt::format("more point lines than POINTS = {}", header.points));
+    const auto tokens = s.tokens();
     if (tokens.size() != header.point_tokens) {
-      fail(source, where,
-           fmt::format("{} values, FIELDS/COUNT declare {}", tokens.size(), header.point_tokens));
+      s.fail(fmt::format("{} values, FIELDS/COUNT declare {}", tokens.size(), header.point_tokens));
     }
     std::array<double, 3> xyz{};
     for (std::size_t a = 0; a < 3; ++a) {
       const PcdField& f = header.fields[header.xyz[a]];
-      if (!parse_double(tokens[f.column], xyz[a])) {
-        fail(source, where, fmt::format("field '{}': expected a number, got '{}'", f.name, tokens[f.column]));
+      const auto value = core::parse_real(tokens[f.column]);
+      if (!value) {
+        s.fail(fmt::format("field '{}': expected a number, got {}", f.name,
+                           core::quote_token(tokens[f.column])));
       }
       // A SIZE 4 field holds a float: the same value a binary file would.
-      if (f.size == 4) xyz[a] = static_cast<float>(xyz[a]);
+      xyz[a] = f.size == 4 ? static_cast<float>(*value) : *value;
     }
-    sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });
+    sink.add(xyz[0], xyz[1], xyz[2], fail_here);
     ++read;
   }
   if (read != header.points) {
-    fail(source, "data", fmt::format("{} point lines, POINTS declares {} (truncated?)", read, header.points));
+    fail(s.file(), "data",
+         fmt::format("{} point lines, POINTS declares {} (truncated?)", read, header.points));
   }
   return sink.finish();
 }
@@ -240,7 +231,8 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
       const PcdField& f = header.fields[header.xyz[a]];
       xyz[a] = field_value(f, p + f.offset);
     }
-    sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("point {}", i); });
+    sink.add(xyz[0], xyz[1], xyz[2],
+             [&](std::string_view what) { fail(source, fmt::format("point {}", i), what); });
   }
   return sink.finish();
 }
@@ -249,8 +241,9 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
 
 PointCloud parse_pcd(std::string_view bytes, std::string_view source, const CloudReadOptions& options) {
   if (bytes.empty()) return PointSink(source, options.non_finite, 0).finish();
-  const PcdHeader header = parse_header(bytes, source);
-  return header.data == PcdData::kAscii ? parse_ascii(bytes, source, header, options)
+  core::LineScanner s(bytes, std::string(source), {.comment = '#'});
+  const PcdHeader header = parse_header(s);
+  return header.data == PcdData::kAscii ? parse_ascii(s, header, options, bytes.size())
                                         : parse_binary(bytes, source, header, options);
 }
 
@@ -262,15 +255,7 @@ std::string encode_pcd(const Eigen::Matrix3Xd& points, const CloudWriteOptions& 
       "VERSION 0.7\nFIELDS x y z\nSIZE {0} {0} {0}\nTYPE F F F\nCOUNT 1 1 1\nWIDTH {1}\nHEIGHT 1\n"
       "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS {1}\nDATA {2}\n",
       size, points.cols(), options.binary ? "binary" : "ascii");
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    if (options.binary) {
-      for (int a = 0; a < 3; ++a) append_binary_coordinate(out, points(a, i), options.double_precision);
-    } else {
-      out += fmt::format("{} {} {}\n", format_coordinate(points(0, i), options.double_precision),
-                         format_coordinate(points(1, i), options.double_precision),
-                         format_coordinate(points(2, i), options.double_precision));
-    }
-  }
+  append_points(out, points, options.binary, options.double_precision);
   return out;
 }
 

@@ -8,6 +8,8 @@
 #include <optional>
 
 #include "cloud_parsing.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::cloud::detail {
 
@@ -94,23 +96,19 @@ struct PlyHeader {
   std::vector<PlyElement> elements;
   int vertex_element = -1;
   std::array<int, 3> xyz{-1, -1, -1};  // property indices of x, y, z in the vertex element
-  std::size_t data_offset = 0;
-  int end_line = 0;  // line number of end_header
+  std::size_t data_offset = 0;         // just past the end_header line
 };
 
-PlyHeader parse_header(std::string_view bytes, std::string_view source) {
-  LineCursor cursor(bytes);
-  std::string_view line;
-  if (!cursor.next(line) || trim(line) != "ply") {
-    fail(source, "line 1", "not a PLY file (the first line must be 'ply')");
-  }
+PlyHeader parse_header(core::LineScanner& s) {
+  const std::string& source = s.file();
+  constexpr std::string_view kNotPly = "not a PLY file (the first line must be 'ply')";
+  if (!s.next()) s.fail_file(kNotPly);
+  if (s.line_number() != 1 || s.size() != 1 || s.tokens()[0] != "ply") s.fail(kNotPly);
   PlyHeader header;
   bool have_format = false;
   bool ended = false;
-  while (cursor.next(line)) {
-    const std::string where = fmt::format("line {}", cursor.line_number());
-    const auto tokens = split_fields(line);
-    if (tokens.empty()) continue;
+  while (s.next()) {
+    const auto tokens = s.tokens();
     const std::string_view key = tokens[0];
     if (key == "comment" || key == "obj_info") continue;
     if (key == "end_header") {
@@ -118,50 +116,47 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
       break;
     }
     if (key == "format") {
-      if (tokens.size() != 3) fail(source, where, "expected 'format <ascii|binary_little_endian> 1.0'");
+      if (tokens.size() != 3) s.fail("expected 'format <ascii|binary_little_endian> 1.0'");
       if (tokens[1] == "ascii") {
         header.encoding = PlyEncoding::kAscii;
       } else if (tokens[1] == "binary_little_endian") {
         header.encoding = PlyEncoding::kBinaryLittleEndian;
       } else if (tokens[1] == "binary_big_endian") {
-        fail(source, where, "binary_big_endian PLY is not supported (use ascii or binary_little_endian)");
+        s.fail("binary_big_endian PLY is not supported (use ascii or binary_little_endian)");
       } else {
-        fail(source, where, fmt::format("unknown PLY format '{}'", tokens[1]));
+        s.fail(fmt::format("unknown PLY format {}", core::quote_token(tokens[1])));
       }
       have_format = true;
     } else if (key == "element") {
-      std::size_t count = 0;
-      if (tokens.size() != 3 || !parse_count(tokens[2], count)) {
-        fail(source, where, "expected 'element <name> <count>'");
-      }
-      header.elements.push_back({std::string(tokens[1]), count, {}});
+      if (tokens.size() != 3) s.fail("expected 'element <name> <count>'");
+      const std::int64_t count = s.count(2, fmt::format("the count of element '{}'", tokens[1]));
+      header.elements.push_back({std::string(tokens[1]), static_cast<std::size_t>(count), {}});
     } else if (key == "property") {
-      if (header.elements.empty()) fail(source, where, "'property' before any 'element'");
+      if (header.elements.empty()) s.fail("'property' before any 'element'");
       PlyProperty prop;
       if (tokens.size() == 5 && tokens[1] == "list") {
         const auto ct = ply_type(tokens[2]);
         const auto it = ply_type(tokens[3]);
-        if (!ct || !it) fail(source, where, fmt::format("unknown PLY type in '{}'", trim(line)));
-        if (*ct == PlyType::kFloat32 || *ct == PlyType::kFloat64) {
-          fail(source, where, "a list count must have an integer type");
-        }
+        if (!ct || !it)
+          s.fail(fmt::format("unknown PLY type in {}", core::quote_token(core::trim(s.line()))));
+        if (*ct == PlyType::kFloat32 || *ct == PlyType::kFloat64)
+          s.fail("a list count must have an integer type");
         prop = {std::string(tokens[4]), *it, true, *ct};
       } else if (tokens.size() == 3) {
         const auto t = ply_type(tokens[1]);
-        if (!t) fail(source, where, fmt::format("unknown PLY type '{}'", tokens[1]));
+        if (!t) s.fail(fmt::format("unknown PLY type {}", core::quote_token(tokens[1])));
         prop = {std::string(tokens[2]), *t, false, PlyType::kUint8};
       } else {
-        fail(source, where, "expected 'property <type> <name>' or 'property list <type> <type> <name>'");
+        s.fail("expected 'property <type> <name>' or 'property list <type> <type> <name>'");
       }
       header.elements.back().properties.push_back(prop);
     } else {
-      fail(source, where, fmt::format("unknown PLY header keyword '{}'", key));
+      s.fail(fmt::format("unknown PLY header keyword {}", core::quote_token(key)));
     }
   }
   if (!ended) fail(source, "header", "no 'end_header' line");
   if (!have_format) fail(source, "header", "no 'format' line");
-  header.end_line = cursor.line_number();
-  header.data_offset = cursor.offset();
+  header.data_offset = s.offset();
   for (std::size_t e = 0; e < header.elements.size(); ++e) {
     if (header.elements[e].name == "vertex") header.vertex_element = static_cast<int>(e);
   }
@@ -182,61 +177,53 @@ PlyHeader parse_header(std::string_view bytes, std::string_view source) {
   return header;
 }
 
-PointCloud parse_ascii(std::string_view bytes, std::string_view source, const PlyHeader& header,
-                       const CloudReadOptions& options) {
-  LineCursor cursor(bytes.substr(header.data_offset));
-  const int line_base = header.end_line;
-  std::string_view line;
+/// The text body, read on from the header's scanner (so line numbers are the file's).
+PointCloud parse_ascii(core::LineScanner& s, const PlyHeader& header, const CloudReadOptions& options) {
   const PlyElement& vertex = header.elements[static_cast<std::size_t>(header.vertex_element)];
-  PointSink sink(source, options.non_finite, vertex.count);
+  PointSink sink(s.file(), options.non_finite, vertex.count);
+  const auto fail_here = [&](std::string_view what) { s.fail(what); };
   for (std::size_t e = 0; e <= static_cast<std::size_t>(header.vertex_element); ++e) {
     const PlyElement& element = header.elements[e];
     for (std::size_t i = 0; i < element.count; ++i) {
-      do {
-        if (!cursor.next(line)) {
-          fail(source, "data",
-               fmt::format("the file ends after {} of {} '{}' lines (truncated?)", i, element.count,
-                           element.name));
-        }
-      } while (trim(line).empty());
+      if (!s.next()) {
+        fail(s.file(), "data",
+             fmt::format("the file ends after {} of {} '{}' lines (truncated?)", i, element.count,
+                         element.name));
+      }
       if (e != static_cast<std::size_t>(header.vertex_element)) continue;
-      const int line_no = line_base + cursor.line_number();
-      const auto tokens = split_fields(line);
+      const auto tokens = s.tokens();
       std::array<double, 3> xyz{};
       std::size_t t = 0;
       for (std::size_t p = 0; p < element.properties.size(); ++p) {
         const PlyProperty& prop = element.properties[p];
         if (t >= tokens.size()) {
-          fail(source, fmt::format("line {}", line_no),
-               fmt::format("vertex {}: too few values for the {} declared properties", i,
-                           element.properties.size()));
+          s.fail(fmt::format("vertex {}: too few values for the {} declared properties", i,
+                             element.properties.size()));
         }
         if (prop.is_list) {
-          std::size_t n = 0;
-          if (!parse_count(tokens[t], n)) {
-            fail(source, fmt::format("line {}", line_no),
-                 fmt::format("vertex {}: list '{}': expected a count, got '{}'", i, prop.name, tokens[t]));
+          const auto n = core::parse_integer(tokens[t]);
+          if (!n || *n < 0) {
+            s.fail(fmt::format("vertex {}: list '{}': expected a count, got {}", i, prop.name,
+                               core::quote_token(tokens[t])));
           }
-          t += 1 + n;
+          t += 1 + static_cast<std::size_t>(*n);
           continue;
         }
         for (std::size_t a = 0; a < 3; ++a) {
           if (header.xyz[a] != static_cast<int>(p)) continue;
-          if (!parse_double(tokens[t], xyz[a])) {
-            fail(source, fmt::format("line {}", line_no),
-                 fmt::format("vertex {}: property '{}': expected a number, got '{}'", i, prop.name,
-                             tokens[t]));
+          const auto value = core::parse_real(tokens[t]);
+          if (!value) {
+            s.fail(fmt::format("vertex {}: property '{}': expected a number, got {}", i, prop.name,
+                               core::quote_token(tokens[t])));
           }
           // A float property holds a float: the same value a binary file would.
-          if (prop.type == PlyType::kFloat32) xyz[a] = static_cast<float>(xyz[a]);
+          xyz[a] = prop.type == PlyType::kFloat32 ? static_cast<float>(*value) : *value;
         }
         ++t;
       }
-      if (t != tokens.size()) {
-        fail(source, fmt::format("line {}", line_no),
-             fmt::format("vertex {}: {} values, the header declares {}", i, tokens.size(), t));
-      }
-      sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });
+      if (t != tokens.size())
+        s.fail(fmt::format("vertex {}: {} values, the header declares {}", i, tokens.size(), t));
+      sink.add(xyz[0], xyz[1], xyz[2], fail_here);
     }
   }
   return sink.finish();
@@ -280,7 +267,10 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
         }
         pos += ply_size(prop.type);
       }
-      if (is_vertex) sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("vertex {}", i); });
+      if (is_vertex) {
+        sink.add(xyz[0], xyz[1], xyz[2],
+                 [&](std::string_view what) { fail(source, fmt::format("vertex {}", i), what); });
+      }
     }
   }
   return sink.finish();
@@ -290,8 +280,9 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
 
 PointCloud parse_ply(std::string_view bytes, std::string_view source, const CloudReadOptions& options) {
   if (bytes.empty()) return PointSink(source, options.non_finite, 0).finish();
-  const PlyHeader header = parse_header(bytes, source);
-  return header.encoding == PlyEncoding::kAscii ? parse_ascii(bytes, source, header, options)
+  core::LineScanner s(bytes, std::string(source));
+  const PlyHeader header = parse_header(s);
+  return header.encoding == PlyEncoding::kAscii ? parse_ascii(s, header, options)
                                                 : parse_binary(bytes, source, header, options);
 }
 
@@ -301,15 +292,7 @@ std::string encode_ply(const Eigen::Matrix3Xd& points, const CloudWriteOptions& 
   if (!options.comment.empty()) out += fmt::format("comment {}\n", single_line(options.comment));
   out += fmt::format("element vertex {}\nproperty {} x\nproperty {} y\nproperty {} z\nend_header\n",
                      points.cols(), type, type, type);
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    if (options.binary) {
-      for (int a = 0; a < 3; ++a) append_binary_coordinate(out, points(a, i), options.double_precision);
-    } else {
-      out += fmt::format("{} {} {}\n", format_coordinate(points(0, i), options.double_precision),
-                         format_coordinate(points(1, i), options.double_precision),
-                         format_coordinate(points(2, i), options.double_precision));
-    }
-  }
+  append_points(out, points, options.binary, options.double_precision);
   return out;
 }
 

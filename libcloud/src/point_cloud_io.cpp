@@ -4,14 +4,12 @@
 
 #include <algorithm>
 #include <bit>
-#include <cctype>
-#include <charconv>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 
 #include "cloud_parsing.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::cloud {
 
@@ -19,61 +17,6 @@ namespace detail {
 
 static_assert(std::endian::native == std::endian::little,
               "the binary PLY/PCD code copies little-endian data as is");
-
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.remove_prefix(1);
-  while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.remove_suffix(1);
-  return s;
-}
-
-std::string to_lower(std::string_view s) {
-  std::string out(s);
-  std::transform(out.begin(), out.end(), out.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return out;
-}
-
-std::vector<std::string_view> split_fields(std::string_view line, bool commas) {
-  std::vector<std::string_view> out;
-  std::size_t i = 0;
-  bool after_comma = false;
-  while (i < line.size()) {
-    const char c = line[i];
-    if (c == ' ' || c == '\t') {
-      ++i;
-      continue;
-    }
-    if (commas && c == ',') {
-      if (after_comma || out.empty()) out.emplace_back();  // ",," or a leading ','
-      after_comma = true;
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && !(commas && line[j] == ',')) ++j;
-    out.push_back(line.substr(i, j - i));
-    after_comma = false;
-    i = j;
-  }
-  if (after_comma) out.emplace_back();  // a trailing ','
-  return out;
-}
-
-bool parse_double(std::string_view token, double& out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  if (token.empty()) return false;
-  const char* first = token.data();
-  const char* last = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(first, last, out);
-  return ec == std::errc() && ptr == last;
-}
-
-bool parse_count(std::string_view token, std::size_t& out) {
-  if (token.empty()) return false;
-  const char* last = token.data() + token.size();
-  const auto [ptr, ec] = std::from_chars(token.data(), last, out);
-  return ec == std::errc() && ptr == last;
-}
 
 void fail(std::string_view source, std::string_view where, std::string_view what) {
   if (where.empty()) throw core::InputError(fmt::format("{}: {}", source, what));
@@ -101,6 +44,9 @@ std::string format_coordinate(double value, bool double_precision) {
   return double_precision ? fmt::format("{}", value) : fmt::format("{}", static_cast<float>(value));
 }
 
+namespace {
+
+/// The little-endian bytes of a coordinate at the written precision.
 void append_binary_coordinate(std::string& out, double value, bool double_precision) {
   char bytes[8];
   if (double_precision) {
@@ -113,10 +59,24 @@ void append_binary_coordinate(std::string& out, double value, bool double_precis
   }
 }
 
+}  // namespace
+
+void append_points(std::string& out, const Eigen::Matrix3Xd& points, bool binary, bool double_precision) {
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    if (binary) {
+      for (int a = 0; a < 3; ++a) append_binary_coordinate(out, points(a, i), double_precision);
+    } else {
+      out += fmt::format("{} {} {}\n", format_coordinate(points(0, i), double_precision),
+                         format_coordinate(points(1, i), double_precision),
+                         format_coordinate(points(2, i), double_precision));
+    }
+  }
+}
+
 }  // namespace detail
 
 std::optional<CloudFormat> cloud_format_from_path(const std::filesystem::path& path) {
-  const std::string ext = detail::to_lower(path.extension().string());
+  const std::string ext = core::to_lower(path.extension().string());
   if (ext == ".ply") return CloudFormat::kPly;
   if (ext == ".pcd") return CloudFormat::kPcd;
   if (ext == ".xyz" || ext == ".txt") return CloudFormat::kXyz;
@@ -144,10 +104,7 @@ PointCloud read_point_cloud(const std::filesystem::path& path, const CloudReadOp
         fmt::format("{}: unknown point-cloud extension '{}' (expected .ply, .pcd, .xyz or .txt)", name,
                     path.extension().string()));
   }
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw core::InputError(fmt::format("{}: cannot open the point-cloud file", name));
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw core::InputError(fmt::format("{}: read error", name));
+  const std::string bytes = core::read_file(path, "point-cloud file");
   return parse_point_cloud(bytes, *format, name, options);
 }
 

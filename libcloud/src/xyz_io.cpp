@@ -4,36 +4,34 @@
 #include <array>
 
 #include "cloud_parsing.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::cloud::detail {
 
 PointCloud parse_xyz(std::string_view bytes, std::string_view source, const CloudReadOptions& options) {
-  LineCursor cursor(bytes);
-  std::string_view line;
+  core::LineScanner s(bytes, std::string(source),
+                      {.comment = '#', .fields = core::Fields::kWhitespaceOrCommas});
   // A rough size hint: ~30 bytes per line.
   PointSink sink(source, options.non_finite, bytes.size() / 30);
-  while (cursor.next(line)) {
-    const std::size_t hash = line.find('#');
-    if (hash != std::string_view::npos) line = line.substr(0, hash);
-    if (trim(line).empty()) continue;
-    const int line_no = cursor.line_number();
-    const std::string where = fmt::format("line {}", line_no);
-    const auto tokens = split_fields(line, /*commas=*/true);
+  const auto fail_here = [&](std::string_view what) { s.fail(what); };
+  while (s.next()) {
+    const auto tokens = s.tokens();
     if (tokens.size() < 3) {
-      fail(source, where,
-           fmt::format("expected at least 3 numbers (x y z), got {} value(s): '{}'", tokens.size(),
-                       trim(line)));
+      s.fail(fmt::format("expected at least 3 numbers (x y z), got {} value(s): {}", tokens.size(),
+                         core::quote_token(core::trim(s.line()))));
     }
     std::array<double, 3> xyz{};
     static constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
     for (std::size_t a = 0; a < 3; ++a) {
-      if (!parse_double(tokens[a], xyz[a])) {
-        fail(source, where,
-             fmt::format("column {} ({}): expected a number, got '{}' (a header line must start with '#')",
-                         a + 1, kAxes[a], tokens[a]));
+      const auto value = core::parse_real(tokens[a]);
+      if (!value) {
+        s.fail(fmt::format("column {} ({}): expected a number, got {} (a header line must start with '#')",
+                           a + 1, kAxes[a], core::quote_token(tokens[a])));
       }
+      xyz[a] = *value;
     }
-    sink.add(xyz[0], xyz[1], xyz[2], [&] { return fmt::format("line {}", line_no); });
+    sink.add(xyz[0], xyz[1], xyz[2], fail_here);
   }
   return sink.finish();
 }
@@ -41,11 +39,7 @@ PointCloud parse_xyz(std::string_view bytes, std::string_view source, const Clou
 std::string encode_xyz(const Eigen::Matrix3Xd& points, const CloudWriteOptions& options) {
   std::string out;
   if (!options.comment.empty()) out += fmt::format("# {}\n", single_line(options.comment));
-  for (Eigen::Index i = 0; i < points.cols(); ++i) {
-    out += fmt::format("{} {} {}\n", format_coordinate(points(0, i), options.double_precision),
-                       format_coordinate(points(1, i), options.double_precision),
-                       format_coordinate(points(2, i), options.double_precision));
-  }
+  append_points(out, points, /*binary=*/false, options.double_precision);
   return out;
 }
 

@@ -181,7 +181,7 @@ TEST(CloudIoXyz, CommasCommentsAndExtraColumns) {
 
 TEST(CloudIoNonFinite, ErrorNamesTheLineOrPoint) {
   EXPECT_THAT(error_of_parse("1 2 3\n4 nan 6\n", CloudFormat::kXyz),
-              AllOf(HasSubstr("t.cloud: line 2"), HasSubstr("non-finite")));
+              AllOf(HasSubstr("t.cloud:2: "), HasSubstr("non-finite")));
   std::string b =
       "ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty float x\nproperty float y\n"
       "property float z\nend_header\n";
@@ -231,7 +231,7 @@ const std::string kPlyHead = "ply\nformat ascii 1.0\nelement vertex 2\nproperty 
 INSTANTIATE_TEST_SUITE_P(
     Inputs, CloudIoMalformed,
     ::testing::Values(
-        Malformed{"PlyMagic", CloudFormat::kPly, "plx\nformat ascii 1.0\n", {"line 1", "not a PLY"}},
+        Malformed{"PlyMagic", CloudFormat::kPly, "plx\nformat ascii 1.0\n", {"t.cloud:1:", "not a PLY"}},
         Malformed{"PlyNoFormat",
                   CloudFormat::kPly,
                   "ply\nelement vertex 0\nproperty float x\nend_header\n",
@@ -239,7 +239,7 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"PlyBigEndian",
                   CloudFormat::kPly,
                   "ply\nformat binary_big_endian 1.0\n",
-                  {"line 2", "binary_big_endian"}},
+                  {"t.cloud:2:", "binary_big_endian"}},
         Malformed{"PlyNoEndHeader", CloudFormat::kPly, kPlyHead, {"end_header"}},
         Malformed{"PlyNoVertex",
                   CloudFormat::kPly,
@@ -255,11 +255,11 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"PlyUnknownKeyword",
                   CloudFormat::kPly,
                   "ply\nformat ascii 1.0\nelemnt vertex 1\n",
-                  {"line 3", "elemnt"}},
+                  {"t.cloud:3:", "elemnt"}},
         Malformed{"PlyUnknownType",
                   CloudFormat::kPly,
                   "ply\nformat ascii 1.0\nelement vertex 1\nproperty real x\n",
-                  {"line 4", "real"}},
+                  {"t.cloud:4:", "real"}},
         Malformed{"PlyAsciiTruncated",
                   CloudFormat::kPly,
                   kPlyHead + "property float z\nend_header\n1 2 3\n",
@@ -267,11 +267,11 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"PlyAsciiNotANumber",
                   CloudFormat::kPly,
                   kPlyHead + "property float z\nend_header\n1 2 3\n1 b 3\n",
-                  {"line 9", "'y'", "'b'"}},
+                  {"t.cloud:9:", "'y'", "'b'"}},
         Malformed{"PlyAsciiColumnCount",
                   CloudFormat::kPly,
                   kPlyHead + "property float z\nend_header\n1 2 3 4\n",
-                  {"line 8", "4 values"}},
+                  {"t.cloud:8:", "4 values"}},
         Malformed{
             "PlyBinaryTruncated",
             CloudFormat::kPly,
@@ -281,16 +281,16 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"PcdCompressed",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA binary_compressed\n",
-                  {"line 6", "binary_compressed", "pcl_convert_pcd_ascii_binary"}},
+                  {"t.cloud:6:", "binary_compressed", "pcl_convert_pcd_ascii_binary"}},
         Malformed{"PcdNoVersion",
                   CloudFormat::kPcd,
                   "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n",
                   {"VERSION"}},
-        Malformed{"PcdBadVersion", CloudFormat::kPcd, "VERSION 0.5\n", {"line 1", "0.5"}},
+        Malformed{"PcdBadVersion", CloudFormat::kPcd, "VERSION 0.5\n", {"t.cloud:1:", "0.5"}},
         Malformed{"PcdNoZ",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y rgb\nSIZE 4 4 4\nTYPE F F U\nWIDTH 1\nDATA ascii\n1 2 3\n",
-                  {"line 2", "no 'z'"}},
+                  {"t.cloud:2:", "no 'z'"}},
         Malformed{"PcdSizeCount",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n",
@@ -311,22 +311,25 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"PcdAsciiNotANumber",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 zz\n",
-                  {"line 7", "'z'", "zz"}},
+                  {"t.cloud:7:", "'z'", "zz"}},
         Malformed{"PcdAsciiColumns",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2\n",
-                  {"line 7", "2 values"}},
+                  {"t.cloud:7:", "2 values"}},
         Malformed{"PcdBinaryTruncated",
                   CloudFormat::kPcd,
                   "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 2\nDATA binary\n0123456789ab",
                   {"12 bytes for 2 points", "truncated"}},
-        Malformed{"PcdUnknownKey", CloudFormat::kPcd, "VERSION 0.7\nFEILDS x y z\n", {"line 2", "FEILDS"}},
-        Malformed{"XyzTwoNumbers", CloudFormat::kXyz, "1 2 3\n4 5\n", {"line 2", "at least 3 numbers"}},
         Malformed{
-            "XyzNotANumber", CloudFormat::kXyz, "1 2 3\n4 five 6\n", {"line 2", "column 2 (y)", "five"}},
+            "PcdUnknownKey", CloudFormat::kPcd, "VERSION 0.7\nFEILDS x y z\n", {"t.cloud:2:", "FEILDS"}},
+        Malformed{"XyzTwoNumbers", CloudFormat::kXyz, "1 2 3\n4 5\n", {"t.cloud:2:", "at least 3 numbers"}},
         Malformed{
-            "XyzHeader", CloudFormat::kXyz, "x y z\n1 2 3\n", {"line 1", "header line must start with '#'"}},
-        Malformed{"XyzEmptyField", CloudFormat::kXyz, "1,,3\n", {"line 1", "column 2"}}),
+            "XyzNotANumber", CloudFormat::kXyz, "1 2 3\n4 five 6\n", {"t.cloud:2:", "column 2 (y)", "five"}},
+        Malformed{"XyzHeader",
+                  CloudFormat::kXyz,
+                  "x y z\n1 2 3\n",
+                  {"t.cloud:1:", "header line must start with '#'"}},
+        Malformed{"XyzEmptyField", CloudFormat::kXyz, "1,,3\n", {"t.cloud:1:", "column 2"}}),
     [](const ::testing::TestParamInfo<Malformed>& p) { return std::string(p.param.name); });
 
 TEST(CloudIoFiles, UnknownExtensionAndMissingFile) {

@@ -35,8 +35,9 @@
 #include <utility>
 #include <vector>
 
-#include "mesh_text.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/fem/mesh_checks.hpp"
 #include "softgrasp/fem/mesh_io.hpp"
 
@@ -44,7 +45,7 @@ namespace softgrasp::fem {
 
 namespace {
 
-using detail::LineScanner;
+using core::LineScanner;
 
 struct ElementType {
   int dim;
@@ -143,7 +144,7 @@ void next_entry(LineScanner& s, std::string_view section, std::string_view what,
   }
   if (s.tokens()[0].front() == '$') {
     s.fail(fmt::format("{} ends ({}) after {} of the {} {} announced (wrong count or truncated section)",
-                       section, detail::quote_token(s.tokens()[0]), read, expected, what));
+                       section, core::quote_token(s.tokens()[0]), read, expected, what));
   }
 }
 
@@ -152,7 +153,7 @@ void expect_end(LineScanner& s, std::string_view section, std::string_view after
   if (!s.next()) s.fail(fmt::format("end of file inside {}: missing {} (truncated file?)", section, end));
   if (s.size() != 1 || s.tokens()[0] != end) {
     s.fail(fmt::format("expected {} after {}, found {} (wrong count?)", end, after,
-                       detail::quote_token(s.line())));
+                       core::quote_token(s.line())));
   }
 }
 
@@ -162,14 +163,14 @@ Eigen::Vector3d coordinates(const LineScanner& s, std::size_t first, Tag tag) {
   Eigen::Vector3d x;
   for (std::size_t k = 0; k < 3; ++k) {
     const std::string_view token = s.tokens()[first + k];
-    const auto value = detail::parse_real(token);
+    const auto value = core::parse_real(token);
     if (!value) {
       s.fail(fmt::format("node {}: expected the {} coordinate (a number), found {}", tag, kAxis[k],
-                         detail::quote_token(token)));
+                         core::quote_token(token)));
     }
     if (!std::isfinite(*value)) {
       s.fail(fmt::format("node {}: the {} coordinate is not finite ({})", tag, kAxis[k],
-                         detail::quote_token(token)));
+                         core::quote_token(token)));
     }
     x(static_cast<Eigen::Index>(k)) = *value;
   }
@@ -192,7 +193,7 @@ void parse_format(LineScanner& s, GmshFile& file) {
   } else {
     s.fail(
         fmt::format("MSH version {} is not supported (only 2.2 and 4.1 ASCII); re-export with -format msh41",
-                    detail::quote_token(version)));
+                    core::quote_token(version)));
   }
   expect_end(s, "$MeshFormat", "the format line");
 }
@@ -425,12 +426,11 @@ GmshFile parse(LineScanner& s) {
     const std::string_view head = s.tokens()[0];
     if (first && head != "$MeshFormat") {
       s.fail(fmt::format("not a Gmsh MSH file: expected $MeshFormat on the first line, found {}",
-                         detail::quote_token(s.line())));
+                         core::quote_token(s.line())));
     }
     first = false;
     if (head.front() != '$' || s.size() != 1) {
-      s.fail(
-          fmt::format("expected a section header such as $Nodes, found {}", detail::quote_token(s.line())));
+      s.fail(fmt::format("expected a section header such as $Nodes, found {}", core::quote_token(s.line())));
     }
     if (head == "$MeshFormat") {
       if (file.major != 0) s.fail("second $MeshFormat section");
@@ -448,7 +448,7 @@ GmshFile parse(LineScanner& s) {
     } else if (head == "$Elements") {
       parse_elements(s, file, seen_elements);
     } else if (head.starts_with("$End")) {
-      s.fail(fmt::format("{} without a matching section start", detail::quote_token(head)));
+      s.fail(fmt::format("{} without a matching section start", core::quote_token(head)));
     } else {
       skip_section(s, head);
     }
@@ -622,7 +622,7 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
 }  // namespace
 
 TetMesh read_gmsh(const std::filesystem::path& path) {
-  const std::string text = detail::read_text_file(path, "Gmsh mesh");
+  const std::string text = core::read_file(path, "Gmsh mesh");
   LineScanner scanner(text, path.string());
   const GmshFile file = parse(scanner);
   return assemble(file, path.string());

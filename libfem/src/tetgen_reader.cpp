@@ -21,8 +21,9 @@
 #include <string>
 #include <vector>
 
-#include "mesh_text.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/fem/mesh_checks.hpp"
 #include "softgrasp/fem/mesh_io.hpp"
 
@@ -30,7 +31,7 @@ namespace softgrasp::fem {
 
 namespace {
 
-using detail::LineScanner;
+using core::LineScanner;
 
 void expect_no_more(LineScanner& s, std::int64_t count, std::string_view what) {
   if (s.next()) {
@@ -76,8 +77,8 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   mesh.source = ele_path.string();
 
   // .node
-  const std::string node_text = detail::read_text_file(node_path, "TetGen node file");
-  LineScanner s(node_text, node_path.string(), '#');
+  const std::string node_text = core::read_file(node_path, "TetGen node file");
+  LineScanner s(node_text, node_path.string(), {.comment = '#'});
   if (!s.next()) s.fail_file("empty TetGen .node file (no header line)");
   s.expect_size(4, "header: #points, dimension, #attributes, #boundary markers");
   const std::int64_t num_points = s.count(0, "number of points");
@@ -129,8 +130,8 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   }
 
   // .ele
-  const std::string ele_text = detail::read_text_file(ele_path, "TetGen element file");
-  LineScanner e(ele_text, ele_path.string(), '#');
+  const std::string ele_text = core::read_file(ele_path, "TetGen element file");
+  LineScanner e(ele_text, ele_path.string(), {.comment = '#'});
   if (!e.next()) e.fail_file("empty TetGen .ele file (no header line)");
   e.expect_size(3, "header: #tetrahedra, nodes per tetrahedron, #attributes");
   const std::int64_t num_tets = e.count(0, "number of tetrahedra");

@@ -137,7 +137,7 @@ TEST(TargetCloud, BadCloudsAreClearErrors) {
 
   test_support::write_text(dir / "nan.xyz", "0 0 0\n0.01 0 0\nnan 0 0\n");
   EXPECT_THAT(error_of([&] { (void)load_cloud_target(scene, dir / "nan.xyz"); }),
-              AllOf(HasSubstr("nan.xyz: line 3"), HasSubstr("non-finite")));
+              AllOf(HasSubstr("nan.xyz:3: "), HasSubstr("non-finite")));
 
   cloud::PointCloud few{test_support::surface_cloud(scene.mesh.nodes, 5, 1), "few.ply", 0};
   EXPECT_THAT(error_of([&] { (void)cloud_target(scene, few); }),

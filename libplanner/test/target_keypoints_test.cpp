@@ -80,14 +80,14 @@ INSTANTIATE_TEST_SUITE_P(
     Inputs, TargetKeyPointCsvMalformed,
     ::testing::Values(
         BadCsv{"Empty", "", {"no header"}}, BadCsv{"OnlyComments", "# x\n\n", {"no header"}},
-        BadCsv{"WrongHeader", "x,y,z,dx,dy,dz\n", {"line 1", "expected the header 'x,y,z,tx,ty,tz'"}},
-        BadCsv{"NoHeader", "0,0,0,0,0,1\n", {"line 1", "expected the header"}},
-        BadCsv{"TooFewColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6\n1,2,3,4,5\n", {"line 3", "5 column(s)"}},
-        BadCsv{"TooManyColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6,7\n", {"line 2", "7 column(s)"}},
-        BadCsv{"NotANumber", "x,y,z,tx,ty,tz\n\n1,2,3,4,abc,6\n", {"line 3", "column 'ty'", "'abc'"}},
-        BadCsv{"EmptyField", "x,y,z,tx,ty,tz\n1,,3,4,5,6\n", {"line 2", "column 'y'"}},
-        BadCsv{"NaN", "x,y,z,tx,ty,tz\nnan,2,3,4,5,6\n", {"line 2", "column 'x'", "non-finite"}},
-        BadCsv{"Units", "x,y,z,tx,ty,tz\n1m,2,3,4,5,6\n", {"line 2", "column 'x'", "'1m'"}}),
+        BadCsv{"WrongHeader", "x,y,z,dx,dy,dz\n", {"keys.csv:1:", "expected the header 'x,y,z,tx,ty,tz'"}},
+        BadCsv{"NoHeader", "0,0,0,0,0,1\n", {"keys.csv:1:", "expected the header"}},
+        BadCsv{"TooFewColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6\n1,2,3,4,5\n", {"keys.csv:3:", "5 column(s)"}},
+        BadCsv{"TooManyColumns", "x,y,z,tx,ty,tz\n1,2,3,4,5,6,7\n", {"keys.csv:2:", "7 column(s)"}},
+        BadCsv{"NotANumber", "x,y,z,tx,ty,tz\n\n1,2,3,4,abc,6\n", {"keys.csv:3:", "column 'ty'", "'abc'"}},
+        BadCsv{"EmptyField", "x,y,z,tx,ty,tz\n1,,3,4,5,6\n", {"keys.csv:2:", "column 'y'"}},
+        BadCsv{"NaN", "x,y,z,tx,ty,tz\nnan,2,3,4,5,6\n", {"keys.csv:2:", "column 'x'", "non-finite"}},
+        BadCsv{"Units", "x,y,z,tx,ty,tz\n1m,2,3,4,5,6\n", {"keys.csv:2:", "column 'x'", "'1m'"}}),
     [](const ::testing::TestParamInfo<BadCsv>& p) { return std::string(p.param.name); });
 
 TEST(TargetKeyPoints, ClosestVertexAsThePaper) {

@@ -10,17 +10,17 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::validation {
 namespace {
@@ -75,34 +75,16 @@ void check_step(const CalculixStep& s) {
   }
 }
 
-std::string trim(std::string_view s) {
-  std::size_t b = 0;
-  std::size_t e = s.size();
-  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r')) ++b;
-  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r')) --e;
-  return std::string(s.substr(b, e - b));
-}
-
 /// The last `count` non-empty lines of `text`, indented, for error messages.
 std::string tail_lines(const std::string& text, int count) {
-  std::vector<std::string> lines;
-  std::istringstream in(text);
-  for (std::string line; std::getline(in, line);) {
-    if (!trim(line).empty()) lines.push_back(line);
-  }
+  std::vector<std::string_view> lines;
+  core::LineScanner s(text, "");
+  while (s.next()) lines.push_back(s.line());
   const std::size_t first = lines.size() > static_cast<std::size_t>(count) ? lines.size() - count : 0;
   std::string out;
-  for (std::size_t i = first; i < lines.size(); ++i) out += "    | " + lines[i] + "\n";
+  for (std::size_t i = first; i < lines.size(); ++i) out += "    | " + std::string(lines[i]) + "\n";
   if (out.empty()) out = "    | (no output)\n";
   return out;
-}
-
-std::string read_text_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) return {};
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
 }
 
 bool is_executable_file(const fs::path& p) {
@@ -115,14 +97,12 @@ bool has_env_prefix(const char* entry, std::string_view name) {
 }
 
 /// Parses one fixed-width frd value field (E12.5). Returns false if it is not
-/// a number.
+/// a finite number.
 bool parse_field(std::string_view field, double& out) {
-  const std::string s = trim(field);
-  if (s.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  out = std::strtod(s.c_str(), &end);
-  return end == s.c_str() + s.size() && errno != ERANGE && std::isfinite(out);
+  const auto value = core::parse_real(core::trim(field));
+  if (!value || !std::isfinite(*value)) return false;
+  out = *value;
+  return true;
 }
 
 }  // namespace
@@ -250,76 +230,73 @@ void write_calculix_deck(const fs::path& inp_path, const fem::TetMesh& mesh, con
 // Results
 
 CalculixResult read_calculix_frd(const fs::path& frd_path) {
-  std::ifstream in(frd_path, std::ios::binary);
-  if (!in) throw core::SystemError(fmt::format("{}: cannot open CalculiX result file", frd_path.string()));
+  // A result file that cannot be read or parsed means ccx failed, not that
+  // the user's input is wrong: core::SystemError throughout.
+  const auto text = core::try_read_file(frd_path, "CalculiX result file");
+  if (!text) throw core::SystemError(text.error());
   const std::string where = frd_path.string();
+  core::LineScanner s(*text, where);
 
   CalculixResult result;
   enum class Block { kNone, kDisp, kForc, kOther };
   Block block = Block::kNone;
-  long block_line = 0;
+  std::int64_t block_line = 0;
   std::map<fem::Tag, Eigen::Vector3d> current;
   double pending_time = 0.0;
   double current_time = 0.0;
   bool ended = false;
 
-  std::string line;
-  long line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find('\0') != std::string::npos) {
+  while (s.next()) {
+    const std::string_view line = s.line();
+    if (line.find('\0') != std::string_view::npos) {
       throw core::SystemError(fmt::format(
-          "{}:{}: binary data; only ASCII .frd files are read (the default of *NODE FILE)", where, line_no));
+          "{}: binary data; only ASCII .frd files are read (the default of *NODE FILE)", s.where()));
     }
     if (line.size() < 3) continue;
     const std::string_view key(line.data(), 3);
     if (line.starts_with("  100C")) {
       // "  100CL  101 1.000000000 ...": the step time is the field after the
       // record id and the result-set number.
-      if (line.size() < 24 || !parse_field(std::string_view(line).substr(12, 12), pending_time)) {
+      if (line.size() < 24 || !parse_field(line.substr(12, 12), pending_time)) {
         throw core::SystemError(
-            fmt::format("{}:{}: malformed result header (expected the step time in columns 13-24): "
+            fmt::format("{}: malformed result header (expected the step time in columns 13-24): "
                         "'{}'",
-                        where, line_no, line));
+                        s.where(), line));
       }
     } else if (key == " -4") {
       if (block != Block::kNone) {
-        throw core::SystemError(fmt::format("{}:{}: a result block starts before the block of line {} ended",
-                                            where, line_no, block_line));
+        throw core::SystemError(fmt::format("{}: a result block starts before the block of line {} ended",
+                                            s.where(), block_line));
       }
-      const std::string name =
-          line.size() > 5 ? trim(std::string_view(line).substr(5, std::min<std::size_t>(8, line.size() - 5)))
-                          : "";
+      const std::string_view name =
+          line.size() > 5 ? core::trim(line.substr(5, std::min<std::size_t>(8, line.size() - 5))) : "";
       block = name == "DISP" ? Block::kDisp : name == "FORC" ? Block::kForc : Block::kOther;
-      block_line = line_no;
+      block_line = s.line_number();
       current_time = pending_time;
       current.clear();
     } else if (key == " -1" && (block == Block::kDisp || block == Block::kForc)) {
       // " -1" + node (I10) + 3 x E12.5; the value fields may run together.
       if (line.size() < 13 + 3 * 12) {
-        throw core::SystemError(
-            fmt::format("{}:{}: truncated nodal record (expected ' -1', node I10, 3 x E12.5): '{}'", where,
-                        line_no, line));
+        throw core::SystemError(fmt::format(
+            "{}: truncated nodal record (expected ' -1', node I10, 3 x E12.5): '{}'", s.where(), line));
       }
-      const std::string node_field = trim(std::string_view(line).substr(3, 10));
-      fem::Tag node = 0;
-      const auto [ptr, ec] = std::from_chars(node_field.data(), node_field.data() + node_field.size(), node);
-      if (ec != std::errc() || ptr != node_field.data() + node_field.size() || node < 1) {
+      const std::string_view node_field = core::trim(line.substr(3, 10));
+      const std::optional<std::int64_t> parsed = core::parse_integer(node_field);
+      const fem::Tag node = parsed.value_or(0);
+      if (!parsed || node < 1) {
         throw core::SystemError(
-            fmt::format("{}:{}: bad node number '{}' in columns 4-13", where, line_no, node_field));
+            fmt::format("{}: bad node number '{}' in columns 4-13", s.where(), node_field));
       }
       Eigen::Vector3d v;
       for (int k = 0; k < 3; ++k) {
-        if (!parse_field(std::string_view(line).substr(13 + 12 * static_cast<std::size_t>(k), 12), v[k])) {
+        if (!parse_field(line.substr(13 + 12 * static_cast<std::size_t>(k), 12), v[k])) {
           throw core::SystemError(
-              fmt::format("{}:{}: bad value '{}' in columns {}-{} (expected E12.5)", where, line_no,
+              fmt::format("{}: bad value '{}' in columns {}-{} (expected E12.5)", s.where(),
                           line.substr(13 + 12 * static_cast<std::size_t>(k), 12), 14 + 12 * k, 25 + 12 * k));
         }
       }
       if (!current.emplace(node, v).second) {
-        throw core::SystemError(
-            fmt::format("{}:{}: node {} appears twice in one block", where, line_no, node));
+        throw core::SystemError(fmt::format("{}: node {} appears twice in one block", s.where(), node));
       }
     } else if (key == " -3") {
       if (block == Block::kDisp) {
@@ -331,7 +308,7 @@ CalculixResult read_calculix_frd(const fs::path& frd_path) {
       }
       current.clear();
       block = Block::kNone;
-    } else if (trim(line) == "9999") {
+    } else if (core::trim(line) == "9999") {
       ended = true;
       break;
     }
@@ -456,7 +433,7 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   run.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  run.output = read_text_file(log);
+  run.output = core::try_read_file(log, "CalculiX log").value_or("");
 
   std::string failure;
   if (timed_out) {

@@ -3,22 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/line_scanner.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::validation {
 namespace {
-
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> out;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
 
 /// Column index of `name` in a header, or a core::InputError naming the file.
 std::size_t column(const std::vector<std::string>& header, const std::string& name,
@@ -31,48 +22,36 @@ std::size_t column(const std::vector<std::string>& header, const std::string& na
   return static_cast<std::size_t>(it - header.begin());
 }
 
-double number(const std::string& text, const std::filesystem::path& file, int line, const std::string& what) {
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(text, &used);
-    if (used == text.size()) return v;
-  } catch (const std::exception&) {
+/// A data row: its picked fields, its line (for messages).
+struct Row {
+  std::vector<std::string> fields;
+  const core::LineScanner& line;
+
+  /// Field `i` as a number; `what` names it.
+  [[nodiscard]] double number(std::size_t i, std::string_view what) const {
+    const auto v = core::parse_real(fields[i]);
+    if (!v) line.fail(fmt::format("{}: expected a number, got {}", what, core::quote_token(fields[i])));
+    return *v;
   }
-  throw core::InputError(
-      fmt::format("{}:{}: {}: expected a number, got '{}'", file.string(), line, what, text));
-}
+};
 
-std::ifstream open(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in)
-    throw core::InputError(
-        fmt::format("{}: cannot open (expected a file of an earlier bench run)", file.string()));
-  return in;
-}
-
-/// Calls row(fields, line number) for each data row of a CSV file, with
-/// `columns` resolved to their indices in the header (cols[i] for
-/// columns[i]); a row with fewer fields than the header is an error.
-template <typename Row>
-void for_each_row(const std::filesystem::path& file, const std::vector<std::string>& columns, Row&& row) {
-  std::ifstream in = open(file);
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = split(line);
+/// Calls row(Row) for each data row of a CSV file, with `columns` resolved
+/// to their indices in the header (Row::fields[i] for columns[i]); a row
+/// with fewer fields than the header is an error.
+template <typename Visit>
+void for_each_row(const std::filesystem::path& file, const std::vector<std::string>& columns, Visit&& visit) {
+  const std::string text = core::read_file(file, "bench file (expected the output of an earlier run)");
+  core::LineScanner s(text, file.string(), {.fields = core::Fields::kCommas});
+  std::vector<std::string> header;
+  if (s.next()) header.assign(s.tokens().begin(), s.tokens().end());
   std::vector<std::size_t> cols;
   for (const std::string& c : columns) cols.push_back(column(header, c, file));
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    if (line.empty()) continue;
-    const std::vector<std::string> f = split(line);
-    if (f.size() < header.size()) {
-      throw core::InputError(
-          fmt::format("{}:{}: {} fields, expected {}", file.string(), n, f.size(), header.size()));
-    }
-    std::vector<std::string> picked;
-    for (const std::size_t c : cols) picked.push_back(f[c]);
-    row(picked, n);
+  while (s.next()) {
+    const auto f = s.tokens();
+    if (f.size() < header.size()) s.fail(fmt::format("{} fields, expected {}", f.size(), header.size()));
+    Row row{{}, s};
+    for (const std::size_t c : cols) row.fields.emplace_back(f[c]);
+    visit(row);
   }
 }
 
@@ -82,28 +61,24 @@ StoredOracle load_stored_oracle(const std::filesystem::path& dir, const std::str
   StoredOracle s;
   s.csv = dir / (label + ".csv");
   s.histories_csv = dir / (label + "_histories.csv");
-  for_each_row(s.csv, {"trial", "forced", "oracle_ms"}, [&](const std::vector<std::string>& f, int n) {
-    StoredTrial& t = s.trials[static_cast<int>(number(f[0], s.csv, n, "trial"))];
-    t.forced = f[1];
-    t.oracle_ms = number(f[2], s.csv, n, "oracle_ms");
+  for_each_row(s.csv, {"trial", "forced", "oracle_ms"}, [&](const Row& r) {
+    StoredTrial& t = s.trials[static_cast<int>(r.number(0, "trial"))];
+    t.forced = r.fields[1];
+    t.oracle_ms = r.number(2, "oracle_ms");
   });
-  for_each_row(
-      s.histories_csv, {"trial", "nodes", "step", "error"}, [&](const std::vector<std::string>& f, int n) {
-        const int trial = static_cast<int>(number(f[0], s.histories_csv, n, "trial"));
-        const auto it = s.trials.find(trial);
-        if (it == s.trials.end()) {
-          throw core::InputError(fmt::format("{}:{}: trial {} is not in {}", s.histories_csv.string(), n,
-                                             trial, s.csv.filename().string()));
-        }
-        std::vector<double>& h = it->second.histories[f[1]];
-        const int step = static_cast<int>(number(f[2], s.histories_csv, n, "step"));
-        if (step != static_cast<int>(h.size())) {
-          throw core::InputError(fmt::format("{}:{}: step {} of {} follows step {} (rows out of order)",
-                                             s.histories_csv.string(), n, step, f[1],
-                                             static_cast<int>(h.size()) - 1));
-        }
-        h.push_back(number(f[3], s.histories_csv, n, "error"));
-      });
+  for_each_row(s.histories_csv, {"trial", "nodes", "step", "error"}, [&](const Row& r) {
+    const int trial = static_cast<int>(r.number(0, "trial"));
+    const auto it = s.trials.find(trial);
+    if (it == s.trials.end())
+      r.line.fail(fmt::format("trial {} is not in {}", trial, s.csv.filename().string()));
+    std::vector<double>& h = it->second.histories[r.fields[1]];
+    const int step = static_cast<int>(r.number(2, "step"));
+    if (step != static_cast<int>(h.size())) {
+      r.line.fail(fmt::format("step {} of {} follows step {} (rows out of order)", step, r.fields[1],
+                              static_cast<int>(h.size()) - 1));
+    }
+    h.push_back(r.number(3, "error"));
+  });
   return s;
 }
 
