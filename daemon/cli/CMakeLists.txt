@@ -1,12 +1,12 @@
 # softgrasp: the command-line tools (mesh-info, solve, plan, simulate, bench,
 # and goal/cmd/monitor over DDS) on the same libraries as the daemon.
 add_executable(softgrasp
-  src/bench_command.cpp src/cmd_command.cpp src/command_errors.cpp src/goal_command.cpp src/json_writer.cpp
-  src/main.cpp src/mesh_info_command.cpp src/monitor_command.cpp src/plan_command.cpp src/simulate_command.cpp
+  src/bench_command.cpp src/cmd_command.cpp src/command_errors.cpp src/goal_command.cpp src/main.cpp
+  src/mesh_info_command.cpp src/monitor_command.cpp src/plan_command.cpp src/simulate_command.cpp
   src/solve_command.cpp src/target_input.cpp)
 target_link_libraries(softgrasp PRIVATE softgrasp::core softgrasp::fem softgrasp::planner softgrasp::sim
                                         softgrasp::validation softgrasp::config softgrasp::dds CLI11::CLI11
-                                        spdlog::spdlog fmt::fmt softgrasp_warnings)
+                                        nlohmann_json::nlohmann_json spdlog::spdlog fmt::fmt softgrasp_warnings)
 # bench planner finds scripts/plot_planner_bench.py from anywhere.
 target_compile_definitions(softgrasp PRIVATE SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 softgrasp_layer(softgrasp cli)
@@ -15,7 +15,7 @@ if(SOFTGRASP_BUILD_TESTS)
   # Run the built `softgrasp` and check exit codes, JSON and the files it writes.
   softgrasp_add_tests(NAME cli_tests LABELS cli TIMEOUT 300
     SOURCES test/cli_test.cpp
-    LIBS softgrasp::validation fmt::fmt)
+    LIBS softgrasp::validation nlohmann_json::nlohmann_json fmt::fmt)
   target_compile_definitions(cli_tests PRIVATE SOFTGRASP_BINARY="$<TARGET_FILE:softgrasp>"
                                                SOFTGRASP_CLI_TEST_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   add_dependencies(cli_tests softgrasp)

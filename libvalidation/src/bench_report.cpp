@@ -5,7 +5,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <ostream>
+#include <utility>
 
 #include "softgrasp/validation/bench_protocol.hpp"
 
@@ -210,57 +212,76 @@ void write_history_csv(std::ostream& out, const BenchRun& run) {
   }
 }
 
-std::string summary_json(const BenchSummary& s) {
-  std::string j = "{";
-  const auto num = [&](std::string_view key, double v, bool last = false) {
-    j += fmt::format("\"{}\": {:.6g}{}", key, std::isfinite(v) ? v : 0.0, last ? "" : ", ");
-  };
-  j += fmt::format("\"label\": \"{}\", \"source\": \"{}\", \"arms\": {}, \"trials\": {}, ", s.label,
-                   to_string(s.source), s.arms, s.trials);
-  num("planner_oracle_agreement", s.planner_oracle_agreement);
-  num("planner_forced_agreement", s.planner_forced_agreement);
-  num("distance_oracle_agreement", s.distance_oracle_agreement);
-  num("distance_forced_agreement", s.distance_forced_agreement);
-  num("oracle_forced_agreement", s.oracle_forced_agreement);
-  num("planner_regret_within_5pct", s.planner_regret_within_5pct);
-  num("distance_regret_within_5pct", s.distance_regret_within_5pct);
-  num("planner_regret_median", s.planner_regret_median);
-  num("planner_regret_p95", s.planner_regret_p95);
-  num("distance_regret_median", s.distance_regret_median);
-  num("distance_regret_p95", s.distance_regret_p95);
-  num("planner_mean_error_m2", s.planner_mean_error);
-  num("distance_mean_error_m2", s.distance_mean_error);
-  num("oracle_mean_error_m2", s.oracle_mean_error);
-  num("reduction_over_distance", s.reduction_over_distance);
-  num("oracle_reduction_over_distance", s.oracle_reduction_over_distance);
-  num("planning_ms_median", s.planning_ms_median);
-  num("planning_ms_p99", s.planning_ms_p99);
-  num("planning_cpu_ms_median", s.planning_cpu_ms_median);
-  num("planning_cpu_ms_p99", s.planning_cpu_ms_p99);
-  num("oracle_ms_median", s.oracle_ms_median);
-  num("target_ms_median", s.target_ms_median);
-  num("failed_runs", s.failed_runs);
-  num("force_retries", s.force_retries);
-  num("motion_cuts", s.motion_cuts);
-  num("refine_count", s.refine_count);
-  num("refined_oracle_agreement", s.refined_oracle_agreement);
-  num("refined_mean_error_m2", s.refined_mean_error);
-  num("refined_reduction_over_distance", s.refined_reduction_over_distance);
-  num("secant", s.secant ? 1.0 : 0.0);
-  num("secant_oracle_agreement", s.secant_oracle_agreement);
-  num("secant_forced_agreement", s.secant_forced_agreement);
-  num("secant_regret_within_5pct", s.secant_regret_within_5pct);
-  num("secant_regret_median", s.secant_regret_median);
-  num("secant_regret_p95", s.secant_regret_p95);
-  num("secant_mean_error_m2", s.secant_mean_error);
-  num("secant_reduction_over_distance", s.secant_reduction_over_distance);
-  num("secant_planning_ms_median", s.secant_planning_ms_median);
-  num("secant_planning_ms_p99", s.secant_planning_ms_p99);
-  num("secant_planning_cpu_ms_median", s.secant_planning_cpu_ms_median);
-  num("secant_planning_cpu_ms_p99", s.secant_planning_cpu_ms_p99);
-  num("secant_fallbacks", s.secant_fallbacks, true);
-  j += "}";
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+Json summary_object(const BenchSummary& s) {
+  Json j = {{"label", s.label},
+            {"source", to_string(s.source)},
+            {"arms", s.arms},
+            {"trials", s.trials},
+            {"failed_runs", s.failed_runs},
+            {"force_retries", s.force_retries},
+            {"motion_cuts", s.motion_cuts},
+            {"refine_count", s.refine_count},
+            {"secant", s.secant ? 1 : 0},
+            {"secant_fallbacks", s.secant_fallbacks}};
+  const std::pair<const char*, double> figures[] = {
+      {"planner_oracle_agreement", s.planner_oracle_agreement},
+      {"planner_forced_agreement", s.planner_forced_agreement},
+      {"distance_oracle_agreement", s.distance_oracle_agreement},
+      {"distance_forced_agreement", s.distance_forced_agreement},
+      {"oracle_forced_agreement", s.oracle_forced_agreement},
+      {"planner_regret_within_5pct", s.planner_regret_within_5pct},
+      {"distance_regret_within_5pct", s.distance_regret_within_5pct},
+      {"planner_regret_median", s.planner_regret_median},
+      {"planner_regret_p95", s.planner_regret_p95},
+      {"distance_regret_median", s.distance_regret_median},
+      {"distance_regret_p95", s.distance_regret_p95},
+      {"planner_mean_error_m2", s.planner_mean_error},
+      {"distance_mean_error_m2", s.distance_mean_error},
+      {"oracle_mean_error_m2", s.oracle_mean_error},
+      {"reduction_over_distance", s.reduction_over_distance},
+      {"oracle_reduction_over_distance", s.oracle_reduction_over_distance},
+      {"planning_ms_median", s.planning_ms_median},
+      {"planning_ms_p99", s.planning_ms_p99},
+      {"planning_cpu_ms_median", s.planning_cpu_ms_median},
+      {"planning_cpu_ms_p99", s.planning_cpu_ms_p99},
+      {"oracle_ms_median", s.oracle_ms_median},
+      {"target_ms_median", s.target_ms_median},
+      {"refined_oracle_agreement", s.refined_oracle_agreement},
+      {"refined_mean_error_m2", s.refined_mean_error},
+      {"refined_reduction_over_distance", s.refined_reduction_over_distance},
+      {"secant_oracle_agreement", s.secant_oracle_agreement},
+      {"secant_forced_agreement", s.secant_forced_agreement},
+      {"secant_regret_within_5pct", s.secant_regret_within_5pct},
+      {"secant_regret_median", s.secant_regret_median},
+      {"secant_regret_p95", s.secant_regret_p95},
+      {"secant_mean_error_m2", s.secant_mean_error},
+      {"secant_reduction_over_distance", s.secant_reduction_over_distance},
+      {"secant_planning_ms_median", s.secant_planning_ms_median},
+      {"secant_planning_ms_p99", s.secant_planning_ms_p99},
+      {"secant_planning_cpu_ms_median", s.secant_planning_cpu_ms_median},
+      {"secant_planning_cpu_ms_p99", s.secant_planning_cpu_ms_p99}};
+  // A figure without data (no trial had it) is 0, not null: the plot script
+  // does arithmetic on every field.
+  for (const auto& [key, value] : figures) j[key] = std::isfinite(value) ? value : 0.0;
   return j;
+}
+
+std::string dump(const Json& j, int indent) {
+  return j.dump(indent, ' ', false, Json::error_handler_t::replace);
+}
+
+}  // namespace
+
+std::string summary_json(const BenchSummary& s) { return dump(summary_object(s), -1); }
+
+std::string summaries_json(const std::vector<BenchSummary>& summaries) {
+  Json all = Json::array();
+  for (const BenchSummary& s : summaries) all.push_back(summary_object(s));
+  return dump(all, 2);
 }
 
 std::string summary_table(const std::vector<BenchSummary>& summaries) {

@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -281,8 +282,26 @@ TEST(BenchReport, CsvHasTheHeaderAndOneRowPerTargetWithEveryField) {
   }
   EXPECT_EQ(static_cast<std::size_t>(std::count(history.begin(), history.end(), '\n')), rows + 1);
   const BenchSummary s = summarize(run);
-  EXPECT_NE(summary_json(s).find("\"reduction_over_distance\""), std::string::npos);
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s));
+  EXPECT_TRUE(j.contains("reduction_over_distance")) << j.dump();
+  EXPECT_EQ(j.at("label"), run.label());
+  EXPECT_EQ(j.at("trials"), 3);
   EXPECT_NE(summary_table({s}).find(run.label()), std::string::npos);
+}
+
+// A label is any text (it names the scene): quotes and backslashes come out
+// escaped, and a figure without data is 0.
+TEST(BenchReport, SummaryJsonIsValidForAnyLabel) {
+  BenchSummary s;
+  s.label = R"(liver "quoted" C:\runs\1)";
+  s.planner_mean_error = std::nan("");
+  const nlohmann::json j = nlohmann::json::parse(summary_json(s));
+  EXPECT_EQ(j.at("label"), s.label);
+  EXPECT_EQ(j.at("planner_mean_error_m2"), 0.0);
+  const nlohmann::json all = nlohmann::json::parse(summaries_json({s, s}));
+  ASSERT_TRUE(all.is_array());
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[1].at("label"), s.label);
 }
 
 }  // namespace

@@ -207,12 +207,7 @@ int run_bench_planner(const BenchPlannerOptions& options) {
       }
     }
 
-    std::string json = "[\n";
-    for (std::size_t i = 0; i < summaries.size(); ++i) {
-      json += "  " + validation::summary_json(summaries[i]) + (i + 1 < summaries.size() ? ",\n" : "\n");
-    }
-    json += "]\n";
-    write_file(options.out / "summary.json", json);
+    write_file(options.out / "summary.json", validation::summaries_json(summaries) + "\n");
     const std::string table = validation::summary_table(summaries);
     write_file(options.out / "summary.txt", table);
     fmt::print("{}", table);

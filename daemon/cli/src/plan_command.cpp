@@ -7,11 +7,11 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
-#include "json_writer.hpp"
 #include "loop_options.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
@@ -28,8 +28,6 @@ std::string tags_text(const std::vector<fem::Tag>& tags) {
   return s;
 }
 
-std::vector<std::int64_t> as_ints(const std::vector<fem::Tag>& tags) { return {tags.begin(), tags.end()}; }
-
 std::string_view score_unit(planner::GraspMethod m) {
   switch (m) {
     case planner::GraspMethod::kPaper:
@@ -43,66 +41,51 @@ std::string_view score_unit(planner::GraspMethod m) {
 
 void write_json(const fem::Scene& scene, const TargetInput& input, const planner::GraspPlan& plan,
                 const sim::RefinedPlan* refined) {
-  JsonWriter j;
-  j.begin_object();
-  j.key("scene").value(scene.path.string());
-  j.key("target").begin_object();
-  j.key("source").value(input.target.source);
-  j.key("kind").value(input.target.kind == planner::TargetKind::kKeyPoints ? "keypoints" : "cloud");
-  j.key("features").value(input.target.size());
-  j.key("max_displacement_m").value(input.target.max_displacement());
-  j.end_object();
-  j.key("method").value(planner::to_string(plan.method));
-  j.key("linearisation").value(planner::to_string(plan.linearisation));
-  j.key("arms").value(plan.arms);
-  j.key("candidates").value(plan.num_candidates);
-  const std::vector<fem::Tag>& chosen = refined != nullptr ? refined->chosen.tags : plan.chosen.tags;
-  j.key("grasp_nodes").integers(as_ints(chosen));
-  j.key("selection_grasp_nodes").integers(as_ints(plan.chosen.tags));
-  j.key("predicted_error").value(plan.chosen.predicted_error);
-  j.key("predicted_mean_error").value(plan.predicted_mean_error);
-  j.key("initial_error").value(plan.initial_error);
-  j.key("delta_lambda_N")
-      .numbers({plan.delta_lambda.data(), static_cast<std::size_t>(plan.delta_lambda.size())});
-  j.key("ranking").begin_array();
+  using Json = nlohmann::ordered_json;
+  Json j;
+  j["scene"] = scene.path.string();
+  j["target"] = {{"source", input.target.source},
+                 {"kind", input.target.kind == planner::TargetKind::kKeyPoints ? "keypoints" : "cloud"},
+                 {"features", input.target.size()},
+                 {"max_displacement_m", input.target.max_displacement()}};
+  j["method"] = planner::to_string(plan.method);
+  j["linearisation"] = planner::to_string(plan.linearisation);
+  j["arms"] = plan.arms;
+  j["candidates"] = plan.num_candidates;
+  j["grasp_nodes"] = refined != nullptr ? refined->chosen.tags : plan.chosen.tags;
+  j["selection_grasp_nodes"] = plan.chosen.tags;
+  j["predicted_error"] = plan.chosen.predicted_error;
+  j["predicted_mean_error"] = plan.predicted_mean_error;
+  j["initial_error"] = plan.initial_error;
+  j["delta_lambda_N"] = std::vector<double>(plan.delta_lambda.begin(), plan.delta_lambda.end());
+  Json& ranking = j["ranking"] = Json::array();
   for (const planner::RankedGrasp& r : plan.ranking) {
-    j.begin_object();
-    j.key("nodes").integers(as_ints(r.tags));
-    j.key("predicted_error").value(r.predicted_error);
-    j.key("score").value(r.score);
-    j.end_object();
+    ranking.push_back({{"nodes", r.tags}, {"predicted_error", r.predicted_error}, {"score", r.score}});
   }
-  j.end_array();
   if (refined != nullptr) {
-    j.key("refined_ranking").begin_array();
+    Json& entries = j["refined_ranking"] = Json::array();
     for (const sim::RefinedEntry& e : refined->entries) {
-      j.begin_object();
-      j.key("nodes").integers(as_ints(e.grasp.tags));
-      j.key("predicted_error").value(e.grasp.predicted_error);
-      j.key("simulated_error").value(e.simulated_error);
-      j.key("simulated_mean_error").value(e.simulated_mean_error);
-      j.key("selection_rank").value(e.selection_rank + 1);
-      j.key("steps").value(e.steps);
-      j.key("stop").value(sim::to_string(e.stop));
-      j.end_object();
+      entries.push_back({{"nodes", e.grasp.tags},
+                         {"predicted_error", e.grasp.predicted_error},
+                         {"simulated_error", e.simulated_error},
+                         {"simulated_mean_error", e.simulated_mean_error},
+                         {"selection_rank", e.selection_rank + 1},
+                         {"steps", e.steps},
+                         {"stop", sim::to_string(e.stop)}});
     }
-    j.end_array();
   }
-  j.key("notes").begin_array();
-  for (const std::string& n : plan.notes) j.value(n);
-  j.end_array();
-  j.key("timing_ms").begin_object();
-  j.key("setup").value(plan.timing.setup_ms);
-  j.key("target_configuration").value(plan.timing.target_configuration_ms);
-  j.key("compliance").value(plan.timing.compliance_ms);
-  j.key("selection").value(plan.timing.selection_ms);
-  j.key("ranking").value(plan.timing.ranking_ms);
-  j.key("planning").value(plan.timing.planning_ms);
-  j.key("target").value(input.target.diagnostics.elapsed_ms);
-  if (refined != nullptr) j.key("refinement").value(refined->elapsed_ms);
-  j.end_object();
-  j.end_object();
-  fmt::print("{}", j.str());
+  j["notes"] = plan.notes;
+  Json& timing = j["timing_ms"];
+  timing["setup"] = plan.timing.setup_ms;
+  timing["target_configuration"] = plan.timing.target_configuration_ms;
+  timing["compliance"] = plan.timing.compliance_ms;
+  timing["selection"] = plan.timing.selection_ms;
+  timing["ranking"] = plan.timing.ranking_ms;
+  timing["planning"] = plan.timing.planning_ms;
+  timing["target"] = input.target.diagnostics.elapsed_ms;
+  if (refined != nullptr) timing["refinement"] = refined->elapsed_ms;
+  // Non-finite numbers are written as null; bytes that are not UTF-8 (a path) as U+FFFD.
+  fmt::print("{}\n", j.dump(2, ' ', false, Json::error_handler_t::replace));
 }
 
 void write_human(const fem::Scene& scene, const TargetInput& input, const planner::GraspPlan& plan,

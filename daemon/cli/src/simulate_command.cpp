@@ -6,11 +6,11 @@
 #include <fmt/core.h>
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
-#include "json_writer.hpp"
 #include "loop_options.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
@@ -26,12 +26,8 @@ std::string tags_text(const std::vector<fem::Tag>& tags) {
   return s;
 }
 
-void chamfer_json(JsonWriter& j, const cloud::ChamferResult& c) {
-  j.begin_object();
-  j.key("distance").value(c.distance);
-  j.key("a_to_b").value(c.a_to_b);
-  j.key("b_to_a").value(c.b_to_a);
-  j.end_object();
+nlohmann::ordered_json chamfer_json(const cloud::ChamferResult& c) {
+  return {{"distance", c.distance}, {"a_to_b", c.a_to_b}, {"b_to_a", c.b_to_a}};
 }
 
 }  // namespace
@@ -52,40 +48,35 @@ int run_simulate(const SimulateOptions& options) {
 
     const double nf = static_cast<double>(r.num_features);
     if (options.json) {
-      JsonWriter j;
-      j.begin_object();
-      j.key("scene").value(scene.path.string());
-      j.key("target").value(input.target.source);
-      j.key("grasp_nodes").integers(std::vector<std::int64_t>(r.grasp_tags.begin(), r.grasp_tags.end()));
-      j.key("world_material").value(fem::to_string(loop.world_material));
-      j.key("world_stiffness_scale").value(loop.world_stiffness_scale);
-      j.key("features").value(r.num_features);
-      j.key("error_history").numbers(r.error_history);
-      j.key("initial_error").value(r.initial_error);
-      j.key("terminal_error").value(r.terminal_error);
-      j.key("terminal_mean_error").value(r.terminal_mean_error);
-      j.key("best_error").value(r.best_error);
-      j.key("best_step").value(r.best_step);
-      j.key("chamfer_against").value(r.chamfer_against_cloud ? "cloud" : "features");
-      j.key("chamfer_initial");
-      chamfer_json(j, r.chamfer_initial);
-      j.key("chamfer_terminal");
-      chamfer_json(j, r.chamfer_terminal);
-      j.key("steps").value(r.steps);
-      j.key("stop").value(sim::to_string(r.stop));
-      j.key("step_bound_cuts").value(r.step_bound_cuts);
-      j.key("message").value(r.message);
-      j.key("grasp_travel_m")
-          .numbers({r.grasp_travel.data(), static_cast<std::size_t>(r.grasp_travel.size())});
-      j.key("timing_ms").begin_object();
-      j.key("total").value(r.elapsed_ms);
-      j.key("controller").value(r.controller_ms);
-      j.key("world").value(r.world_ms);
-      j.key("target").value(input.target.diagnostics.elapsed_ms);
-      j.end_object();
-      j.key("world_newton_iterations").value(r.world_newton_iterations);
-      j.end_object();
-      fmt::print("{}", j.str());
+      using Json = nlohmann::ordered_json;
+      Json j;
+      j["scene"] = scene.path.string();
+      j["target"] = input.target.source;
+      j["grasp_nodes"] = r.grasp_tags;
+      j["world_material"] = fem::to_string(loop.world_material);
+      j["world_stiffness_scale"] = loop.world_stiffness_scale;
+      j["features"] = r.num_features;
+      j["error_history"] = r.error_history;
+      j["initial_error"] = r.initial_error;
+      j["terminal_error"] = r.terminal_error;
+      j["terminal_mean_error"] = r.terminal_mean_error;
+      j["best_error"] = r.best_error;
+      j["best_step"] = r.best_step;
+      j["chamfer_against"] = r.chamfer_against_cloud ? "cloud" : "features";
+      j["chamfer_initial"] = chamfer_json(r.chamfer_initial);
+      j["chamfer_terminal"] = chamfer_json(r.chamfer_terminal);
+      j["steps"] = r.steps;
+      j["stop"] = sim::to_string(r.stop);
+      j["step_bound_cuts"] = r.step_bound_cuts;
+      j["message"] = r.message;
+      j["grasp_travel_m"] = std::vector<double>(r.grasp_travel.begin(), r.grasp_travel.end());
+      j["timing_ms"] = {{"total", r.elapsed_ms},
+                        {"controller", r.controller_ms},
+                        {"world", r.world_ms},
+                        {"target", input.target.diagnostics.elapsed_ms}};
+      j["world_newton_iterations"] = r.world_newton_iterations;
+      // Non-finite numbers are written as null; bytes that are not UTF-8 (a path) as U+FFFD.
+      fmt::print("{}\n", j.dump(2, ' ', false, Json::error_handler_t::replace));
     } else {
       fmt::print("scene       {} ({})\n", scene.name, scene.path.string());
       fmt::print("target      {}\n", describe_target(input));

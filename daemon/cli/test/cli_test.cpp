@@ -1,8 +1,6 @@
-// The `softgrasp` command line as a user runs it (issue 4, "CLI"): the
-// built binary on the shipped liver scene and target. plan --json names the
-// grasp node and ranks every candidate; simulate --json reports a decreasing
-// error; a bad target is a non-zero exit naming the file; bench planner
-// writes its CSV with the documented header.
+// The `softgrasp` command line as a user runs it: the built binary on the shipped liver scene and target.
+// plan --json names the grasp node and ranks every candidate; simulate --json reports a decreasing error; a
+// bad target is a non-zero exit naming the file; bench planner writes its CSV with the documented header.
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -12,7 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <regex>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -64,43 +62,40 @@ CliRun run(const std::string& args, const std::string& name) {
   return r;
 }
 
-double json_number(const std::string& json, const std::string& key) {
-  const std::regex re("\"" + key + "\":\\s*([-+0-9.eE]+)");
-  std::smatch m;
-  if (!std::regex_search(json, m, re)) {
-    ADD_FAILURE() << "no number for " << key;
-    return 0.0;
+/// The JSON document a command printed (a parse failure fails the test).
+nlohmann::json parse_json(const std::string& text) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    ADD_FAILURE() << "not JSON (" << e.what() << "): " << text.substr(0, 600);
+    return {};
   }
-  return std::stod(m[1].str());
 }
 
 TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
   const CliRun r = run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --json", "plan");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("grasp_nodes":\s*\[\s*284\s*\])re")))
-      << r.out.substr(0, 600);
+  const nlohmann::json j = parse_json(r.out);
+  EXPECT_EQ(j.at("grasp_nodes"), nlohmann::json::array({284})) << r.out.substr(0, 600);
+  EXPECT_EQ(j.at("method"), "exact");
+  EXPECT_EQ(j.at("linearisation"), "rest");
 
-  const std::size_t begin = r.out.find("\"ranking\"");
-  ASSERT_NE(begin, std::string::npos);
-  const std::string ranking = r.out.substr(begin, r.out.find("\"notes\"", begin) - begin);
+  const nlohmann::json& ranking = j.at("ranking");
   const softgrasp::fem::Scene scene = softgrasp::fem::load_scene(kScene);
   ASSERT_EQ(scene.candidate_nodes.size(), 20u);
-  int entries = 0;
-  const std::regex entry_re(R"re("nodes":\s*\[)re");
-  for (auto it = std::sregex_iterator(ranking.begin(), ranking.end(), entry_re); it != std::sregex_iterator();
-       ++it) {
-    ++entries;
-  }
-  EXPECT_EQ(entries, 20);
+  ASSERT_TRUE(ranking.is_array());
+  EXPECT_EQ(ranking.size(), 20u);
   for (const softgrasp::fem::Tag tag : scene.tags_of(scene.candidate_nodes)) {
-    EXPECT_TRUE(
-        std::regex_search(ranking, std::regex("\"nodes\":\\s*\\[\\s*" + std::to_string(tag) + "\\s*\\]")))
-        << "candidate " << tag << " missing from the ranking";
+    const bool listed = std::any_of(ranking.begin(), ranking.end(), [&](const nlohmann::json& e) {
+      return e.at("nodes") == nlohmann::json::array({tag});
+    });
+    EXPECT_TRUE(listed) << "candidate " << tag << " missing from the ranking";
   }
   // Best first: the first ranking entry is the chosen node.
-  EXPECT_TRUE(
-      std::regex_search(ranking, std::regex(R"re(^"ranking":\s*\[\s*\{\s*"nodes":\s*\[\s*284\s*\])re")))
-      << ranking.substr(0, 200);
+  ASSERT_FALSE(ranking.empty());
+  EXPECT_EQ(ranking.front().at("nodes"), nlohmann::json::array({284}));
+  EXPECT_TRUE(j.at("notes").is_array());
+  EXPECT_TRUE(j.at("timing_ms").contains("planning"));
 }
 
 TEST(CliPlan, SecantLinearisationIsReportedWithItsEstimateTime) {
@@ -108,12 +103,10 @@ TEST(CliPlan, SecantLinearisationIsReportedWithItsEstimateTime) {
       run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation secant --json",
           "secant");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("linearisation":\s*"secant")re")))
-      << r.out.substr(0, 600);
-  EXPECT_TRUE(std::regex_search(r.out, std::regex(R"re("grasp_nodes":\s*\[\s*284\s*\])re")));
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"re("target_configuration":\s*([0-9.eE+-]+))re")));
-  EXPECT_GT(std::stod(m[1].str()), 0.0);
+  const nlohmann::json j = parse_json(r.out);
+  EXPECT_EQ(j.at("linearisation"), "secant") << r.out.substr(0, 600);
+  EXPECT_EQ(j.at("grasp_nodes"), nlohmann::json::array({284}));
+  EXPECT_GT(j.at("timing_ms").at("target_configuration").get<double>(), 0.0);
   const CliRun bad =
       run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation tangent",
           "tangent");
@@ -126,12 +119,16 @@ TEST(CliSimulate, JsonReportsAHistoryAndALowerTerminalError) {
       run("simulate --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --grasp 284 --json",
           "simulate");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("\"error_history\""), std::string::npos);
-  const double initial = json_number(r.out, "initial_error");
-  const double terminal = json_number(r.out, "terminal_error");
+  const nlohmann::json j = parse_json(r.out);
+  ASSERT_TRUE(j.at("error_history").is_array());
+  EXPECT_FALSE(j.at("error_history").empty());
+  const double initial = j.at("initial_error").get<double>();
+  const double terminal = j.at("terminal_error").get<double>();
   EXPECT_GT(initial, 0.0);
   EXPECT_LT(terminal, 0.05 * initial);
-  EXPECT_GE(json_number(r.out, "steps"), 1.0);
+  EXPECT_GE(j.at("steps").get<int>(), 1);
+  EXPECT_EQ(j.at("world_material"), "neohookean");
+  EXPECT_TRUE(j.at("chamfer_terminal").contains("distance"));
 }
 
 TEST(CliPlan, BadTargetIsANonZeroExitNamingTheFile) {
@@ -175,7 +172,12 @@ TEST(CliBench, PlannerTwoTrialsWritesItsCsvAndSummary) {
   EXPECT_EQ(lines[2].rfind("1,libfem,1,", 0), 0u) << lines[2];
   EXPECT_TRUE(fs::exists(out / "liver_1arm_libfem_histories.csv"));
   EXPECT_TRUE(fs::exists(out / "liver_1arm_libfem_summary.json"));
-  EXPECT_NE(read_text(out / "summary.json").find("\"planner_oracle_agreement\""), std::string::npos);
+  const nlohmann::json summary = parse_json(read_text(out / "summary.json"));
+  ASSERT_TRUE(summary.is_array());
+  ASSERT_EQ(summary.size(), 1u);
+  EXPECT_EQ(summary[0].at("label"), "liver_1arm_libfem");
+  EXPECT_TRUE(summary[0].contains("planner_oracle_agreement"));
+  EXPECT_EQ(parse_json(read_text(out / "liver_1arm_libfem_summary.json")), summary[0]);
 
   // The same run judged again against its stored oracle: the same rows.
   const fs::path again = scratch("bench_again");

@@ -317,8 +317,10 @@ void write_bench_csv(std::ostream& out, const BenchRun& run);
 /// planner,distance,oracle,forced (the last four 0/1).
 extern const char* const kHistoryCsvHeader;
 void write_history_csv(std::ostream& out, const BenchRun& run);
-/// JSON object of a summary; a human table of several.
+/// JSON object of a summary (one line), and a JSON array of several; a
+/// figure without data is 0. A human table of several.
 [[nodiscard]] std::string summary_json(const BenchSummary& s);
+[[nodiscard]] std::string summaries_json(const std::vector<BenchSummary>& summaries);
 [[nodiscard]] std::string summary_table(const std::vector<BenchSummary>& summaries);
 
 /// Candidate sets joined by '+' (tags), e.g. "284" or "12+284".
