@@ -8,7 +8,7 @@ softgrasp_add_library(fem
           src/mesh_topology.cpp src/sampling.cpp src/scene.cpp src/static_solver.cpp src/surface.cpp
           src/tetgen_reader.cpp src/von_mises.cpp src/vtu_writer.cpp
   PUBLIC softgrasp::core Eigen3::Eigen
-  PRIVATE SuiteSparse::CHOLMOD yaml-cpp fmt::fmt)
+  PRIVATE SuiteSparse::CHOLMOD fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME libfem_tests LABELS libfem

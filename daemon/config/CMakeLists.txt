@@ -1,12 +1,12 @@
 # config: the cell configuration softgraspd runs with, as plain aggregates,
 # and its YAML loader (validation with messages that name the key path).
 softgrasp_add_library(config
-  SOURCES src/cell_config_loader.cpp src/yaml_reader.cpp
+  SOURCES src/cell_config_loader.cpp
   PUBLIC softgrasp::core softgrasp::messages
-  PRIVATE yaml-cpp fmt::fmt)
+  PRIVATE fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME config_tests LABELS daemon config
     SOURCES test/cell_config_loader_test.cpp
-    LIBS softgrasp::config fmt::fmt)
+    LIBS softgrasp::config)
 endif()

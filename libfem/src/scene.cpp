@@ -1,25 +1,26 @@
 #include "softgrasp/fem/scene.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <utility>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/spelling.hpp"
+#include "softgrasp/core/text.hpp"
+#include "softgrasp/core/yaml_reader.hpp"
 #include "softgrasp/fem/mesh_io.hpp"
 
 namespace softgrasp::fem {
 namespace {
 
 namespace fs = std::filesystem;
+using core::YamlReader;
 
 constexpr std::string_view kSelectionForms =
     "{nodes: [tag, ...]}, {physical_group: name} or {box: [xmin, ymin, zmin, xmax, ymax, zmax]}";
@@ -32,145 +33,35 @@ constexpr std::string_view kMaterialForm =
 
 enum class Role { kFixed, kCandidates, kFeatures };
 
-/// The file named in messages, and where a node sits in it.
-struct Context {
-  std::string file;
-
-  [[noreturn]] void fail(std::string_view key, const YAML::Node& at, std::string_view message) const {
-    std::string where;
-    if (at.IsDefined() && at.Mark().line >= 0) where = fmt::format(" (line {})", at.Mark().line + 1);
-    throw core::InputError(fmt::format("{}: {}: {}{}", file, key, message, where));
-  }
-  [[noreturn]] void fail(std::string_view key, std::string_view message) const {
-    throw core::InputError(fmt::format("{}: {}: {}", file, key, message));
-  }
-};
-
-std::size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<std::size_t> prev(b.size() + 1);
-  std::vector<std::size_t> cur(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
-    }
-    std::swap(prev, cur);
-  }
-  return prev[b.size()];
-}
-
-std::string join(const std::vector<std::string_view>& items) {
-  std::string out;
-  for (std::size_t i = 0; i < items.size(); ++i) {
-    if (i > 0) out += ", ";
-    out += items[i];
-  }
-  return out;
-}
-
-/// The entries of a YAML mapping by key, rejecting unknown and duplicate
-/// keys. `prefix` is the key path of the mapping ("" at the top level).
-std::map<std::string, YAML::Node> entries(const Context& ctx, const YAML::Node& map,
-                                          const std::string& prefix,
-                                          const std::vector<std::string_view>& allowed) {
-  std::map<std::string, YAML::Node> out;
-  for (auto it = map.begin(); it != map.end(); ++it) {
-    if (!it->first.IsScalar())
-      ctx.fail(prefix.empty() ? "(top level)" : prefix, it->first, "keys must be plain names");
-    const std::string key = it->first.Scalar();
-    const std::string path = prefix.empty() ? key : prefix + "." + key;
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-      std::string hint;
-      std::size_t best = 3;
-      for (std::string_view a : allowed) {
-        const std::size_t d = edit_distance(key, a);
-        if (d < best) {
-          best = d;
-          hint = fmt::format("; did you mean '{}'?", a);
-        }
-      }
-      ctx.fail(path, it->first, fmt::format("unknown key (expected one of: {}){}", join(allowed), hint));
-    }
-    if (!out.emplace(key, it->second).second) ctx.fail(path, it->first, "duplicate key");
-  }
-  return out;
-}
-
-std::string describe(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return fmt::format("'{}'", n.Scalar());
-  if (n.IsSequence()) return fmt::format("a list of {}", n.size());
-  return "a mapping";
-}
-
-double get_number(const Context& ctx, const YAML::Node& n, const std::string& key) {
-  double v = 0.0;
-  bool ok = n.IsScalar();
-  if (ok) {
-    try {
-      v = n.as<double>();
-    } catch (const YAML::Exception&) {
-      ok = false;
-    }
-  }
-  if (!ok || !std::isfinite(v))
-    ctx.fail(key, n, fmt::format("expected a finite number, got {}", describe(n)));
-  return v;
-}
-
-long long get_integer(const Context& ctx, const YAML::Node& n, const std::string& key,
-                      std::string_view what) {
-  long long v = 0;
-  bool ok = n.IsScalar();
-  if (ok) {
-    try {
-      v = n.as<long long>();
-    } catch (const YAML::Exception&) {
-      ok = false;
-    }
-  }
-  if (!ok) ctx.fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
-  return v;
-}
-
-std::string get_string(const Context& ctx, const YAML::Node& n, const std::string& key,
-                       std::string_view what) {
-  if (!n.IsScalar() || n.Scalar().empty())
-    ctx.fail(key, n, fmt::format("expected {}, got {}", what, describe(n)));
-  return n.Scalar();
-}
-
-MaterialParams parse_material(const Context& ctx, const YAML::Node& n) {
-  if (!n.IsMap()) ctx.fail("material", n, fmt::format("expected {}, got {}", kMaterialForm, describe(n)));
-  const auto e = entries(ctx, n, "material", {"model", "young_modulus", "poisson_ratio", "density"});
+MaterialParams parse_material(const YamlReader& r, const YAML::Node& n) {
+  if (!n.IsMap())
+    r.fail("material", n, fmt::format("expected {}, got {}", kMaterialForm, YamlReader::describe(n)));
+  const auto e = r.entries(n, "material", {"model", "young_modulus", "poisson_ratio", "density"});
   for (std::string_view required : {"model", "young_modulus", "poisson_ratio"}) {
     if (!e.contains(std::string(required))) {
-      ctx.fail(fmt::format("material.{}", required), n, fmt::format("missing (expected {})", kMaterialForm));
+      r.fail(fmt::format("material.{}", required), n, fmt::format("missing (expected {})", kMaterialForm));
     }
   }
   MaterialParams m;
-  const std::string model =
-      get_string(ctx, e.at("model"), "material.model", "linear, corotational or neohookean");
+  const std::string model = r.text(e.at("model"), "material.model", "linear, corotational or neohookean");
   if (!parse_material_model(model, m.model)) {
-    ctx.fail("material.model", e.at("model"),
-             fmt::format("unknown model '{}' (expected linear, corotational or neohookean)", model));
+    r.fail("material.model", e.at("model"),
+           fmt::format("unknown model '{}' (expected linear, corotational or neohookean)", model));
   }
-  m.young_modulus = get_number(ctx, e.at("young_modulus"), "material.young_modulus");
+  m.young_modulus = r.number(e.at("young_modulus"), "material.young_modulus");
   if (!(m.young_modulus > 0.0)) {
-    ctx.fail("material.young_modulus", e.at("young_modulus"),
-             fmt::format("expected Young's modulus > 0 (Pa), got {}", m.young_modulus));
+    r.fail("material.young_modulus", e.at("young_modulus"),
+           fmt::format("expected Young's modulus > 0 (Pa), got {}", m.young_modulus));
   }
-  m.poisson_ratio = get_number(ctx, e.at("poisson_ratio"), "material.poisson_ratio");
+  m.poisson_ratio = r.number(e.at("poisson_ratio"), "material.poisson_ratio");
   if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
-    ctx.fail("material.poisson_ratio", e.at("poisson_ratio"),
-             fmt::format("expected Poisson's ratio in (-1, 0.5), got {}", m.poisson_ratio));
+    r.fail("material.poisson_ratio", e.at("poisson_ratio"),
+           fmt::format("expected Poisson's ratio in (-1, 0.5), got {}", m.poisson_ratio));
   }
   if (const auto it = e.find("density"); it != e.end()) {
-    m.density = get_number(ctx, it->second, "material.density");
+    m.density = r.number(it->second, "material.density");
     if (!(m.density > 0.0)) {
-      ctx.fail("material.density", it->second,
-               fmt::format("expected density > 0 (kg/m^3), got {}", m.density));
+      r.fail("material.density", it->second, fmt::format("expected density > 0 (kg/m^3), got {}", m.density));
     }
   }
   return m;
@@ -208,59 +99,60 @@ std::string_view role_key(Role role) {
 }
 
 /// Keeps the usable points (free surface nodes) of a group or box selection.
-std::vector<Index> usable_points(const Context& ctx, const MeshInfo& info, const std::vector<Index>& all,
+std::vector<Index> usable_points(const YamlReader& r, const MeshInfo& info, const std::vector<Index>& all,
                                  const std::string& key, const YAML::Node& at, std::string_view what) {
   std::vector<Index> out;
   for (Index i : all) {
     if (info.usable_point(i)) out.push_back(i);
   }
   if (out.empty()) {
-    ctx.fail(key, at,
-             fmt::format("{} contains no surface node that is not fixed ({} nodes, none usable)", what,
-                         all.size()));
+    r.fail(key, at,
+           fmt::format("{} contains no surface node that is not fixed ({} nodes, none usable)", what,
+                       all.size()));
   }
   return out;
 }
 
 /// One selection form (a mapping with exactly one key) -> internal indices.
-std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const std::string& key, Role role,
+std::vector<Index> resolve_form(const YamlReader& r, const YAML::Node& n, const std::string& key, Role role,
                                 const MeshInfo& info, bool in_list) {
   const bool points = role != Role::kFixed;
   const std::string_view forms = points && !in_list ? kPointForms : kSelectionForms;
   // {auto: N, clearance: m} is the one form with a second key.
   const bool auto_with_clearance = points && n.IsMap() && n.size() == 2 && n["auto"] && n["clearance"];
   if (!n.IsMap() || (n.size() != 1 && !auto_with_clearance)) {
-    ctx.fail(key, n, fmt::format("expected exactly one of {}, got {}", forms, describe(n)));
+    r.fail(key, n, fmt::format("expected exactly one of {}, got {}", forms, YamlReader::describe(n)));
   }
   std::vector<std::string_view> allowed = {"nodes", "physical_group", "box"};
   if (points) allowed.insert(allowed.begin(), "auto");
   if (auto_with_clearance) allowed.emplace_back("clearance");
-  const auto e = entries(ctx, n, key, allowed);
+  const auto e = r.entries(n, key, allowed);
   const auto& [form, value] = auto_with_clearance ? *e.find("auto") : *e.begin();
   const std::string fkey = key + "." + form;
   const TetMesh& mesh = info.mesh;
 
   if (form == "nodes") {
     if (!value.IsSequence() || value.size() == 0) {
-      ctx.fail(fkey, value,
-               fmt::format("expected a non-empty list of node tags [tag, ...], got {}", describe(value)));
+      r.fail(fkey, value,
+             fmt::format("expected a non-empty list of node tags [tag, ...], got {}",
+                         YamlReader::describe(value)));
     }
     std::vector<Index> out;
     std::set<Index> seen;
     for (std::size_t k = 0; k < value.size(); ++k) {
       const std::string ekey = fmt::format("{}[{}]", fkey, k);
-      const Tag tag = get_integer(ctx, value[k], ekey, "an integer node tag");
+      const Tag tag = r.integer(value[k], ekey, "an integer node tag");
       const std::optional<Index> i = mesh.node_index(tag);
-      if (!i) ctx.fail(ekey, value[k], fmt::format("node tag {} is not in mesh {}", tag, info.mesh_name));
-      if (!seen.insert(*i).second) ctx.fail(ekey, value[k], fmt::format("node tag {} is listed twice", tag));
+      if (!i) r.fail(ekey, value[k], fmt::format("node tag {} is not in mesh {}", tag, info.mesh_name));
+      if (!seen.insert(*i).second) r.fail(ekey, value[k], fmt::format("node tag {} is listed twice", tag));
       if (points && !info.on_surface[static_cast<std::size_t>(*i)]) {
-        ctx.fail(
+        r.fail(
             ekey, value[k],
             fmt::format("node tag {} is not on the surface ({} must be surface nodes)", tag, role_key(role)));
       }
       if (points && info.fixed[static_cast<std::size_t>(*i)]) {
-        ctx.fail(ekey, value[k],
-                 fmt::format("node tag {} is fixed ({} must be free surface nodes)", tag, role_key(role)));
+        r.fail(ekey, value[k],
+               fmt::format("node tag {} is fixed ({} must be free surface nodes)", tag, role_key(role)));
       }
       out.push_back(*i);
     }
@@ -268,35 +160,34 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
   }
 
   if (form == "physical_group") {
-    const std::string group = get_string(ctx, value, fkey, "the name of a physical group of the mesh");
+    const std::string group = r.text(value, fkey, "the name of a physical group of the mesh");
     const auto it = mesh.node_groups.find(group);
     if (it == mesh.node_groups.end()) {
       std::vector<std::string_view> names;
       for (const auto& [name, nodes] : mesh.node_groups) names.push_back(name);
-      ctx.fail(fkey, value,
-               fmt::format("mesh {} has no physical group '{}' (it has: {})", info.mesh_name, group,
-                           names.empty() ? std::string("none") : join(names)));
+      r.fail(fkey, value,
+             fmt::format("mesh {} has no physical group '{}' (it has: {})", info.mesh_name, group,
+                         names.empty() ? std::string("none") : core::join_words(names)));
     }
-    if (it->second.empty()) ctx.fail(fkey, value, fmt::format("physical group '{}' has no node", group));
+    if (it->second.empty()) r.fail(fkey, value, fmt::format("physical group '{}' has no node", group));
     if (!points) return it->second;
-    return usable_points(ctx, info, it->second, fkey, value, fmt::format("physical group '{}'", group));
+    return usable_points(r, info, it->second, fkey, value, fmt::format("physical group '{}'", group));
   }
 
   if (form == "box") {
     if (!value.IsSequence() || value.size() != 6) {
-      ctx.fail(fkey, value,
-               fmt::format("expected 6 numbers [xmin, ymin, zmin, xmax, ymax, zmax], got {}",
-                           value.IsSequence() ? std::to_string(value.size()) : describe(value)));
+      r.fail(fkey, value,
+             fmt::format("expected 6 numbers [xmin, ymin, zmin, xmax, ymax, zmax], got {}",
+                         value.IsSequence() ? std::to_string(value.size()) : YamlReader::describe(value)));
     }
     std::array<double, 6> b{};
-    for (std::size_t k = 0; k < 6; ++k) b[k] = get_number(ctx, value[k], fmt::format("{}[{}]", fkey, k));
+    for (std::size_t k = 0; k < 6; ++k) b[k] = r.number(value[k], fmt::format("{}[{}]", fkey, k));
     for (int d = 0; d < 3; ++d) {
       if (b[d] > b[d + 3]) {
-        ctx.fail(
-            fkey, value,
-            fmt::format("expected [xmin, ymin, zmin, xmax, ymax, zmax] with min <= max, but {}min = {} > "
-                        "{}max = {}",
-                        "xyz"[d], b[d], "xyz"[d], b[d + 3]));
+        r.fail(fkey, value,
+               fmt::format("expected [xmin, ymin, zmin, xmax, ymax, zmax] with min <= max, but {}min = {} > "
+                           "{}max = {}",
+                           "xyz"[d], b[d], "xyz"[d], b[d + 3]));
       }
     }
     std::vector<Index> all;
@@ -308,17 +199,16 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
       }
     }
     if (all.empty()) {
-      ctx.fail(fkey, value,
-               fmt::format("the box selects no node (the mesh's bounding box is {})", info.bbox()));
+      r.fail(fkey, value,
+             fmt::format("the box selects no node (the mesh's bounding box is {})", info.bbox()));
     }
     if (!points) return all;
-    return usable_points(ctx, info, all, fkey, value, "the box");
+    return usable_points(r, info, all, fkey, value, "the box");
   }
 
   // auto: N evenly spread free surface nodes by farthest-point sampling.
-  if (in_list)
-    ctx.fail(fkey, value, "auto cannot be combined with other forms in a list; use {auto: N} alone");
-  const long long count = get_integer(ctx, value, fkey, "a positive integer N");
+  if (in_list) r.fail(fkey, value, "auto cannot be combined with other forms in a list; use {auto: N} alone");
+  const long long count = r.integer(value, fkey, "a positive integer N");
   // clearance: no sampled point nearer than this to a fixed node (m). A
   // grasp a few millimetres from a clamp cannot move without crushing the
   // elements in between (config/scenes/README.md, "tissue").
@@ -326,9 +216,9 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
   if (auto_with_clearance) {
     const std::string ckey = key + ".clearance";
     const YAML::Node& c = e.at("clearance");
-    clearance = get_number(ctx, c, ckey);
+    clearance = r.number(c, ckey);
     if (!std::isfinite(clearance) || clearance < 0.0) {
-      ctx.fail(ckey, c, fmt::format("expected a distance >= 0 (m), got {}", clearance));
+      r.fail(ckey, c, fmt::format("expected a distance >= 0 (m), got {}", clearance));
     }
   }
   std::vector<Index> fixed_nodes;
@@ -353,27 +243,27 @@ std::vector<Index> resolve_form(const Context& ctx, const YAML::Node& n, const s
                                                   : "surface nodes that are not fixed";
   if (clearance > 0.0) pool_name += fmt::format(" and at least {} m from every fixed node", clearance);
   if (count < 1 || static_cast<std::size_t>(count) > pool.size()) {
-    ctx.fail(fkey, value,
-             fmt::format("expected N in [1, {}] (the mesh has {} {}), got {}", pool.size(), pool.size(),
-                         pool_name, count));
+    r.fail(fkey, value,
+           fmt::format("expected N in [1, {}] (the mesh has {} {}), got {}", pool.size(), pool.size(),
+                       pool_name, count));
   }
   return farthest_point_sampling(mesh.nodes, pool, static_cast<int>(count));
 }
 
 /// A selection: one form, or a list of forms (their union, in order).
-std::vector<Index> resolve_selection(const Context& ctx, const YAML::Node& n, Role role,
+std::vector<Index> resolve_selection(const YamlReader& r, const YAML::Node& n, Role role,
                                      const MeshInfo& info) {
   const std::string key(role_key(role));
-  if (!n.IsSequence()) return resolve_form(ctx, n, key, role, info, /*in_list=*/false);
+  if (!n.IsSequence()) return resolve_form(r, n, key, role, info, /*in_list=*/false);
   if (n.size() == 0) {
-    ctx.fail(key, n,
-             fmt::format("expected {} or a non-empty list of them, got an empty list",
-                         role == Role::kFixed ? kSelectionForms : kPointForms));
+    r.fail(key, n,
+           fmt::format("expected {} or a non-empty list of them, got an empty list",
+                       role == Role::kFixed ? kSelectionForms : kPointForms));
   }
   std::vector<Index> out;
   std::set<Index> seen;
   for (std::size_t k = 0; k < n.size(); ++k) {
-    for (Index i : resolve_form(ctx, n[k], fmt::format("{}[{}]", key, k), role, info, /*in_list=*/true)) {
+    for (Index i : resolve_form(r, n[k], fmt::format("{}[{}]", key, k), role, info, /*in_list=*/true)) {
       if (seen.insert(i).second) out.push_back(i);
     }
   }
@@ -381,10 +271,10 @@ std::vector<Index> resolve_selection(const Context& ctx, const YAML::Node& n, Ro
 }
 
 /// Three non-collinear fixed nodes remove rigid-body motion.
-void check_rigid_motion_removed(const Context& ctx, const YAML::Node& at, const TetMesh& mesh,
+void check_rigid_motion_removed(const YamlReader& r, const YAML::Node& at, const TetMesh& mesh,
                                 const std::vector<Index>& fixed) {
   const std::string hint = "need at least 3 non-collinear fixed nodes, else the body can move rigidly";
-  if (fixed.size() < 3) ctx.fail("fixed", at, fmt::format("{} fixed node(s); {}", fixed.size(), hint));
+  if (fixed.size() < 3) r.fail("fixed", at, fmt::format("{} fixed node(s); {}", fixed.size(), hint));
   const Eigen::Vector3d p0 = mesh.nodes.col(fixed.front());
   Eigen::Vector3d p1 = p0;
   for (Index i : fixed) {
@@ -395,57 +285,55 @@ void check_rigid_motion_removed(const Context& ctx, const YAML::Node& at, const 
   if (length > 0.0) {
     const Eigen::Vector3d dir = (p1 - p0) / length;
     for (Index i : fixed) {
-      const Eigen::Vector3d r = mesh.nodes.col(i) - p0;
-      off_line = std::max(off_line, (r - r.dot(dir) * dir).norm());
+      const Eigen::Vector3d rel = mesh.nodes.col(i) - p0;
+      off_line = std::max(off_line, (rel - rel.dot(dir) * dir).norm());
     }
   }
   if (!(off_line > 1e-9 * length)) {
-    ctx.fail("fixed", at, fmt::format("the {} fixed nodes are collinear; {}", fixed.size(), hint));
+    r.fail("fixed", at, fmt::format("the {} fixed nodes are collinear; {}", fixed.size(), hint));
   }
 }
 
-Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
+Scene parse(const YamlReader& r, const YAML::Node& root, const fs::path& path) {
   constexpr std::string_view kExpectedTop =
       "expected a mapping with keys mesh, material, fixed, candidates, features (and optionally name, "
       "description)";
-  if (!root.IsMap()) ctx.fail("(top level)", root, fmt::format("{}, got {}", kExpectedTop, describe(root)));
+  if (!root.IsMap())
+    r.fail("(top level)", root, fmt::format("{}, got {}", kExpectedTop, YamlReader::describe(root)));
   const auto top =
-      entries(ctx, root, "", {"name", "description", "mesh", "material", "fixed", "candidates", "features"});
+      r.entries(root, "", {"name", "description", "mesh", "material", "fixed", "candidates", "features"});
   for (std::string_view required : {"mesh", "material", "fixed", "candidates", "features"}) {
-    if (!top.contains(std::string(required))) ctx.fail(required, fmt::format("missing ({})", kExpectedTop));
+    if (!top.contains(std::string(required))) r.fail(required, fmt::format("missing ({})", kExpectedTop));
   }
 
   Scene scene;
   scene.path = path;
   scene.name = path.stem().string();
-  if (const auto it = top.find("name"); it != top.end())
-    scene.name = get_string(ctx, it->second, "name", "a name");
+  if (const auto it = top.find("name"); it != top.end()) scene.name = r.text(it->second, "name", "a name");
   if (const auto it = top.find("description"); it != top.end()) {
-    if (!it->second.IsScalar()) ctx.fail("description", it->second, "expected text");
-    scene.description = it->second.Scalar();
+    scene.description = r.text_or_empty(it->second, "description", "text");
     while (!scene.description.empty() &&
            (scene.description.back() == '\n' || scene.description.back() == ' ')) {
       scene.description.pop_back();
     }
   }
-  scene.material = parse_material(ctx, top.at("material"));
+  scene.material = parse_material(r, top.at("material"));
 
   // Mesh, relative to the scene file.
   const YAML::Node& mesh_node = top.at("mesh");
-  const fs::path mesh_rel =
-      get_string(ctx, mesh_node, "mesh", "a mesh file path (relative to the scene file)");
+  const fs::path mesh_rel = r.text(mesh_node, "mesh", "a mesh file path (relative to the scene file)");
   scene.mesh_path = mesh_rel.is_absolute() ? mesh_rel : path.parent_path() / mesh_rel;
   std::error_code ec;
   if (!fs::is_regular_file(scene.mesh_path, ec)) {
-    ctx.fail("mesh", mesh_node,
-             fmt::format("mesh file '{}' not found (looked for {})", mesh_rel.string(),
-                         fs::absolute(scene.mesh_path, ec).string()));
+    r.fail("mesh", mesh_node,
+           fmt::format("mesh file '{}' not found (looked for {})", mesh_rel.string(),
+                       fs::absolute(scene.mesh_path, ec).string()));
   }
   try {
     scene.mesh = read_mesh(scene.mesh_path);
     scene.surface = extract_surface(scene.mesh);
   } catch (const core::InputError& e) {
-    ctx.fail("mesh", mesh_node, e.what());
+    r.fail("mesh", mesh_node, e.what());
   }
 
   MeshInfo info{scene.mesh, {}, {}, {}, scene.mesh_path.filename().string()};
@@ -456,41 +344,35 @@ Scene parse(const Context& ctx, const YAML::Node& root, const fs::path& path) {
   for (Index i : scene.surface.nodes) info.on_surface[static_cast<std::size_t>(i)] = true;
 
   // Fixed region first: candidates and features exclude it.
-  scene.fixed_nodes = resolve_selection(ctx, top.at("fixed"), Role::kFixed, info);
+  scene.fixed_nodes = resolve_selection(r, top.at("fixed"), Role::kFixed, info);
   std::sort(scene.fixed_nodes.begin(), scene.fixed_nodes.end());
   scene.fixed_nodes.erase(std::unique(scene.fixed_nodes.begin(), scene.fixed_nodes.end()),
                           scene.fixed_nodes.end());
-  check_rigid_motion_removed(ctx, top.at("fixed"), scene.mesh, scene.fixed_nodes);
+  check_rigid_motion_removed(r, top.at("fixed"), scene.mesh, scene.fixed_nodes);
   for (Index i : scene.fixed_nodes) info.fixed[static_cast<std::size_t>(i)] = true;
 
-  scene.candidate_nodes = resolve_selection(ctx, top.at("candidates"), Role::kCandidates, info);
+  scene.candidate_nodes = resolve_selection(r, top.at("candidates"), Role::kCandidates, info);
   for (Index i : scene.candidate_nodes) info.candidate[static_cast<std::size_t>(i)] = true;
-  scene.feature_nodes = resolve_selection(ctx, top.at("features"), Role::kFeatures, info);
+  scene.feature_nodes = resolve_selection(r, top.at("features"), Role::kFeatures, info);
 
   if (scene.feature_nodes.size() <= scene.candidate_nodes.size()) {
-    ctx.fail("features", top.at("features"),
-             fmt::format("{} features for {} candidates; the selection needs more features than candidates "
-                         "(n_f > n_g, the paper's Proposition 1)",
-                         scene.feature_nodes.size(), scene.candidate_nodes.size()));
+    r.fail("features", top.at("features"),
+           fmt::format("{} features for {} candidates; the selection needs more features than candidates "
+                       "(n_f > n_g, the paper's Proposition 1)",
+                       scene.feature_nodes.size(), scene.candidate_nodes.size()));
   }
   return scene;
 }
 
 Scene parse_text(std::string_view text, const fs::path& path) {
-  const Context ctx{path.string()};
-  YAML::Node root;
+  const YamlReader r(path.string());
+  const YAML::Node root = r.parse(text);
   try {
-    root = YAML::Load(std::string(text));
-  } catch (const YAML::Exception& e) {
-    throw core::InputError(fmt::format("{}: invalid YAML at line {}, column {}: {}", ctx.file,
-                                       e.mark.line + 1, e.mark.column + 1, e.msg));
-  }
-  try {
-    return parse(ctx, root, path);
+    return parse(r, root, path);
   } catch (const YAML::Exception& e) {
     // yaml-cpp should not throw past the checks above; never let it escape
     // as anything but a core::InputError.
-    throw core::InputError(fmt::format("{}: {}", ctx.file, e.what()));
+    throw core::InputError(fmt::format("{}: {}", r.file(), e.what()));
   }
 }
 
@@ -503,17 +385,7 @@ std::vector<Tag> Scene::tags_of(const std::vector<Index>& indices) const {
   return tags;
 }
 
-Scene load_scene(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    throw core::InputError(fmt::format("{}: cannot open scene file ({})", path.string(),
-                                       fs::exists(path, ec) ? "not readable" : "no such file"));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse_text(text.str(), path);
-}
+Scene load_scene(const fs::path& path) { return parse_text(core::read_file(path, "scene file"), path); }
 
 Scene parse_scene(std::string_view yaml_text, const fs::path& path) { return parse_text(yaml_text, path); }
 

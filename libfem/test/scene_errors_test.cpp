@@ -373,7 +373,7 @@ TEST(SceneErrors, MalformedMeshFileIsReportedThroughTheScene) {
 
 TEST(SceneErrors, InvalidYamlSyntax) {
   EXPECT_THAT(error_of("mesh: [liver.msh\nmaterial: {\n"),
-              AllOf(HasSubstr("bad.yaml: invalid YAML at line")));
+              AllOf(names("(yaml)"), HasSubstr("not valid YAML"), HasSubstr("(line ")));
 }
 
 TEST(SceneErrors, NotAMapping) {

@@ -1,21 +1,18 @@
 #include "softgrasp/config/cell_config_loader.hpp"
 
 #include <fmt/format.h>
-#include <yaml-cpp/yaml.h>
-
-#include <fstream>
-#include <sstream>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
+#include "softgrasp/core/yaml_reader.hpp"
 #include "softgrasp/messages/samples.hpp"
-#include "yaml_reader.hpp"
 
 namespace softgrasp::config {
 namespace {
 
 namespace fs = std::filesystem;
 using config::CellConfig;
-using detail::YamlReader;
+using core::YamlReader;
 
 /// A strictly positive number (e.g. a rate, a timeout).
 double positive(const YamlReader& r, const YAML::Node& n, const std::string& key, std::string_view unit) {
@@ -228,12 +225,7 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, c
 
 CellConfig parse(std::string_view yaml_text, const fs::path& path) {
   const YamlReader r(path.string());
-  YAML::Node root;
-  try {
-    root = YAML::Load(std::string(yaml_text));
-  } catch (const YAML::Exception& e) {
-    r.fail("(yaml)", fmt::format("not valid YAML: {} (line {})", e.msg, e.mark.line + 1));
-  }
+  const YAML::Node root = r.parse(yaml_text);
   if (!root.IsDefined() || root.IsNull()) r.fail("(top level)", "empty file (expected at least 'scene:')");
   const auto e = r.entries(root, "",
                            {"name", "description", "scene", "loop_rate_hz", "mesh_origin_in_cell_m",
@@ -275,15 +267,7 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
 }  // namespace
 
 CellConfig load_cell_config(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    std::error_code ec;
-    throw core::InputError(fmt::format("{}: cannot open cell config ({})", path.string(),
-                                       fs::exists(path, ec) ? "not readable" : "no such file"));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return parse(text.str(), path);
+  return parse(core::read_file(path, "cell config"), path);
 }
 
 CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) {

@@ -245,7 +245,7 @@ TEST(CellConfigFile, MissingFileNamesIt) {
     (void)load_cell_config("/nonexistent/cell.yaml");
     FAIL() << "expected core::InputError";
   } catch (const core::InputError& e) {
-    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/cell.yaml: cannot open cell config (no such file)"));
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/cell.yaml: cannot open cell config: no such file"));
   }
 }
 
