@@ -2,7 +2,7 @@
 # and its YAML loader (validation with messages that name the key path).
 softgrasp_add_library(config
   SOURCES src/cell_config_loader.cpp
-  PUBLIC softgrasp::core softgrasp::messages
+  PUBLIC softgrasp::core softgrasp::messages softgrasp::planner
   PRIVATE fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)

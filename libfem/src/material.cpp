@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <cstddef>
 
+#include "softgrasp/core/enum_names.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::fem {
@@ -23,26 +25,12 @@ void validate_material(const MaterialParams& material) {
   }
 }
 
-std::string_view to_string(MaterialModel model) {
-  switch (model) {
-    case MaterialModel::kLinear:
-      return "linear";
-    case MaterialModel::kCorotational:
-      return "corotational";
-    case MaterialModel::kNeoHookean:
-      return "neohookean";
-  }
-  return "unknown";
-}
+static_assert(kMaterialModelNames.size() == static_cast<std::size_t>(MaterialModel::kNeoHookean) + 1);
 
-bool parse_material_model(std::string_view name, MaterialModel& out) {
-  for (MaterialModel m : {MaterialModel::kLinear, MaterialModel::kCorotational, MaterialModel::kNeoHookean}) {
-    if (name == to_string(m)) {
-      out = m;
-      return true;
-    }
-  }
-  return false;
+std::string_view to_string(MaterialModel model) { return core::enum_name(kMaterialModelNames, model); }
+
+std::optional<MaterialModel> parse_material_model(std::string_view name) {
+  return core::enum_from_name<MaterialModel>(kMaterialModelNames, name);
 }
 
 }  // namespace softgrasp::fem

@@ -43,11 +43,7 @@ MaterialParams parse_material(const YamlReader& r, const YAML::Node& n) {
     }
   }
   MaterialParams m;
-  const std::string model = r.text(e.at("model"), "material.model", "linear, corotational or neohookean");
-  if (!parse_material_model(model, m.model)) {
-    r.fail("material.model", e.at("model"),
-           fmt::format("unknown model '{}' (expected linear, corotational or neohookean)", model));
-  }
+  m.model = r.choice(e.at("model"), "material.model", kMaterialModelNames, parse_material_model);
   m.young_modulus = r.number(e.at("young_modulus"), "material.young_modulus");
   if (!(m.young_modulus > 0.0)) {
     r.fail("material.young_modulus", e.at("young_modulus"),

@@ -325,7 +325,7 @@ TEST(SceneErrors, GroupWithoutFreeSurfaceNodes) {
 TEST(SceneErrors, MaterialChecks) {
   Parts p;
   p.material = "material: {model: elastic, young_modulus: 1e5, poisson_ratio: 0.3}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.model"), HasSubstr("unknown model 'elastic'"),
+  EXPECT_THAT(error_of(p.text()), AllOf(names("material.model"), HasSubstr("got 'elastic'"),
                                         HasSubstr("linear, corotational or neohookean")));
   p.material = "material: {model: linear, young_modulus: 1e5, poisson_ratio: 0.5}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("material.poisson_ratio"), HasSubstr("in (-1, 0.5), got 0.5")));

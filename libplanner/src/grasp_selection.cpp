@@ -50,51 +50,26 @@ RankedGrasp make_entry(const fem::Scene& scene, std::span<const fem::Index> cand
   return r;
 }
 
+/// The one place a planner method becomes libqp's. The distance baseline
+/// ranks by displacement, but its predicted errors are exact refits.
 qp::SelectionMethod libqp_method(GraspMethod m) {
   switch (m) {
+    case GraspMethod::kAutomatic:
+      return qp::SelectionMethod::kAutomatic;
     case GraspMethod::kSparse:
-      return qp::SelectionMethod::greedy_swap;
+      return qp::SelectionMethod::kSparse;
     case GraspMethod::kPaper:
-      return qp::SelectionMethod::paper_top_norm;
-    default:
-      return qp::SelectionMethod::exact;
+      return qp::SelectionMethod::kPaper;
+    case GraspMethod::kExact:
+    case GraspMethod::kDistance:
+      return qp::SelectionMethod::kExact;
   }
+  return qp::SelectionMethod::kExact;
 }
 
 bool lexicographic_less(const RankedGrasp& a, const RankedGrasp& b) { return a.candidates < b.candidates; }
 
 }  // namespace
-
-std::string_view to_string(GraspMethod method) {
-  switch (method) {
-    case GraspMethod::kAutomatic:
-      return "auto";
-    case GraspMethod::kExact:
-      return "exact";
-    case GraspMethod::kSparse:
-      return "sparse";
-    case GraspMethod::kPaper:
-      return "paper";
-    case GraspMethod::kDistance:
-      return "distance";
-  }
-  return "unknown";
-}
-
-std::optional<GraspMethod> parse_grasp_method(std::string_view name) {
-  for (const GraspMethod m : {GraspMethod::kAutomatic, GraspMethod::kExact, GraspMethod::kSparse,
-                              GraspMethod::kPaper, GraspMethod::kDistance}) {
-    if (name == to_string(m)) return m;
-  }
-  if (name == "automatic") return GraspMethod::kAutomatic;
-  return std::nullopt;
-}
-
-GraspMethod grasp_method_from_string(std::string_view name, std::string_view what) {
-  if (const auto m = parse_grasp_method(name)) return *m;
-  throw core::InputError(fmt::format(
-      "{}: unknown selection method '{}' (expected auto, exact, sparse, paper or distance)", what, name));
-}
 
 std::vector<double> candidate_displacements(const fem::Scene& scene, std::span<const fem::Index> candidates,
                                             const FeatureTarget& target, const Eigen::Matrix3Xd& positions,
@@ -343,16 +318,6 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
                     target.size(), n));
   }
   return plan;
-}
-
-std::string_view to_string(Linearisation linearisation) {
-  return linearisation == Linearisation::kSecant ? "secant" : "rest";
-}
-
-std::optional<Linearisation> parse_linearisation(std::string_view name) {
-  if (name == "rest") return Linearisation::kRest;
-  if (name == "secant") return Linearisation::kSecant;
-  return std::nullopt;
 }
 
 LinearisationReport linearise(const fem::Scene& scene, CandidateCompliance& compliance,

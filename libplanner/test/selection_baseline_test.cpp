@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/spelling.hpp"
 #include "softgrasp/planner/candidate_compliance.hpp"
 #include "softgrasp/planner/grasp_selection.hpp"
 #include "softgrasp/sim/closed_loop.hpp"
@@ -152,14 +153,14 @@ TEST(SelectionErrors, BadInputsAreClearErrors) {
   o.max_enumeration = 100;
   expect_error(o, "use method sparse");
 
-  EXPECT_THROW((void)grasp_method_from_string("bogus", "--method"), core::InputError);
-  try {
-    (void)grasp_method_from_string("bogus", "--method");
-  } catch (const core::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("expected auto, exact, sparse, paper or distance"),
-              std::string::npos);
-  }
+  // Unknown names: no method, and the message every reader gives lists the names.
+  EXPECT_EQ(parse_grasp_method("bogus"), std::nullopt);
+  EXPECT_NE(
+      core::not_a_choice("bogus", kGraspMethodNames).find("expected auto, exact, sparse, paper or distance"),
+      std::string::npos);
   EXPECT_EQ(parse_grasp_method("paper"), GraspMethod::kPaper);
+  EXPECT_EQ(parse_grasp_method("automatic"), GraspMethod::kAutomatic);
+  for (const std::string_view name : kGraspMethodNames) EXPECT_EQ(to_string(*parse_grasp_method(name)), name);
 
   // Candidates on a fixed node.
   const std::vector<fem::Index> bad{scene.candidate_nodes[0], scene.fixed_nodes[0]};

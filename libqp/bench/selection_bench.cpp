@@ -70,15 +70,15 @@ void run(benchmark::State& state, SelectionMethod method) {
   state.counters["subsets"] = static_cast<double>(subsets);
 }
 
-void BM_Select_exact(benchmark::State& s) { run(s, SelectionMethod::exact); }
-void BM_Select_greedy_swap(benchmark::State& s) { run(s, SelectionMethod::greedy_swap); }
-void BM_Select_paper_top_norm(benchmark::State& s) { run(s, SelectionMethod::paper_top_norm); }
+void BM_Select_exact(benchmark::State& s) { run(s, SelectionMethod::kExact); }
+void BM_Select_sparse(benchmark::State& s) { run(s, SelectionMethod::kSparse); }
+void BM_Select_paper(benchmark::State& s) { run(s, SelectionMethod::kPaper); }
 
 #define SEL_SIZES                                                                                       \
   ->Args({20, 1})->Args({20, 2})->Args({100, 1})->Args({100, 2})->Args({500, 1})->Args({500, 2})->Unit( \
       benchmark::kMicrosecond)
 BENCHMARK(BM_Select_exact) SEL_SIZES;
-BENCHMARK(BM_Select_greedy_swap) SEL_SIZES;
-BENCHMARK(BM_Select_paper_top_norm) SEL_SIZES;
+BENCHMARK(BM_Select_sparse) SEL_SIZES;
+BENCHMARK(BM_Select_paper) SEL_SIZES;
 
 }  // namespace

@@ -67,14 +67,14 @@ void solve_upper3(const Mat3& l, double* b) {
 
 std::string_view to_string(SelectionMethod method) noexcept {
   switch (method) {
-    case SelectionMethod::automatic:
-      return "automatic";
-    case SelectionMethod::exact:
+    case SelectionMethod::kAutomatic:
+      return "auto";
+    case SelectionMethod::kExact:
       return "exact";
-    case SelectionMethod::greedy_swap:
-      return "greedy_swap";
-    case SelectionMethod::paper_top_norm:
-      return "paper_top_norm";
+    case SelectionMethod::kSparse:
+      return "sparse";
+    case SelectionMethod::kPaper:
+      return "paper";
   }
   return "unknown";
 }
@@ -96,7 +96,7 @@ struct GroupSelector::Impl {
   SelectionSettings s;
   Index m = 0, n = 0;
   int k = 1;
-  SelectionMethod method = SelectionMethod::exact;
+  SelectionMethod method = SelectionMethod::kExact;
   bool full_gram = false;  // G = W^T W is formed (exact with k >= 2, paper primal form)
 
   Eigen::MatrixXd w, g;
@@ -453,15 +453,15 @@ void GroupSelector::setup(const SelectionDimensions& dims, const SelectionSettin
   p.n = dims.groups;
   p.k = dims.k;
   SelectionMethod method = settings.method;
-  if (method == SelectionMethod::automatic)
+  if (method == SelectionMethod::kAutomatic)
     method = binomial(static_cast<std::uint64_t>(dims.groups), static_cast<std::uint64_t>(dims.k)) <=
                      settings.max_enumeration
-                 ? SelectionMethod::exact
-                 : SelectionMethod::greedy_swap;
+                 ? SelectionMethod::kExact
+                 : SelectionMethod::kSparse;
   p.method = method;
   const Index cols = 3 * p.n;
-  p.full_gram = (method == SelectionMethod::exact && p.k >= 2) ||
-                (method == SelectionMethod::paper_top_norm && (cols <= p.m || settings.bounded));
+  p.full_gram = (method == SelectionMethod::kExact && p.k >= 2) ||
+                (method == SelectionMethod::kPaper && (cols <= p.m || settings.bounded));
   p.w = Eigen::MatrixXd::Zero(p.m, cols);
   p.g = p.full_gram ? Eigen::MatrixXd::Zero(cols, cols) : Eigen::MatrixXd();
   p.e = Eigen::VectorXd::Zero(p.m);
@@ -489,7 +489,7 @@ void GroupSelector::setup(const SelectionDimensions& dims, const SelectionSettin
     p.lsub = Eigen::VectorXd::Zero(3 * p.k);
     p.usub = Eigen::VectorXd::Zero(3 * p.k);
   }
-  if (method == SelectionMethod::paper_top_norm) {
+  if (method == SelectionMethod::kPaper) {
     const Index sz = (cols <= p.m || settings.bounded) ? cols : p.m;
     p.big = Eigen::MatrixXd::Zero(sz, sz);
     p.big_rhs = Eigen::VectorXd::Zero(settings.bounded ? cols : sz);
@@ -608,16 +608,16 @@ SelectionResult GroupSelector::select() {
 
   bool ok = true;
   switch (p.method) {
-    case SelectionMethod::exact:
+    case SelectionMethod::kExact:
       p.run_exact();
       break;
-    case SelectionMethod::greedy_swap:
+    case SelectionMethod::kSparse:
       p.run_greedy_swap();
       break;
-    case SelectionMethod::paper_top_norm:
+    case SelectionMethod::kPaper:
       ok = p.run_paper();
       break;
-    case SelectionMethod::automatic:
+    case SelectionMethod::kAutomatic:
       ok = false;
       break;
   }
@@ -641,10 +641,9 @@ SelectionResult GroupSelector::select() {
     RankEntry& re = p.ranking[static_cast<std::size_t>(gr)];
     re.group = static_cast<int>(gr);
     re.objective = p.best_f[static_cast<std::size_t>(gr)];
-    re.score =
-        p.method == SelectionMethod::paper_top_norm ? p.score[static_cast<std::size_t>(gr)] : re.objective;
+    re.score = p.method == SelectionMethod::kPaper ? p.score[static_cast<std::size_t>(gr)] : re.objective;
   }
-  if (p.method == SelectionMethod::paper_top_norm) {
+  if (p.method == SelectionMethod::kPaper) {
     std::sort(p.ranking.begin(), p.ranking.end(), [](const RankEntry& a, const RankEntry& b) {
       return a.score > b.score || (a.score == b.score && a.group < b.group);
     });

@@ -51,7 +51,7 @@ TEST(GroupSelection, ExactAgreesWithBruteForce) {
                                     ? testing::kernel_instance(std::max<Eigen::Index>(m, 3), n, k, rng)
                                     : testing::gaussian_instance(m, n, k, rng);
     SelectionSettings settings;
-    settings.method = SelectionMethod::exact;
+    settings.method = SelectionMethod::kExact;
     settings.ridge = ridge;
     GroupSelector sel = make_selector(s, k, settings);
     const SelectionResult r = sel.select();
@@ -99,7 +99,7 @@ TEST(GroupSelection, BoundedExactAgreesWithBruteForceQp) {
       hi(i) = testing::uniform(rng, 0.05, 0.6);
     }
     SelectionSettings settings;
-    settings.method = SelectionMethod::exact;
+    settings.method = SelectionMethod::kExact;
     settings.bounded = true;
     settings.ridge = 0.01;
     GroupSelector sel({15, n, k}, settings);
@@ -147,7 +147,7 @@ TEST(GroupSelection, PaperRuleRanksTheFullFitByForceNorm) {
     const int n = 20, k = 2;
     const SelectionInstance s = testing::gaussian_instance(m, n, k, rng);
     SelectionSettings settings;
-    settings.method = SelectionMethod::paper_top_norm;
+    settings.method = SelectionMethod::kPaper;
     GroupSelector sel = make_selector(s, k, settings);
     const SelectionResult r = sel.select();
     ASSERT_EQ(r.status, Status::solved);
@@ -195,11 +195,11 @@ TEST(GroupSelection, FallbackRegretAgainstExact) {
               kernel ? testing::kernel_instance(m, n, k, rng) : testing::gaussian_instance(m, n, k, rng);
           if (family == 2) s.e = testing::gaussian_vector(m, rng);  // no planted k-group structure
           SelectionSettings st;
-          st.method = SelectionMethod::exact;
+          st.method = SelectionMethod::kExact;
           const double f_exact = make_selector(s, k, st).select().objective;
-          st.method = SelectionMethod::greedy_swap;
+          st.method = SelectionMethod::kSparse;
           const SelectionResult rg = make_selector(s, k, st).select();
-          st.method = SelectionMethod::paper_top_norm;
+          st.method = SelectionMethod::kPaper;
           st.ridge = 0.0;
           const SelectionResult rp = make_selector(s, k, st).select();
           const double ee = s.e.squaredNorm();
@@ -210,8 +210,8 @@ TEST(GroupSelection, FallbackRegretAgainstExact) {
         }
         const char* fam = family == 0 ? "gaussian" : family == 1 ? "kernel" : "kernel, random e";
         fmt::print(
-            "[libqp] regret vs exact ({} W, n={}, k={}, {} instances): greedy_swap optimal {}/{}, "
-            "mean {:.2e}, max {:.2e}; paper_top_norm optimal {}/{}, mean {:.2e}, max {:.2e} "
+            "[libqp] regret vs exact ({} W, n={}, k={}, {} instances): sparse optimal {}/{}, "
+            "mean {:.2e}, max {:.2e}; paper optimal {}/{}, mean {:.2e}, max {:.2e} "
             "(regret = (f - f_exact) / ||e||^2)\n",
             fam, n, k, greedy.cases, greedy.optimal, greedy.cases, greedy.sum / greedy.cases, greedy.worst,
             paper.optimal, paper.cases, paper.sum / paper.cases, paper.worst);
@@ -232,12 +232,12 @@ TEST(GroupSelection, AutomaticFallsBackWhenEnumerationIsTooLarge) {
   SelectionSettings st;
   st.max_enumeration = 1000;  // C(30, 3) = 4060
   GroupSelector sel = make_selector(s, 3, st);
-  EXPECT_EQ(sel.resolved_method(), SelectionMethod::greedy_swap);
+  EXPECT_EQ(sel.resolved_method(), SelectionMethod::kSparse);
   const SelectionResult r = sel.select();
   EXPECT_EQ(r.status, Status::solved);
-  EXPECT_EQ(r.method, SelectionMethod::greedy_swap);
+  EXPECT_EQ(r.method, SelectionMethod::kSparse);
   st.max_enumeration = 5000;
-  EXPECT_EQ(make_selector(s, 3, st).resolved_method(), SelectionMethod::exact);
+  EXPECT_EQ(make_selector(s, 3, st).resolved_method(), SelectionMethod::kExact);
 }
 
 TEST(GroupSelection, EvaluateSubsetMatchesBruteForceBeforeAndAfterSelect) {
@@ -290,11 +290,10 @@ TEST(GroupSelection, SelectDoesNotAllocate) {
     int k;
     bool bounded;
   };
-  for (const Case c :
-       {Case{SelectionMethod::exact, 1, false}, Case{SelectionMethod::exact, 2, false},
-        Case{SelectionMethod::exact, 2, true}, Case{SelectionMethod::greedy_swap, 3, false},
-        Case{SelectionMethod::greedy_swap, 2, true}, Case{SelectionMethod::paper_top_norm, 2, false},
-        Case{SelectionMethod::paper_top_norm, 1, true}}) {
+  for (const Case c : {Case{SelectionMethod::kExact, 1, false}, Case{SelectionMethod::kExact, 2, false},
+                       Case{SelectionMethod::kExact, 2, true}, Case{SelectionMethod::kSparse, 3, false},
+                       Case{SelectionMethod::kSparse, 2, true}, Case{SelectionMethod::kPaper, 2, false},
+                       Case{SelectionMethod::kPaper, 1, true}}) {
     SelectionSettings st;
     st.method = c.method;
     st.bounded = c.bounded;

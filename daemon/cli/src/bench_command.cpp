@@ -30,18 +30,28 @@
 namespace softgrasp::cli {
 namespace {
 
-std::vector<int> arms_list(const std::string& arms) {
-  if (arms == "1") return {1};
-  if (arms == "2") return {2};
-  if (arms == "both") return {1, 2};
-  throw core::InputError(fmt::format("--arms '{}': expected 1, 2 or both", arms));
+std::vector<int> arms_list(BenchArms arms) {
+  switch (arms) {
+    case BenchArms::kOne:
+      return {1};
+    case BenchArms::kTwo:
+      return {2};
+    case BenchArms::kBoth:
+      break;
+  }
+  return {1, 2};
 }
 
-std::vector<validation::TargetSource> source_list(const std::string& source) {
-  if (source == "libfem") return {validation::TargetSource::kLibfem};
-  if (source == "calculix") return {validation::TargetSource::kCalculix};
-  if (source == "both") return {validation::TargetSource::kLibfem, validation::TargetSource::kCalculix};
-  throw core::InputError(fmt::format("--source '{}': expected libfem, calculix or both", source));
+std::vector<validation::TargetSource> source_list(BenchSource source) {
+  switch (source) {
+    case BenchSource::kLibfem:
+      return {validation::TargetSource::kLibfem};
+    case BenchSource::kCalculix:
+      return {validation::TargetSource::kCalculix};
+    case BenchSource::kBoth:
+      break;
+  }
+  return {validation::TargetSource::kLibfem, validation::TargetSource::kCalculix};
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {

@@ -5,11 +5,8 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <array>
 #include <cstdio>
 #include <string_view>
-#include <utility>
 
 #include "commands.hpp"
 #include "softgrasp/core/error.hpp"
@@ -22,26 +19,8 @@ namespace softgrasp::cli {
 using dds::seconds;
 using dds::text_of;
 
-namespace {
-constexpr std::array<std::pair<std::string_view, messages::CommandKind>, 7> kCommands = {{
-    {"plan", messages::CommandKind::kPlan},
-    {"start", messages::CommandKind::kStart},
-    {"pause", messages::CommandKind::kPause},
-    {"resume", messages::CommandKind::kResume},
-    {"stop", messages::CommandKind::kStop},
-    {"abort", messages::CommandKind::kAbort},
-    {"reset", messages::CommandKind::kReset},
-}};
-}  // namespace
-
 int run_cmd(const CmdOptions& options) {
-  const auto* it = std::find_if(kCommands.begin(), kCommands.end(),
-                                [&](const auto& c) { return c.first == options.command; });
-  if (it == kCommands.end()) {
-    fmt::print(stderr, "softgrasp cmd: unknown command '{}' (plan|start|pause|resume|stop|abort|reset)\n",
-               options.command);
-    return kExitUsage;
-  }
+  const std::string_view name = dds::command_name(options.command);
   try {
     const auto until = std::chrono::steady_clock::now() + seconds(options.timeout_s);
     const dds::Participant participant(dds::ParticipantSettings{options.dds.config, options.dds.domain});
@@ -55,7 +34,7 @@ int run_cmd(const CmdOptions& options) {
     }
     messages::Command command;
     command.request_id = dds::new_request_id();
-    command.kind = it->second;
+    command.kind = options.command;
     if (const dds_return_t rc = commands.write(command); rc != DDS_RETCODE_OK) {
       fmt::print(stderr, "softgrasp cmd: writing the command failed: {}\n", dds::retcode_text(rc));
       return kExitFailed;
@@ -65,14 +44,13 @@ int run_cmd(const CmdOptions& options) {
       const auto left = until - std::chrono::steady_clock::now();
       if (left <= std::chrono::nanoseconds::zero() ||
           replies.take_within(reply, left) != dds::TakeResult::kSample) {
-        fmt::print(stderr, "softgrasp cmd: no reply to {} (request {}) within {} s\n", options.command,
+        fmt::print(stderr, "softgrasp cmd: no reply to {} (request {}) within {} s\n", name,
                    command.request_id, options.timeout_s);
         return kExitTimeout;
       }
       if (reply.request_id == command.request_id) break;  // older replies (transient local) are not ours
     }
-    fmt::print("{} {}: {}\n", options.command, reply.accepted ? "accepted" : "rejected",
-               text_of(reply.reason));
+    fmt::print("{} {}: {}\n", name, reply.accepted ? "accepted" : "rejected", text_of(reply.reason));
     return reply.accepted ? kExitOk : kExitFailed;
   } catch (...) {
     return report_exception("cmd");

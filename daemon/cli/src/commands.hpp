@@ -3,6 +3,7 @@
 // that only main.cpp sees CLI11 and each command stays testable on its own.
 // Each returns the process exit code (see ExitCode).
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -11,6 +12,10 @@
 #include <vector>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/fem/material.hpp"
+#include "softgrasp/messages/samples.hpp"
+#include "softgrasp/planner/choices.hpp"
+#include "softgrasp/sim/controller_update.hpp"
 
 namespace softgrasp::cli {
 
@@ -42,7 +47,7 @@ struct SolveOptions {
   /// "TAG:FX,FY,FZ" (N), one per loaded node.
   std::vector<std::string> loads;
   /// Overrides the scene's material model when set.
-  std::optional<std::string> material;
+  std::optional<fem::MaterialModel> material;
   std::optional<std::filesystem::path> vtu_out;
   std::optional<std::filesystem::path> csv_out;
   int load_steps = 0;  // 0: the solver's default
@@ -51,15 +56,15 @@ int run_solve(const SolveOptions& options);
 
 /// Options of the closed loop shared by `plan --refine` and `simulate`.
 struct LoopCliOptions {
-  /// World material law: linear | corotational | neohookean.
-  std::string world_material = "neohookean";
+  /// World material law.
+  fem::MaterialModel world_material = fem::MaterialModel::kNeoHookean;
   /// World E = this × the scene's E.
   double world_stiffness = 1.0;
   int max_steps = 100;
   /// Per-step grasp motion bound (m); 0: a quarter of the mean edge length.
   double step_bound = 0.0;
-  /// "model" (eq. 9, the paper) or "world" (oracle positions).
-  std::string controller_update = "model";
+  /// Eq. 9 on the controller's model (the paper) or the world's positions (an oracle).
+  sim::ControllerUpdate controller_update = sim::ControllerUpdate::kModelPropagation;
   /// Halve the step bound each time e_f rises (not the paper's control).
   bool adaptive_step = false;
 };
@@ -69,10 +74,8 @@ struct PlanOptions {
   std::optional<std::filesystem::path> target_keypoints;
   std::optional<std::filesystem::path> target_cloud;
   int arms = 1;
-  /// auto | exact | sparse | paper | distance.
-  std::string method = "auto";
-  /// "rest" or "secant" (planner::Linearisation).
-  std::string linearisation = "rest";
+  planner::GraspMethod method = planner::GraspMethod::kAutomatic;
+  planner::Linearisation linearisation = planner::Linearisation::kRest;
   /// Re-rank the best M entries by closed-loop simulation (0: off).
   int refine = 0;
   /// Per-candidate force bound (N), 0: none.
@@ -95,6 +98,14 @@ struct SimulateOptions {
 };
 int run_simulate(const SimulateOptions& options);
 
+/// `bench planner --arms`: single-arm runs, dual-arm runs or both; the names in the enum's order.
+enum class BenchArms : std::uint8_t { kOne, kTwo, kBoth };
+inline constexpr std::array<std::string_view, 3> kBenchArmsNames{"1", "2", "both"};
+
+/// `bench planner --source`: who makes the targets.
+enum class BenchSource : std::uint8_t { kLibfem, kCalculix, kBoth };
+inline constexpr std::array<std::string_view, 3> kBenchSourceNames{"libfem", "calculix", "both"};
+
 /// `softgrasp bench planner` (docs/bench/planner.md).
 struct BenchPlannerOptions {
   /// Scene YAMLs; empty: config/scenes/liver.yaml and tissue.yaml.
@@ -105,10 +116,8 @@ struct BenchPlannerOptions {
   /// Trial i draws from (seed, first_trial + i).
   int first_trial = 0;
   std::uint64_t seed = 1;
-  /// "1", "2" or "both".
-  std::string arms = "1";
-  /// "libfem", "calculix" or "both".
-  std::string source = "libfem";
+  BenchArms arms = BenchArms::kOne;
+  BenchSource source = BenchSource::kLibfem;
   /// Evaluate this key-point target instead of random ones (no forced node).
   std::optional<std::filesystem::path> target_keypoints;
   std::filesystem::path out = "out/bench/planner";
@@ -147,8 +156,7 @@ int run_monitor(const MonitorOptions& options);
 
 struct CmdOptions {
   DdsCliOptions dds;
-  /// plan | start | pause | resume | stop | abort | reset.
-  std::string command;
+  messages::CommandKind command = messages::CommandKind::kPlan;
   double timeout_s = 5.0;  ///< for a daemon to match and reply [s]
 };
 int run_cmd(const CmdOptions& options);
@@ -158,8 +166,8 @@ struct GoalOptions {
   std::optional<std::filesystem::path> target_keypoints;
   std::optional<std::filesystem::path> target_cloud;
   int arms = 1;
-  /// auto (the daemon's default) | exact | sparse | paper | distance.
-  std::string method = "auto";
+  /// The selection method; none: the daemon's control.default_method.
+  std::optional<planner::GraspMethod> method;
   double timeout_s = 5.0;  ///< for a daemon to match and acknowledge [s]
 };
 int run_goal(const GoalOptions& options);

@@ -37,7 +37,8 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
     throw core::InputError(fmt::format("--arms {}: expected 1..{}", options.arms, messages::kMaxArms));
   }
   goal.arm_count = static_cast<std::uint32_t>(options.arms);
-  set_text(goal.method, options.method == "auto" ? std::string_view{} : std::string_view{options.method});
+  // No method: the daemon takes its control.default_method.
+  set_text(goal.method, options.method ? planner::to_string(*options.method) : std::string_view{});
   if (options.target_keypoints) {
     const auto points = cloud::read_key_points(*options.target_keypoints);
     if (points.empty())
@@ -95,12 +96,14 @@ int run_goal(const GoalOptions& options) {
                  options.timeout_s);
       return kExitTimeout;
     }
+    const std::string_view method =
+        options.method ? planner::to_string(*options.method) : std::string_view("the daemon's default");
     if (goal->key_point_count > 0) {
       fmt::print("goal {} sent: {} key point(s), {} arm(s), method {}\n", goal->request_id,
-                 goal->key_point_count, goal->arm_count, options.method);
+                 goal->key_point_count, goal->arm_count, method);
     } else {
       fmt::print("goal {} sent: {} cloud point(s), {} arm(s), method {}\n", goal->request_id,
-                 goal->cloud_count, goal->arm_count, options.method);
+                 goal->cloud_count, goal->arm_count, method);
     }
     return kExitOk;
   } catch (...) {

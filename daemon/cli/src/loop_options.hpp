@@ -8,17 +8,13 @@
 
 #include "commands.hpp"
 #include "softgrasp/core/error.hpp"
-#include "softgrasp/fem/material.hpp"
 #include "softgrasp/sim/closed_loop.hpp"
 
 namespace softgrasp::cli {
 
 inline sim::ClosedLoopOptions closed_loop_options(const LoopCliOptions& in) {
   sim::ClosedLoopOptions o;
-  if (!fem::parse_material_model(in.world_material, o.world_material)) {
-    throw core::InputError(
-        fmt::format("--world-material '{}': expected linear, corotational or neohookean", in.world_material));
-  }
+  o.world_material = in.world_material;
   if (!std::isfinite(in.world_stiffness) || in.world_stiffness <= 0.0) {
     throw core::InputError(fmt::format("--world-stiffness {}: expected a factor > 0", in.world_stiffness));
   }
@@ -31,14 +27,7 @@ inline sim::ClosedLoopOptions closed_loop_options(const LoopCliOptions& in) {
   }
   o.controller.step_bound = in.step_bound;
   o.adaptive_step = in.adaptive_step;
-  if (in.controller_update == "model") {
-    o.update = sim::ControllerUpdate::kModelPropagation;
-  } else if (in.controller_update == "world") {
-    o.update = sim::ControllerUpdate::kWorldPositions;
-  } else {
-    throw core::InputError(
-        fmt::format("--controller-update '{}': expected model or world", in.controller_update));
-  }
+  o.update = in.controller_update;
   return o;
 }
 

@@ -2,8 +2,43 @@
 // The only translation unit that includes CLI11.
 
 #include <CLI/CLI.hpp>
+#include <array>
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <type_traits>
 
 #include "commands.hpp"
+#include "softgrasp/core/enum_names.hpp"
+#include "softgrasp/core/spelling.hpp"
+
+namespace {
+
+/// An option whose value is one of `names` (in the enum's order), parsed
+/// once into `out` by `parse` (std::string_view -> std::optional<E>).
+/// Anything else is a usage error naming the option: "--method: expected
+/// auto, exact, ... or distance, got 'x'" with a "did you mean" hint. The
+/// help lists the choices and shows `out`'s default.
+template <typename T, std::size_t N, typename Parse>
+CLI::Option* add_choice(CLI::App* cmd, const std::string& name, T& out, const std::string& description,
+                        const std::array<std::string_view, N>& names, Parse parse) {
+  const std::span<const std::string_view> choices(names);
+  std::string shown = "{";
+  for (std::size_t i = 0; i < N; ++i) shown += std::string(i > 0 ? "," : "") + std::string(names[i]);
+  shown += "}";
+  CLI::Option* option = cmd->add_option_function<std::string>(
+      name, [&out, parse](const std::string& s) { out = *parse(s); }, description);
+  option->check(CLI::Validator(
+      [choices, parse](std::string& s) {
+        return parse(s) ? std::string() : softgrasp::core::not_a_choice(s, choices);
+      },
+      shown));
+  if constexpr (std::is_enum_v<T>) option->default_str(std::string(softgrasp::core::enum_name(names, out)));
+  return option;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace softgrasp::cli;
@@ -27,8 +62,8 @@ int main(int argc, char** argv) {
       ->add_option("--load", solve.loads,
                    "Nodal force TAG:FX,FY,FZ in newtons on the mesh node with that tag (repeatable)")
       ->required();
-  solve_cmd->add_option("--material", solve.material, "Override the scene's material model")
-      ->check(CLI::IsMember({"linear", "corotational", "neohookean"}));
+  add_choice(solve_cmd, "--material", solve.material, "Override the scene's material model",
+             softgrasp::fem::kMaterialModelNames, softgrasp::fem::parse_material_model);
   solve_cmd->add_option("--out", solve.vtu_out, "Write the result as VTU (displacement, von Mises stress)");
   solve_cmd->add_option("--csv", solve.csv_out, "Write nodal displacements as CSV: tag,ux,uy,uz (m)");
   solve_cmd->add_option("--load-steps", solve.load_steps, "Load increments for the Newton solve (0: default)")
@@ -36,10 +71,9 @@ int main(int argc, char** argv) {
 
   // Closed-loop options shared by `plan --refine` and `simulate`.
   const auto add_loop_options = [](CLI::App* cmd, LoopCliOptions& loop) {
-    cmd->add_option("--world-material", loop.world_material,
-                    "Material law of the simulated world (the controller uses the scene's)")
-        ->check(CLI::IsMember({"linear", "corotational", "neohookean"}))
-        ->capture_default_str();
+    add_choice(cmd, "--world-material", loop.world_material,
+               "Material law of the simulated world (the controller uses the scene's)",
+               softgrasp::fem::kMaterialModelNames, softgrasp::fem::parse_material_model);
     cmd->add_option("--world-stiffness", loop.world_stiffness,
                     "World Young's modulus as a multiple of the scene's")
         ->capture_default_str();
@@ -47,11 +81,9 @@ int main(int argc, char** argv) {
     cmd->add_option("--step-bound", loop.step_bound,
                     "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)")
         ->capture_default_str();
-    cmd->add_option(
-           "--controller-update", loop.controller_update,
-           "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)")
-        ->check(CLI::IsMember({"model", "world"}))
-        ->capture_default_str();
+    add_choice(cmd, "--controller-update", loop.controller_update,
+               "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)",
+               softgrasp::sim::kControllerUpdateNames, softgrasp::sim::parse_controller_update);
     cmd->add_flag("--adaptive-step", loop.adaptive_step,
                   "Halve the per-step bound each time the feature error rises (not the paper's control)");
   };
@@ -68,19 +100,14 @@ int main(int argc, char** argv) {
                                           "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
   plan_keys->excludes(plan_cloud);
   plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")->capture_default_str();
-  plan_cmd
-      ->add_option(
-          "--method", plan.method,
-          "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
-          "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)")
-      ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
-      ->capture_default_str();
-  plan_cmd
-      ->add_option("--linearisation", plan.linearisation,
-                   "Where W is linearised: rest (the paper's; one factorisation) or secant (1/2 (W(rest) + "
-                   "W(x*)), x* estimated from the target by a nonlinear solve; for large deformations)")
-      ->check(CLI::IsMember({"rest", "secant"}))
-      ->capture_default_str();
+  add_choice(plan_cmd, "--method", plan.method,
+             "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
+             "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)",
+             softgrasp::planner::kGraspMethodNames, softgrasp::planner::parse_grasp_method);
+  add_choice(plan_cmd, "--linearisation", plan.linearisation,
+             "Where W is linearised: rest (the paper's; one factorisation) or secant (1/2 (W(rest) + "
+             "W(x*)), x* estimated from the target by a nonlinear solve; for large deformations)",
+             softgrasp::planner::kLinearisationNames, softgrasp::planner::parse_linearisation);
   plan_cmd
       ->add_option(
           "--refine", plan.refine,
@@ -137,15 +164,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   bench_planner_cmd->add_option("--seed", bench.seed, "Seed of the std::mt19937_64 force draws")
       ->capture_default_str();
-  bench_planner_cmd->add_option("--arms", bench.arms, "1 (single-arm), 2 (dual-arm) or both")
-      ->check(CLI::IsMember({"1", "2", "both"}))
-      ->capture_default_str();
-  auto* bench_source =
-      bench_planner_cmd
-          ->add_option("--source", bench.source,
-                       "Who makes the targets: libfem, calculix (ccx NLGEOM, NEO HOOKE) or both")
-          ->check(CLI::IsMember({"libfem", "calculix", "both"}))
-          ->capture_default_str();
+  add_choice(
+      bench_planner_cmd, "--arms", bench.arms, "1 (single-arm), 2 (dual-arm) or both", kBenchArmsNames,
+      [](std::string_view s) { return softgrasp::core::enum_from_name<BenchArms>(kBenchArmsNames, s); });
+  auto* bench_source = add_choice(
+      bench_planner_cmd, "--source", bench.source,
+      "Who makes the targets: libfem, calculix (ccx NLGEOM, NEO HOOKE) or both", kBenchSourceNames,
+      [](std::string_view s) { return softgrasp::core::enum_from_name<BenchSource>(kBenchSourceNames, s); });
   bench_planner_cmd
       ->add_option("--target-keypoints", bench.target_keypoints,
                    "Evaluate this key-point CSV target instead of random ones (planner, distance, oracle)")
@@ -201,9 +226,9 @@ int main(int argc, char** argv) {
   CmdOptions cmd;
   auto* cmd_cmd = app.add_subcommand("cmd", "Send a command to the daemon over DDS and print its reply");
   add_dds_options(cmd_cmd, cmd.dds);
-  cmd_cmd->add_option("COMMAND", cmd.command, "plan | start | pause | resume | stop | abort | reset")
-      ->required()
-      ->check(CLI::IsMember({"plan", "start", "pause", "resume", "stop", "abort", "reset"}));
+  add_choice(cmd_cmd, "COMMAND", cmd.command, "plan | start | pause | resume | stop | abort | reset",
+             softgrasp::messages::kCommandKindNames, softgrasp::messages::parse_command_kind)
+      ->required();
   cmd_cmd->add_option("--timeout", cmd.timeout_s, "Seconds to wait for the daemon's reply (exit 5 without)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -218,9 +243,9 @@ int main(int argc, char** argv) {
       goal_cmd->add_option("--target-cloud", goal.target_cloud, "Target point cloud (.ply, .pcd, .xyz; m)");
   goal_keys->excludes(goal_cloud);
   goal_cmd->add_option("--arms", goal.arms, "Number of grasp points K (arms)")->capture_default_str();
-  goal_cmd->add_option("--method", goal.method, "Selection method for the daemon's planner")
-      ->check(CLI::IsMember({"auto", "exact", "sparse", "paper", "distance"}))
-      ->capture_default_str();
+  add_choice(goal_cmd, "--method", goal.method,
+             "Selection method for the daemon's planner (default: the cell's control.default_method)",
+             softgrasp::planner::kGraspMethodNames, softgrasp::planner::parse_grasp_method);
   goal_cmd
       ->add_option("--timeout", goal.timeout_s, "Seconds to wait for the daemon to take it (exit 5 without)")
       ->check(CLI::NonNegativeNumber)

@@ -150,14 +150,9 @@ int run_plan(const PlanOptions& options) {
     const fem::Scene scene = fem::load_scene(options.scene);
     planner::SelectionOptions so;
     so.arms = options.arms;
-    so.method = planner::grasp_method_from_string(options.method, "--method");
+    so.method = options.method;
     so.force_bound = options.force_bound;
-    const auto linearisation = planner::parse_linearisation(options.linearisation);
-    if (!linearisation) {
-      throw core::InputError(
-          fmt::format("--linearisation {}: expected rest or secant", options.linearisation));
-    }
-    so.linearisation = *linearisation;
+    so.linearisation = options.linearisation;
     if (options.refine < 0)
       throw core::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
     if (options.top < 1) throw core::InputError(fmt::format("--top {}: expected N >= 1", options.top));

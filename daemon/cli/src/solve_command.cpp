@@ -76,12 +76,7 @@ void write_csv(const std::filesystem::path& path, const fem::TetMesh& mesh, cons
 int run_solve(const SolveOptions& options) {
   try {
     fem::Scene scene = fem::load_scene(options.scene);
-    if (options.material) {
-      if (!fem::parse_material_model(*options.material, scene.material.model)) {
-        throw core::InputError(
-            fmt::format("--material '{}': expected linear, corotational or neohookean", *options.material));
-      }
-    }
+    if (options.material) scene.material.model = *options.material;
     fem::Loads loads;
     for (const std::string& spec : options.loads) loads.forces.push_back(parse_load(spec, scene.mesh));
 

@@ -72,11 +72,18 @@ nlohmann::json parse_json(const std::string& text) {
   }
 }
 
+/// What a --json command printed; a non-zero exit fails the test.
+nlohmann::json run_json(const std::string& args, const std::string& name) {
+  const CliRun r = run(args + " --json", name);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return parse_json(r.out);
+}
+
+const std::string kSceneAndTarget = "--scene '" + kScene + "' --target-keypoints '" + kTarget + "'";
+
 TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
-  const CliRun r = run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --json", "plan");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json j = parse_json(r.out);
-  EXPECT_EQ(j.at("grasp_nodes"), nlohmann::json::array({284})) << r.out.substr(0, 600);
+  const nlohmann::json j = run_json("plan " + kSceneAndTarget, "plan");
+  EXPECT_EQ(j.at("grasp_nodes"), nlohmann::json::array({284})) << j.dump().substr(0, 600);
   EXPECT_EQ(j.at("method"), "exact");
   EXPECT_EQ(j.at("linearisation"), "rest");
 
@@ -99,27 +106,39 @@ TEST(CliPlan, JsonOnTheShippedTargetChoosesNode284AndRanksEveryCandidate) {
 }
 
 TEST(CliPlan, SecantLinearisationIsReportedWithItsEstimateTime) {
-  const CliRun r =
-      run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation secant --json",
-          "secant");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json j = parse_json(r.out);
-  EXPECT_EQ(j.at("linearisation"), "secant") << r.out.substr(0, 600);
+  const nlohmann::json j = run_json("plan " + kSceneAndTarget + " --linearisation secant", "secant");
+  EXPECT_EQ(j.at("linearisation"), "secant") << j.dump().substr(0, 600);
   EXPECT_EQ(j.at("grasp_nodes"), nlohmann::json::array({284}));
   EXPECT_GT(j.at("timing_ms").at("target_configuration").get<double>(), 0.0);
-  const CliRun bad =
-      run("plan --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --linearisation tangent",
-          "tangent");
+  const CliRun bad = run("plan " + kSceneAndTarget + " --linearisation tangent", "tangent");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.err.find("--linearisation"), std::string::npos) << bad.err;
+  EXPECT_NE(bad.err.find("expected rest or secant, got 'tangent'"), std::string::npos) << bad.err;
+}
+
+// Each choice is parsed at its option: an unknown value is a usage error
+// (exit 2) that names the option, lists the choices and suggests the closest.
+TEST(CliPlan, UnknownChoiceNamesTheOptionAndTheChoices) {
+  const struct {
+    std::string args;
+    std::string message;
+  } cases[] = {
+      {"plan " + kSceneAndTarget + " --method sparce",
+       "--method: expected auto, exact, sparse, paper or distance, got 'sparce'; did you mean 'sparse'?"},
+      {"simulate " + kSceneAndTarget + " --grasp 284 --world-material rubber",
+       "--world-material: expected linear, corotational or neohookean, got 'rubber'"},
+      {"simulate " + kSceneAndTarget + " --grasp 284 --controller-update oracle",
+       "--controller-update: expected model or world, got 'oracle'"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run(c.args, "choice");
+    EXPECT_EQ(r.exit_code, 2) << c.args;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  }
 }
 
 TEST(CliSimulate, JsonReportsAHistoryAndALowerTerminalError) {
-  const CliRun r =
-      run("simulate --scene '" + kScene + "' --target-keypoints '" + kTarget + "' --grasp 284 --json",
-          "simulate");
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  const nlohmann::json j = parse_json(r.out);
+  const nlohmann::json j = run_json("simulate " + kSceneAndTarget + " --grasp 284", "simulate");
   ASSERT_TRUE(j.at("error_history").is_array());
   EXPECT_FALSE(j.at("error_history").empty());
   const double initial = j.at("initial_error").get<double>();

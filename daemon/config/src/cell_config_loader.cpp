@@ -2,10 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <array>
+
+#include "softgrasp/core/enum_names.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/core/text.hpp"
 #include "softgrasp/core/yaml_reader.hpp"
 #include "softgrasp/messages/samples.hpp"
+#include "softgrasp/planner/choices.hpp"
 
 namespace softgrasp::config {
 namespace {
@@ -13,6 +17,13 @@ namespace {
 namespace fs = std::filesystem;
 using config::CellConfig;
 using core::YamlReader;
+
+/// The names of config::RealtimePolicy, in the enum's order.
+constexpr std::array<std::string_view, 2> kPolicyNames{"enforce", "best_effort"};
+
+std::optional<config::RealtimePolicy> parse_policy(std::string_view name) {
+  return core::enum_from_name<config::RealtimePolicy>(kPolicyNames, name);
+}
 
 /// A strictly positive number (e.g. a rate, a timeout).
 double positive(const YamlReader& r, const YAML::Node& n, const std::string& key, std::string_view unit) {
@@ -145,21 +156,12 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
     c.approach_speed_m_s = positive(r, it->second, "control.approach_speed_m_s", "m/s");
   }
   if (auto it = e.find("default_method"); it != e.end()) {
-    constexpr std::string_view kMethods = "auto, exact, sparse, paper or distance";
-    c.default_method = r.text(it->second, "control.default_method", kMethods);
-    if (c.default_method != "auto" && c.default_method != "exact" && c.default_method != "sparse" &&
-        c.default_method != "paper" && c.default_method != "distance") {
-      r.fail("control.default_method", it->second,
-             fmt::format("expected {}, got '{}'", kMethods, c.default_method));
-    }
+    c.default_method = r.choice(it->second, "control.default_method", planner::kGraspMethodNames,
+                                planner::parse_grasp_method);
   }
   if (auto it = e.find("linearisation"); it != e.end()) {
-    constexpr std::string_view kLinearisations = "rest or secant";
-    c.linearisation = r.text(it->second, "control.linearisation", kLinearisations);
-    if (c.linearisation != "rest" && c.linearisation != "secant") {
-      r.fail("control.linearisation", it->second,
-             fmt::format("expected {}, got '{}'", kLinearisations, c.linearisation));
-    }
+    c.linearisation = r.choice(it->second, "control.linearisation", planner::kLinearisationNames,
+                               planner::parse_linearisation);
   }
 }
 
@@ -168,14 +170,7 @@ void parse_realtime(const YamlReader& r, const YAML::Node& n, config::RealtimeSe
       n, "realtime",
       {"policy", "priority", "cpu", "mlockall", "factorization_priority", "spin_before_release_us"});
   if (auto it = e.find("policy"); it != e.end()) {
-    const std::string p = r.text(it->second, "realtime.policy", "enforce or best_effort");
-    if (p == "enforce") {
-      rt.policy = config::RealtimePolicy::kEnforce;
-    } else if (p == "best_effort") {
-      rt.policy = config::RealtimePolicy::kBestEffort;
-    } else {
-      r.fail("realtime.policy", it->second, fmt::format("expected enforce or best_effort, got '{}'", p));
-    }
+    rt.policy = r.choice(it->second, "realtime.policy", kPolicyNames, parse_policy);
   }
   if (auto it = e.find("priority"); it != e.end()) {
     rt.priority = static_cast<int>(integer_in(r, it->second, "realtime.priority", 1, 99));

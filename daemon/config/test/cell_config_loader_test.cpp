@@ -106,8 +106,8 @@ dds:
   EXPECT_DOUBLE_EQ(c.control.stall_window_s, 3.0);
   EXPECT_DOUBLE_EQ(c.control.stall_min_decrease, 0.05);
   EXPECT_DOUBLE_EQ(c.control.approach_speed_m_s, 0.01);
-  EXPECT_EQ(c.control.default_method, "sparse");
-  EXPECT_EQ(c.control.linearisation, "secant");
+  EXPECT_EQ(c.control.default_method, planner::GraspMethod::kSparse);
+  EXPECT_EQ(c.control.linearisation, planner::Linearisation::kSecant);
   EXPECT_EQ(c.realtime.policy, config::RealtimePolicy::kEnforce);
   EXPECT_EQ(c.realtime.priority, 70);
   EXPECT_EQ(c.realtime.cpu, 1);

@@ -25,9 +25,7 @@ std::string_view health_name(messages::HealthState s) noexcept {
 }
 
 std::string_view command_name(messages::CommandKind k) noexcept {
-  static constexpr std::array<std::string_view, 7> kNames = {"plan", "start", "pause", "resume",
-                                                             "stop", "abort", "reset"};
-  return pick(kNames, static_cast<std::size_t>(k));
+  return pick(messages::kCommandKindNames, static_cast<std::size_t>(k));
 }
 
 std::uint64_t new_request_id() noexcept {

@@ -12,6 +12,8 @@
 
 #include "softgrasp/cloud/key_points.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/spelling.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/planner/grasp_selection.hpp"
 #include "softgrasp/rt/clock.hpp"
 #include "softgrasp/rt/realtime.hpp"
@@ -240,14 +242,19 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   if (goal.arm_count < 1 || static_cast<int>(goal.arm_count) != num_arms_) {
     return reject(fmt::format("{} arms requested, the cell has {}", goal.arm_count, num_arms_));
   }
-  std::string method = text_of(goal.method);
-  if (method.empty()) method = config_.control.default_method;
-  if (!planner::parse_grasp_method(method)) return reject(fmt::format("unknown method '{}'", method));
+  // The goal's method is parsed here, once; the rest of the daemon holds the enum.
+  const std::string method_name = text_of(goal.method);
+  const std::optional<planner::GraspMethod> method =
+      method_name.empty() ? config_.control.default_method : planner::parse_grasp_method(method_name);
+  if (!method) {
+    return reject(fmt::format("unknown method {} (expected {})", core::quote_token(method_name),
+                              core::alternatives(planner::kGraspMethodNames)));
+  }
 
   KeptGoal kept;
   kept.request_id = id;
   kept.arms = static_cast<int>(goal.arm_count);
-  kept.method = method;
+  kept.method = *method;
   if (cloud_goal) {
     if (std::string why = cloud_target_(goal, kept.target); !why.empty()) return reject(why);
   } else {
@@ -287,7 +294,7 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   messages::Goal& g = *kept.in_feature_order;
   g.request_id = id;
   g.arm_count = goal.arm_count;
-  set_text(g.method, method);
+  set_text(g.method, planner::to_string(kept.method));
   g.key_point_count = static_cast<std::uint32_t>(kept.target.features.size());
   for (std::size_t i = 0; i < kept.target.features.size(); ++i) {
     // Back to the cell frame: the cycle takes goals in it (CycleConfig::mesh_to_cell_m).
@@ -307,10 +314,10 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   bundle->goal = std::make_unique<messages::Goal>(g);
   if (cloud_goal) {
     spdlog::info("goal {} accepted: cloud of {} points -> the scene's {} features, method {}", id,
-                 goal.cloud_count, kept.feature_nodes.size(), method);
+                 goal.cloud_count, kept.feature_nodes.size(), planner::to_string(kept.method));
   } else {
     spdlog::info("goal {} accepted: {} key points -> {} features, method {}", id, goal.key_point_count,
-                 kept.feature_nodes.size(), method);
+                 kept.feature_nodes.size(), planner::to_string(kept.method));
   }
   goal_ = std::move(kept);
   hand_over_(std::move(bundle));
@@ -334,10 +341,8 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
   const auto start = std::chrono::steady_clock::now();
   planner::SelectionOptions options;
   options.arms = goal_->arms;
-  options.method = planner::grasp_method_from_string(goal_->method);
-  // Checked when the cell config was loaded ("rest" or "secant").
-  options.linearisation =
-      planner::parse_linearisation(config_.control.linearisation).value_or(planner::Linearisation::kRest);
+  options.method = goal_->method;
+  options.linearisation = config_.control.linearisation;
   options.force_bound = config_.safety.max_grasp_force_n;
   planner::GraspPlan plan;
   try {

@@ -32,6 +32,7 @@
 #include "softgrasp/dds/bridge.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/loop/control_cycle.hpp"
+#include "softgrasp/planner/choices.hpp"
 #include "softgrasp/planner/targets.hpp"
 
 namespace softgrasp::daemon {
@@ -80,7 +81,7 @@ class PlanningWorker {
   struct KeptGoal {
     std::uint64_t request_id = 0;
     int arms = 1;
-    std::string method;
+    planner::GraspMethod method = planner::GraspMethod::kExact;
     planner::FeatureTarget target;
     std::vector<fem::Index> feature_nodes;
     std::unique_ptr<messages::Goal> in_feature_order;

@@ -24,6 +24,7 @@
 #include "softgrasp/cloud/point_cloud_io.hpp"
 #include "softgrasp/config/cell_config_loader.hpp"
 #include "softgrasp/dds/bridge.hpp"
+#include "softgrasp/dds/sample_text.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/loop/control_cycle.hpp"
 #include "softgrasp/messages/goal_cloud.hpp"
@@ -257,6 +258,29 @@ TEST_F(PlanningWorkerTest, CloudGoalWithTheWrongArmCountIsRejected) {
   auto goal = cloud_goal(28);
   goal->arm_count = 2;
   expect_rejected(*goal, "2 arms requested, the cell has 1");
+}
+
+// The goal's method is parsed once, where the worker takes the goal in: an
+// unknown one is rejected naming the choices, none takes the cell's
+// control.default_method, and the cycle gets the parsed method's name.
+TEST_F(PlanningWorkerTest, GoalMethodIsParsedWhereTheGoalIsTakenIn) {
+  auto bad = cloud_goal(29);
+  dds::set_text(bad->method, "best");
+  expect_rejected(*bad, "unknown method 'best' (expected auto, exact, sparse, paper or distance)");
+
+  // The method name the handed-over cycle's goal carries, for a goal naming `method`.
+  const auto method_taken = [&](std::uint64_t id, std::string_view method) -> std::string {
+    auto goal = cloud_goal(id);
+    dds::set_text(goal->method, method);
+    const auto r = send(*goal);
+    if (!r || !r->accepted) return "not accepted: " + (r ? reason(*r) : std::string("no reply"));
+    const auto bundle = take_pending();
+    if (bundle == nullptr || bundle->goal == nullptr) return "no cycle handed over";
+    return std::string(dds::text_of(bundle->goal->method));
+  };
+  EXPECT_EQ(method_taken(30, "automatic"), "auto");
+  EXPECT_EQ(config_.control.default_method, planner::GraspMethod::kExact);
+  EXPECT_EQ(method_taken(34, ""), "exact");
 }
 
 TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {

@@ -1,6 +1,8 @@
 #pragma once
 // Material laws and their parameters. Units: Pa, dimensionless, kg/m^3.
 
+#include <array>
+#include <optional>
 #include <string_view>
 
 #include "softgrasp/core/error.hpp"
@@ -44,9 +46,12 @@ struct MaterialParams {
 /// Throws core::InputError unless E > 0, −1 < ν < 0.5 and density > 0 (all finite).
 void validate_material(const MaterialParams& material);
 
+/// The names of MaterialModel, in the enum's order.
+inline constexpr std::array<std::string_view, 3> kMaterialModelNames{"linear", "corotational", "neohookean"};
+
 /// "linear", "corotational", "neohookean".
 [[nodiscard]] std::string_view to_string(MaterialModel model);
-/// Parses the names above; returns false for anything else.
-[[nodiscard]] bool parse_material_model(std::string_view name, MaterialModel& out);
+/// Parses the names above; nullopt for anything else.
+[[nodiscard]] std::optional<MaterialModel> parse_material_model(std::string_view name);
 
 }  // namespace softgrasp::fem

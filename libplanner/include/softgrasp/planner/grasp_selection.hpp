@@ -13,9 +13,9 @@
 //   exact    : every C(n_c, k) subset (libqp GroupSelector::exact). Exact
 //              e_f for every subset.
 //   sparse   : greedy forward selection + best-improvement swaps (libqp
-//              greedy_swap), the fallback when C(n_c, k) is large.
+//              SelectionMethod::kSparse), the fallback when C(n_c, k) is large.
 //   paper    : the paper's rule: QP (11) over all candidates at once, rank
-//              by ‖Δλ_c‖, take the top k (libqp paper_top_norm).
+//              by ‖Δλ_c‖, take the top k (libqp SelectionMethod::kPaper).
 //   distance : the baseline of §5.2: grasp where the initial-to-target
 //              displacement is largest (see DistanceDisplacement below).
 //   automatic: exact if C(n_c, k) ≤ max_enumeration, else sparse.
@@ -44,35 +44,11 @@
 #include "softgrasp/fem/mesh.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/planner/candidate_compliance.hpp"
+#include "softgrasp/planner/choices.hpp"
 #include "softgrasp/planner/target_configuration.hpp"
 #include "softgrasp/planner/targets.hpp"
 
 namespace softgrasp::planner {
-
-enum class GraspMethod { kAutomatic, kExact, kSparse, kPaper, kDistance };
-
-/// "auto", "exact", "sparse", "paper", "distance".
-[[nodiscard]] std::string_view to_string(GraspMethod method);
-/// Parses the names above; nullopt for anything else.
-[[nodiscard]] std::optional<GraspMethod> parse_grasp_method(std::string_view name);
-/// As parse_grasp_method, but throws core::InputError naming `what` and the
-/// accepted names.
-[[nodiscard]] GraspMethod grasp_method_from_string(std::string_view name, std::string_view what = "method");
-
-/// Where W_fc is linearised (docs/planner.md, "Linearisation").
-enum class Linearisation {
-  /// At rest, the paper's reading: one factorisation (≈ 2 ms on the liver).
-  kRest,
-  /// The secant ½ (W(rest) + W(x*)) to the configuration x* at the target,
-  /// estimated from the target (target_configuration.hpp): a nonlinear
-  /// solve and a second factorisation. Ranks grasps of large, rotating
-  /// deformations (the thin tissue sheet) far better.
-  kSecant,
-};
-
-/// "rest", "secant".
-[[nodiscard]] std::string_view to_string(Linearisation linearisation);
-[[nodiscard]] std::optional<Linearisation> parse_linearisation(std::string_view name);
 
 struct SelectionOptions {
   /// k: grasp points to choose (arms), 1 ≤ k ≤ n_c.

@@ -18,25 +18,25 @@
 //                   (ActiveSetSolver), skipped when its unconstrained f already
 //                   cannot improve any record (the bounded f is never lower).
 //                   k = 1 needs only the 3x3 diagonal blocks, O(9 m n).
-//   greedy_swap   : the fallback when C(n, k) is too large: forward selection
+//   sparse        : the fallback when C(n, k) is too large: forward selection
 //                   with exact refit (add the group that minimises f of the
 //                   enlarged set), then best-improvement single swaps until no
 //                   swap improves f (or max_swap_sweeps).
-//   paper_top_norm: the paper's rule (eq. 10-11): fit all groups at once,
+//   paper         : the paper's rule (eq. 10-11): fit all groups at once,
 //                   rank by ||x_g||, take the top k; x is then re-fitted on
 //                   the chosen groups alone.
-//   automatic     : exact if C(n, k) <= max_enumeration, else greedy_swap.
+//   automatic     : exact if C(n, k) <= max_enumeration, else sparse.
 //
 // Ranking of all candidates, per method (RankEntry::objective):
 //   exact         : min f(S) over all k-subsets S containing g (exact);
-//   greedy_swap   : min f(S) over the k-subsets the method evaluated that
+//   sparse        : min f(S) over the k-subsets the method evaluated that
 //                   contain g (each non-chosen g is evaluated at least in the
 //                   last greedy step and in every swap sweep: an upper bound on
 //                   the exact value);
-//   paper_top_norm: f({g} + the k-1 best other groups by ||x||), i.e. what the
+//   paper         : f({g} + the k-1 best other groups by ||x||), i.e. what the
 //                   rule would achieve if g were forced in; for k = 1, f({g}).
-// Entries are sorted by objective (exact, greedy_swap) or by score = ||x_g||
-// descending (paper_top_norm); score = objective for the first two.
+// Entries are sorted by objective (exact, sparse) or by score = ||x_g||
+// descending (paper); score = objective for the first two.
 //
 // Bounds (optional): a box lower <= x <= upper on each group's 3 entries
 // (3n vectors, +-inf allowed). A norm bound ||x_g|| <= F is not a QP; use the
@@ -67,8 +67,11 @@
 
 namespace softgrasp::qp {
 
-enum class SelectionMethod : std::uint8_t { automatic, exact, greedy_swap, paper_top_norm };
+/// The names and values match planner::GraspMethod (which adds the distance
+/// baseline): the planner maps its method onto these in one place.
+enum class SelectionMethod : std::uint8_t { kAutomatic, kExact, kSparse, kPaper };
 
+/// "auto", "exact", "sparse", "paper": the planner's names.
 [[nodiscard]] std::string_view to_string(SelectionMethod method) noexcept;
 
 struct SelectionDimensions {
@@ -78,11 +81,11 @@ struct SelectionDimensions {
 };
 
 struct SelectionSettings {
-  SelectionMethod method = SelectionMethod::automatic;
+  SelectionMethod method = SelectionMethod::kAutomatic;
   double ridge = 0.0;                         ///< >= 0, weight of ||x||^2 (units of W^2).
   bool bounded = false;                       ///< Apply update_bounds() boxes to each group's x.
   std::uint64_t max_enumeration = 2'000'000;  ///< automatic: exact if C(n, k) <= this.
-  int max_swap_sweeps = 50;                   ///< greedy_swap: swap passes at most.
+  int max_swap_sweeps = 50;                   ///< sparse: swap passes at most.
   Settings qp{};                              ///< Settings of the bounded sub-QPs.
 };
 
@@ -94,12 +97,12 @@ struct RankEntry {
 
 struct SelectionResult {
   Status status = Status::invalid_input;
-  SelectionMethod method = SelectionMethod::automatic;  ///< The method actually run.
-  std::span<const int> groups;                          ///< Chosen groups, ascending.
-  std::span<const double> x;                            ///< 3k forces of the chosen groups, in groups order.
-  double objective = 0.0;                               ///< f(chosen) = ||W_S x - e||^2 + ridge ||x||^2.
-  double residual = 0.0;                                ///< ||W_S x - e||_2, computed explicitly.
-  std::span<const RankEntry> ranking;                   ///< All n candidates (see the header comment).
+  SelectionMethod method = SelectionMethod::kAutomatic;  ///< The method actually run.
+  std::span<const int> groups;                           ///< Chosen groups, ascending.
+  std::span<const double> x;                             ///< 3k forces of the chosen groups, in groups order.
+  double objective = 0.0;                                ///< f(chosen) = ||W_S x - e||^2 + ridge ||x||^2.
+  double residual = 0.0;                                 ///< ||W_S x - e||_2, computed explicitly.
+  std::span<const RankEntry> ranking;                    ///< All n candidates (see the header comment).
   std::uint64_t subsets_evaluated = 0;
   double solve_time = 0.0;  ///< s.
   std::string_view message;
@@ -139,7 +142,7 @@ class GroupSelector {
   struct Impl;
   std::unique_ptr<Impl> impl_;
   SelectionDimensions dims_{};
-  SelectionMethod method_ = SelectionMethod::automatic;
+  SelectionMethod method_ = SelectionMethod::kAutomatic;
 };
 
 /// C(n, k), saturating at UINT64_MAX.

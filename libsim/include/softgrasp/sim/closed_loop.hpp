@@ -47,6 +47,7 @@
 #include "softgrasp/planner/targets.hpp"
 #include "softgrasp/qp/active_set_solver.hpp"
 #include "softgrasp/qp/settings.hpp"
+#include "softgrasp/sim/controller_update.hpp"
 
 namespace softgrasp::sim {
 
@@ -175,15 +176,6 @@ class TissueWorld {
   Eigen::Matrix3Xd prescribed_;
   Eigen::VectorXd grasp_displacement_;
   int newton_iterations_ = 0;
-};
-
-/// How the controller's model follows the world.
-enum class ControllerUpdate {
-  /// Eq. 9 on its own model (the paper's update; default).
-  kModelPropagation,
-  /// The world's positions after each step (an oracle: a real controller
-  /// cannot see inside the tissue).
-  kWorldPositions,
 };
 
 enum class LoopStop { kConverged, kStalled, kMaxSteps, kWorldFailed, kControllerFailed };

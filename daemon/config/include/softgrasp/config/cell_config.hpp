@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "softgrasp/planner/choices.hpp"
+
 namespace softgrasp::config {
 
 enum class RealtimePolicy : std::uint8_t {
@@ -45,10 +47,11 @@ struct ControlSettings {
   double stall_window_s = 2.0;            ///< no decrease of e_f over this window → stalled [s]
   double stall_min_decrease = 0.01;       ///< relative decrease that counts as progress
   double approach_speed_m_s = 0.02;       ///< gripper speed while approaching [m/s]
-  std::string default_method = "exact";   ///< grasp selection method
-  /// Where the planner linearises W: "rest" (the paper's) or "secant"
+  /// Grasp selection method of a goal that names none.
+  planner::GraspMethod default_method = planner::GraspMethod::kExact;
+  /// Where the planner linearises W: at rest (the paper's) or the secant
   /// (docs/planner.md, "Linearisation"; for large deformations, 30-150 ms).
-  std::string linearisation = "rest";
+  planner::Linearisation linearisation = planner::Linearisation::kRest;
 };
 
 struct ChannelNames {

@@ -10,8 +10,11 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
+#include <string_view>
 #include <type_traits>
 
+#include "softgrasp/core/enum_names.hpp"
 #include "softgrasp/ipc/payloads.hpp"
 
 namespace softgrasp::messages {
@@ -119,6 +122,16 @@ struct Goal {
 };
 
 enum class CommandKind : std::uint8_t { kPlan = 0, kStart, kPause, kResume, kStop, kAbort, kReset };
+
+/// The operators' names of CommandKind (`softgrasp cmd plan`), in the enum's order.
+inline constexpr std::array<std::string_view, 7> kCommandKindNames{"plan", "start", "pause", "resume",
+                                                                   "stop", "abort", "reset"};
+static_assert(kCommandKindNames.size() == static_cast<std::size_t>(CommandKind::kReset) + 1);
+
+/// One of kCommandKindNames; nullopt for anything else.
+[[nodiscard]] constexpr std::optional<CommandKind> parse_command_kind(std::string_view name) {
+  return core::enum_from_name<CommandKind>(kCommandKindNames, name);
+}
 
 /// Operator command (topic softgrasp/command) and its reply (softgrasp/command_reply).
 struct Command {
