@@ -22,12 +22,6 @@
 namespace softgrasp::cli {
 namespace {
 
-std::string tags_text(const std::vector<fem::Tag>& tags) {
-  std::string s;
-  for (std::size_t i = 0; i < tags.size(); ++i) s += fmt::format("{}{}", i ? "," : "", tags[i]);
-  return s;
-}
-
 std::string_view score_unit(planner::GraspMethod m) {
   switch (m) {
     case planner::GraspMethod::kPaper:

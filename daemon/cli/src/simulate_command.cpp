@@ -20,12 +20,6 @@
 namespace softgrasp::cli {
 namespace {
 
-std::string tags_text(const std::vector<fem::Tag>& tags) {
-  std::string s;
-  for (std::size_t i = 0; i < tags.size(); ++i) s += fmt::format("{}{}", i ? "," : "", tags[i]);
-  return s;
-}
-
 nlohmann::ordered_json chamfer_json(const cloud::ChamferResult& c) {
   return {{"distance", c.distance}, {"a_to_b", c.a_to_b}, {"b_to_a", c.b_to_a}};
 }

@@ -1,6 +1,7 @@
 #include "target_input.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "softgrasp/cloud/point_cloud_io.hpp"
 #include "softgrasp/core/error.hpp"
@@ -39,5 +40,7 @@ std::string describe_target(const TargetInput& input) {
       planner::to_string(t.diagnostics.registration_stop), t.diagnostics.chamfer_before.distance,
       t.diagnostics.chamfer_after.distance, t.size(), t.max_displacement());
 }
+
+std::string tags_text(const std::vector<fem::Tag>& tags) { return fmt::format("{}", fmt::join(tags, ",")); }
 
 }  // namespace softgrasp::cli

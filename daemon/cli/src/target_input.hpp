@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
@@ -29,5 +30,8 @@ struct TargetInput {
 
 /// "key points (N)" / "point cloud (N points, Chamfer a -> b m)".
 [[nodiscard]] std::string describe_target(const TargetInput& input);
+
+/// "284" or "12,284": mesh node tags as --grasp takes them.
+[[nodiscard]] std::string tags_text(const std::vector<fem::Tag>& tags);
 
 }  // namespace softgrasp::cli
