@@ -90,7 +90,9 @@ echo "$out"
 out=$(run "$p/bin/softgrasp" plan --scene "$p/share/softgrasp/scenes/liver.yaml" \
   --target-keypoints "$p/share/softgrasp/targets/liver_lift_keypoints.csv" --json) ||
   fail "softgrasp plan on the installed scene failed: $out"
-[[ $out =~ \"grasp_nodes\":\ *\[\ *284\ *\] ]] || fail "softgrasp plan did not choose node 284: $out"
+nodes=$(python3 -c 'import json, sys; print(json.load(sys.stdin)["grasp_nodes"])' <<<"$out") ||
+  fail "softgrasp plan --json did not print a JSON document with grasp_nodes: $out"
+[[ $nodes == "[284]" ]] || fail "softgrasp plan did not choose node 284 (grasp_nodes $nodes): $out"
 echo "softgrasp plan: grasp node 284"
 
 # The installed CLI looks for its data in the installed tree.

@@ -28,18 +28,28 @@
 namespace softgrasp::cli {
 namespace {
 
-std::vector<int> arms_list(const std::string& arms) {
-  if (arms == "1") return {1};
-  if (arms == "2") return {2};
-  if (arms == "both") return {1, 2};
-  throw core::InputError(fmt::format("--arms '{}': expected 1, 2 or both", arms));
+std::vector<int> arms_list(BenchArms arms) {
+  switch (arms) {
+    case BenchArms::kOne:
+      return {1};
+    case BenchArms::kTwo:
+      return {2};
+    case BenchArms::kBoth:
+      break;
+  }
+  return {1, 2};
 }
 
-std::vector<validation::TargetSource> source_list(const std::string& source) {
-  if (source == "libfem") return {validation::TargetSource::kLibfem};
-  if (source == "calculix") return {validation::TargetSource::kCalculix};
-  if (source == "both") return {validation::TargetSource::kLibfem, validation::TargetSource::kCalculix};
-  throw core::InputError(fmt::format("--source '{}': expected libfem, calculix or both", source));
+std::vector<validation::TargetSource> source_list(BenchSource source) {
+  switch (source) {
+    case BenchSource::kLibfem:
+      return {validation::TargetSource::kLibfem};
+    case BenchSource::kCalculix:
+      return {validation::TargetSource::kCalculix};
+    case BenchSource::kBoth:
+      break;
+  }
+  return {validation::TargetSource::kLibfem, validation::TargetSource::kCalculix};
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {
@@ -203,12 +213,7 @@ int run_bench_planner(const BenchPlannerOptions& options) {
       }
     }
 
-    std::string json = "[\n";
-    for (std::size_t i = 0; i < summaries.size(); ++i) {
-      json += "  " + validation::summary_json(summaries[i]) + (i + 1 < summaries.size() ? ",\n" : "\n");
-    }
-    json += "]\n";
-    write_file(options.out / "summary.json", json);
+    write_file(options.out / "summary.json", validation::summaries_json(summaries) + "\n");
     const std::string table = validation::summary_table(summaries);
     write_file(options.out / "summary.txt", table);
     fmt::print("{}", table);
