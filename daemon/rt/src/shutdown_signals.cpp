@@ -8,7 +8,8 @@
 
 #include <cerrno>
 #include <cstring>
-#include <system_error>
+
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::rt {
 namespace {
@@ -26,13 +27,13 @@ sigset_t shutdown_set() {
 ShutdownSignals::ShutdownSignals() {
   const sigset_t set = shutdown_set();
   if (const int rc = pthread_sigmask(SIG_BLOCK, &set, &old_mask_); rc != 0) {
-    throw std::system_error(rc, std::generic_category(), "pthread_sigmask(SIG_BLOCK, SIGTERM|SIGINT)");
+    throw core::SystemError("pthread_sigmask(SIG_BLOCK, SIGTERM|SIGINT) failed: " + core::errno_text(rc), rc);
   }
   fd_ = signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK);
   if (fd_ < 0) {
     const int err = errno;
     pthread_sigmask(SIG_SETMASK, &old_mask_, nullptr);
-    throw std::system_error(err, std::generic_category(), "signalfd(SIGTERM|SIGINT)");
+    throw core::SystemError("signalfd(SIGTERM|SIGINT) failed: " + core::errno_text(err), err);
   }
 }
 

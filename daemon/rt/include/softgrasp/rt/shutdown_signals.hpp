@@ -19,7 +19,7 @@ namespace softgrasp::rt {
 
 class ShutdownSignals {
  public:
-  /// Blocks SIGTERM and SIGINT in the calling thread; throws std::system_error
+  /// Blocks SIGTERM and SIGINT in the calling thread; throws core::SystemError
   /// if the signalfd cannot be created.
   ShutdownSignals();
   /// Discards signals still pending, restores the previous mask.
