@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/fem/fem_step.hpp"
 #include "softgrasp/planner/candidate_compliance.hpp"
 
@@ -254,13 +255,14 @@ std::vector<fem::Index> parse_grasp_tags(const fem::Scene& scene, std::string_vi
     fem::Tag tag = 0;
     const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), tag);
     if (item.empty() || ec != std::errc() || ptr != item.data() + item.size()) {
-      throw core::InputError(fmt::format(
-          "{} '{}': '{}' is not a node tag (expected TAG or TAG,TAG: mesh node tags)", what, text, item));
+      throw core::InputError(
+          fmt::format("{} {}: {} is not a node tag (expected TAG or TAG,TAG: mesh node tags)", what,
+                      core::quote_token(text), core::quote_token(item)));
     }
     const auto node = scene.mesh.node_index(tag);
     if (!node) {
-      throw core::InputError(fmt::format("{} '{}': node tag {} is not in the mesh {}", what, text, tag,
-                                         scene.mesh_path.string()));
+      throw core::InputError(fmt::format("{} {}: node tag {} is not in the mesh {}", what,
+                                         core::quote_token(text), tag, scene.mesh_path.string()));
     }
     nodes.push_back(*node);
     if (comma == std::string_view::npos) break;

@@ -12,13 +12,14 @@
 
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
+#include <ostream>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
 #include "data_dir.hpp"
 #include "loop_options.hpp"
+#include "output_file.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/scene.hpp"
 #include "softgrasp/validation/bench_protocol.hpp"
@@ -53,16 +54,12 @@ std::vector<validation::TargetSource> source_list(BenchSource source) {
 }
 
 void write_file(const std::filesystem::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw core::InputError(fmt::format("{}: cannot write", path.string()));
+  write_output_file(path, "--out", [&](std::ostream& out) { out << text; });
 }
 
 template <typename Writer>
 void write_stream(const std::filesystem::path& path, const validation::BenchRun& run, Writer writer) {
-  std::ofstream out(path);
-  writer(out, run);
-  if (!out) throw core::InputError(fmt::format("{}: cannot write", path.string()));
+  write_output_file(path, "--out", [&](std::ostream& out) { writer(out, run); });
 }
 
 std::string shell_quote(const std::string& s) {
@@ -121,15 +118,6 @@ bool make_plots(const BenchPlannerOptions& options) {
 
 int run_bench_planner(const BenchPlannerOptions& options) {
   try {
-    if (options.trials < 1)
-      throw core::InputError(fmt::format("--trials {}: expected N >= 1", options.trials));
-    if (options.dual_trials < 0) {
-      throw core::InputError(
-          fmt::format("--dual-trials {}: expected M >= 0 (0: as --trials)", options.dual_trials));
-    }
-    if (options.first_trial < 0) throw core::InputError("--first-trial: expected >= 0");
-    if (!(options.time_budget >= 0.0))
-      throw core::InputError("--time-budget: expected seconds >= 0 (0: none)");
     const std::vector<int> arms = arms_list(options.arms);
     const std::vector<validation::TargetSource> sources =
         options.target_keypoints ? std::vector<validation::TargetSource>{validation::TargetSource::kFile}
@@ -145,7 +133,7 @@ int run_bench_planner(const BenchPlannerOptions& options) {
     }
     std::vector<std::filesystem::path> scenes = options.scenes;
     if (scenes.empty()) scenes = {"config/scenes/liver.yaml", "config/scenes/tissue.yaml"};
-    std::filesystem::create_directories(options.out);
+    prepare_output_directory(options.out, "--out");
 
     std::vector<validation::BenchSummary> summaries;
     for (const std::filesystem::path& scene_path : scenes) {

@@ -1,7 +1,9 @@
 #pragma once
 // The `softgrasp` subcommands as plain functions on plain option structs, so
 // that only main.cpp sees CLI11 and each command stays testable on its own.
-// Each returns the process exit code (see ExitCode).
+// Each returns the process exit code (see ExitCode). main.cpp has checked
+// every number against its range (option_ranges.hpp) and every choice;
+// what needs a file (a node tag, K <= the candidates) the command checks.
 
 #include <array>
 #include <cstdint>
@@ -21,20 +23,24 @@ namespace softgrasp::cli {
 
 enum ExitCode : int {
   kExitOk = 0,
-  /// Command line not understood (CLI11 uses 105-ish codes; we map to 2).
+  /// Command line not understood: an unknown option, a choice that is not
+  /// one, a number outside its range (CLI11 uses 105-ish codes; we map to 2).
   kExitUsage = 2,
-  /// A user input (mesh, scene, argument value) is wrong; message on stderr.
+  /// A user input (mesh, scene, target, output path, a --load) is wrong;
+  /// message on stderr naming the file or option.
   kExitInput = 3,
-  /// The computation did not succeed (e.g. the nonlinear solve diverged).
+  /// The computation did not succeed (e.g. the nonlinear solve diverged,
+  /// out of memory), or the daemon rejected a command or goal.
   kExitFailed = 4,
   /// No daemon answered in time (monitor/cmd/goal --timeout).
   kExitTimeout = 5,
 };
 
 /// Call inside a `catch (...)`: prints the exception as "softgrasp COMMAND:
-/// ..." on stderr and returns its exit code (core::InputError and filesystem
-/// errors: kExitInput, the message names the file and field; anything else:
-/// kExitFailed).
+/// ..." ("softgrasp: ..." for an empty command) on stderr and returns its
+/// exit code (core::InputError and filesystem errors: kExitInput, the
+/// message names the file and field; std::bad_alloc: kExitFailed, "failed:
+/// out of memory"; anything else, any type: kExitFailed). Never throws.
 int report_exception(std::string_view command) noexcept;
 
 struct MeshInfoOptions {
@@ -168,7 +174,7 @@ struct GoalOptions {
   int arms = 1;
   /// The selection method; none: the daemon's control.default_method.
   std::optional<planner::GraspMethod> method;
-  double timeout_s = 5.0;  ///< for a daemon to match and acknowledge [s]
+  double timeout_s = 5.0;  ///< for a daemon to match and answer (accepted or rejected) [s]
 };
 int run_goal(const GoalOptions& options);
 

@@ -11,8 +11,10 @@
 
 #include "commands.hpp"
 #include "data_dir.hpp"
-#include "softgrasp/core/error.hpp"
+#include "option_range.hpp"
+#include "option_ranges.hpp"
 #include "softgrasp/core/enum_names.hpp"
+#include "softgrasp/core/error.hpp"
 #include "softgrasp/core/spelling.hpp"
 
 namespace {
@@ -40,10 +42,34 @@ CLI::Option* add_choice(CLI::App* cmd, const std::string& name, T& out, const st
   return option;
 }
 
-}  // namespace
+/// A numeric option whose value must lie in `range` (option_ranges.hpp),
+/// parsed once into `out`. Anything else (a word, NaN, infinity, a
+/// negative count, a value past the bounds) is a usage error naming the
+/// option: "--timeout: expected a number of seconds in (0, 3600], got nan".
+/// The help shows the range and `out`'s default, which must be in it.
+template <typename T>
+CLI::Option* add_number(CLI::App* cmd, const std::string& name, T& out, const std::string& description,
+                        const softgrasp::cli::Range<T>& range) {
+  using softgrasp::cli::parse_in_range;
+  SOFTGRASP_INVARIANT(softgrasp::cli::in_range(range, out));
+  CLI::Option* option = cmd->add_option_function<std::string>(
+      name, [&out, range](const std::string& s) { out = *parse_in_range(s, range); }, description);
+  option->check(CLI::Validator(
+      [range](std::string& s) {
+        auto value = parse_in_range(s, range);
+        return value ? std::string() : std::move(value).error();
+      },
+      softgrasp::cli::range_text(range)));
+  option->type_name(std::is_floating_point_v<T> ? "FLOAT" : "INT");
+  option->default_str(softgrasp::cli::number_text(out));
+  return option;
+}
 
-int main(int argc, char** argv) {
+// The command line, then the chosen command. Everything here may throw
+// (an allocation, a CLI11 callback); main() turns it into an exit code.
+int run(int argc, char** argv) {
   using namespace softgrasp::cli;
+  namespace ranges = softgrasp::cli::ranges;
   CLI::App app{
       "softgrasp: grasp-point selection and soft-tissue manipulation by inverse FEM (offline tools)"};
   app.require_subcommand(1);
@@ -68,21 +94,22 @@ int main(int argc, char** argv) {
              softgrasp::fem::kMaterialModelNames, softgrasp::fem::parse_material_model);
   solve_cmd->add_option("--out", solve.vtu_out, "Write the result as VTU (displacement, von Mises stress)");
   solve_cmd->add_option("--csv", solve.csv_out, "Write nodal displacements as CSV: tag,ux,uy,uz (m)");
-  solve_cmd->add_option("--load-steps", solve.load_steps, "Load increments for the Newton solve (0: default)")
-      ->check(CLI::NonNegativeNumber);
+  add_number(solve_cmd, "--load-steps", solve.load_steps,
+             "Initial load increments of the Newton solve (0: the solver's default; it halves an increment "
+             "that fails by itself)",
+             ranges::kLoadSteps);
 
   // Closed-loop options shared by `plan --refine` and `simulate`.
   const auto add_loop_options = [](CLI::App* cmd, LoopCliOptions& loop) {
     add_choice(cmd, "--world-material", loop.world_material,
                "Material law of the simulated world (the controller uses the scene's)",
                softgrasp::fem::kMaterialModelNames, softgrasp::fem::parse_material_model);
-    cmd->add_option("--world-stiffness", loop.world_stiffness,
-                    "World Young's modulus as a multiple of the scene's")
-        ->capture_default_str();
-    cmd->add_option("--max-steps", loop.max_steps, "Closed-loop step limit")->capture_default_str();
-    cmd->add_option("--step-bound", loop.step_bound,
-                    "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)")
-        ->capture_default_str();
+    add_number(cmd, "--world-stiffness", loop.world_stiffness,
+               "World Young's modulus as a multiple of the scene's", ranges::kWorldStiffness);
+    add_number(cmd, "--max-steps", loop.max_steps, "Closed-loop step limit", ranges::kMaxSteps);
+    add_number(cmd, "--step-bound", loop.step_bound,
+               "Largest grasp motion per step and axis in m (0: a quarter of the mean edge length)",
+               ranges::kStepBound);
     add_choice(cmd, "--controller-update", loop.controller_update,
                "How the controller's model follows the world: model (eq. 9, the paper) or world (oracle)",
                softgrasp::sim::kControllerUpdateNames, softgrasp::sim::parse_controller_update);
@@ -101,7 +128,8 @@ int main(int argc, char** argv) {
   auto* plan_cloud = plan_cmd->add_option("--target-cloud", plan.target_cloud,
                                           "Target point cloud (.ply, .pcd, .xyz; m, mesh frame)");
   plan_keys->excludes(plan_cloud);
-  plan_cmd->add_option("--arms", plan.arms, "Number of grasp points K (arms)")->capture_default_str();
+  add_number(plan_cmd, "--arms", plan.arms, "Number of grasp points K (arms; a cell has at most 2)",
+             ranges::kArms);
   add_choice(plan_cmd, "--method", plan.method,
              "Selection: auto (exact if C(n,K) <= 2e6, else sparse), exact (enumeration), sparse (greedy + "
              "swaps), paper (all-candidate QP, top |dlambda|), distance (baseline)",
@@ -110,18 +138,14 @@ int main(int argc, char** argv) {
              "Where W is linearised: rest (the paper's; one factorisation) or secant (1/2 (W(rest) + "
              "W(x*)), x* estimated from the target by a nonlinear solve; for large deformations)",
              softgrasp::planner::kLinearisationNames, softgrasp::planner::parse_linearisation);
-  plan_cmd
-      ->add_option(
-          "--refine", plan.refine,
-          "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
-          "grasp_nodes (0: off)")
-      ->capture_default_str();
-  plan_cmd
-      ->add_option("--force-bound", plan.force_bound,
-                   "Per-candidate force bound |dlambda_i| <= F in N (0: none)")
-      ->capture_default_str();
-  plan_cmd->add_option("--top", plan.top, "Ranking entries shown (human output; JSON lists all)")
-      ->capture_default_str();
+  add_number(plan_cmd, "--refine", plan.refine,
+             "Re-rank the best M candidates (pairs) by closed-loop simulation; the refined best becomes "
+             "grasp_nodes (0: off)",
+             ranges::kRefine);
+  add_number(plan_cmd, "--force-bound", plan.force_bound,
+             "Per-candidate force bound |dlambda_i| <= F in N (0: none)", ranges::kForceBound);
+  add_number(plan_cmd, "--top", plan.top, "Ranking entries shown (human output; JSON lists all)",
+             ranges::kTop);
   plan_cmd->add_flag("--json", plan.json,
                      "JSON on stdout: grasp_nodes, ranking (best first), timing_ms, ...");
   add_loop_options(plan_cmd, plan.loop);
@@ -151,21 +175,15 @@ int main(int argc, char** argv) {
       "distance baseline vs exhaustive closed-loop oracle; CSV, summary and PNG plots in --out");
   bench_planner_cmd->add_option("--scene", bench.scenes,
                                 "Scene YAML (repeatable; default config/scenes/liver.yaml and tissue.yaml)");
-  bench_planner_cmd->add_option("--trials", bench.trials, "Random targets per scene, arms and source")
-      ->check(CLI::PositiveNumber)
-      ->capture_default_str();
-  bench_planner_cmd
-      ->add_option("--dual-trials", bench.dual_trials,
-                   "Random targets for the dual-arm runs (190 closed loops each; 0: as --trials)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  bench_planner_cmd
-      ->add_option("--first-trial", bench.first_trial,
-                   "Index of the first target (target i draws from seed and i; splits a run)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  bench_planner_cmd->add_option("--seed", bench.seed, "Seed of the std::mt19937_64 force draws")
-      ->capture_default_str();
+  add_number(bench_planner_cmd, "--trials", bench.trials, "Random targets per scene, arms and source",
+             ranges::kTrials);
+  add_number(bench_planner_cmd, "--dual-trials", bench.dual_trials,
+             "Random targets for the dual-arm runs (190 closed loops each; 0: as --trials)",
+             ranges::kDualTrials);
+  add_number(bench_planner_cmd, "--first-trial", bench.first_trial,
+             "Index of the first target (target i draws from seed and i; splits a run)", ranges::kFirstTrial);
+  add_number(bench_planner_cmd, "--seed", bench.seed, "Seed of the std::mt19937_64 force draws",
+             ranges::kSeed);
   add_choice(
       bench_planner_cmd, "--arms", bench.arms, "1 (single-arm), 2 (dual-arm) or both", kBenchArmsNames,
       [](std::string_view s) { return softgrasp::core::enum_from_name<BenchArms>(kBenchArmsNames, s); });
@@ -178,24 +196,17 @@ int main(int argc, char** argv) {
                    "Evaluate this key-point CSV target instead of random ones (planner, distance, oracle)")
       ->excludes(bench_source);
   bench_planner_cmd->add_option("--out", bench.out, "Output directory")->capture_default_str();
-  bench_planner_cmd
-      ->add_option(
-          "--time-budget", bench.time_budget,
-          "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  bench_planner_cmd
-      ->add_option("--max-feature-motion", bench.max_feature_motion,
-                   "Bound on a target's largest feature motion, as a fraction of the mesh's bounding-box "
-                   "diagonal: past it the forces are halved and the target made again (0: no bound)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  bench_planner_cmd
-      ->add_option("--refine-count", bench.refine_count,
-                   "Also judge the refined planner: the best of the planner's first M entries by the "
-                   "oracle's closed loop, as plan --refine M (0: not reported)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_number(bench_planner_cmd, "--time-budget", bench.time_budget,
+             "Per-run wall-time budget in s: no new target after it (the summary says how many ran; 0: none)",
+             ranges::kLongRun);
+  add_number(bench_planner_cmd, "--max-feature-motion", bench.max_feature_motion,
+             "Bound on a target's largest feature motion, as a fraction of the mesh's bounding-box "
+             "diagonal: past it the forces are halved and the target made again (0: no bound)",
+             ranges::kFeatureMotion);
+  add_number(bench_planner_cmd, "--refine-count", bench.refine_count,
+             "Also judge the refined planner: the best of the planner's first M entries by the "
+             "oracle's closed loop, as plan --refine M (0: not reported)",
+             ranges::kRefine);
   bench_planner_cmd
       ->add_option("--oracle-from", bench.oracle_from,
                    "Read the oracle back from an earlier run's CSVs in this directory (same scene, arms, "
@@ -218,48 +229,51 @@ int main(int argc, char** argv) {
   const auto add_dds_options = [](CLI::App* cmd, DdsCliOptions& dds) {
     cmd->add_option("--dds-config", dds.config,
                     "Cyclone DDS XML (default: $CYCLONEDDS_URI; config/dds/loopback.xml for a local cell)");
-    cmd->add_option("--domain", dds.domain, "DDS domain id")->capture_default_str();
+    add_number(cmd, "--domain", dds.domain, "DDS domain id (softgraspd's dds.domain_id)", ranges::kDomain);
     cmd->add_option("--prefix", dds.prefix, "Topic prefix (the daemon's dds.topic_prefix)")
         ->capture_default_str();
   };
 
   MonitorOptions monitor;
-  auto* monitor_cmd = app.add_subcommand(
-      "monitor", "Live view of the daemon over DDS: mode, errors, loop statistics, health, plan");
+  auto* monitor_cmd = app.add_subcommand("monitor",
+                                         "Live view of the daemon over DDS: mode, errors, loop statistics, "
+                                         "health, plan, replies to commands and goals");
   add_dds_options(monitor_cmd, monitor.dds);
   monitor_cmd->add_flag("--once", monitor.once, "Print one view and exit");
-  monitor_cmd->add_option("--count", monitor.count, "Print N views and exit (0: until Ctrl-C)")
-      ->check(CLI::NonNegativeNumber);
-  monitor_cmd->add_option("--timeout", monitor.timeout_s, "Exit after S seconds (exit 5 if nothing arrived)")
-      ->check(CLI::NonNegativeNumber);
+  add_number(monitor_cmd, "--count", monitor.count, "Print N views and exit (0: until Ctrl-C)",
+             ranges::kViews);
+  add_number(monitor_cmd, "--timeout", monitor.timeout_s,
+             "Exit after S seconds (0: none; exit 5 if nothing arrived)", ranges::kLongRun);
 
   CmdOptions cmd;
-  auto* cmd_cmd = app.add_subcommand("cmd", "Send a command to the daemon over DDS and print its reply");
+  auto* cmd_cmd = app.add_subcommand(
+      "cmd",
+      "Send a command to the daemon over DDS and print its reply (exit 0 accepted, 4 rejected, 5 none)");
   add_dds_options(cmd_cmd, cmd.dds);
   add_choice(cmd_cmd, "COMMAND", cmd.command, "plan | start | pause | resume | stop | abort | reset",
              softgrasp::messages::kCommandKindNames, softgrasp::messages::parse_command_kind)
       ->required();
-  cmd_cmd->add_option("--timeout", cmd.timeout_s, "Seconds to wait for the daemon's reply (exit 5 without)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_number(cmd_cmd, "--timeout", cmd.timeout_s, "Seconds to wait for the daemon's reply (exit 5 without)",
+             ranges::kReplyTimeout);
 
   GoalOptions goal;
   auto* goal_cmd =
-      app.add_subcommand("goal", "Send a manipulation goal (target key points or cloud) over DDS");
+      app.add_subcommand("goal",
+                         "Send a manipulation goal (target key points or cloud) over DDS and wait for the "
+                         "daemon's answer (exit 0 accepted, 4 rejected, 5 none)");
   add_dds_options(goal_cmd, goal.dds);
   auto* goal_keys = goal_cmd->add_option("--target-keypoints", goal.target_keypoints,
                                          "Key-point CSV: header x,y,z,tx,ty,tz, one key point per row (m)");
   auto* goal_cloud =
       goal_cmd->add_option("--target-cloud", goal.target_cloud, "Target point cloud (.ply, .pcd, .xyz; m)");
   goal_keys->excludes(goal_cloud);
-  goal_cmd->add_option("--arms", goal.arms, "Number of grasp points K (arms)")->capture_default_str();
+  add_number(goal_cmd, "--arms", goal.arms, "Number of grasp points K (arms)", ranges::kArms);
   add_choice(goal_cmd, "--method", goal.method,
              "Selection method for the daemon's planner (default: the cell's control.default_method)",
              softgrasp::planner::kGraspMethodNames, softgrasp::planner::parse_grasp_method);
-  goal_cmd
-      ->add_option("--timeout", goal.timeout_s, "Seconds to wait for the daemon to take it (exit 5 without)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_number(goal_cmd, "--timeout", goal.timeout_s,
+             "Seconds to wait for the daemon's reply, accepted or rejected (exit 5 without)",
+             ranges::kReplyTimeout);
 
   try {
     app.parse(argc, argv);
@@ -277,4 +291,14 @@ int main(int argc, char** argv) {
   if (*cmd_cmd) return run_cmd(cmd);
   if (*goal_cmd) return run_goal(goal);
   return kExitUsage;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {  // each command reports its own; this is what escapes the parsing
+    return softgrasp::cli::report_exception({});
+  }
 }

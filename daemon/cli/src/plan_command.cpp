@@ -101,8 +101,7 @@ void write_human(const fem::Scene& scene, const TargetInput& input, const planne
                plan.delta_lambda[3 * g + 1], plan.delta_lambda[3 * g + 2]);
   }
   for (const std::string& n : plan.notes) fmt::print("note        {}\n", n);
-  const std::size_t shown =
-      std::min<std::size_t>(plan.ranking.size(), static_cast<std::size_t>(std::max(top, 1)));
+  const std::size_t shown = std::min<std::size_t>(plan.ranking.size(), static_cast<std::size_t>(top));
   fmt::print("ranking     top {} of {} (score: {})\n", shown, plan.ranking.size(), score_unit(plan.method));
   fmt::print("            {:>4}  {:<12} {:>16} {:>14}\n", "#", "nodes", "predicted e_f", "score");
   for (std::size_t i = 0; i < shown; ++i) {
@@ -147,13 +146,6 @@ int run_plan(const PlanOptions& options) {
     so.method = options.method;
     so.force_bound = options.force_bound;
     so.linearisation = options.linearisation;
-    if (options.refine < 0)
-      throw core::InputError(fmt::format("--refine {}: expected M >= 0 (0: off)", options.refine));
-    if (options.top < 1) throw core::InputError(fmt::format("--top {}: expected N >= 1", options.top));
-    if (!(options.force_bound >= 0.0)) {
-      throw core::InputError(
-          fmt::format("--force-bound {}: expected a force >= 0 N (0: none)", options.force_bound));
-    }
     const sim::ClosedLoopOptions loop = closed_loop_options(options.loop);
 
     const TargetInput input = load_target_input(scene, options.target_keypoints, options.target_cloud);

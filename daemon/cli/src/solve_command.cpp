@@ -5,11 +5,13 @@
 
 #include <charconv>
 #include <chrono>
-#include <cmath>
-#include <fstream>
+#include <ostream>
 #include <string_view>
 
 #include "commands.hpp"
+#include "option_range.hpp"
+#include "option_ranges.hpp"
+#include "output_file.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/mesh_io.hpp"
 #include "softgrasp/fem/scene.hpp"
@@ -18,12 +20,6 @@
 
 namespace softgrasp::cli {
 namespace {
-
-bool parse_double(std::string_view text, double& out) {
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, out);
-  return ec == std::errc() && ptr == end && std::isfinite(out);
-}
 
 /// Parses "TAG:FX,FY,FZ" into a force on the node with that mesh tag.
 fem::NodalForce parse_load(const std::string& spec, const fem::TetMesh& mesh) {
@@ -47,34 +43,35 @@ fem::NodalForce parse_load(const std::string& spec, const fem::TetMesh& mesh) {
   rest.remove_prefix(colon + 1);
   for (int axis = 0; axis < 3; ++axis) {
     const auto comma = rest.find(',');
-    const std::string_view component = axis < 2 ? rest.substr(0, comma) : rest;
-    if ((axis < 2 && comma == std::string_view::npos) || !parse_double(component, load.force[axis])) {
-      return fail("the force needs three finite numbers separated by ','");
+    if ((axis < 2) == (comma == std::string_view::npos)) {
+      return fail("the force needs three numbers separated by ','");
     }
+    const std::string_view component = axis < 2 ? rest.substr(0, comma) : rest;
+    const auto value = parse_in_range(component, ranges::kForce);
+    if (!value) return fail(fmt::format("F{}: {}", "XYZ"[axis], value.error()));
+    load.force[axis] = *value;
     if (axis < 2) rest.remove_prefix(comma + 1);
   }
   return load;
 }
 
 void write_csv(const std::filesystem::path& path, const fem::TetMesh& mesh, const Eigen::Matrix3Xd& u) {
-  const std::filesystem::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw core::InputError(fmt::format("--csv {}: cannot open for writing", path.string()));
+  write_output_file(path, "--csv", [&](std::ostream& out) {
     out << "tag,ux,uy,uz\n";
     for (fem::Index i = 0; i < mesh.num_nodes(); ++i) {
       out << fmt::format("{},{:.12e},{:.12e},{:.12e}\n", mesh.node_tags[static_cast<std::size_t>(i)], u(0, i),
                          u(1, i), u(2, i));
     }
-    if (!out.flush()) throw core::InputError(fmt::format("--csv {}: write failed", path.string()));
-  }
-  std::filesystem::rename(tmp, path);
+  });
 }
 
 }  // namespace
 
 int run_solve(const SolveOptions& options) {
   try {
+    // The outputs first: a path that cannot be written fails before the solve.
+    if (options.vtu_out) check_output_file(*options.vtu_out, "--out");
+    if (options.csv_out) check_output_file(*options.csv_out, "--csv");
     fem::Scene scene = fem::load_scene(options.scene);
     if (options.material) scene.material.model = *options.material;
     fem::Loads loads;

@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -253,6 +255,168 @@ TEST(CliBench, LooksForThePlotScriptInTheDataDirectory) {
   const CliRun o = run("bench planner --help", "help_data_dir_env");
   ::unsetenv("SOFTGRASP_DATA_DIR");
   EXPECT_NE(o.out.find("/opt/elsewhere/data/plot_planner_bench.py"), std::string::npos) << o.out;
+}
+
+// Every number on the command line is parsed once at its option against its
+// range (option_ranges.hpp): NaN, infinity, negatives, absurd sizes and
+// Cyclone's "default domain" 0xffffffff are usage errors (exit 2) naming
+// the option, the quantity and the range, never CLI11's
+// "not in range 0.000000 to 1797...".
+TEST(CliOptions, EveryBadNumberIsAUsageErrorNamingOptionAndRange) {
+  const std::string solve = "solve --scene '" + kScene + "' --load 284:0,0,1";
+  const std::string plan = "plan " + kSceneAndTarget;
+  const std::string simulate = "simulate " + kSceneAndTarget + " --grasp 284";
+  const std::string bench =
+      "bench planner --scene '" + kScene + "' --no-plots --out '" + scratch("bad_numbers").string() + "'";
+  const std::string goal = "goal --target-keypoints '" + kTarget + "'";
+  const struct {
+    std::string args;
+    std::string message;
+  } cases[] = {
+      {solve + " --load-steps 1000000000",
+       "--load-steps: expected a count of load steps (0: the solver's default) in [0, 1000], got 1000000000"},
+      {goal + " --timeout nan", "--timeout: expected a number of seconds in (0, 3600], got nan"},
+      {goal + " --arms 0", "--arms: expected a count of arms in [1, 2], got 0"},
+      {"cmd pause --domain 4294967295", "--domain: expected a DDS domain id in [0, 230], got 4294967295"},
+      {"cmd pause --timeout 0", "--timeout: expected a number of seconds in (0, 3600], got 0"},
+      {"monitor --domain -1", "--domain: expected a DDS domain id in [0, 230], got -1"},
+      {"monitor --timeout inf", "--timeout: expected a number of seconds (0: none) in [0, 604800], got inf"},
+      {"monitor --count -1", "--count: expected a count of views (0: until Ctrl-C) in [0, 1000000], got -1"},
+      {simulate + " --world-stiffness 1e-300",
+       "--world-stiffness: expected a factor on the scene's Young's modulus in [0.01, 100], got 1e-300"},
+      {simulate + " --max-steps 0",
+       "--max-steps: expected a count of closed-loop steps in [1, 10000], got 0"},
+      {simulate + " --step-bound nan",
+       "--step-bound: expected a length in m (0: a quarter of the mean edge length) in [0, 0.1], got nan"},
+      {plan + " --arms 3", "--arms: expected a count of arms in [1, 2], got 3"},
+      {plan + " --force-bound inf",
+       "--force-bound: expected a force bound in N (0: none) in [0, 10000], got inf"},
+      {plan + " --refine -1", "--refine: expected a count of ranking entries (0: off) in [0, 1000], got -1"},
+      {plan + " --top 0", "--top: expected a count of ranking entries in [1, 10000], got 0"},
+      {plan + " --world-stiffness 0",
+       "--world-stiffness: expected a factor on the scene's Young's modulus in [0.01, 100], got 0"},
+      {bench + " --trials 0", "--trials: expected a count of targets in [1, 10000], got 0"},
+      {bench + " --dual-trials 100000",
+       "--dual-trials: expected a count of targets (0: as --trials) in [0, 10000], got 100000"},
+      {bench + " --first-trial -3", "--first-trial: expected a target index in [0, 1000000], got -3"},
+      {bench + " --seed -1", "--seed: expected a seed in [0, 18446744073709551615], got -1"},
+      {bench + " --time-budget 1e300",
+       "--time-budget: expected a number of seconds (0: none) in [0, 604800], got 1e300"},
+      {bench + " --max-feature-motion 2",
+       "--max-feature-motion: expected a fraction of the bounding-box diagonal (0: no bound) in [0, 1], got "
+       "2"},
+      {bench + " --refine-count 1e9",
+       "--refine-count: expected a count of ranking entries (0: off) in [0, 1000], got 1e9"},
+      {bench + " --max-steps twenty",
+       "--max-steps: expected a count of closed-loop steps in [1, 10000], got 'twenty'"},
+  };
+  for (const auto& c : cases) {
+    const CliRun r = run(c.args, "bad_number");
+    EXPECT_EQ(r.exit_code, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << c.args << "\n" << r.err;
+    EXPECT_EQ(r.err.find("not in range"), std::string::npos) << r.err;
+  }
+}
+
+// The class, not the examples: in every subcommand's help, every numeric
+// option shows its range after its type ("--timeout FLOAT:(0, 3600]").
+TEST(CliOptions, EveryNumericOptionOfEverySubcommandHasARange) {
+  const std::regex numeric(R"((--[a-z-]+) (INT|UINT|FLOAT)(:[\[(])?)");
+  int seen = 0;
+  for (const char* command :
+       {"solve", "plan", "simulate", "bench planner", "monitor", "cmd", "goal", "mesh-info"}) {
+    const CliRun r = run(std::string(command) + " --help", "help_ranges");
+    EXPECT_EQ(r.exit_code, 0) << command;
+    for (auto it = std::sregex_iterator(r.out.begin(), r.out.end(), numeric); it != std::sregex_iterator();
+         ++it) {
+      ++seen;
+      EXPECT_TRUE((*it)[3].matched) << command << ": " << (*it)[1] << " has no range:\n" << r.out;
+    }
+  }
+  EXPECT_GE(seen, 25) << "the numeric options of all subcommands";
+}
+
+TEST(CliSolve, ACsvIntoADirectoryFailsNamingItAndLeavesNoTemporary) {
+  const fs::path dir = scratch("csv_dir");
+  fs::create_directories(dir / "out");
+  const CliRun r = run(
+      "solve --scene '" + kScene + "' --load 284:0,0,1 --csv '" + (dir / "out").string() + "'", "csv_dir");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("--csv " + (dir / "out").string() + ": is a directory; expected a file name"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.out.find("solve  "), std::string::npos) << "refused before the solve: " << r.out;
+  std::vector<std::string> left;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) left.push_back(e.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"out"});
+}
+
+TEST(CliSolve, OutputsInAMissingDirectoryFailBeforeTheSolve) {
+  const fs::path dir = scratch("missing_dir");
+  for (const char* option : {"--out", "--csv"}) {
+    const fs::path target = dir / "nope" / "result.vtu";
+    const CliRun r =
+        run("solve --scene '" + kScene + "' --load 284:0,0,1 " + option + " '" + target.string() + "'",
+            "missing_dir");
+    EXPECT_EQ(r.exit_code, 3) << r.err;
+    EXPECT_NE(r.err.find(std::string(option) + " " + target.string() + ": the directory " +
+                         (dir / "nope").string() + " does not exist"),
+              std::string::npos)
+        << r.err;
+    EXPECT_EQ(r.out.find("solve  "), std::string::npos) << r.out;
+  }
+  EXPECT_TRUE(fs::is_empty(dir));
+}
+
+TEST(CliSolve, WritesItsOutputsWholeWithoutTemporaries) {
+  const fs::path dir = scratch("outputs");
+  const CliRun r = run("solve --scene '" + kScene + "' --load 284:0,0,1 --csv '" + (dir / "u.csv").string() +
+                           "' --out '" + (dir / "u.vtu").string() + "'",
+                       "outputs");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::set<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.insert(e.path().filename().string());
+  EXPECT_EQ(names, (std::set<std::string>{"u.csv", "u.vtu"}));
+  EXPECT_EQ(read_text(dir / "u.csv").rfind("tag,ux,uy,uz\n", 0), 0u);
+}
+
+TEST(CliSolve, ALoadOutsideItsRangeNamesTheComponent) {
+  const CliRun r = run("solve --scene '" + kScene + "' --load 284:0,0,1e300", "load_range");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(
+      r.err.find("--load '284:0,0,1e300': FZ: expected a force component in N in [-10000, 10000], got 1e300"),
+      std::string::npos)
+      << r.err;
+  const CliRun nan = run("solve --scene '" + kScene + "' --load 284:nan,0,1", "load_nan");
+  EXPECT_EQ(nan.exit_code, 3) << nan.err;
+  EXPECT_NE(nan.err.find("FX: expected a force component in N in [-10000, 10000], got nan"),
+            std::string::npos)
+      << nan.err;
+  const CliRun four = run("solve --scene '" + kScene + "' --load 284:0,0,1,2", "load_four");
+  EXPECT_EQ(four.exit_code, 3) << four.err;
+  EXPECT_NE(four.err.find("the force needs three numbers separated by ','"), std::string::npos) << four.err;
+}
+
+TEST(CliBench, AnOutputDirectoryThatIsAFileIsRefusedBeforeAnyRun) {
+  const fs::path dir = scratch("bench_out_file");
+  std::ofstream(dir / "results") << "not a directory\n";
+  const CliRun r = run("bench planner --scene '" + kScene + "' --trials 1 --no-plots --out '" +
+                           (dir / "results").string() + "'",
+                       "bench_out_file");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("--out " + (dir / "results").string() + ": is a file; expected a directory"),
+            std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("target 1/1"), std::string::npos) << "no target was run: " << r.err;
+}
+
+TEST(CliSimulate, AGraspThatIsNotATagIsQuotedAndEscaped) {
+  const CliRun r =
+      run("simulate " + kSceneAndTarget + " --grasp \"284,$(printf '\\001\\033')\"", "grasp_bytes");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("--grasp '284,\\x01\\x1b': '\\x01\\x1b' is not a node tag"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << "no raw control bytes in a message";
 }
 
 }  // namespace
