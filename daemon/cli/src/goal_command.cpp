@@ -1,14 +1,19 @@
 // `softgrasp goal --target-keypoints K.csv | --target-cloud C.ply [--arms K]
 // [--method M]`: one Goal to the daemon over DDS. The files are parsed by
-// the same planner readers `plan` uses (planner/key_points, point_cloud_io);
-// the daemon maps them onto its scene. Waits (bounded by --timeout) until a
-// daemon matched and acknowledged the reliable sample.
+// the same readers `plan` uses (cloud/key_points, point_cloud_io); the
+// daemon maps them onto its scene and answers with a CommandReply carrying
+// the goal's request id (docs/daemon.md, "Goals"). Exit 0 accepted,
+// kExitFailed rejected (the reason printed), kExitTimeout if no daemon
+// matched or no answer came within --timeout.
 
 #include <fmt/format.h>
 
+#include <cstdio>
 #include <memory>
+#include <string>
 
 #include "commands.hpp"
+#include "dds_request.hpp"
 #include "softgrasp/cloud/key_points.hpp"
 #include "softgrasp/cloud/point_cloud_io.hpp"
 #include "softgrasp/core/error.hpp"
@@ -19,7 +24,6 @@
 
 namespace softgrasp::cli {
 
-using dds::seconds;
 using dds::set_text;
 using dds::text_of;
 
@@ -32,9 +36,6 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
         "expected exactly one target: --target-keypoints K.csv (x,y,z,tx,ty,tz per key point) or "
         "--target-cloud "
         "C.ply|.pcd|.xyz");
-  }
-  if (options.arms < 1 || options.arms > static_cast<int>(messages::kMaxArms)) {
-    throw core::InputError(fmt::format("--arms {}: expected 1..{}", options.arms, messages::kMaxArms));
   }
   goal.arm_count = static_cast<std::uint32_t>(options.arms);
   // No method: the daemon takes its control.default_method.
@@ -71,41 +72,25 @@ void fill_goal(const GoalOptions& options, messages::Goal& goal) {
 }  // namespace
 
 int run_goal(const GoalOptions& options) {
-  auto goal = std::make_unique<messages::Goal>();
   try {
+    auto goal = std::make_unique<messages::Goal>();
     fill_goal(options, *goal);
-  } catch (...) {
-    return report_exception("goal");
-  }
-  goal->request_id = dds::new_request_id();
-  try {
-    const auto until = std::chrono::steady_clock::now() + seconds(options.timeout_s);
-    const dds::Participant participant(dds::ParticipantSettings{options.dds.config, options.dds.domain});
-    dds::Writer<dds::GoalTopic> goals(participant, options.dds.prefix);
-    if (!goals.wait_for_readers(1, until - std::chrono::steady_clock::now())) {
-      fmt::print(stderr, "softgrasp goal: no daemon on '{}' within {} s ({})\n", goals.name(),
-                 options.timeout_s, participant.config_source());
-      return kExitTimeout;
-    }
-    if (const dds_return_t rc = goals.write(*goal); rc != DDS_RETCODE_OK) {
-      fmt::print(stderr, "softgrasp goal: writing the goal failed: {}\n", dds::retcode_text(rc));
-      return kExitFailed;
-    }
-    if (!goals.wait_for_acks(until - std::chrono::steady_clock::now())) {
-      fmt::print(stderr, "softgrasp goal: the daemon did not acknowledge the goal within {} s\n",
-                 options.timeout_s);
-      return kExitTimeout;
-    }
-    const std::string_view method =
-        options.method ? planner::to_string(*options.method) : std::string_view("the daemon's default");
-    if (goal->key_point_count > 0) {
-      fmt::print("goal {} sent: {} key point(s), {} arm(s), method {}\n", goal->request_id,
-                 goal->key_point_count, goal->arm_count, method);
-    } else {
-      fmt::print("goal {} sent: {} cloud point(s), {} arm(s), method {}\n", goal->request_id,
-                 goal->cloud_count, goal->arm_count, method);
-    }
-    return kExitOk;
+    goal->request_id = dds::new_request_id();
+    const std::string method = options.method ? std::string(planner::to_string(*options.method))
+                                              : std::string("the daemon's default (control.default_method)");
+    const std::string what = goal->key_point_count > 0 ? fmt::format("{} key point(s)", goal->key_point_count)
+                                                       : fmt::format("{} cloud point(s)", goal->cloud_count);
+    int code = kExitOk;
+    const auto reply =
+        request_reply<dds::GoalTopic>(options.dds, options.timeout_s, "goal", "the goal", *goal, code, [&] {
+          fmt::print("goal {} sent: {}, {} arm(s), method {}\n", goal->request_id, what, goal->arm_count,
+                     method);
+          std::fflush(stdout);
+        });
+    if (!reply) return code;
+    fmt::print("goal {} {}: {}\n", goal->request_id, reply->accepted ? "accepted" : "rejected",
+               text_of(reply->reason));
+    return reply->accepted ? kExitOk : kExitFailed;
   } catch (...) {
     return report_exception("goal");
   }

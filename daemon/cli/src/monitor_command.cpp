@@ -1,13 +1,23 @@
 // `softgrasp monitor`: a live terminal view of the daemon from DDS: mode
 // (and the last transition's reason), tissue-state errors, loop
-// statistics, per-component health, the latest plan. Redraws in place on
-// a terminal, appends blocks otherwise. --once / --count N / --timeout S
-// make it end by itself (tests, scripts); otherwise it runs until Ctrl-C.
+// statistics, per-component health, the latest plan and the latest replies
+// to commands and goals. Redraws in place on a terminal, appends blocks
+// otherwise. --once / --count N / --timeout S make it end by itself (tests,
+// scripts); otherwise it runs until Ctrl-C.
+//
+// Units as the paper's: e_f = sum over the features of the squared
+// distance to the target [m^2] (what the planner predicts), e_s = e_f / n_f
+// [m^2] (eq. 15); the tissue state carries the RMS distance sqrt(e_s) [m],
+// shown in mm.
 
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <csignal>
+#include <cstdio>
+#include <deque>
 #include <map>
 #include <memory>
 #include <optional>
@@ -18,6 +28,7 @@
 #include "softgrasp/dds/endpoint.hpp"
 #include "softgrasp/dds/errors.hpp"
 #include "softgrasp/dds/sample_text.hpp"
+#include "softgrasp/dds/topic_qos.hpp"
 
 namespace softgrasp::cli {
 
@@ -31,16 +42,30 @@ namespace {
 volatile std::sig_atomic_t g_interrupted = 0;
 void on_interrupt(int /*signal*/) { g_interrupted = 1; }
 
+/// Replies shown, the latest last (the topic keeps 16 for late joiners).
+constexpr std::size_t kShownReplies = 5;
+
 struct View {
   std::unique_ptr<messages::TissueState> state;
   std::optional<messages::LoopStatistics> stats;
   std::optional<messages::ModeTransition> transition;
   std::unique_ptr<messages::GraspPlan> plan;
   std::map<std::string, messages::Health, std::less<>> health;
+  std::deque<messages::CommandReply> replies;
   std::uint32_t state_deadline_missed = 0;
   std::uint32_t health_writers_alive = 0;
-  [[nodiscard]] bool empty() const { return !state && !stats && !transition && !plan && health.empty(); }
+  [[nodiscard]] bool empty() const {
+    return !state && !stats && !transition && !plan && health.empty() && replies.empty();
+  }
+  /// What --once waits for: the state, the health when a health writer is
+  /// alive, the loop statistics.
+  [[nodiscard]] bool complete() const {
+    return state && (health_writers_alive == 0 || !health.empty()) && stats;
+  }
 };
+
+/// "0.632 mm" for a length in m.
+std::string mm(double m) { return fmt::format("{:.3f} mm", m * 1e3); }
 
 std::string render(const View& v, const DdsCliOptions& dds, const std::string& source) {
   std::string out =
@@ -48,8 +73,8 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
   if (v.state) {
     const auto& s = *v.state;
     out += fmt::format(
-        "mode  {:<13} step {:<9} e_f {:.3f} mm  e_s {:.3g} m^2  Chamfer {:.3f} mm  W {}\n", mode_name(s.mode),
-        s.step, s.feature_error_m * 1e3, s.shape_error_m2, s.chamfer_m * 1e3,
+        "mode  {:<13} step {:<9} rms feature error {}  e_s {:.3g} m^2  Chamfer {}  W {}\n", mode_name(s.mode),
+        s.step, mm(s.feature_error_m), s.shape_error_m2, s.chamfer_m > 0.0 ? mm(s.chamfer_m) : "- (no cloud)",
         s.compliance_age_s < 0.0 ? std::string("at rest") : fmt::format("age {:.3f} s", s.compliance_age_s));
     std::string nodes;
     for (std::uint32_t a = 0; a < s.arm_count && a < messages::kMaxArms; ++a) {
@@ -80,14 +105,29 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
                        text_of(h.text));
   }
   if (v.plan) {
+    const auto& p = *v.plan;
     std::string nodes;
-    for (std::uint32_t a = 0; a < v.plan->arm_count && a < messages::kMaxArms; ++a) {
-      nodes += fmt::format("{}{}", a == 0 ? "" : ",", v.plan->chosen_nodes[a]);
+    for (std::uint32_t a = 0; a < p.arm_count && a < messages::kMaxArms; ++a) {
+      nodes += fmt::format("{}{}", a == 0 ? "" : ",", p.chosen_nodes[a]);
     }
-    out += fmt::format("plan  request {}  method {}  grasp {}  predicted e_f {:.3f} mm  ({:.1f} ms)\n",
-                       v.plan->request_id, text_of(v.plan->method), nodes,
-                       v.plan->ranking_count > 0 ? v.plan->ranking[0].predicted_error * 1e3 : 0.0,
-                       v.plan->total_ms);
+    std::string predicted = "-";
+    if (p.ranking_count > 0) {
+      const double e_f = p.ranking[0].predicted_error;  // m^2, summed over the features
+      predicted = fmt::format("{:.3g} m^2", e_f);
+      const std::uint32_t n_f = v.state ? v.state->feature_count : 0;
+      if (n_f > 0 && e_f >= 0.0) {
+        predicted += fmt::format(" (rms {} over {} features)", mm(std::sqrt(e_f / n_f)), n_f);
+      }
+    }
+    out += fmt::format("plan  request {}  method {}  grasp {}  predicted e_f {}  ({:.1f} ms)\n", p.request_id,
+                       text_of(p.method), nodes.empty() ? "-" : nodes, predicted, p.total_ms);
+  }
+  if (!v.replies.empty()) {
+    out += "replies  (latest last)\n";
+    for (const messages::CommandReply& r : v.replies) {
+      out += fmt::format("  request {:<20} {}: {}\n", r.request_id, r.accepted ? "accepted" : "rejected",
+                         text_of(r.reason));
+    }
   }
   if (v.state_deadline_missed > 0) {
     out += fmt::format("warning: tissue_state deadline missed {} time(s) (daemon silent or overloaded)\n",
@@ -110,18 +150,34 @@ int run_monitor(const MonitorOptions& options) {
     dds::Reader<dds::ModeTransitionTopic> transitions(participant, prefix);
     dds::Reader<dds::HealthTopic> health(participant, prefix);
     dds::Reader<dds::GraspPlanTopic> plans(participant, prefix);
+    dds::Reader<dds::CommandReplyTopic> replies(participant, prefix);
 
     const bool tty = ::isatty(STDOUT_FILENO) == 1;
     const auto start = std::chrono::steady_clock::now();
     const auto refresh = std::chrono::milliseconds(options.once || options.count > 0 ? 50 : 500);
+    // --once waits for a complete view (View::complete) for at most the
+    // loop_stats deadline (the daemon publishes them every
+    // dds.stats_period_s, which must be shorter), and at least 1 s for the
+    // transient-local health; then it shows what it has.
+    const auto once_until =
+        start + seconds(std::max(1.0, dds::topic_qos(dds::TopicId::kLoopStatistics).deadline_s));
+    const auto timed_out = [&] {
+      return options.timeout_s > 0 && std::chrono::steady_clock::now() - start >= seconds(options.timeout_s);
+    };
     View view;
     auto state = std::make_unique<messages::TissueState>();
     auto plan = std::make_unique<messages::GraspPlan>();
     int printed = 0;
     bool fresh = false;
-    while (g_interrupted == 0) {
-      if (options.timeout_s > 0 && std::chrono::steady_clock::now() - start >= seconds(options.timeout_s))
-        break;
+    const auto show = [&] {
+      fresh = false;
+      if (tty && blocks == 0) fmt::print("\x1b[H\x1b[2J");
+      fmt::print("{}", render(view, options.dds, participant.config_source()));
+      if (!tty || blocks != 0) fmt::print("\n");
+      std::fflush(stdout);
+      ++printed;
+    };
+    while (g_interrupted == 0 && !timed_out()) {
       (void)states.wait(refresh);
       while (states.take(*state) == dds::TakeResult::kSample) {
         if (!view.state) view.state = std::make_unique<messages::TissueState>();
@@ -148,25 +204,28 @@ int run_monitor(const MonitorOptions& options) {
         *view.plan = *plan;
         fresh = true;
       }
+      messages::CommandReply r;
+      while (replies.take(r) == dds::TakeResult::kSample) {
+        view.replies.push_back(r);
+        if (view.replies.size() > kShownReplies) view.replies.pop_front();
+        fresh = true;
+      }
       view.state_deadline_missed = states.deadline_missed_total();
       view.health_writers_alive = health.alive_writers();
-      // --once: wait (up to 1 s) for the state (the daemon publishes it every
-      // step) and, when a health writer is alive, for its transient-local
-      // health samples, so the one block shows the mode and the health.
-      const bool incomplete = !view.state || (view.health_writers_alive > 0 && view.health.empty());
-      if (!fresh || (options.once && incomplete && std::chrono::steady_clock::now() - start < seconds(1.0)))
-        continue;
-      fresh = false;
-      if (tty && blocks == 0) fmt::print("\x1b[H\x1b[2J");
-      fmt::print("{}", render(view, options.dds, participant.config_source()));
-      if (!tty || blocks != 0) fmt::print("\n");
-      std::fflush(stdout);
-      if (blocks > 0 && ++printed >= blocks) return kExitOk;
+      if (!fresh) continue;
+      if (options.once && !view.complete() && std::chrono::steady_clock::now() < once_until) continue;
+      show();
+      if (blocks > 0 && printed >= blocks) return kExitOk;
     }
     if (view.empty()) {
       fmt::print(stderr, "softgrasp monitor: nothing received on '{}/...' ({})\n", prefix,
                  participant.config_source());
       return kExitTimeout;
+    }
+    // --once that ran out of time while waiting for the rest: what came.
+    if (options.once && printed == 0) {
+      show();
+      return kExitOk;
     }
     if (blocks > 0 && printed < blocks) return kExitTimeout;
     return kExitOk;

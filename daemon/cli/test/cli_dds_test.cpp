@@ -90,6 +90,56 @@ TEST_F(CliDds, GoalFromKeyPointsReachesTheDaemon) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(daemon_->wait_for_output("key_points=" + std::to_string(rows), 10s)) << daemon_->output();
   EXPECT_THAT(daemon_->output(), HasSubstr("arms=2 method=exact"));
+  EXPECT_THAT(r.out, HasSubstr(std::to_string(rows) + " key point(s), 2 arm(s), method exact"));
+}
+
+// The goal waits for the daemon's answer (a CommandReply with the goal's
+// request id) and exits by it: 0 accepted, 4 rejected (reason printed).
+TEST_F(CliDds, GoalAcceptedPrintsTheDaemonsAnswerAndExitsZero) {
+  const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
+  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("goal [0-9]+ accepted: goal accepted: [0-9]+ features"));
+}
+
+TEST_F(CliDds, GoalRejectedPrintsTheReasonAndExitsFour) {
+  const auto xyz = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_small_goal.xyz");
+  {
+    std::ofstream out(xyz);
+    for (int i = 0; i < 3; ++i) out << 0.01 * i << " 0.0 0.25\n";
+  }
+  const Run r = softgrasp({"goal", "--target-cloud", xyz.string(), "--timeout", "20"});
+  std::filesystem::remove(xyz);
+  EXPECT_EQ(r.code, 4) << r.out;
+  EXPECT_THAT(r.out, ::testing::ContainsRegex(
+                         "goal [0-9]+ rejected: goal rejected: 3 cloud points, at least 10 needed"));
+}
+
+// Without --method the goal names none; what is printed is what the daemon uses.
+TEST_F(CliDds, GoalWithoutAMethodSaysTheDaemonsDefault) {
+  const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
+  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("method the daemon's default (control.default_method)"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("method auto")));
+  EXPECT_TRUE(daemon_->wait_for_output("method= key_points", 10s)) << daemon_->output();
+}
+
+// A daemon that takes the goal but never answers: exit 5, not 0.
+TEST_F(CliDds, GoalWithoutAnAnswerTimesOut) {
+  const std::string silent_prefix = prefix_ + "_silent";
+  ChildProcess silent(
+      {DDS_TEST_PEER, "fake-daemon", test::loopback_config(), silent_prefix, "60", "silent-goals"});
+  ASSERT_TRUE(silent.wait_for_output("ready", 20s)) << silent.output();
+  const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
+  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--timeout", "3"}, silent_prefix);
+  EXPECT_EQ(r.code, 5) << r.out;  // the reason, "no reply to the goal (request N) within 3 s", is on stderr
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("goal [0-9]+ sent: "));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("accepted")));
+  EXPECT_TRUE(silent.wait_for_output("key_points=", 5s))
+      << "the goal reached the daemon: " << silent.output();
+  silent.terminate();
+  EXPECT_EQ(silent.wait_exit(10s), 0);
 }
 
 TEST_F(CliDds, GoalFromACloudIsThinnedToTheTopicBound) {
@@ -125,6 +175,30 @@ TEST_F(CliDds, MonitorOnceShowsModeLoopAndHealth) {
   EXPECT_THAT(r.out, HasSubstr("mode  planned"));
   EXPECT_THAT(r.out, HasSubstr("softgraspd"));
   EXPECT_THAT(r.out, HasSubstr("fake daemon"));
+}
+
+// --once waits for the loop statistics too, and shows the latest replies
+// to commands and goals (transient local: also those sent before it started).
+TEST_F(CliDds, MonitorOnceShowsLoopStatisticsAndReplies) {
+  ASSERT_EQ(softgrasp({"cmd", "pause", "--timeout", "20"}).code, 0);
+  ASSERT_EQ(softgrasp({"cmd", "resume", "--timeout", "20"}).code, 4);
+  const Run r = softgrasp({"monitor", "--once", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("loop  period 2.000 ms"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("request [0-9]+ +accepted: pause accepted"));
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("request [0-9]+ +rejected: not paused"));
+}
+
+// e_f is a sum of squared distances (m^2): shown as such, and as an RMS in
+// mm over the state's features; the state's RMS error in mm.
+TEST_F(CliDds, MonitorShowsErrorsInTheirUnits) {
+  const Run r = softgrasp({"monitor", "--once", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  // 6.2e-7 m^2 over 3 features: sqrt(6.2e-7 / 3) = 0.455 mm.
+  EXPECT_THAT(r.out, HasSubstr("predicted e_f 6.2e-07 m^2 (rms 0.455 mm over 3 features)"));
+  // The fake state: RMS 4 mm, e_s not set.
+  EXPECT_THAT(r.out, HasSubstr("rms feature error 4.000 mm"));
+  EXPECT_THAT(r.out, HasSubstr("Chamfer - (no cloud)"));
 }
 
 TEST_F(CliDds, MonitorCountEndsAfterNViewsWithLoopStatistics) {

@@ -34,6 +34,13 @@ QosPtr make_qos(const TopicQos& qos) {
   dds_qset_durability(q.get(), qos.durability == Durability::kTransientLocal ? DDS_DURABILITY_TRANSIENT_LOCAL
                                                                              : DDS_DURABILITY_VOLATILE);
   dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, qos.history_depth);
+  // What a transient-local writer keeps for late joiners is the durability
+  // service's history (Cyclone's default: the last sample only), not the
+  // history above: without this a late reader got one reply, not 16.
+  if (qos.durability == Durability::kTransientLocal) {
+    dds_qset_durability_service(q.get(), 0, DDS_HISTORY_KEEP_LAST, qos.history_depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+  }
   if (qos.deadline_s > 0.0) dds_qset_deadline(q.get(), to_duration(qos.deadline_s));
   if (qos.liveliness_lease_s > 0.0) {
     dds_qset_liveliness(q.get(), DDS_LIVELINESS_AUTOMATIC, to_duration(qos.liveliness_lease_s));

@@ -4,11 +4,15 @@
 //       publishes a GraspPlan and a Health (transient local), then COUNT
 //       TissueStates (step 1..COUNT, 2 ms apart) once a state reader matched;
 //       prints "ready" after the plan, "done" at the end.
-//   dds_test_peer fake-daemon CONFIG PREFIX SECONDS
+//   dds_test_peer fake-daemon CONFIG PREFIX SECONDS [silent-goals]
 //       a stand-in softgraspd endpoint on a DdsBridge: publishes state, loop
-//       statistics, health and a mode transition; answers every command
-//       (accepted, except resume: "not paused"); prints each goal and
-//       command received. Ends after SECONDS or on SIGTERM.
+//       statistics, health, a mode transition and a plan (predicted e_f
+//       6.2e-7 m^2); answers every command (accepted, except resume: "not
+//       paused") and, as softgraspd does, every goal with a CommandReply of
+//       its request id (rejected: a cloud of fewer than 10 points; accepted
+//       otherwise); prints each goal and command received. silent-goals:
+//       goals get no answer (a daemon that never replies). Ends after
+//       SECONDS or on SIGTERM.
 // Every wait is bounded; exit 0 on success, 1 on a timeout, 2 on usage.
 
 #include <csignal>
@@ -84,7 +88,22 @@ int run_publish(const std::string& config, const std::string& prefix, int count)
   return 0;
 }
 
-int run_fake_daemon(const std::string& config, const std::string& prefix, double seconds) {
+// The fake daemon's answer to a goal (softgraspd's rule for small clouds).
+messages::CommandReply goal_reply(const messages::Goal& goal) {
+  messages::CommandReply reply;
+  reply.request_id = goal.request_id;
+  if (goal.key_point_count == 0 && goal.cloud_count < 10) {
+    set_text(reply.reason,
+             "goal rejected: " + std::to_string(goal.cloud_count) + " cloud points, at least 10 needed");
+    return reply;
+  }
+  reply.accepted = true;
+  const std::uint32_t features = goal.key_point_count > 0 ? goal.key_point_count : 75;
+  set_text(reply.reason, "goal accepted: " + std::to_string(features) + " features");
+  return reply;
+}
+
+int run_fake_daemon(const std::string& config, const std::string& prefix, double seconds, bool answer_goals) {
   dds::Participant participant({config, 0});
   auto channels = std::make_unique<dds::BridgeChannels>();
   dds::BridgeSettings settings;
@@ -103,6 +122,17 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
   transition.to = messages::Mode::kPlanned;
   set_text(transition.reason, "fake plan ready");
   (void)channels->transitions.try_push(transition);
+  auto plan = std::make_unique<messages::GraspPlan>();
+  plan->time_ns = now_ns();
+  plan->request_id = 7;
+  set_text(plan->method, "exact");
+  plan->arm_count = 1;
+  plan->chosen_nodes[0] = 77;
+  plan->ranking_count = 1;
+  plan->ranking[0].nodes[0] = 77;
+  plan->ranking[0].predicted_error = 6.2e-7;  // m^2, summed over the features
+  plan->total_ms = 2.5;
+  (void)channels->plans.try_push(*plan, plan->time_ns);
   channels->wakeup.notify();
   std::printf("ready\n");
   std::fflush(stdout);
@@ -142,6 +172,7 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
                   goal->key_point_count > 0 ? goal->key_point_target_m[0].z
                                             : (goal->cloud_count > 0 ? double{goal->cloud[0].z_m} : 0.0));
       std::fflush(stdout);
+      if (answer_goals) (void)channels->replies.try_push(goal_reply(*goal));
     }
     if (tick % 10 == 0) {
       state->step = tick;
@@ -169,14 +200,16 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
 int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
-  if (argc != 5) {
-    std::fprintf(stderr, "usage: dds_test_peer publish|fake-daemon CONFIG PREFIX COUNT|SECONDS\n");
+  const bool silent_goals = argc == 6 && std::string_view(argv[5]) == "silent-goals";
+  if (argc != 5 && !silent_goals) {
+    std::fprintf(stderr,
+                 "usage: dds_test_peer publish|fake-daemon CONFIG PREFIX COUNT|SECONDS [silent-goals]\n");
     return 2;
   }
   const std::string mode = argv[1];
   try {
     if (mode == "publish") return run_publish(argv[2], argv[3], std::atoi(argv[4]));
-    if (mode == "fake-daemon") return run_fake_daemon(argv[2], argv[3], std::atof(argv[4]));
+    if (mode == "fake-daemon") return run_fake_daemon(argv[2], argv[3], std::atof(argv[4]), !silent_goals);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "dds_test_peer: %s\n", e.what());
     return 1;
