@@ -59,7 +59,7 @@ struct TissueState {
   std::uint32_t feature_count = 0;
   std::array<Vec3, kMaxFeatures> feature_positions_m{};  ///< observed [m], cell frame
   std::array<Vec3, kMaxFeatures> feature_targets_m{};    ///< goal [m], cell frame
-  double feature_error_m = 0.0;                          ///< e_f: RMS feature distance [m]
+  double feature_error_m = 0.0;                          ///< RMS feature distance (measured ones) [m]
   double shape_error_m2 = 0.0;                           ///< e_s (paper eq. 15) [m^2]
   double chamfer_m = 0.0;                                ///< Chamfer distance, 0 if no cloud [m]
   std::uint32_t arm_count = 0;
@@ -71,7 +71,7 @@ struct TissueState {
 /// Result of a planning request (topic softgrasp/grasp_plan; reliable, transient local).
 struct GraspPlanEntry {
   std::array<std::uint32_t, kMaxArms> nodes{};  ///< mesh node tags
-  double predicted_error = 0.0;                 ///< e_f predicted by the selection QP [m]
+  double predicted_error = 0.0;                 ///< e_f predicted (sum of squared distances) [m^2]
 };
 struct GraspPlan {
   std::int64_t time_ns = 0;
