@@ -2,7 +2,7 @@
 # model), the candidates' compliance, and grasp selection (paper §4.2).
 softgrasp_add_library(planner
   SOURCES src/candidate_compliance.cpp src/choices.cpp src/cloud_target.cpp src/grasp_selection.cpp src/key_point_target.cpp
-          src/registration.cpp src/target_configuration.cpp src/targets.cpp
+          src/method_choice.cpp src/registration.cpp src/target_configuration.cpp src/targets.cpp
   PUBLIC softgrasp::core softgrasp::fem softgrasp::qp softgrasp::cloud Eigen3::Eigen
   PRIVATE fmt::fmt)
 

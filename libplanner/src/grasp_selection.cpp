@@ -9,6 +9,7 @@
 #include <numeric>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/planner/method_choice.hpp"
 #include "softgrasp/qp/group_selection.hpp"
 
 namespace softgrasp::planner {
@@ -170,15 +171,7 @@ GraspPlan select_grasps(const fem::Scene& scene, const CandidateCompliance& comp
     throw core::InputError(fmt::format("ridge: expected a finite weight >= 0, got {}", options.ridge));
   }
 
-  GraspMethod method = options.method;
-  const std::uint64_t subsets = qp::binomial(static_cast<std::uint64_t>(n), static_cast<std::uint64_t>(k));
-  if (method == GraspMethod::kAutomatic) {
-    method = subsets <= options.max_enumeration ? GraspMethod::kExact : GraspMethod::kSparse;
-  } else if (method == GraspMethod::kExact && subsets > options.max_enumeration) {
-    throw core::InputError(fmt::format(
-        "method exact: C({}, {}) = {} subsets exceeds the enumeration limit {} (use method sparse or paper)",
-        n, k, subsets, options.max_enumeration));
-  }
+  const GraspMethod method = resolve_grasp_method(options.method, n, k, options.max_enumeration);
 
   GraspPlan plan;
   plan.method = method;

@@ -76,6 +76,8 @@ int run_goal(const GoalOptions& options) {
     auto goal = std::make_unique<messages::Goal>();
     fill_goal(options, *goal);
     goal->request_id = dds::new_request_id();
+    // Only what was asked: the daemon resolves auto (and its default) by
+    // its scene, and its reply names the method it will run.
     const std::string method = options.method ? std::string(planner::to_string(*options.method))
                                               : std::string("the daemon's default (control.default_method)");
     const std::string what = goal->key_point_count > 0 ? fmt::format("{} key point(s)", goal->key_point_count)
@@ -83,8 +85,8 @@ int run_goal(const GoalOptions& options) {
     int code = kExitOk;
     const auto reply =
         request_reply<dds::GoalTopic>(options.dds, options.timeout_s, "goal", "the goal", *goal, code, [&] {
-          fmt::print("goal {} sent: {}, {} arm(s), method {}\n", goal->request_id, what, goal->arm_count,
-                     method);
+          fmt::print("goal {} sent: {}, {} arm(s), requested method: {}\n", goal->request_id, what,
+                     goal->arm_count, method);
           std::fflush(stdout);
         });
     if (!reply) return code;

@@ -90,7 +90,19 @@ TEST_F(CliDds, GoalFromKeyPointsReachesTheDaemon) {
   EXPECT_EQ(r.code, 0) << r.out;
   EXPECT_TRUE(daemon_->wait_for_output("key_points=" + std::to_string(rows), 10s)) << daemon_->output();
   EXPECT_THAT(daemon_->output(), HasSubstr("arms=2 method=exact"));
-  EXPECT_THAT(r.out, HasSubstr(std::to_string(rows) + " key point(s), 2 arm(s), method exact"));
+  EXPECT_THAT(r.out, HasSubstr(std::to_string(rows) + " key point(s), 2 arm(s), requested method: exact"));
+}
+
+// auto is the daemon's to resolve: the CLI says what was asked, and the
+// method it prints as a fact is the one in the daemon's answer.
+TEST_F(CliDds, GoalPrintsTheMethodTheDaemonWillRun) {
+  const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
+  const Run r = softgrasp({"goal", "--target-keypoints", csv, "--method", "auto", "--timeout", "20"});
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("requested method: auto"));
+  EXPECT_THAT(r.out,
+              ::testing::ContainsRegex("goal [0-9]+ accepted: goal accepted: [0-9]+ features, method exact"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("method auto")));
 }
 
 // The goal waits for the daemon's answer (a CommandReply with the goal's
@@ -120,7 +132,8 @@ TEST_F(CliDds, GoalWithoutAMethodSaysTheDaemonsDefault) {
   const std::string csv = std::string(SOFTGRASP_SOURCE_DIR) + "/config/targets/liver_lift_keypoints.csv";
   const Run r = softgrasp({"goal", "--target-keypoints", csv, "--timeout", "20"});
   EXPECT_EQ(r.code, 0) << r.out;
-  EXPECT_THAT(r.out, HasSubstr("method the daemon's default (control.default_method)"));
+  EXPECT_THAT(r.out, HasSubstr("requested method: the daemon's default (control.default_method)"));
+  EXPECT_THAT(r.out, HasSubstr("features, method exact"));
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("method auto")));
   EXPECT_TRUE(daemon_->wait_for_output("method= key_points", 10s)) << daemon_->output();
 }

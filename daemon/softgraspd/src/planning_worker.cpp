@@ -15,6 +15,7 @@
 #include "softgrasp/core/spelling.hpp"
 #include "softgrasp/core/text.hpp"
 #include "softgrasp/planner/grasp_selection.hpp"
+#include "softgrasp/planner/method_choice.hpp"
 #include "softgrasp/rt/clock.hpp"
 #include "softgrasp/rt/realtime.hpp"
 
@@ -254,7 +255,14 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   KeptGoal kept;
   kept.request_id = id;
   kept.arms = static_cast<int>(goal.arm_count);
-  kept.method = *method;
+  // `auto` is decided here, not at planning: the reply names the method
+  // the plan will run, and an exact enumeration too large is refused now.
+  try {
+    kept.method = planner::resolve_grasp_method(*method, static_cast<int>(scene_.candidate_nodes.size()),
+                                                kept.arms, planner::SelectionOptions{}.max_enumeration);
+  } catch (const core::InputError& e) {
+    return reject(e.what());
+  }
   if (cloud_goal) {
     if (std::string why = cloud_target_(goal, kept.target); !why.empty()) return reject(why);
   } else {
@@ -323,13 +331,15 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   hand_over_(std::move(bundle));
   if (cloud_goal) {
     const planner::TargetDiagnostics& d = goal_->target.diagnostics;
-    reply_(
-        id, true,
-        fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm)",
-                    goal_->feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
-                    1e3 * d.chamfer_after.distance));
+    reply_(id, true,
+           fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} "
+                       "mm), method {}",
+                       goal_->feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
+                       1e3 * d.chamfer_after.distance, planner::to_string(goal_->method)));
   } else {
-    reply_(id, true, fmt::format("goal accepted: {} features", goal_->feature_nodes.size()));
+    reply_(id, true,
+           fmt::format("goal accepted: {} features, method {}", goal_->feature_nodes.size(),
+                       planner::to_string(goal_->method)));
   }
 }
 

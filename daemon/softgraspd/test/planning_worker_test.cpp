@@ -278,9 +278,29 @@ TEST_F(PlanningWorkerTest, GoalMethodIsParsedWhereTheGoalIsTakenIn) {
     if (bundle == nullptr || bundle->goal == nullptr) return "no cycle handed over";
     return std::string(dds::text_of(bundle->goal->method));
   };
-  EXPECT_EQ(method_taken(30, "automatic"), "auto");
+  // automatic is resolved by the problem's size (C(n_c, 1) subsets: exact).
+  EXPECT_EQ(method_taken(30, "automatic"), "exact");
   EXPECT_EQ(config_.control.default_method, planner::GraspMethod::kExact);
   EXPECT_EQ(method_taken(34, ""), "exact");
+  EXPECT_EQ(method_taken(35, "sparse"), "sparse");
+}
+
+// The reply names the method the plan will run, never "auto": an operator
+// reads from it what the daemon does.
+TEST_F(PlanningWorkerTest, GoalReplyNamesTheMethodThePlanWillRun) {
+  for (const char* method : {"auto", ""}) {
+    auto goal = cloud_goal(std::string_view(method).empty() ? 36 : 37);
+    dds::set_text(goal->method, method);
+    const auto r = send(*goal);
+    ASSERT_TRUE(r && r->accepted) << (r ? reason(*r) : "no reply");
+    EXPECT_THAT(reason(*r), ::testing::EndsWith(", method exact")) << method;
+    (void)take_pending();
+  }
+  auto paper = cloud_goal(38);
+  dds::set_text(paper->method, "paper");
+  const auto r = send(*paper);
+  ASSERT_TRUE(r && r->accepted) << (r ? reason(*r) : "no reply");
+  EXPECT_THAT(reason(*r), ::testing::EndsWith(", method paper"));
 }
 
 TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
@@ -295,7 +315,7 @@ TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
   }
   const auto r = send(kp);
   ASSERT_TRUE(r && r->accepted) << (r ? reason(*r) : "no reply");
-  EXPECT_EQ(reason(*r), "goal accepted: 8 features");
+  EXPECT_EQ(reason(*r), "goal accepted: 8 features, method exact");
   ASSERT_NE(take_pending(), nullptr);
   auto bad = cloud_goal(32);
   bad->cloud_count = 3;

@@ -99,7 +99,11 @@ messages::CommandReply goal_reply(const messages::Goal& goal) {
   }
   reply.accepted = true;
   const std::uint32_t features = goal.key_point_count > 0 ? goal.key_point_count : 75;
-  set_text(reply.reason, "goal accepted: " + std::to_string(features) + " features");
+  // As softgraspd, the method the plan will run: none takes the cell's
+  // default and auto is resolved, both exact for the shipped cell.
+  std::string method(goal.method.chars.data());
+  if (method.empty() || method == "auto" || method == "automatic") method = "exact";
+  set_text(reply.reason, "goal accepted: " + std::to_string(features) + " features, method " + method);
   return reply;
 }
 
