@@ -54,13 +54,17 @@ struct View {
   std::deque<messages::CommandReply> replies;
   std::uint32_t state_deadline_missed = 0;
   std::uint32_t health_writers_alive = 0;
+  std::uint32_t reply_writers_matched = 0;
   [[nodiscard]] bool empty() const {
     return !state && !stats && !transition && !plan && health.empty() && replies.empty();
   }
   /// What --once waits for: the state, the health when a health writer is
-  /// alive, the loop statistics.
+  /// alive, the loop statistics, and replies when a reply writer matched:
+  /// its transient-local history may arrive after the state on a loaded
+  /// machine (a daemon that never replied costs the wait's bound).
   [[nodiscard]] bool complete() const {
-    return state && (health_writers_alive == 0 || !health.empty()) && stats;
+    return state && (health_writers_alive == 0 || !health.empty()) && stats &&
+           (reply_writers_matched == 0 || !replies.empty());
   }
 };
 
@@ -212,6 +216,7 @@ int run_monitor(const MonitorOptions& options) {
       }
       view.state_deadline_missed = states.deadline_missed_total();
       view.health_writers_alive = health.alive_writers();
+      view.reply_writers_matched = replies.matched();
       if (!fresh) continue;
       if (options.once && !view.complete() && std::chrono::steady_clock::now() < once_until) continue;
       show();
