@@ -20,6 +20,8 @@
 #include <CLI/CLI.hpp>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <exception>
 #include <memory>
 #include <string>
 #include <thread>
@@ -113,9 +115,7 @@ RateResult run_rate(const Options& o, double rate_hz) {
   return result;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   Options o;
   CLI::App app{"loop_timing_bench: LoopRunner timing at fixed rates with a synthetic busy workload"};
   app.add_option("--rates", o.rates, "Loop rates [Hz]")->delimiter(',')->capture_default_str();
@@ -174,4 +174,19 @@ int main(int argc, char** argv) {
     }
   }
   return status;
+}
+
+}  // namespace
+
+// A failure other than a realtime setting (the logger, a thread, memory)
+// ends the run with a message and exit 1, not std::terminate's abort.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "loop_timing_bench: failed: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "loop_timing_bench: failed: unknown exception\n");
+  }
+  return 1;
 }

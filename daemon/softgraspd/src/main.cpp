@@ -14,6 +14,7 @@
 
 #include "cell_runtime.hpp"
 #include "daemon.hpp"
+#include "escaped_exception.hpp"
 #include "exit_codes.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/rt/shutdown_signals.hpp"
@@ -63,9 +64,7 @@ void forward_stray_shutdown_signals() {
   (void)sigaction(SIGINT, &sa, nullptr);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   using namespace softgrasp;
   // First, before any thread we start exists: every thread inherits the blocked mask.
   rt::ShutdownSignals signals;
@@ -122,5 +121,17 @@ int main(int argc, char** argv) {
   } catch (const std::exception& e) {
     spdlog::critical("softgraspd: {}", e.what());
     return daemon::kExitRuntimeError;
+  }
+}
+
+}  // namespace
+
+// The signal setup, the logger and the option parsing run outside run()'s
+// own handlers, and a non-std exception may escape the run.
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (...) {
+    return softgrasp::daemon::report_escaped_exception();
   }
 }
