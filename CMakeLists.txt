@@ -42,4 +42,5 @@ if(SOFTGRASP_BUILD_TESTS)
 endif()
 
 softgrasp_check_layers()
+softgrasp_prune_build()
 include(SoftgraspPackaging)

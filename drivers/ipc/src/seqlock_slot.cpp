@@ -14,6 +14,31 @@ SeqlockSlot::SeqlockSlot(std::byte* region, std::size_t payload_size) noexcept
       payload_size_(payload_size) {}
 
 namespace {
+// ThreadSanitizer does not model std::atomic_thread_fence (GCC says so with
+// -Wtsan, an error under -Werror), so under TSan the slot uses the other
+// race-free seqlock of Boehm's paper: the writer's data stores are release
+// stores and the reader's data loads acquire loads. A reader that loads a
+// word of a newer write then synchronises with that write's data store,
+// which is sequenced after its odd sequence store, so s2 sees at least that
+// store, exactly as the fence pair guarantees. The protocol stays the same
+// and TSan sees every happens-before edge it relies on; on x86-64 both
+// forms compile to plain moves, the fences only restrict the compiler less.
+// Nothing is suppressed: every access remains a checked atomic access.
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kFenceFree = true;
+#else
+constexpr bool kFenceFree = false;
+#endif
+constexpr std::memory_order kDataStoreOrder = kFenceFree ? std::memory_order_release : std::memory_order_relaxed;
+constexpr std::memory_order kDataLoadOrder = kFenceFree ? std::memory_order_acquire : std::memory_order_relaxed;
+
+inline void writer_fence() noexcept {
+  if constexpr (!kFenceFree) std::atomic_thread_fence(std::memory_order_release);
+}
+inline void reader_fence() noexcept {
+  if constexpr (!kFenceFree) std::atomic_thread_fence(std::memory_order_acquire);
+}
+
 // The writer's start value: its own last even sequence. After an abandoned
 // write (odd, test hook) it moves on to the next even value, so the
 // sequence stays monotonic and never passes through a stale even value a
@@ -27,10 +52,10 @@ void SeqlockSlot::write(const void* payload, std::int64_t write_time_ns) noexcep
   store(*sequence_, s + 1, std::memory_order_relaxed);
   // Release fence: no data store below may become visible before the odd
   // sequence (Boehm's writer; a release *store* of s+1 would not suffice,
-  // it orders only earlier accesses).
-  std::atomic_thread_fence(std::memory_order_release);
-  store(*write_time_, write_time_ns, std::memory_order_relaxed);
-  detail::store_words_relaxed(payload_, static_cast<const std::byte*>(payload), payload_size_);
+  // it orders only earlier accesses). Under TSan: release data stores.
+  writer_fence();
+  store(*write_time_, write_time_ns, kDataStoreOrder);
+  detail::store_words(payload_, static_cast<const std::byte*>(payload), payload_size_, kDataStoreOrder);
   // Release store: every data store above is visible before the even value.
   store(*sequence_, s + 2, std::memory_order_release);
 }
@@ -39,10 +64,10 @@ void SeqlockSlot::abandon_write(const void* payload, std::size_t prefix_bytes,
                                 std::int64_t write_time_ns) noexcept {
   const std::uint64_t s = next_even(load(*sequence_, std::memory_order_relaxed));
   store(*sequence_, s + 1, std::memory_order_relaxed);
-  std::atomic_thread_fence(std::memory_order_release);
-  store(*write_time_, write_time_ns, std::memory_order_relaxed);
-  detail::store_words_relaxed(payload_, static_cast<const std::byte*>(payload),
-                              prefix_bytes < payload_size_ ? prefix_bytes : payload_size_);
+  writer_fence();
+  store(*write_time_, write_time_ns, kDataStoreOrder);
+  detail::store_words(payload_, static_cast<const std::byte*>(payload),
+                      prefix_bytes < payload_size_ ? prefix_bytes : payload_size_, kDataStoreOrder);
   // ...and no even store: the "crash" happens here.
 }
 
@@ -63,11 +88,11 @@ SlotRead SeqlockSlot::read(void* out, std::uint32_t max_attempts) const noexcept
     if ((s1 & 1) != 0) {
       r.outcome = SlotOutcome::kWriteInProgress;
     } else {
-      const std::int64_t t = load(*write_time_, std::memory_order_relaxed);
-      detail::load_words_relaxed(dst, payload_, payload_size_);
+      const std::int64_t t = load(*write_time_, kDataLoadOrder);
+      detail::load_words(dst, payload_, payload_size_, kDataLoadOrder);
       // Acquire fence: the data loads above are ordered before the s2 load;
       // if any of them saw a newer write, s2 sees at least its odd store.
-      std::atomic_thread_fence(std::memory_order_acquire);
+      reader_fence();
       const std::uint64_t s2 = load(*sequence_, std::memory_order_relaxed);
       if (s1 == s2) {
         r.outcome = SlotOutcome::kOk;

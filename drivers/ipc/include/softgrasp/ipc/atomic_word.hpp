@@ -37,33 +37,37 @@ inline void store(T& word, T value, std::memory_order order) noexcept {
   std::atomic_ref<T>(word).store(value, order);
 }
 
-/// Copies `bytes` from private memory into shared 8-byte words with relaxed
-/// atomic stores. The last word is zero-padded when bytes % 8 != 0.
-inline void store_words_relaxed(std::uint64_t* dst, const std::byte* src, std::size_t bytes) noexcept {
+/// Copies `bytes` from private memory into shared 8-byte words with atomic
+/// stores of `order` (relaxed in the seqlock; release in its TSan form,
+/// seqlock_slot.cpp). The last word is zero-padded when bytes % 8 != 0.
+inline void store_words(std::uint64_t* dst, const std::byte* src, std::size_t bytes,
+                        std::memory_order order = std::memory_order_relaxed) noexcept {
   const std::size_t full = bytes / 8;
   for (std::size_t i = 0; i < full; ++i) {
     std::uint64_t w;
     std::memcpy(&w, src + 8 * i, 8);
-    store(dst[i], w, std::memory_order_relaxed);
+    store(dst[i], w, order);
   }
   if (const std::size_t rest = bytes % 8; rest != 0) {
     std::uint64_t w = 0;
     std::memcpy(&w, src + 8 * full, rest);
-    store(dst[full], w, std::memory_order_relaxed);
+    store(dst[full], w, order);
   }
 }
 
 /// Copies `bytes` out of shared 8-byte words into private memory with
-/// relaxed atomic loads. The destination may receive a torn mix of two
-/// writes; the seqlock's second sequence check decides whether it is kept.
-inline void load_words_relaxed(std::byte* dst, const std::uint64_t* src, std::size_t bytes) noexcept {
+/// atomic loads of `order` (relaxed, or acquire in the seqlock's TSan form).
+/// The destination may receive a torn mix of two writes; the seqlock's
+/// second sequence check decides whether it is kept.
+inline void load_words(std::byte* dst, const std::uint64_t* src, std::size_t bytes,
+                       std::memory_order order = std::memory_order_relaxed) noexcept {
   const std::size_t full = bytes / 8;
   for (std::size_t i = 0; i < full; ++i) {
-    const std::uint64_t w = load(src[i], std::memory_order_relaxed);
+    const std::uint64_t w = load(src[i], order);
     std::memcpy(dst + 8 * i, &w, 8);
   }
   if (const std::size_t rest = bytes % 8; rest != 0) {
-    const std::uint64_t w = load(src[full], std::memory_order_relaxed);
+    const std::uint64_t w = load(src[full], order);
     std::memcpy(dst + 8 * full, &w, rest);
   }
 }
