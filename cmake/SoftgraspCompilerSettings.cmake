@@ -87,15 +87,8 @@ option(SOFTGRASP_TEST_PCH "Precompile GoogleTest, GMock and Eigen for the test e
 
 # The flags the shared test PCH must have in common with its users, and the
 # -fpch-preprocess ccache needs to see the PCH when it preprocesses.
-# Test executables carry line tables only (-g1: enough for the stack
-# traces of a failing test or a sanitizer report) except in the debug
-# preset; full -g costs ~15 % more compile time and, with the PCH, undoes
-# most of its gain (docs/design.md, "Build").
 function(_softgrasp_test_flags target)
   target_compile_definitions(${target} PRIVATE SOFTGRASP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  if(NOT CMAKE_BUILD_TYPE STREQUAL "Debug")
-    target_compile_options(${target} PRIVATE -g1)
-  endif()
   if(SOFTGRASP_TEST_PCH AND SOFTGRASP_CCACHE_LAUNCHER)
     target_compile_options(${target} PRIVATE -fpch-preprocess)
   endif()
