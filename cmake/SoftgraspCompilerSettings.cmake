@@ -35,6 +35,12 @@ set(SOFTGRASP_SANITIZER_REPORTS "${PROJECT_BINARY_DIR}/sanitizer-reports")
 set(SOFTGRASP_SANITIZER_ENVIRONMENT "")
 if(SOFTGRASP_SANITIZE)
   add_compile_options(-fsanitize=${SOFTGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC's manual warns that the sanitizers raise the rate of false
+  # -Wmaybe-uninitialized warnings (GCC 12 gives them inside libstdc++'s
+  # <regex> at -O1). The release build keeps the warning as an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=${SOFTGRASP_SANITIZE})
   # Every report, of a test or of a program it spawns (softgraspd, the CLI,
   # the peers: a child's exit code is not always checked, e.g. after a
