@@ -3,7 +3,7 @@
 softgrasp_add_library(config
   SOURCES src/cell_config_loader.cpp
   PUBLIC softgrasp::core softgrasp::messages softgrasp::planner
-  PRIVATE fmt::fmt)
+  PRIVATE softgrasp::ipc fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME config_tests LABELS daemon config

@@ -3,11 +3,15 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <map>
+#include <optional>
+#include <vector>
 
 #include "softgrasp/core/enum_names.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/core/text.hpp"
 #include "softgrasp/core/yaml_reader.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 #include "softgrasp/messages/samples.hpp"
 #include "softgrasp/planner/choices.hpp"
 
@@ -21,14 +25,28 @@ using core::YamlReader;
 /// The names of config::RealtimePolicy, in the enum's order.
 constexpr std::array<std::string_view, 2> kPolicyNames{"enforce", "best_effort"};
 
+constexpr double kMaxCellCoordinate_m = 10.0;  ///< |x|, |y|, |z| of a position in the cell frame
+constexpr double kMinLoopRate_hz = 1.0;
+constexpr double kMaxLoopRate_hz = 10000.0;
+constexpr double kMinStatsPeriod_s = 0.01;
+/// Longest topic prefix: `<prefix>/mode_transition` stays under the 256
+/// characters that DDS implementations accept as a topic name.
+constexpr std::size_t kMaxTopicPrefix = 200;
+
 std::optional<config::RealtimePolicy> parse_policy(std::string_view name) {
   return core::enum_from_name<config::RealtimePolicy>(kPolicyNames, name);
 }
 
-/// A strictly positive number (e.g. a rate, a timeout).
-double positive(const YamlReader& r, const YAML::Node& n, const std::string& key, std::string_view unit) {
+/// A finite number in [lo, hi] (`unit` for the message). Every number of a
+/// cell config has a plausible range: a value far outside it is a typo or
+/// a unit error, and some (a timeout of 1e300 s, a rate of 1e-12 Hz) would
+/// overflow the nanosecond clocks or stall DDS's timers (docs/daemon.md).
+double number_in(const YamlReader& r, const YAML::Node& n, const std::string& key, double lo, double hi,
+                 std::string_view unit) {
   const double v = r.number(n, key);
-  if (!(v > 0.0)) r.fail(key, n, fmt::format("expected a number > 0 ({}), got {}", unit, v));
+  if (!(v >= lo && v <= hi)) {
+    r.fail(key, n, fmt::format("expected a number in [{:g}, {:g}] {}, got {:g}", lo, hi, unit, v));
+  }
   return v;
 }
 
@@ -54,11 +72,15 @@ std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::s
   return p.string();
 }
 
+/// A position in the cell [m]: each coordinate within kMaxCellCoordinate_m.
 void read_vec3(const YamlReader& r, const YAML::Node& n, const std::string& key, double (&out)[3]) {
   if (!n.IsSequence() || n.size() != 3) {
     r.fail(key, n, fmt::format("expected 3 numbers [x, y, z] (m), got {}", YamlReader::describe(n)));
   }
-  for (std::size_t i = 0; i < 3; ++i) out[i] = r.number(n[i], fmt::format("{}[{}]", key, i));
+  for (std::size_t i = 0; i < 3; ++i) {
+    out[i] = number_in(r, n[i], fmt::format("{}[{}]", key, i), -kMaxCellCoordinate_m, kMaxCellCoordinate_m,
+                       "m (a robot cell)");
+  }
 }
 
 std::vector<std::string> channel_list(const YamlReader& r, const YAML::Node& n, const std::string& key) {
@@ -97,24 +119,69 @@ void parse_channels(const YamlReader& r, const YAML::Node& n, config::ChannelNam
   }
 }
 
+/// Every channel name makes a valid shm segment name with the cell's name
+/// (ipc::segment_name: the rules the daemon opens them with), and no two
+/// channels share one (two producers on one segment would conflict).
+void check_channel_names(const YamlReader& r, const std::map<std::string, YAML::Node>& top,
+                         const CellConfig& cell) {
+  const config::ChannelNames& c = cell.channels;
+  const YAML::Node root_at = top.contains("channels") ? top.at("channels") : YAML::Node();
+  const auto node_of = [&](const std::string& key, std::optional<std::size_t> index) {
+    if (!root_at.IsMap() || !root_at[key]) return root_at;
+    const YAML::Node n = root_at[key];
+    return index && n.IsSequence() ? n[*index] : n;
+  };
+  const auto where = [](const std::string& key, std::optional<std::size_t> index) {
+    return index ? fmt::format("channels.{}[{}]", key, *index) : fmt::format("channels.{}", key);
+  };
+  try {
+    (void)ipc::segment_name(cell.name, "x");
+  } catch (const core::InputError& e) {
+    r.fail("name", top.contains("name") ? top.at("name") : YAML::Node(),
+           fmt::format("expected a cell name of [A-Za-z0-9_-] (it names the shm channels; {}), got '{}'",
+                       e.what(), cell.name));
+  }
+  struct Named {
+    std::string key;
+    std::optional<std::size_t> index;
+    const std::string* value;
+  };
+  std::vector<Named> all{{"key_points", std::nullopt, &c.key_points}, {"cloud", std::nullopt, &c.cloud}};
+  for (std::size_t a = 0; a < c.arm_state.size(); ++a) all.push_back({"arm_state", a, &c.arm_state[a]});
+  for (std::size_t a = 0; a < c.gripper_command.size(); ++a)
+    all.push_back({"gripper_command", a, &c.gripper_command[a]});
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    const Named& ch = all[i];
+    try {
+      (void)ipc::segment_name(cell.name, *ch.value);
+    } catch (const core::InputError& e) {
+      r.fail(where(ch.key, ch.index), node_of(ch.key, ch.index),
+             fmt::format("expected a channel name of [A-Za-z0-9_-] that fits the shm name limit with the "
+                         "cell name ({}), got '{}'",
+                         e.what(), *ch.value));
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (*all[j].value == *ch.value) {
+        r.fail(where(ch.key, ch.index), node_of(ch.key, ch.index),
+               fmt::format("expected a channel name of its own, got '{}', which {} uses too", *ch.value,
+                           where(all[j].key, all[j].index)));
+      }
+    }
+  }
+}
+
 void parse_safety(const YamlReader& r, const YAML::Node& n, config::SafetyLimits& s) {
   const auto e = r.entries(
       n, "safety",
       {"max_gripper_speed_m_s", "max_step_m", "max_displacement_m", "workspace_min_m", "workspace_max_m",
        "max_grasp_force_n", "observation_timeout_s", "arm_state_timeout_s", "max_consecutive_overruns"});
-  const auto pos = [&](const char* key, double& out, std::string_view unit) {
+  const auto in = [&](const char* key, double& out, double lo, double hi, std::string_view unit) {
     if (auto it = e.find(key); it != e.end())
-      out = positive(r, it->second, fmt::format("safety.{}", key), unit);
+      out = number_in(r, it->second, fmt::format("safety.{}", key), lo, hi, unit);
   };
-  pos("max_gripper_speed_m_s", s.max_gripper_speed_m_s, "m/s");
-  if (auto it = e.find("max_step_m"); it != e.end()) {
-    s.max_step_m = r.number(it->second, "safety.max_step_m");
-    if (s.max_step_m < 0.0) {
-      r.fail("safety.max_step_m", it->second,
-             fmt::format("expected a number >= 0 (m; 0: speed x period), got {}", s.max_step_m));
-    }
-  }
-  pos("max_displacement_m", s.max_displacement_m, "m");
+  in("max_gripper_speed_m_s", s.max_gripper_speed_m_s, 1e-4, 1.0, "m/s");
+  in("max_step_m", s.max_step_m, 0.0, 0.01, "m (0: speed x period)");
+  in("max_displacement_m", s.max_displacement_m, 1e-4, 0.5, "m");
   if (auto it = e.find("workspace_min_m"); it != e.end())
     read_vec3(r, it->second, "safety.workspace_min_m", s.workspace_min_m);
   if (auto it = e.find("workspace_max_m"); it != e.end())
@@ -127,9 +194,9 @@ void parse_safety(const YamlReader& r, const YAML::Node& n, config::SafetyLimits
                          "xyz"[i], s.workspace_max_m[i], s.workspace_min_m[i]));
     }
   }
-  pos("max_grasp_force_n", s.max_grasp_force_n, "N");
-  pos("observation_timeout_s", s.observation_timeout_s, "s");
-  pos("arm_state_timeout_s", s.arm_state_timeout_s, "s");
+  in("max_grasp_force_n", s.max_grasp_force_n, 1e-3, 100.0, "N");
+  in("observation_timeout_s", s.observation_timeout_s, 1e-3, 10.0, "s");
+  in("arm_state_timeout_s", s.arm_state_timeout_s, 1e-3, 10.0, "s");
   if (auto it = e.find("max_consecutive_overruns"); it != e.end()) {
     s.max_consecutive_overruns =
         static_cast<std::uint32_t>(integer_in(r, it->second, "safety.max_consecutive_overruns", 1, 1000000));
@@ -141,10 +208,10 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
                            {"convergence_tolerance_m", "stall_window_s", "stall_min_decrease",
                             "approach_speed_m_s", "default_method", "linearisation"});
   if (auto it = e.find("convergence_tolerance_m"); it != e.end()) {
-    c.convergence_tolerance_m = positive(r, it->second, "control.convergence_tolerance_m", "m");
+    c.convergence_tolerance_m = number_in(r, it->second, "control.convergence_tolerance_m", 1e-6, 0.1, "m");
   }
   if (auto it = e.find("stall_window_s"); it != e.end())
-    c.stall_window_s = positive(r, it->second, "control.stall_window_s", "s");
+    c.stall_window_s = number_in(r, it->second, "control.stall_window_s", 0.1, 600.0, "s");
   if (auto it = e.find("stall_min_decrease"); it != e.end()) {
     c.stall_min_decrease = r.number(it->second, "control.stall_min_decrease");
     if (!(c.stall_min_decrease >= 0.0 && c.stall_min_decrease < 1.0)) {
@@ -153,7 +220,7 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
     }
   }
   if (auto it = e.find("approach_speed_m_s"); it != e.end()) {
-    c.approach_speed_m_s = positive(r, it->second, "control.approach_speed_m_s", "m/s");
+    c.approach_speed_m_s = number_in(r, it->second, "control.approach_speed_m_s", 1e-4, 1.0, "m/s");
   }
   if (auto it = e.find("default_method"); it != e.end()) {
     c.default_method = r.choice(it->second, "control.default_method", planner::kGraspMethodNames,
@@ -204,17 +271,14 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, c
     d.domain_id = static_cast<std::uint32_t>(integer_in(r, it->second, "dds.domain_id", 0, 230));
   }
   if (auto it = e.find("topic_prefix"); it != e.end()) {
-    constexpr std::string_view kWhat = "a topic prefix of letters, digits, '_' and '/'";
-    d.topic_prefix = r.text(it->second, "dds.topic_prefix", kWhat);
-    for (char ch : d.topic_prefix) {
-      const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
-                      ch == '_' || ch == '/';
-      if (!ok)
-        r.fail("dds.topic_prefix", it->second, fmt::format("expected {}, got '{}'", kWhat, d.topic_prefix));
-    }
+    d.topic_prefix = r.text(it->second, "dds.topic_prefix", "a topic prefix");
+    if (const std::string why = topic_prefix_problem(d.topic_prefix); !why.empty())
+      r.fail("dds.topic_prefix", it->second, why);
   }
   if (auto it = e.find("stats_period_s"); it != e.end()) {
-    d.stats_period_s = positive(r, it->second, "dds.stats_period_s", "s");
+    // Cyclone gets 3 x this as the loop_stats deadline: a deadline of ~0
+    // keeps its timed-event thread busy forever (and dds_delete with it).
+    d.stats_period_s = number_in(r, it->second, "dds.stats_period_s", kMinStatsPeriod_s, 3600.0, "s");
   }
 }
 
@@ -234,11 +298,7 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
   if (!e.contains("scene")) r.fail("scene", root, "missing (expected the scene YAML, relative to this file)");
   c.scene_file = existing_path(r, e.at("scene"), "scene", path, "scene file");
   if (auto it = e.find("loop_rate_hz"); it != e.end()) {
-    c.loop_rate_hz = r.number(it->second, "loop_rate_hz");
-    if (!(c.loop_rate_hz > 0.0 && c.loop_rate_hz <= 10000.0)) {
-      r.fail("loop_rate_hz", it->second,
-             fmt::format("expected a rate in (0, 10000] Hz, got {}", c.loop_rate_hz));
-    }
+    c.loop_rate_hz = number_in(r, it->second, "loop_rate_hz", kMinLoopRate_hz, kMaxLoopRate_hz, "Hz");
   }
   if (auto it = e.find("mesh_origin_in_cell_m"); it != e.end())
     read_vec3(r, it->second, "mesh_origin_in_cell_m", c.mesh_origin_in_cell_m);
@@ -256,10 +316,37 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
     }
   }
   if (auto it = e.find("dds"); it != e.end()) parse_dds(r, it->second, path, c.dds);
+  check_channel_names(r, e, c);
   return c;
 }
 
 }  // namespace
+
+std::string topic_prefix_problem(std::string_view prefix) {
+  const auto got = [&] {
+    return prefix.size() > 40 ? fmt::format("'{}...' ({} characters)", prefix.substr(0, 40), prefix.size())
+                              : fmt::format("'{}'", prefix);
+  };
+  constexpr std::string_view kRule =
+      "a topic prefix of letters, digits, '_' and '/' between path parts (not first or last, never two in a "
+      "row), not starting with a digit";
+  if (prefix.empty()) return fmt::format("expected {}, got nothing", kRule);
+  if (prefix.size() > kMaxTopicPrefix) {
+    return fmt::format("expected a topic prefix of at most {} characters, got {}", kMaxTopicPrefix, got());
+  }
+  const auto letter = [](char ch) {
+    return (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || ch == '_';
+  };
+  const auto digit = [](char ch) { return ch >= '0' && ch <= '9'; };
+  for (std::size_t i = 0; i < prefix.size(); ++i) {
+    const char ch = prefix[i];
+    const bool ok =
+        letter(ch) || digit(ch) || (ch == '/' && i > 0 && i + 1 < prefix.size() && prefix[i + 1] != '/');
+    if (!ok) return fmt::format("expected {}, got {}", kRule, got());
+  }
+  if (digit(prefix.front())) return fmt::format("expected {}, got {}", kRule, got());
+  return {};
+}
 
 CellConfig load_cell_config(const fs::path& path) {
   return parse(core::read_file(path, "cell config"), path);

@@ -183,7 +183,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "did you mean 'policy'"},
         BadCase{"top_unknown", "loop_rate: 500\n", "loop_rate", "unknown key"},
         BadCase{"duplicate", "loop_rate_hz: 500\nloop_rate_hz: 400\n", "loop_rate_hz", "duplicate key"},
-        BadCase{"rate_zero", "loop_rate_hz: 0\n", "loop_rate_hz", "expected a rate in (0, 10000] Hz"},
+        BadCase{"rate_zero", "loop_rate_hz: 0\n", "loop_rate_hz", "expected a number in [1, 10000] Hz"},
         BadCase{"rate_text", "loop_rate_hz: fast\n", "loop_rate_hz", "expected a finite number"},
         BadCase{"scene_missing_key", "name: x\n", "scene", "missing", true},
         BadCase{"scene_not_found", "scene: nowhere.yaml\n", "scene", "not found", true},
@@ -196,30 +196,34 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"channels_mismatch", "channels: {arm_state: [a, b]}\n", "channels.gripper_command",
                 "one gripper command channel per arm state channel"},
         BadCase{"speed", "safety: {max_gripper_speed_m_s: -1}\n", "safety.max_gripper_speed_m_s",
-                "> 0 (m/s)"},
-        BadCase{"step", "safety: {max_step_m: -0.1}\n", "safety.max_step_m", ">= 0"},
-        BadCase{"displacement", "safety: {max_displacement_m: 0}\n", "safety.max_displacement_m", "> 0 (m)"},
+                "in [0.0001, 1] m/s"},
+        BadCase{"step", "safety: {max_step_m: -0.1}\n", "safety.max_step_m", "in [0, 0.01] m"},
+        BadCase{"displacement", "safety: {max_displacement_m: 0}\n", "safety.max_displacement_m",
+                "in [0.0001, 0.5] m"},
         BadCase{"workspace_len", "safety: {workspace_min_m: [0, 0]}\n", "safety.workspace_min_m",
                 "3 numbers"},
         BadCase{"workspace_item", "safety: {workspace_max_m: [1, x, 1]}\n", "safety.workspace_max_m[1]",
                 "finite number"},
         BadCase{"workspace_order", "safety: {workspace_min_m: [0, 0, 0], workspace_max_m: [1, 1, 0]}\n",
                 "safety.workspace_max_m", "axis z"},
-        BadCase{"force", "safety: {max_grasp_force_n: 0}\n", "safety.max_grasp_force_n", "> 0 (N)"},
+        BadCase{"force", "safety: {max_grasp_force_n: 0}\n", "safety.max_grasp_force_n", "in [0.001, 100] N"},
         BadCase{"obs_timeout", "safety: {observation_timeout_s: -1}\n", "safety.observation_timeout_s",
-                "> 0 (s)"},
-        BadCase{"arm_timeout", "safety: {arm_state_timeout_s: 0}\n", "safety.arm_state_timeout_s", "> 0 (s)"},
+                "in [0.001, 10] s"},
+        BadCase{"arm_timeout", "safety: {arm_state_timeout_s: 0}\n", "safety.arm_state_timeout_s",
+                "in [0.001, 10] s"},
         BadCase{"overruns", "safety: {max_consecutive_overruns: 0}\n", "safety.max_consecutive_overruns",
                 "an integer in [1, 1000000]"},
         BadCase{"overruns_fraction", "safety: {max_consecutive_overruns: 2.5}\n",
                 "safety.max_consecutive_overruns", "got '2.5'"},
         BadCase{"safety_unknown", "safety: {max_speed: 1}\n", "safety.max_speed", "unknown key"},
         BadCase{"tolerance", "control: {convergence_tolerance_m: 0}\n", "control.convergence_tolerance_m",
-                "> 0"},
-        BadCase{"stall_window", "control: {stall_window_s: -2}\n", "control.stall_window_s", "> 0 (s)"},
+                "in [1e-06, 0.1] m"},
+        BadCase{"stall_window", "control: {stall_window_s: -2}\n", "control.stall_window_s",
+                "in [0.1, 600] s"},
         BadCase{"stall_decrease", "control: {stall_min_decrease: 1.5}\n", "control.stall_min_decrease",
                 "[0, 1)"},
-        BadCase{"approach", "control: {approach_speed_m_s: 0}\n", "control.approach_speed_m_s", "> 0 (m/s)"},
+        BadCase{"approach", "control: {approach_speed_m_s: 0}\n", "control.approach_speed_m_s",
+                "in [0.0001, 1] m/s"},
         BadCase{"method", "control: {default_method: best}\n", "control.default_method",
                 "expected auto, exact, sparse, paper or distance, got 'best'"},
         BadCase{"linearisation", "control: {linearisation: tangent}\n", "control.linearisation",
@@ -227,7 +231,54 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dds_file", "dds: {config_file: nope.xml}\n", "dds.config_file", "not found"},
         BadCase{"dds_domain", "dds: {domain_id: 300}\n", "dds.domain_id", "an integer in [0, 230]"},
         BadCase{"dds_prefix", "dds: {topic_prefix: 'a b'}\n", "dds.topic_prefix", "letters, digits"},
-        BadCase{"dds_period", "dds: {stats_period_s: 0}\n", "dds.stats_period_s", "> 0 (s)"},
+        // Implausible values: each number has a range (a timeout of 1e300 s
+        // overflows the ns clocks, a stats period of 1e-300 s hangs Cyclone).
+        BadCase{"obs_timeout_huge", "safety: {observation_timeout_s: 1e300}\n",
+                "safety.observation_timeout_s", "in [0.001, 10] s, got 1e+300"},
+        BadCase{"arm_timeout_tiny", "safety: {arm_state_timeout_s: 1e-300}\n", "safety.arm_state_timeout_s",
+                "in [0.001, 10] s"},
+        BadCase{"origin_huge", "mesh_origin_in_cell_m: [0, 1e308, 0]\n", "mesh_origin_in_cell_m[1]",
+                "in [-10, 10] m"},
+        BadCase{"workspace_huge", "safety: {workspace_max_m: [1, 1, 1e9]}\n", "safety.workspace_max_m[2]",
+                "in [-10, 10] m"},
+        BadCase{"rate_tiny", "loop_rate_hz: 1e-12\n", "loop_rate_hz", "in [1, 10000] Hz"},
+        BadCase{"speed_huge", "safety: {max_gripper_speed_m_s: 1e6}\n", "safety.max_gripper_speed_m_s",
+                "in [0.0001, 1] m/s"},
+        BadCase{"step_huge", "safety: {max_step_m: 5}\n", "safety.max_step_m", "in [0, 0.01] m"},
+        BadCase{"force_huge", "safety: {max_grasp_force_n: 1e12}\n", "safety.max_grasp_force_n",
+                "in [0.001, 100] N"},
+        BadCase{"tolerance_tiny", "control: {convergence_tolerance_m: 1e-300}\n",
+                "control.convergence_tolerance_m", "in [1e-06, 0.1] m"},
+        BadCase{"stall_window_huge", "control: {stall_window_s: 1e300}\n", "control.stall_window_s",
+                "in [0.1, 600] s"},
+        BadCase{"approach_tiny", "control: {approach_speed_m_s: 1e-300}\n", "control.approach_speed_m_s",
+                "in [0.0001, 1] m/s"},
+        BadCase{"dds_period_tiny", "dds: {stats_period_s: 1e-300}\n", "dds.stats_period_s",
+                "in [0.01, 3600] s"},
+        BadCase{"dds_period_huge", "dds: {stats_period_s: 1e300}\n", "dds.stats_period_s",
+                "in [0.01, 3600] s"},
+        // Topic prefixes DDS (or a peer) would refuse.
+        BadCase{"dds_prefix_double_slash", "dds: {topic_prefix: 'a//b'}\n", "dds.topic_prefix",
+                "never two in a row"},
+        BadCase{"dds_prefix_slash_only", "dds: {topic_prefix: '//'}\n", "dds.topic_prefix", "got '//'"},
+        BadCase{"dds_prefix_leading_slash", "dds: {topic_prefix: /cell}\n", "dds.topic_prefix",
+                "not first or last"},
+        BadCase{"dds_prefix_digit", "dds: {topic_prefix: 1cell}\n", "dds.topic_prefix",
+                "not starting with a digit"},
+        BadCase{"dds_prefix_long", "dds: {topic_prefix: " + std::string(5000, 'a') + "}\n",
+                "dds.topic_prefix", "at most 200 characters, got 'aaaa"},
+        // Channel names: what the daemon opens as /dev/shm/softgrasp.<cell>.<channel>.
+        BadCase{"channel_slash", "channels: {key_points: a/b}\n", "channels.key_points", "[A-Za-z0-9_-]"},
+        BadCase{"channel_dotdot", "channels: {arm_state: ../..}\n", "channels.arm_state[0]", "got '../..'"},
+        BadCase{"channel_cloud", "channels: {cloud: 'x y'}\n", "channels.cloud", "got 'x y'"},
+        BadCase{"channel_too_long", "channels: {gripper_command: " + std::string(300, 'c') + "}\n",
+                "channels.gripper_command[0]", "fits the shm name limit"},
+        BadCase{"channel_duplicate", "channels: {key_points: a, cloud: a}\n", "channels.cloud",
+                "which channels.key_points uses too"},
+        BadCase{"channel_duplicate_arm", "channels: {arm_state: [s, c], gripper_command: [c, d]}\n",
+                "channels.gripper_command[0]", "which channels.arm_state[1] uses too"},
+        BadCase{"cell_name", "name: 'my cell'\n", "name", "expected a cell name of [A-Za-z0-9_-]"},
+        BadCase{"dds_period", "dds: {stats_period_s: 0}\n", "dds.stats_period_s", "in [0.01, 3600] s"},
         BadCase{"dds_unknown", "dds: {domain: 1}\n", "dds.domain", "did you mean 'domain_id'"},
         BadCase{"not_yaml", "realtime: {policy: [\n", "(yaml)", "not valid YAML"},
         BadCase{"top_not_map", "scene: x\n- a\n", "(yaml)", "not valid YAML"}),
@@ -247,6 +298,19 @@ TEST(CellConfigFile, MissingFileNamesIt) {
   } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/cell.yaml: cannot open cell config: no such file"));
   }
+}
+
+// Every shipped cell (the development cell and the production example)
+// loads; the production one has the tight limits and enforces realtime.
+TEST(CellConfigFile, ShippedCellsLoad) {
+  const auto dev = load_cell_config(SOFTGRASP_SOURCE_DIR "/config/cells/mock_liver.yaml");
+  EXPECT_DOUBLE_EQ(dev.safety.arm_state_timeout_s, 0.3);
+  EXPECT_DOUBLE_EQ(dev.safety.observation_timeout_s, 0.3);
+  const auto prod = load_cell_config(SOFTGRASP_SOURCE_DIR "/config/cells/production_example.yaml");
+  EXPECT_EQ(prod.realtime.policy, config::RealtimePolicy::kEnforce);
+  EXPECT_LT(prod.safety.arm_state_timeout_s, dev.safety.arm_state_timeout_s);
+  EXPECT_LT(prod.safety.observation_timeout_s, dev.safety.observation_timeout_s);
+  EXPECT_THAT(prod.dds.config_file, HasSubstr("config/dds/cell-production.xml"));
 }
 
 TEST(CellConfigFile, ShippedMockCellLoads) {

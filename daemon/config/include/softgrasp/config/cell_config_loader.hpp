@@ -19,10 +19,13 @@
 // Every violation is a core::InputError naming the file, the key path and the
 // expected form. Unknown and duplicate keys are errors (a typo must not
 // silently leave a default in force). Missing keys take the defaults of
-// config::CellConfig. `scene` and `dds.config_file` are resolved against
+// config::CellConfig. Every number has a plausible range (docs/daemon.md);
+// channel names must make valid, distinct shm segment names with the cell's
+// name. `scene` and `dds.config_file` are resolved against
 // the cell file's directory and must exist.
 
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 #include "softgrasp/config/cell_config.hpp"
@@ -32,6 +35,12 @@ namespace softgrasp::config {
 
 /// Reads and validates `path`. Throws core::InputError.
 [[nodiscard]] config::CellConfig load_cell_config(const std::filesystem::path& path);
+
+/// Why `prefix` cannot be a dds.topic_prefix ("" if it can): letters,
+/// digits and '_', '/' only between path parts, not starting with a digit,
+/// at most 200 characters (topic names are `<prefix>/<topic>`). The CLI's
+/// --prefix takes the same rule.
+[[nodiscard]] std::string topic_prefix_problem(std::string_view prefix);
 
 /// The same from YAML text; `path` names the config in messages and anchors
 /// relative paths (it need not exist, the files it names must).
