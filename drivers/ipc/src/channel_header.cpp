@@ -1,10 +1,13 @@
 #include "softgrasp/ipc/channel_header.hpp"
 
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
 #include <string>
 
 #include "softgrasp/ipc/atomic_word.hpp"
 #include "softgrasp/ipc/seqlock_slot.hpp"
+#include "softgrasp/ipc/shm_segment.hpp"
 #include "softgrasp/ipc/spsc_ring.hpp"
 
 namespace softgrasp::ipc {
@@ -31,29 +34,52 @@ std::string_view field_name(HeaderField field) noexcept {
       return "region_offset";
     case HeaderField::kSegmentSize:
       return "segment_size";
+    case HeaderField::kFileType:
+      return "file_type";
+    case HeaderField::kUnpublished:
+      return "header";
   }
   return "unknown";
 }
 
+std::size_t describe_to(const Incompatibility& incompatibility, char* out, std::size_t size) noexcept {
+  if (size == 0) return 0;
+  const std::string_view field = field_name(incompatibility.field);
+  const auto e = static_cast<unsigned long long>(incompatibility.expected);
+  const auto f = static_cast<unsigned long long>(incompatibility.found);
+  int n = 0;
+  switch (incompatibility.field) {
+    case HeaderField::kFileType:
+      n = std::snprintf(out, size, "not a shared-memory segment: expected %s, found %s",
+                        file_type_name(static_cast<mode_t>(e)), file_type_name(static_cast<mode_t>(f)));
+      break;
+    case HeaderField::kUnpublished:
+      n = std::snprintf(out, size,
+                        "no channel header was ever published (a file of %llu bytes; the header is %llu): "
+                        "junk, or a producer that died while starting",
+                        f, e);
+      break;
+    case HeaderField::kMagic:
+    case HeaderField::kPayloadTypeId:
+      n = std::snprintf(out, size, "%.*s: expected 0x%llx, found 0x%llx", static_cast<int>(field.size()),
+                        field.data(), e, f);
+      break;
+    default:
+      n = std::snprintf(out, size, "%.*s: expected %llu, found %llu", static_cast<int>(field.size()),
+                        field.data(), e, f);
+      break;
+  }
+  if (n < 0) {
+    out[0] = '\0';
+    return 0;
+  }
+  return std::min(static_cast<std::size_t>(n), size - 1);
+}
+
 std::string describe(const Incompatibility& incompatibility) {
-  std::string m(field_name(incompatibility.field));
-  const bool hex =
-      incompatibility.field == HeaderField::kMagic || incompatibility.field == HeaderField::kPayloadTypeId;
-  const auto num = [hex](std::uint64_t v) {
-    if (!hex) return std::to_string(v);
-    static constexpr char kDigits[] = "0123456789abcdef";
-    std::string s;
-    do {
-      s.insert(s.begin(), kDigits[v & 0xF]);
-      v >>= 4;
-    } while (v != 0);
-    return "0x" + s;
-  };
-  m += ": expected ";
-  m += num(incompatibility.expected);
-  m += ", found ";
-  m += num(incompatibility.found);
-  return m;
+  char text[256];
+  const std::size_t n = describe_to(incompatibility, text, sizeof(text));
+  return std::string(text, n);
 }
 
 std::uint64_t region_size_for(ChannelKind kind, std::uint64_t payload_size, std::uint32_t payload_align,

@@ -1,5 +1,7 @@
 #include "softgrasp/ipc/consumer_attachment.hpp"
 
+#include <sys/stat.h>
+
 #include <atomic>
 #include <cerrno>
 #include <cstring>
@@ -12,6 +14,13 @@
 namespace softgrasp::ipc {
 
 using detail::load;
+
+namespace {
+/// How long a file under the name may stay shorter than the header or
+/// unpublished (magic 0) before it is reported as junk: a producer goes
+/// from create to publish in microseconds, but may be descheduled between.
+constexpr std::int64_t kPublishGraceNs = 1'000'000'000;
+}  // namespace
 
 ConsumerAttachment::ConsumerAttachment(const ReaderOptions& options, const ExpectedLayout& layout, Role role)
     : name_(options.name), layout_(layout), role_(role), reattach_interval_ns_(options.reattach_interval_ns) {
@@ -47,6 +56,14 @@ ConsumerAttachment::Attempt ConsumerAttachment::try_attach_(std::int64_t now_ns)
   conflict_ = false;
   const auto access = role_ == Role::kReader ? ShmSegment::Access::kReadOnly : ShmSegment::Access::kReadWrite;
   auto opened = ShmSegment::open(name_.c_str(), access);
+  if (!opened && opened.error().error_number != ENOENT) {
+    // shm_open refuses a symbolic link (ELOOP), and for read-write a
+    // directory: something that is not a segment sits there.
+    const mode_t type = file_type_at(name_.c_str());
+    if (type != 0 && type != S_IFREG) {
+      return reject_(Incompatibility{HeaderField::kFileType, S_IFREG, type}, std::nullopt);
+    }
+  }
   if (!opened) {
     last_error_ = opened.error();
     if (last_error_.error_number == ENOENT && state_ != AttachState::kAbsent) {
@@ -61,20 +78,29 @@ ConsumerAttachment::Attempt ConsumerAttachment::try_attach_(std::int64_t now_ns)
     return Attempt::kNoChange;  // same producer, merely stale
   }
   if (state_ == AttachState::kIncompatible && candidate.id() == rejected_id_) return Attempt::kNoChange;
-  // A producer between create and publish: size or magic not set yet.
-  if (candidate.file_size() < kHeaderSize) return Attempt::kNoChange;
+  if (candidate.file_type() != S_IFREG) {
+    return reject_(Incompatibility{HeaderField::kFileType, S_IFREG, candidate.file_type()}, candidate.id());
+  }
+  // A producer between create and publish: size or magic not set yet. Past
+  // the grace period the same file is junk (or its producer died starting);
+  // it stays under watch (no rejected_id_), in case it is published late.
+  const auto unpublished = [&]() -> Attempt {
+    if (candidate.id() != unpublished_id_) {
+      unpublished_id_ = candidate.id();
+      unpublished_since_ns_ = now_ns;
+    }
+    if (now_ns - unpublished_since_ns_ < kPublishGraceNs) return Attempt::kNoChange;
+    return reject_(Incompatibility{HeaderField::kUnpublished, kHeaderSize, candidate.file_size()},
+                   std::nullopt);
+  };
+  if (candidate.file_size() < kHeaderSize) return unpublished();
   if (auto mapped = candidate.map(kHeaderSize); !mapped) {
     last_error_ = mapped.error();
     return Attempt::kFailed;
   }
   const auto* h = reinterpret_cast<const ChannelHeader*>(candidate.data());
-  if (load(h->magic, std::memory_order_acquire) == 0) return Attempt::kNoChange;
-  if (auto bad = check_header(*h, layout_, candidate.file_size())) {
-    incompatibility_ = *bad;
-    rejected_id_ = candidate.id();
-    detach_(AttachState::kIncompatible);
-    return Attempt::kDetached;
-  }
+  if (load(h->magic, std::memory_order_acquire) == 0) return unpublished();
+  if (auto bad = check_header(*h, layout_, candidate.file_size())) return reject_(*bad, candidate.id());
   const std::size_t segment_size = h->segment_size;  // `h` dies with the header-only mapping
   if (auto mapped = candidate.map(segment_size); !mapped) {
     last_error_ = mapped.error();
@@ -99,6 +125,19 @@ ConsumerAttachment::Attempt ConsumerAttachment::try_attach_(std::int64_t now_ns)
   superseded_checked_ = false;
   ++epoch_;
   return Attempt::kAttached;
+}
+
+ConsumerAttachment::Attempt ConsumerAttachment::reject_(const Incompatibility& why,
+                                                        std::optional<FileId> id) noexcept {
+  last_error_ = {};
+  if (id) rejected_id_ = *id;
+  const bool same = state_ == AttachState::kIncompatible && incompatibility_ &&
+                    incompatibility_->field == why.field && incompatibility_->expected == why.expected &&
+                    incompatibility_->found == why.found;
+  incompatibility_ = why;
+  if (same) return Attempt::kNoChange;
+  detach_(AttachState::kIncompatible);
+  return Attempt::kDetached;
 }
 
 void ConsumerAttachment::detach_(AttachState next) noexcept {

@@ -2,6 +2,7 @@
 
 #include <grp.h>
 #include <sys/mman.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -46,6 +47,15 @@ std::optional<gid_t> resolve_group(const std::string& group, const std::string& 
     throw core::InputError("ipc channel '" + channel + "': group '" + group + "' does not exist");
   }
   return found->gr_gid;
+}
+
+/// Something that is not a segment sits under the name (a directory, a
+/// symbolic link, a FIFO): the producer must not remove another's file, and
+/// a restart cannot fix it, so it is a conflict for the operator to clear.
+[[noreturn]] void throw_not_a_segment(const std::string& channel, mode_t type) {
+  throw ChannelConflictError("ipc channel '" + channel + "': /dev/shm" + channel + " is " +
+                             file_type_name(type) +
+                             ", not a shared-memory segment; remove it (the channel needs the name)");
 }
 
 [[noreturn]] void throw_os(const std::string& channel, const OsError& e) {
@@ -95,7 +105,15 @@ ProducerSegment::ProducerSegment(const WriterOptions& options, const ExpectedLay
                                  "starting?");
     }
     // 1. Whoever is there now: a live producer keeps its OFD lock on byte 0.
-    if (auto existing = ShmSegment::open(name_.c_str(), ShmSegment::Access::kReadWrite)) {
+    auto existing = ShmSegment::open(name_.c_str(), ShmSegment::Access::kReadWrite);
+    if (!existing && existing.error().error_number != ENOENT) {
+      // shm_open refuses a directory (EINVAL / EISDIR) and a symbolic link
+      // (ELOOP): say what is there rather than the errno.
+      const mode_t type = file_type_at(name_.c_str());
+      if (type != 0 && type != S_IFREG) throw_not_a_segment(name_, type);
+    }
+    if (existing && existing->file_type() != S_IFREG) throw_not_a_segment(name_, existing->file_type());
+    if (existing) {
       old = std::move(*existing);
       auto locked = old.try_lock_byte(kProducerLockByte);
       if (!locked) throw_os(name_, locked.error());

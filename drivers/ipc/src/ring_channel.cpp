@@ -19,8 +19,11 @@ void RingWriterCore::heartbeat() noexcept { segment_.beat(clock_()); }
 
 RingReaderCore::RingReaderCore(const ReaderOptions& options, const ExpectedLayout& layout)
     : attachment_(options, layout, ConsumerAttachment::Role::kExclusiveConsumer),
+      discard_on_first_attach_(options.discard_backlog_on_attach),
+      started_ns_(options.clock()),
       stale_after_ns_(options.stale_after_ns),
       clock_(options.clock) {
+  sync_view_();  // attached already: drop what predates this consumer now
   stats_.attaches = attachment_.epoch();
 }
 
@@ -29,6 +32,11 @@ void RingReaderCore::sync_view_() noexcept {
   const ChannelHeader& h = attachment_.header();
   ring_ = SpscRing(attachment_.region(), h.ring_capacity, h.payload_size, h.payload_align);
   ring_epoch_ = attachment_.epoch();
+  // What a predecessor left unread (e.g. the moves queued while an arm
+  // driver was down) was meant for another time: never hand it on.
+  if (!attached_before_ && discard_on_first_attach_)
+    stats_.discarded_on_attach += ring_.discard_older_than(started_ns_);
+  attached_before_ = true;
 }
 
 ReadInfo RingReaderCore::pop(void* out) noexcept {

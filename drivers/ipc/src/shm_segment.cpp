@@ -6,6 +6,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
+#include <cstdio>
 #include <utility>
 
 namespace softgrasp::ipc {
@@ -13,6 +15,36 @@ namespace softgrasp::ipc {
 namespace {
 std::unexpected<OsError> fail(const char* call) noexcept { return std::unexpected(OsError{call, errno}); }
 }  // namespace
+
+mode_t file_type_at(const char* name) noexcept {
+  char path[16 + NAME_MAX + 2];
+  const int n = std::snprintf(path, sizeof(path), "/dev/shm/%s", name[0] == '/' ? name + 1 : name);
+  struct stat st {};
+  if (n < 0 || static_cast<std::size_t>(n) >= sizeof(path) || lstat(path, &st) != 0) return 0;
+  return st.st_mode & S_IFMT;
+}
+
+const char* file_type_name(mode_t type) noexcept {
+  switch (type & S_IFMT) {
+    case S_IFREG:
+      return "a regular file";
+    case S_IFDIR:
+      return "a directory";
+    case S_IFLNK:
+      return "a symbolic link";
+    case S_IFIFO:
+      return "a FIFO";
+    case S_IFSOCK:
+      return "a socket";
+    case S_IFCHR:
+      return "a character device";
+    case S_IFBLK:
+      return "a block device";
+    case 0:
+      return "nothing";
+  }
+  return "an unknown kind of file";
+}
 
 ShmSegment::~ShmSegment() { reset(); }
 
@@ -22,7 +54,8 @@ ShmSegment::ShmSegment(ShmSegment&& other) noexcept
       data_(std::exchange(other.data_, nullptr)),
       mapped_size_(std::exchange(other.mapped_size_, 0)),
       file_size_(std::exchange(other.file_size_, 0)),
-      id_(std::exchange(other.id_, FileId{})) {}
+      id_(std::exchange(other.id_, FileId{})),
+      file_type_(std::exchange(other.file_type_, 0)) {}
 
 ShmSegment& ShmSegment::operator=(ShmSegment&& other) noexcept {
   if (this != &other) {
@@ -33,6 +66,7 @@ ShmSegment& ShmSegment::operator=(ShmSegment&& other) noexcept {
     mapped_size_ = std::exchange(other.mapped_size_, 0);
     file_size_ = std::exchange(other.file_size_, 0);
     id_ = std::exchange(other.id_, FileId{});
+    file_type_ = std::exchange(other.file_type_, 0);
   }
   return *this;
 }
@@ -59,6 +93,7 @@ std::expected<void, OsError> ShmSegment::stat_() noexcept {
   if (fstat(fd_, &st) != 0) return fail("fstat");
   file_size_ = static_cast<std::size_t>(st.st_size);
   id_ = FileId{st.st_dev, st.st_ino};
+  file_type_ = st.st_mode & S_IFMT;
   return {};
 }
 
@@ -120,6 +155,7 @@ void ShmSegment::reset() noexcept {
   }
   file_size_ = 0;
   id_ = FileId{};
+  file_type_ = 0;
 }
 
 }  // namespace softgrasp::ipc

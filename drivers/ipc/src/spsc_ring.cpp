@@ -85,6 +85,20 @@ std::uint64_t SpscRing::discard_all() noexcept {
   return cached_head_ - tail;
 }
 
+std::uint64_t SpscRing::discard_older_than(std::int64_t time_ns) noexcept {
+  const std::uint64_t tail = load(*tail_, std::memory_order_relaxed);
+  cached_head_ = load(*head_, std::memory_order_acquire);
+  if (cached_head_ - tail > capacity_) return 0;
+  std::uint64_t next = tail;
+  for (; next != cached_head_; ++next) {
+    std::int64_t written = 0;
+    std::memcpy(&written, entry_(next), 8);
+    if (written >= time_ns) break;
+  }
+  if (next != tail) store(*tail_, next, std::memory_order_release);
+  return next - tail;
+}
+
 std::uint64_t SpscRing::backlog() const noexcept {
   return load(*head_, std::memory_order_acquire) - load(*tail_, std::memory_order_relaxed);
 }

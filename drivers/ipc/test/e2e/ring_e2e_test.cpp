@@ -108,5 +108,40 @@ TEST(E2eRing, DroppingProducerAccountsForEveryLoss) {
   EXPECT_EQ(d.out_of_order, 0u);
 }
 
+// An arm driver (the ring's consumer) is SIGKILLed while the daemon keeps
+// queueing moves until the ring is full; its restarted successor must
+// never be handed one of them: it starts with what is pushed after it.
+TEST(E2eRing, RestartedConsumerIsNeverHandedTheBacklog) {
+  ScopedSegmentName name("ringrestart");
+  WriterOptions w(name);
+  w.ring_capacity = 64;
+  RingWriter<StressMessage> daemon(w);
+  StressMessage m;
+  std::uint64_t counter = 0;
+  {
+    ChildProcess driver(peer({"read-ring", "--name", name, "--count", "1000000", "--duration-ms", "10000"}));
+    ASSERT_TRUE(driver.wait_for_line("ready", 5s).has_value());
+    driver.kill(SIGKILL);
+    (void)driver.wait();
+  }
+  // The moves queued while no driver runs: the ring fills, then refuses.
+  while (counter < 100) {
+    m.fill(++counter);
+    (void)daemon.push(m);
+  }
+  ASSERT_EQ(daemon.dropped(), 100u - 64u);
+  ChildProcess restarted(peer({"read-ring", "--name", name, "--count", "1", "--duration-ms", "10000"}));
+  const auto ready = restarted.wait_for_line("ready", 5s);
+  ASSERT_TRUE(ready.has_value());
+  EXPECT_EQ(parse_fields(*ready)["discarded"], 64);
+  m.fill(1000);  // the first command after the restart
+  ASSERT_TRUE(daemon.push(m));
+  const auto done = restarted.wait_for_line("done", 10s);
+  ASSERT_TRUE(done.has_value());
+  auto f = parse_fields(*done);
+  EXPECT_EQ(f["received"], 1);
+  EXPECT_EQ(f["first"], 1000) << "the restarted consumer was handed a move queued before it started";
+}
+
 }  // namespace
 }  // namespace softgrasp::ipc

@@ -7,6 +7,7 @@
 //   ipc_test_peer read-latest  --name N [--duration-ms D] [--stale-ms S]
 //   ipc_test_peer write-ring   --name N --count M [--capacity C] [--on-full drop|retry]
 //                              [--duration-ms D]
+//   ipc_test_peer read-ring    --name N --count M [--duration-ms D]   (a ring consumer, e.g. an arm driver)
 //
 // Every mode is bounded in time, and the process dies with its parent
 // (PR_SET_PDEATHSIG), so a crashed test never leaves a spinning peer.
@@ -181,6 +182,37 @@ int write_ring(const Flags& f) {
   return 0;
 }
 
+/// A ring consumer as an arm driver is one: attaches (its first attach
+/// drops what a predecessor left queued), says "ready", then pops until M
+/// messages arrived or the time is up, and reports the first and last.
+int read_ring(const Flags& f) {
+  ReaderOptions options(f.name);
+  options.stale_after_ns = 10'000'000'000;
+  RingReader<StressMessage> reader(options);
+  StressMessage m;
+  // Attach now, so "ready" means the backlog is gone.
+  (void)reader.backlog();
+  std::printf("ready discarded=%llu\n", static_cast<unsigned long long>(reader.stats().discarded_on_attach));
+  std::fflush(stdout);
+  const std::int64_t end = monotonic_now_ns() + f.duration_ms * 1'000'000;
+  std::int64_t received = 0;
+  std::uint64_t first = 0, last = 0;
+  while (received < f.count && monotonic_now_ns() < end) {
+    const ReadInfo r = reader.pop(m);
+    if (!r.updated) {
+      sched_yield();
+      continue;
+    }
+    if (received++ == 0) first = m.counter;
+    last = m.counter;
+  }
+  std::printf("done received=%lld first=%llu last=%llu discarded=%llu\n", static_cast<long long>(received),
+              static_cast<unsigned long long>(first), static_cast<unsigned long long>(last),
+              static_cast<unsigned long long>(reader.stats().discarded_on_attach));
+  std::fflush(stdout);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -196,6 +228,7 @@ int main(int argc, char** argv) {
     }
     if (f.mode == "read-latest") return read_latest(f);
     if (f.mode == "write-ring") return write_ring(f);
+    if (f.mode == "read-ring") return read_ring(f);
     usage("unknown mode");
   } catch (const std::exception& e) {
     std::printf("error %s\n", e.what());

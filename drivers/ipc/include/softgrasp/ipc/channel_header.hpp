@@ -113,6 +113,13 @@ enum class HeaderField : std::uint8_t {
   kRingCapacity,
   kRegionOffset,
   kSegmentSize,
+  /// Not a header field: what is under the name is not a regular file (a
+  /// directory, FIFO, symbolic link...); expected/found are S_IFMT bits.
+  kFileType,
+  /// Not a header field: a file shorter than the header, or one whose magic
+  /// was never published, that stayed so past the producers' start-up grace
+  /// (junk, or a producer that died while starting); found = its size.
+  kUnpublished,
 };
 
 /// "magic", "header_version", "payload_type_id", ... (the field's name).
@@ -128,6 +135,10 @@ struct Incompatibility {
 /// "payload_layout_version: expected 1, found 2" (allocates: not for the
 /// real-time path; the reader keeps the structured form).
 [[nodiscard]] std::string describe(const Incompatibility& incompatibility);
+
+/// The same text into `out` (at most `size` bytes, NUL-terminated, cut if
+/// longer); returns its length. noexcept, no allocation (the loop's Health).
+std::size_t describe_to(const Incompatibility& incompatibility, char* out, std::size_t size) noexcept;
 
 /// Validates a header whose magic is non-zero (published) against the
 /// expected layout and the segment's actual size. Checks, in order: magic,

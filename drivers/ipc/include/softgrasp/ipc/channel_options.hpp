@@ -53,6 +53,12 @@ struct ReaderOptions {
   std::uint32_t max_attempts = 16;
   /// Ages heartbeats; must be the producer's clock (CLOCK_MONOTONIC).
   ClockFn clock = &monotonic_now_ns;
+  /// Ring consumers: on this reader's first attach, drop what was written
+  /// before it was created (for a predecessor that died), so a
+  /// restarted arm driver is never handed the moves of the past
+  /// (docs/ipc.md, "Crash and restart"). Off: at-least-once across a
+  /// consumer restart (tests of the ring's FIFO order).
+  bool discard_backlog_on_attach = true;
 };
 
 }  // namespace softgrasp::ipc

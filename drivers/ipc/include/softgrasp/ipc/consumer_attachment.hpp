@@ -9,6 +9,10 @@
 //  - immediately (once) when the mapped header says `superseded`;
 //  - while absent / incompatible, or when the caller saw stale / torn: at
 //    most once per ReaderOptions::reattach_interval_ns.
+// Something under the name that is not a channel (a directory, FIFO or
+// symbolic link; a file that never got a header past a start-up grace of
+// 1 s; a header of another layout) is kIncompatible, with the reason in
+// incompatibility().
 // A segment that changed identity is mapped (read-only for readers,
 // read-write + consumer lock for a ring consumer), validated, and swapped in.
 
@@ -83,6 +87,8 @@ class ConsumerAttachment {
   enum class Attempt : std::uint8_t { kNoChange, kAttached, kDetached, kFailed };
   Attempt try_attach_(std::int64_t now_ns) noexcept;
   void detach_(AttachState next) noexcept;
+  /// Reports `why` as kIncompatible; `id`: the file not to re-map until it changes.
+  Attempt reject_(const Incompatibility& why, std::optional<FileId> id) noexcept;
 
   std::string name_;
   ExpectedLayout layout_;
@@ -91,7 +97,9 @@ class ConsumerAttachment {
   ShmSegment segment_;
   AttachState state_ = AttachState::kAbsent;
   std::optional<Incompatibility> incompatibility_;
-  FileId rejected_id_{};  // last incompatible segment, not re-mapped until it changes
+  FileId rejected_id_{};                   // last incompatible segment, not re-mapped until it changes
+  FileId unpublished_id_{};                // a file seen shorter than the header or with magic 0 ...
+  std::int64_t unpublished_since_ns_ = 0;  // ... since then
   OsError last_error_{};
   bool conflict_ = false;            // last attempt found another consumer holding the lock
   bool superseded_checked_ = false;  // the immediate check for `superseded` was made

@@ -26,8 +26,11 @@ class SystemError : public core::SystemError {
 };
 
 /// The channel already has a live producer (or, for a ring, a live consumer)
-/// in another process. Two producers would break the single-writer seqlock
-/// and could make readers accept torn payloads, so this is refused at setup.
+/// in another process, or its name is taken by a file that is not a segment
+/// (a directory, a symbolic link, a FIFO). Two producers would break the
+/// single-writer seqlock and could make readers accept torn payloads, and a
+/// foreign file is not ours to remove, so both are refused at setup; a
+/// restart cannot fix either (softgraspd exits kExitSetupConflict).
 class ChannelConflictError : public core::SystemError {
  public:
   using core::SystemError::SystemError;

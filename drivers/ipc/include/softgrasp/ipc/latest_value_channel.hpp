@@ -154,6 +154,8 @@ class LatestValueReader {
   [[nodiscard]] const ReaderStats& stats() const noexcept { return core_.stats(); }
   /// For logs (allocates): state, producer, and the incompatibility if any.
   [[nodiscard]] std::string status_message() const { return core_.attachment().status_message(); }
+  /// The attachment itself: its name, last failed attach (call, errno).
+  [[nodiscard]] const ConsumerAttachment& attachment() const noexcept { return core_.attachment(); }
 
  private:
   ReadInfo read_(bool only_if_new) noexcept {

@@ -67,6 +67,9 @@ struct ReaderStats {
   std::uint64_t retries = 0;
   /// Times the reader (re)attached to a segment (1 after the first attach).
   std::uint64_t attaches = 0;
+  /// Ring consumers: messages dropped unread at the first attach
+  /// (ReaderOptions::discard_backlog_on_attach).
+  std::uint64_t discarded_on_attach = 0;
 };
 
 }  // namespace softgrasp::ipc

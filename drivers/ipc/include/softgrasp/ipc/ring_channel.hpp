@@ -17,7 +17,8 @@
 //   while (true) {
 //     ReadInfo r = cmd_in.pop(c);
 //     if (!r.updated) break;        // kEmpty / kStale / kAbsent / ...
-//     apply(c);                      // de-duplicate by c.sequence after a restart
+//     apply(c);                      // de-duplicate by c.sequence after a producer restart
+//   (the commands queued before this consumer started are dropped unread)
 //   }
 //
 // Overflow is drop-newest with a counter (spsc_ring.hpp says why).
@@ -75,6 +76,9 @@ class RingReaderCore {
   ConsumerAttachment attachment_;
   SpscRing ring_;
   std::uint64_t ring_epoch_ = 0;
+  bool discard_on_first_attach_;
+  bool attached_before_ = false;
+  std::int64_t started_ns_;  ///< what was written before this is a predecessor's
   std::int64_t stale_after_ns_;
   ClockFn clock_;
   ReaderStats stats_{};
@@ -114,6 +118,10 @@ class RingReader {
  public:
   /// The single consumer: throws ChannelConflictError if another live
   /// consumer holds the channel. Absent/incompatible are reported by pop().
+  /// On its first attach it drops what was queued before it was created
+  /// (by write time: a dead predecessor's backlog; ReaderOptions::
+  /// discard_backlog_on_attach, counted in stats().discarded_on_attach);
+  /// what is pushed after, and a later producer restart, are read in full.
   explicit RingReader(const ReaderOptions& options)
       : core_(options, Traits::layout(ChannelKind::kSpscRing)) {}
 

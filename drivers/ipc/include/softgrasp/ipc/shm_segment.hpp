@@ -32,6 +32,15 @@ struct FileId {
   friend bool operator==(const FileId&, const FileId&) = default;
 };
 
+/// The file type (S_IFMT bits) of what sits under a shm name, by lstat of
+/// /dev/shm/<name> (a symbolic link is S_IFLNK); 0 if nothing is there.
+/// For messages about a name that is not a segment. noexcept, no allocation.
+[[nodiscard]] mode_t file_type_at(const char* name) noexcept;
+
+/// "a directory", "a symbolic link", "a FIFO", "a regular file", ... for a
+/// file type from file_type_at() / st_mode.
+[[nodiscard]] const char* file_type_name(mode_t type) noexcept;
+
 class ShmSegment {
  public:
   enum class Access : std::uint8_t { kReadOnly, kReadWrite };
@@ -83,6 +92,9 @@ class ShmSegment {
   /// Size from fstat at open/create, updated by resize().
   [[nodiscard]] std::size_t file_size() const noexcept { return file_size_; }
   [[nodiscard]] FileId id() const noexcept { return id_; }
+  /// The S_IFMT bits from fstat: a segment is a regular file (S_IFREG); a
+  /// directory or FIFO under the name is somebody else's file.
+  [[nodiscard]] mode_t file_type() const noexcept { return file_type_; }
   [[nodiscard]] Access access() const noexcept { return access_; }
 
  private:
@@ -96,6 +108,7 @@ class ShmSegment {
   std::size_t mapped_size_ = 0;
   std::size_t file_size_ = 0;
   FileId id_{};
+  mode_t file_type_ = 0;
 };
 
 }  // namespace softgrasp::ipc

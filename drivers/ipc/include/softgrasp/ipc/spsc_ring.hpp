@@ -83,6 +83,9 @@ class SpscRing {
   [[nodiscard]] RingPop try_pop(void* out) noexcept;
   /// Marks everything currently queued as read; returns how many.
   std::uint64_t discard_all() noexcept;
+  /// Consumer: drops the entries written before `time_ns` (the producer's
+  /// clock; entries are in write order); returns how many.
+  std::uint64_t discard_older_than(std::int64_t time_ns) noexcept;
   /// Unread messages right now (exact on the consumer side).
   [[nodiscard]] std::uint64_t backlog() const noexcept;
 
