@@ -3,9 +3,34 @@
 #include <pthread.h>
 #include <sched.h>
 
+#include <cstdarg>
+#include <cstdio>
+
+#include "softgrasp/dds/conversions.hpp"
+
 namespace softgrasp::dds {
 
 namespace {
+
+/// Why a goal as it came off the wire cannot be planned, into `why` ("" if
+/// it can): its key-point lists must pair up (current i with target i).
+/// Longer sequences than the IDL bounds never arrive (Cyclone drops them).
+void goal_problem(const softgrasp_msg_Goal& g, char (&why)[messages::kMaxTextLength]) noexcept {
+  why[0] = '\0';
+  if (g.key_point_current_m._length != g.key_point_target_m._length) {
+    std::snprintf(why, sizeof(why),
+                  "goal rejected: %u current and %u target key points (expected a target for each current "
+                  "key point)",
+                  g.key_point_current_m._length, g.key_point_target_m._length);
+  } else if (g.key_point_current_m._length > messages::kMaxFeatures) {
+    std::snprintf(why, sizeof(why), "goal rejected: %u key points, a goal carries at most %u",
+                  g.key_point_current_m._length, messages::kMaxFeatures);
+  } else if (g.cloud._length > messages::kMaxGoalPoints) {
+    std::snprintf(why, sizeof(why), "goal rejected: %u cloud points, a goal carries at most %u",
+                  g.cloud._length, messages::kMaxGoalPoints);
+  }
+}
+
 TopicQos with_deadline(TopicId id, double deadline_s) {
   TopicQos q = topic_qos(id);
   if (deadline_s > 0.0) q.deadline_s = deadline_s;
@@ -96,6 +121,7 @@ bool DdsBridge::drain_once() {
   // later than the first state in the new mode.
   while (channels_.transitions.try_pop(s.transition)) {
     count(transition_writer_.write(s.transition));
+    if (settings_.on_transition) settings_.on_transition(s.transition);
     any = true;
   }
   while (channels_.tissue_state.try_pop(s.state)) {
@@ -112,10 +138,12 @@ bool DdsBridge::drain_once() {
   }
   while (channels_.health.try_pop(s.health)) {
     count(health_writer_.write(s.health));
+    if (settings_.on_health) settings_.on_health(s.health);
     any = true;
   }
   while (channels_.replies.try_pop(s.reply)) {
     count(reply_writer_.write(s.reply));
+    if (settings_.on_reply) settings_.on_reply(s.reply);
     any = true;
   }
   return any;
@@ -138,37 +166,62 @@ void DdsBridge::publisher_main() {
   (void)drain_once();
 }
 
+void DdsBridge::reject(std::uint64_t request_id, const char* format, ...) noexcept {
+  counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+  messages::CommandReply reply;
+  reply.request_id = request_id;
+  reply.accepted = false;
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(reply.reason.chars.data(), reply.reason.chars.size(), format, args);
+  va_end(args);
+  count(reject_writer_.write(reply));
+  if (settings_.on_reply) settings_.on_reply(reply);
+}
+
 void DdsBridge::command_main() {
   Scratch& s = *scratch_;
+  char why[messages::kMaxTextLength];
   while (!stopping_.load(std::memory_order_acquire)) {
     (void)dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(100));
     for (;;) {
-      const TakeResult r = goal_reader_.take(s.goal);
+      std::uint64_t id = 0;
+      const TakeResult r = goal_reader_.take_c([&](const softgrasp_msg_Goal& wire) {
+        id = wire.request_id;
+        goal_problem(wire, why);
+        if (why[0] == '\0') (void)from_wire(wire, s.goal);
+      });
       if (r == TakeResult::kNone || r == TakeResult::kError) break;
       if (r != TakeResult::kSample) continue;
-      // A goal cut to the bounds is still handed on (the planner validates
-      // it against the scene), but counted.
-      if (goal_reader_.truncated() != goals_cut_) {
-        goals_cut_ = goal_reader_.truncated();
-        counters_.rejected.fetch_add(1, std::memory_order_relaxed);
+      if (why[0] != '\0') {
+        reject(id, "%s", why);
+        continue;
       }
-      channels_.goal.write(s.goal);
+      // Every goal is answered: by the planning thread once it is in force
+      // or refused, or here when too many are waiting.
+      if (!channels_.goals.try_push(s.goal)) {
+        reject(id,
+               "goal rejected: %u goals are waiting to be planned (the daemon is busy); send it again later",
+               messages::kGoalQueueCapacity);
+        continue;
+      }
       counters_.goals.fetch_add(1, std::memory_order_relaxed);
     }
     for (;;) {
-      const std::uint64_t cut_before = command_reader_.truncated();
-      const TakeResult r = command_reader_.take(s.command);
+      std::uint32_t kind = 0;
+      const TakeResult r = command_reader_.take_c([&](const softgrasp_msg_Command& wire) {
+        kind = wire.kind;
+        s.command.request_id = wire.request_id;
+        if (kind < messages::kCommandKindNames.size()) (void)from_wire(wire, s.command);
+      });
       if (r == TakeResult::kNone || r == TakeResult::kError) break;
       if (r != TakeResult::kSample) continue;
-      if (command_reader_.truncated() != cut_before) {
-        // Unknown command kind: reject here; the loop never sees it.
-        counters_.rejected.fetch_add(1, std::memory_order_relaxed);
-        messages::CommandReply reply;
-        reply.request_id = s.command.request_id;
-        reply.accepted = false;
-        constexpr std::string_view kWhy = "unknown command kind";
-        kWhy.copy(reply.reason.chars.data(), kWhy.size());
-        count(reject_writer_.write(reply));
+      if (kind >= messages::kCommandKindNames.size()) {
+        // Never handed to the loop: an unknown kind has no safe meaning.
+        reject(s.command.request_id,
+               "command rejected: unknown command kind %u (expected 0-6: plan, start, pause, resume, stop, "
+               "abort, reset)",
+               kind);
         continue;
       }
       channels_.command.write(s.command);

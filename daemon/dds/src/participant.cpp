@@ -54,7 +54,40 @@ std::string file_in_uri(std::string_view uri) {
   return std::string(first);
 }
 
+/// The configuration string for dds_create_domain and where it came from;
+/// "" for Cyclone's defaults.
+struct Source {
+  std::string config;
+  std::string shown;
+};
+Source configuration_source(const ParticipantSettings& settings) {
+  if (!settings.config_file.empty()) {
+    const std::filesystem::path file = std::filesystem::absolute(settings.config_file);
+    require_readable(file, "dds.config_file");
+    return {"file://" + file.string(), file.string()};
+  }
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+    if (const std::string file = file_in_uri(uri); !file.empty()) require_readable(file, "CYCLONEDDS_URI");
+    return {uri, fmt::format("CYCLONEDDS_URI={}", uri)};
+  }
+  return {};
+}
+
 }  // namespace
+
+void check_configuration(const ParticipantSettings& settings) {
+  const Source source = configuration_source(settings);
+  if (source.config.empty()) return;
+  const dds_entity_t domain = dds_create_domain(settings.domain_id, source.config.c_str());
+  if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) return;  // this process has it already: it parsed
+  if (domain < 0) {
+    throw core::InputError(
+        fmt::format("{}: Cyclone DDS rejected the configuration for domain {}: {} (see the Cyclone "
+                    "messages above for the line)",
+                    source.shown, settings.domain_id, retcode_text(domain)));
+  }
+  (void)dds_delete(domain);
+}
 
 Participant::Participant(const ParticipantSettings& settings) : domain_id_(settings.domain_id) {
   const auto subject = fmt::format("domain {}", domain_id_);

@@ -7,8 +7,10 @@
 //   dds_test_peer fake-daemon CONFIG PREFIX SECONDS
 //       a stand-in softgraspd endpoint on a DdsBridge: publishes state, loop
 //       statistics, health and a mode transition; answers every command
-//       (accepted, except resume: "not paused"); prints each goal and
-//       command received. Ends after SECONDS or on SIGTERM.
+//       (accepted, except resume: "not paused") and every goal (rejected
+//       without key points or cloud points, else "goal accepted: N
+//       features"), as softgraspd does; prints each goal and command
+//       received. Ends after SECONDS or on SIGTERM.
 // Every wait is bounded; exit 0 on success, 1 on a timeout, 2 on usage.
 
 #include <csignal>
@@ -117,7 +119,6 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
   stats.period_s = 0.002;
   auto goal = std::make_unique<messages::Goal>();
   messages::Command command;
-  std::uint64_t goal_seq = 0;
   std::uint64_t command_seq = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   std::uint64_t tick = 0;
@@ -135,7 +136,16 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
                   std::string(dds::command_name(command.kind)).c_str());
       std::fflush(stdout);
     }
-    if (channels->goal.sequence() != goal_seq && channels->goal.read(*goal, &goal_seq)) {
+    if (channels->goals.try_pop(*goal)) {
+      messages::CommandReply reply;
+      reply.request_id = goal->request_id;
+      reply.accepted = goal->key_point_count > 0 || goal->cloud_count > 0;
+      set_text(reply.reason, !reply.accepted ? std::string("goal rejected: no key points and no cloud points")
+                             : goal->key_point_count > 0
+                                 ? "goal accepted: " + std::to_string(goal->key_point_count) + " features"
+                                 : "goal accepted: 75 features (cloud of " +
+                                       std::to_string(goal->cloud_count) + " points)");
+      (void)channels->replies.try_push(reply);
       std::printf("goal id=%llu arms=%u method=%s key_points=%u cloud=%u first_target_z=%.6f\n",
                   static_cast<unsigned long long>(goal->request_id), goal->arm_count,
                   goal->method.chars.data(), goal->key_point_count, goal->cloud_count,

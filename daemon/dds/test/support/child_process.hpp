@@ -16,12 +16,18 @@ namespace softgrasp::dds::test {
 
 class ChildProcess {
  public:
-  explicit ChildProcess(const std::vector<std::string>& argv) {
+  /// stdout is read through a pipe (output()); stderr goes to `stderr_file`
+  /// if given (a log that is read after the exit), else stays the test's.
+  explicit ChildProcess(const std::vector<std::string>& argv, const std::string& stderr_file = {}) {
     int fds[2];
     if (::pipe(fds) != 0) return;
     pid_ = ::fork();
     if (pid_ == 0) {
       ::dup2(fds[1], STDOUT_FILENO);
+      if (!stderr_file.empty()) {
+        const int err = ::open(stderr_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+        if (err >= 0) ::dup2(err, STDERR_FILENO);
+      }
       ::close(fds[0]);
       ::close(fds[1]);
       std::vector<char*> args;

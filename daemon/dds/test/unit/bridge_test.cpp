@@ -5,10 +5,14 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <memory>
+#include <mutex>
+#include <string>
 #include <thread>
 #include <vector>
 
+#include "softgrasp/dds/conversions.hpp"
 #include "support/dds_test_helpers.hpp"
 
 namespace softgrasp::dds {
@@ -121,7 +125,7 @@ TEST_F(Bridge, TransitionsPlansStatsHealthAndRepliesGoOut) {
   bridge.stop();
 }
 
-TEST_F(Bridge, CommandsAndGoalsReachTheSlots) {
+TEST_F(Bridge, CommandsReachTheSlotAndGoalsTheQueue) {
   DdsBridge bridge(participant_, *channels_, settings());
   bridge.start();
   Writer<CommandTopic> commands(participant_, prefix_);
@@ -146,15 +150,110 @@ TEST_F(Bridge, CommandsAndGoalsReachTheSlots) {
   g->key_point_count = 4;
   g->key_point_target_m[3] = {0.0, 0.0, 0.02};
   ASSERT_EQ(goals.write(*g), DDS_RETCODE_OK);
-  ASSERT_TRUE(eventually([&] { return channels_->goal.sequence() != 0; }));
   auto got = std::make_unique<messages::Goal>();
-  ASSERT_TRUE(channels_->goal.read(*got));
+  ASSERT_TRUE(eventually([&] { return channels_->goals.try_pop(*got); }));
   EXPECT_EQ(got->request_id, 78u);
   EXPECT_EQ(got->key_point_count, 4u);
   EXPECT_DOUBLE_EQ(got->key_point_target_m[3].z, 0.02);
   bridge.stop();
   EXPECT_EQ(bridge.counters().commands.load(), 1u);
   EXPECT_EQ(bridge.counters().goals.load(), 1u);
+}
+
+// Two goals written back to back both reach the planning thread (a slot
+// would have kept only the second, and the first was never answered).
+TEST_F(Bridge, GoalsBackToBackAreBothQueued) {
+  DdsBridge bridge(participant_, *channels_, settings());
+  bridge.start();
+  Writer<GoalTopic> goals(participant_, prefix_);
+  ASSERT_TRUE(goals.wait_for_readers(1, 10s));
+  auto g = std::make_unique<messages::Goal>();
+  g->key_point_count = 1;
+  g->request_id = 1;
+  ASSERT_EQ(goals.write(*g), DDS_RETCODE_OK);
+  g->request_id = 2;
+  ASSERT_EQ(goals.write(*g), DDS_RETCODE_OK);
+  auto got = std::make_unique<messages::Goal>();
+  std::vector<std::uint64_t> ids;
+  ASSERT_TRUE(eventually([&] {
+    while (channels_->goals.try_pop(*got)) ids.push_back(got->request_id);
+    return ids.size() == 2;
+  }));
+  EXPECT_EQ(ids, (std::vector<std::uint64_t>{1, 2}));
+  bridge.stop();
+}
+
+// What the command thread refuses it answers itself, with the reason: a
+// goal whose key-point lists do not pair up (8 current, 5 target), and a
+// command kind it does not know (Cyclone would have dropped an enum value
+// out of range; the IDL's kind is an integer for that reason).
+TEST_F(Bridge, MismatchedGoalsAndUnknownCommandKindsAreRejectedWithAReply) {
+  std::vector<std::string> logged;
+  std::mutex logged_mutex;
+  BridgeSettings s = settings();
+  s.on_reply = [&](const messages::CommandReply& r) {
+    const std::lock_guard lock(logged_mutex);
+    logged.emplace_back(text(r.reason));
+  };
+  DdsBridge bridge(participant_, *channels_, s);
+  bridge.start();
+  Writer<GoalTopic> goals(participant_, prefix_);
+  Writer<CommandTopic> commands(participant_, prefix_);
+  Reader<CommandReplyTopic> replies(participant_, prefix_);
+  ASSERT_TRUE(goals.wait_for_readers(1, 10s));
+  ASSERT_TRUE(commands.wait_for_readers(1, 10s));
+  ASSERT_TRUE(replies.wait_for_writers(2, 10s));
+
+  auto wire = std::make_unique<GoalWire>();
+  wire->sample.request_id = 31;
+  wire->sample.arm_count = 1;
+  wire->sample.key_point_current_m._length = 8;
+  wire->sample.key_point_target_m._length = 5;
+  ASSERT_EQ(goals.write_c(wire->sample), DDS_RETCODE_OK);
+  messages::CommandReply r;
+  ASSERT_EQ(replies.take_within(r, 5s), TakeResult::kSample);
+  EXPECT_EQ(r.request_id, 31u);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_EQ(
+      text(r.reason),
+      "goal rejected: 8 current and 5 target key points (expected a target for each current key point)");
+  auto none = std::make_unique<messages::Goal>();
+  EXPECT_FALSE(channels_->goals.try_pop(*none)) << "a mismatched goal must not reach the planner";
+
+  softgrasp_msg_Command c{};
+  c.request_id = 32;
+  c.kind = 99;
+  ASSERT_EQ(commands.write_c(c), DDS_RETCODE_OK);
+  ASSERT_EQ(replies.take_within(r, 5s), TakeResult::kSample);
+  EXPECT_EQ(r.request_id, 32u);
+  EXPECT_FALSE(r.accepted);
+  EXPECT_NE(text(r.reason).find("unknown command kind 99"), std::string::npos) << text(r.reason);
+  EXPECT_EQ(channels_->command.sequence(), 0u) << "an unknown kind must never reach the loop";
+  bridge.stop();
+  EXPECT_EQ(bridge.counters().rejected.load(), 2u);
+  const std::lock_guard lock(logged_mutex);
+  EXPECT_EQ(logged.size(), 2u);
+}
+
+// The hooks the daemon logs with see every transition and health sample.
+TEST_F(Bridge, HooksSeeEveryTransitionHealthAndReply) {
+  std::atomic<int> transitions{0}, healths{0}, replies{0};
+  BridgeSettings s = settings();
+  s.on_transition = [&](const messages::ModeTransition&) { ++transitions; };
+  s.on_health = [&](const messages::Health&) { ++healths; };
+  s.on_reply = [&](const messages::CommandReply&) { ++replies; };
+  DdsBridge bridge(participant_, *channels_, s);
+  bridge.start();
+  messages::ModeTransition t;
+  ASSERT_TRUE(channels_->transitions.try_push(t));
+  ASSERT_TRUE(channels_->transitions.try_push(t));
+  messages::Health h;
+  ASSERT_TRUE(channels_->health.try_push(h));
+  messages::CommandReply r;
+  ASSERT_TRUE(channels_->replies.try_push(r));
+  channels_->wakeup.notify();
+  EXPECT_TRUE(eventually([&] { return transitions == 2 && healths == 1 && replies == 1; }));
+  bridge.stop();
 }
 
 TEST_F(Bridge, StopIsBoundedIdempotentAndFlushesTheQueue) {

@@ -64,7 +64,7 @@ TEST(NoAllocation, LoopSidePushAndNotify) {
     (void)channels->transitions.try_push(transition);
     (void)channels->loop_stats.try_push(stats);
     channels->wakeup.notify();
-    (void)channels->goal.read(*goal);
+    (void)channels->goals.try_pop(*goal);
     (void)channels->command.read(command);
   }
   EXPECT_EQ(counter.allocations(), 0u);

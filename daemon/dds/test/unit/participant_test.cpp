@@ -104,6 +104,33 @@ TEST(Participant, SetupErrorsNameTheTopic) {
   }
 }
 
+// --check-config's DDS check: Cyclone parses the file and sets the domain
+// up (no participant, so nothing is sent); what it refuses is an
+// InputError naming the file, and a good file can be checked again and
+// then used.
+TEST(Participant, CheckConfigurationRejectsWhatCycloneRefuses) {
+  const auto dir = std::filesystem::temp_directory_path() / ("cdds_check_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const auto bad = dir / "bad.xml";
+  std::ofstream(bad) << "<CycloneDDS><Domain><Bogus>1</Bogus></Domain></CycloneDDS>\n";
+  const auto garbage = dir / "garbage.xml";
+  std::ofstream(garbage) << "not xml <<\n";
+  for (const auto& file : {bad, garbage}) {
+    try {
+      check_configuration(ParticipantSettings{file.string(), 19});
+      ADD_FAILURE() << "no InputError for " << file;
+    } catch (const core::InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(file.string() + ": Cyclone DDS rejected the configuration"));
+    }
+  }
+  EXPECT_THROW(check_configuration(ParticipantSettings{(dir / "none.xml").string(), 19}), core::InputError);
+  check_configuration(ParticipantSettings{test::loopback_config(), 19});
+  check_configuration(ParticipantSettings{test::loopback_config(), 19});
+  const Participant p(ParticipantSettings{test::loopback_config(), 19});
+  EXPECT_GT(p.handle(), 0);
+  std::filesystem::remove_all(dir);
+}
+
 // The loopback config only ever selects 127.0.0.1: Cyclone's own trace
 // lists the selected interface, our address and the unicast peers; and no
 // UDP socket of ours is bound to a non-loopback address. (Cyclone 0.10

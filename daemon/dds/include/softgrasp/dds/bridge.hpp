@@ -2,13 +2,17 @@
 // DdsBridge: the daemon's DDS side, on two non-RT threads.
 //
 //   loop / planner / daemon ──push──► BridgeChannels queues ──► publisher thread ──dds_write──► DDS
-//   DDS ──► command thread (waitset) ──write──► BridgeChannels slots ──read──► loop
+//   DDS ──► command thread (waitset) ──write──► BridgeChannels command slot ──read──► loop
+//   DDS ──► command thread ──push──► BridgeChannels goal queue ──pop──► planning thread
 //
 // The RT loop never calls DDS: it pushes into InProcessQueue (lock-free,
 // drop-newest when full, counted) and calls channels.wakeup.notify(); it
-// reads goals and commands from InProcessSlot (latest value wins: a command
+// reads commands from InProcessSlot (latest value wins: a command
 // superseded before the loop's next tick is not seen; the loop answers each
-// command it does see with a CommandReply pushed into `replies`).
+// command it does see with a CommandReply pushed into `replies`). Goals
+// queue for the planning thread, so each one is answered; the command
+// thread itself answers what it refuses (a command kind it does not know, a
+// goal with unequal key-point lists, a goal that finds the queue full).
 // Each queue has ONE producer thread (SPSC): tissue_state, transitions and
 // loop_stats the loop; plans the planner thread; health and replies the
 // daemon's supervisor (or the loop) — never two of them on one queue.
@@ -16,6 +20,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <thread>
@@ -37,7 +42,8 @@ struct BridgeChannels {
   messages::LoopStatisticsQueue loop_stats;
   messages::HealthQueue health;
   messages::ReplyQueue replies;
-  messages::InProcessSlot<messages::Goal> goal;
+  /// Goals in arrival order (command thread → the planning thread).
+  messages::GoalQueue goals;
   messages::InProcessSlot<messages::Command> command;
   /// Producers call notify() after pushing (RT-safe).
   Wakeup wakeup;
@@ -55,16 +61,23 @@ struct BridgeSettings {
   /// SCHED_OTHER. Best effort: if the process may not (no CAP_SYS_NICE /
   /// RLIMIT_RTPRIO), it runs at SCHED_OTHER and publisher_realtime() says so.
   int publisher_priority = 0;
+  /// Called after a sample is written (the daemon logs them: the RT loop
+  /// never does). on_transition and on_health run on the publisher thread;
+  /// on_reply on the publisher thread, and on the command thread for the
+  /// replies it writes itself. Must not throw; optional.
+  std::function<void(const messages::ModeTransition&)> on_transition;
+  std::function<void(const messages::Health&)> on_health;
+  std::function<void(const messages::CommandReply&)> on_reply;
 };
 
 /// Counters (any thread may read; relaxed).
 struct BridgeCounters {
   std::atomic<std::uint64_t> written{0};       ///< samples written, all topics
   std::atomic<std::uint64_t> write_errors{0};  ///< dds_write failures
-  std::atomic<std::uint64_t> goals{0};         ///< goals handed to the slot
+  std::atomic<std::uint64_t> goals{0};         ///< goals queued for the planning thread
   std::atomic<std::uint64_t> commands{0};      ///< commands handed to the slot
-  std::atomic<std::uint64_t> rejected{
-      0};  ///< inbound samples cut or out of range (still handed on for goals)
+  /// Inbound samples the command thread answered itself with a rejection.
+  std::atomic<std::uint64_t> rejected{0};
 };
 
 class DdsBridge {
@@ -94,6 +107,8 @@ class DdsBridge {
   /// One pass over every queue; true if anything was written.
   bool drain_once();
   void count(dds_return_t rc) noexcept;
+  /// A rejected reply from the command thread.
+  [[gnu::format(printf, 3, 4)]] void reject(std::uint64_t request_id, const char* format, ...) noexcept;
 
   BridgeChannels& channels_;
   BridgeSettings settings_;
@@ -111,7 +126,6 @@ class DdsBridge {
   struct Scratch;
   std::unique_ptr<Scratch> scratch_;  // big samples popped/taken into, allocated once
   BridgeCounters counters_;
-  std::uint64_t goals_cut_ = 0;  // command thread only
   std::atomic<bool> running_{false};
   std::atomic<bool> stopping_{false};
   std::atomic<bool> publisher_realtime_{false};

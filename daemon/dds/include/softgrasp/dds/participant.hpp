@@ -25,6 +25,15 @@ struct ParticipantSettings {
   std::uint32_t domain_id = 0;
 };
 
+/// What `softgraspd --check-config` asks of the DDS configuration: Cyclone
+/// parses it and sets the domain up (dds_create_domain, then deleted)
+/// without creating a participant, so nothing is announced or sent on any
+/// network. A file that does not exist, does not parse or that Cyclone
+/// refuses (unknown element, an interface the host does not have) is a
+/// core::InputError naming it; Cyclone prints the line on stderr.
+/// Cyclone's defaults (no file, no CYCLONEDDS_URI) are not checked.
+void check_configuration(const ParticipantSettings& settings);
+
 class Participant {
  public:
   explicit Participant(const ParticipantSettings& settings = {});

@@ -55,7 +55,8 @@ inline constexpr std::array<TopicQos, 8> kTopicTable = {{
     {TopicId::kGraspPlan, "grasp_plan", Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 0.0},
     {TopicId::kLoopStatistics, "loop_stats", Reliability::kBestEffort, Durability::kVolatile, 1, 3.0, 0.0},
     {TopicId::kHealth, "health", Reliability::kReliable, Durability::kTransientLocal, 1, 0.0, 3.0},
-    {TopicId::kGoal, "goal", Reliability::kReliable, Durability::kVolatile, 1, 0.0, 0.0},
+    // keep last 8 = messages::kGoalQueueCapacity: goals written back to back are all delivered
+    {TopicId::kGoal, "goal", Reliability::kReliable, Durability::kVolatile, 8, 0.0, 0.0},
     {TopicId::kCommand, "command", Reliability::kReliable, Durability::kVolatile, 16, 0.0, 0.0},
     {TopicId::kCommandReply, "command_reply", Reliability::kReliable, Durability::kTransientLocal, 16, 0.0,
      0.0},

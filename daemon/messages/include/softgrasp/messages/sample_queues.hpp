@@ -20,6 +20,9 @@ inline constexpr std::uint32_t kReplyQueueCapacity = 32;
 inline constexpr std::uint32_t kPlanQueueCapacity = 4;
 inline constexpr std::uint32_t kLoopStatisticsQueueCapacity = 16;
 inline constexpr std::uint32_t kHealthQueueCapacity = 32;
+/// Goals waiting for the planning thread (DDS command thread → planning);
+/// ~100 KB each. A goal that finds it full is rejected at once ("busy").
+inline constexpr std::uint32_t kGoalQueueCapacity = 8;
 
 using TissueStateQueue = InProcessQueue<TissueState, kTissueStateQueueCapacity>;
 using TransitionQueue = InProcessQueue<ModeTransition, kTransitionQueueCapacity>;
@@ -27,5 +30,6 @@ using ReplyQueue = InProcessQueue<CommandReply, kReplyQueueCapacity>;
 using PlanQueue = InProcessQueue<GraspPlan, kPlanQueueCapacity>;
 using LoopStatisticsQueue = InProcessQueue<LoopStatistics, kLoopStatisticsQueueCapacity>;
 using HealthQueue = InProcessQueue<Health, kHealthQueueCapacity>;
+using GoalQueue = InProcessQueue<Goal, kGoalQueueCapacity>;
 
 }  // namespace softgrasp::messages
