@@ -16,7 +16,8 @@ install(FILES
   DESTINATION ${CMAKE_INSTALL_DATADIR}/softgrasp/targets)
 
 # /etc/softgrasp for the prefix /usr: resolved at install time.
-set(SOFTGRASP_CELL_CONFIGS ${CMAKE_CURRENT_SOURCE_DIR}/cells/mock_liver.yaml)
+# Every cell of cells/ (the development cell and the production example).
+file(GLOB SOFTGRASP_CELL_CONFIGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cells/*.yaml)
 set(SOFTGRASP_DDS_CONFIGS ${CMAKE_CURRENT_SOURCE_DIR}/dds/cell-production.xml
                           ${CMAKE_CURRENT_SOURCE_DIR}/dds/loopback.xml)
 install(CODE "

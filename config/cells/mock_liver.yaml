@@ -1,7 +1,10 @@
-# A mock cell on the liver scene: the mock camera and arm drivers (or the
-# test programs playing them) on shared memory, DDS on loopback only, and
-# best-effort realtime so it runs on development machines, in containers and
-# in CI. docs/daemon.md documents every key, its default and its unit.
+# The development cell: the liver scene with the mock camera and arm drivers
+# (or the test programs playing them) on shared memory, DDS on loopback
+# only, and best-effort realtime, so it runs on development machines, in
+# containers, on loaded 2-core VMs and in CI: the end-to-end tests run this
+# file's limits unchanged. For a real cell start from production_example.yaml
+# (tight limits, realtime enforced). docs/daemon.md documents every key, its
+# default, its range and its unit.
 name: mock_liver
 description: Mock cell (mock camera + one mock arm) on the liver scene, DDS on loopback.
 scene: ../scenes/liver.yaml        # a relative path is relative to this file
@@ -22,8 +25,13 @@ safety:
   workspace_min_m: [-0.25, -0.25, -0.1]  # m, cell frame (here = mesh frame; the liver: x -0.09..0.10,
   workspace_max_m: [0.25, 0.25, 0.25]    # m   y -0.075..0.075, z -0.032..0.048)
   max_grasp_force_n: 5.0           # N, predicted |lambda_g|
-  observation_timeout_s: 0.1       # s: older observation -> hold
-  arm_state_timeout_s: 0.05        # s: older arm state -> fault
+  # Generous on purpose: a loaded shared VM stalls whole for ~40 ms at
+  # times (loop lateness max 42.7 ms seen), and with 50 ms / 100 ms such
+  # stalls faulted 17 of 74 mock cycles ("arm state too old") though nothing
+  # was wrong. A real arm driver at 1 kHz and camera at 30 Hz on a realtime
+  # host need the tight values of production_example.yaml.
+  observation_timeout_s: 0.3       # s: older observation -> hold
+  arm_state_timeout_s: 0.3         # s: older arm state -> fault
   max_consecutive_overruns: 10     # more in a row -> fault, watchdog not petted
 
 control:

@@ -89,14 +89,9 @@ struct TestCell {
     y = replace_line(y, "stall_window_s", "6.0");
     y = replace_line(y, "approach_speed_m_s", "0.03");
     y = replace_line(y, "mlockall", "false");
-    // The peer publishes arm state and key points at 100 Hz; the shipped
-    // 50 ms / 100 ms limits are for a real cell. On the shared 2-core CI VM
-    // whole-machine stalls of ~40 ms were seen (loop lateness max 42.7 ms),
-    // which made "arm state stale" fault a run whose subject was something
-    // else. These tests check the logic of each limit, not the VM's jitter;
-    // the stale-observation test stops the camera for far longer than this.
-    y = replace_line(y, "arm_state_timeout_s", "0.3");
-    y = replace_line(y, "observation_timeout_s", "0.3");
+    // The timeouts are the shipped development cell's (0.3 s: it runs where
+    // these tests run, loaded 2-core VMs included); the stale-observation
+    // test stops the camera for far longer than that.
     config = dir / "cell.yaml";
     std::ofstream(config) << y;
   }
@@ -104,8 +99,26 @@ struct TestCell {
     // The daemon's command ring outlives it by design (a segment left behind
     // shows readers a closed producer); the peer unlinks its own segments.
     (void)ipc::unlink_segment(ipc::segment_name(name, "gripper_command"));
+    // Nothing else of this cell may be left in /dev/shm (the processes have
+    // exited: Processes is declared after the cell); remove what is, so one
+    // failure does not leave files behind for the next run.
+    const std::string left = "softgrasp." + name + ".";
     std::error_code ec;
+    for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+      const std::string file = e.path().filename().string();
+      if (file.rfind(left, 0) != 0) continue;
+      ADD_FAILURE() << "left in /dev/shm: " << file;
+      fs::remove(e.path(), ec);
+    }
     fs::remove_all(dir, ec);
+  }
+  /// The daemon's stderr (its log), written by start().
+  [[nodiscard]] fs::path log() const { return dir / "softgraspd.log"; }
+  [[nodiscard]] std::string log_text() const {
+    std::ifstream in(log());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
   }
 };
 
@@ -224,7 +237,7 @@ enum class Observed { kCsvFeatures, kSceneFeatures };
 void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra,
            Observed observed = Observed::kCsvFeatures) {
   p.daemon = std::make_unique<ChildProcess>(
-      std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()});
+      std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()}, cell.log().string());
   std::vector<std::string> peer{
       CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene", kSource + "/config/scenes/liver.yaml",
       "--duration",       "110"};
@@ -328,6 +341,7 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   start(p, cell, {});
   const auto plan = goal_and_plan(op);
   ASSERT_NE(plan, nullptr);
+  EXPECT_EQ(op.last_state.grasp_nodes[0], plan->chosen_nodes[0]) << "planned: the plan's grasp";
   ASSERT_TRUE(reached_manipulating(op, p));
   ASSERT_NO_FATAL_FAILURE(expect_error_falls_to_the_end(op, "e2e", 50s));
   // Loop statistics arrive (every stats_period_s).
@@ -440,6 +454,66 @@ TEST(CellE2E, BadGoalIsRejected) {
   EXPECT_FALSE(r3->accepted);
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+}
+
+// Every goal is answered at once, whatever the mode, and nothing is
+// applied later that the operator was not told about: a goal sent while
+// manipulating or in fault is rejected with the mode and what to do (it
+// used to wait unanswered and be applied after the next reset, which drops
+// goals). The journal tells the story: each transition with its reason,
+// each reply.
+TEST(CellE2E, GoalsInEveryModeAreAnsweredAtOnce) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {});
+  ASSERT_NE(goal_and_plan(op), nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  const auto send_goal = [&](std::uint64_t id) {
+    const messages::Goal g = liver_goal(id);
+    EXPECT_EQ(op.goals.write(g), DDS_RETCODE_OK);
+    return op.reply_to(id, 10s);
+  };
+  const auto engaged = send_goal(50);
+  ASSERT_TRUE(engaged.has_value()) << "no reply to a goal while manipulating";
+  EXPECT_FALSE(engaged->accepted);
+  EXPECT_EQ(text(engaged->reason),
+            "goal rejected: the cell is manipulating, the gripper engaged (send stop first)");
+
+  op.command(51, messages::CommandKind::kAbort);
+  const auto aborted = op.reply_to(51, 10s);
+  ASSERT_TRUE(aborted && aborted->accepted);
+  ASSERT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kFault); }, 10s));
+  const auto in_fault = send_goal(52);
+  ASSERT_TRUE(in_fault.has_value()) << "no reply to a goal in fault";
+  EXPECT_FALSE(in_fault->accepted);
+  EXPECT_EQ(text(in_fault->reason), "goal rejected: the cell is in fault (send reset first)");
+
+  op.command(53, messages::CommandKind::kReset);
+  const auto reset = op.reply_to(53, 10s);
+  ASSERT_TRUE(reset && reset->accepted);
+  ASSERT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kIdle); }, 10s));
+  // Neither rejected goal came into force after the reset: no goal, so no plan.
+  std::this_thread::sleep_for(500ms);
+  op.command(54, messages::CommandKind::kPlan);
+  const auto plan = op.reply_to(54, 10s);
+  ASSERT_TRUE(plan.has_value());
+  EXPECT_FALSE(plan->accepted) << text(plan->reason);
+  EXPECT_EQ(text(plan->reason), "plan: no goal (send a goal first)");
+  op.pump();
+  EXPECT_EQ(op.last_state.grasp_nodes[0], messages::kNoGraspNode) << "idle after reset shows no grasp";
+
+  p.daemon->terminate();
+  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  const std::string log = cell.log_text();
+  EXPECT_NE(log.find("mode idle -> planned: "), std::string::npos) << log;
+  EXPECT_NE(log.find("mode planned -> approaching: operator start (request 3)"), std::string::npos) << log;
+  EXPECT_NE(log.find("mode approaching -> manipulating: "), std::string::npos) << log;
+  EXPECT_NE(log.find("mode manipulating -> fault: operator abort (request 51)"), std::string::npos) << log;
+  EXPECT_NE(log.find("mode fault -> idle: operator reset (request 53)"), std::string::npos) << log;
+  EXPECT_NE(log.find("reply to request 1: accepted: goal accepted: 8 features"), std::string::npos) << log;
+  EXPECT_NE(log.find("reply to request 52: rejected: goal rejected: the cell is in fault"), std::string::npos)
+      << log;
 }
 
 }  // namespace

@@ -271,7 +271,7 @@ void ControlCycle::Impl::fill_state(const CycleInputs& in, CycleOutputs& out) no
   st.arm_count = static_cast<std::uint32_t>(num_arms_);
   for (int a = 0; a < num_arms_; ++a) {
     const auto k = static_cast<std::size_t>(a);
-    st.grasp_nodes[k] = topology_.grasp_ids[k];
+    st.grasp_nodes[k] = task_.plan_accepted ? topology_.grasp_ids[k] : messages::kNoGraspNode;
     st.last_command_m[k] = to_vec3(grasp_.position.segment<3>(3 * a));
   }
   // The snapshot made at rest has no configuration time: -1 says "at rest"

@@ -42,6 +42,26 @@ TEST(CycleModes, NominalPathEmitsEveryTransitionWithItsReason) {
   EXPECT_EQ(cell.out->state.mode, Mode::kConverged);
 }
 
+// The state shows a grasp only while a plan is in force: not in idle
+// before any plan (the cycle's placeholder grasp), and not after a reset.
+TEST(CycleModes, StateShowsAGraspOnlyWithAPlanInForce) {
+  FakeCell cell;
+  cell.tick();
+  ASSERT_EQ(cell.cycle.mode(), Mode::kIdle);
+  EXPECT_EQ(cell.out->state.grasp_nodes[0], messages::kNoGraspNode);
+  cell.send_goal({0, 0, 0.005});
+  cell.tick();
+  EXPECT_EQ(cell.out->state.grasp_nodes[0], messages::kNoGraspNode) << "a goal alone is no plan";
+  cell.send_plan();
+  cell.tick();
+  ASSERT_EQ(cell.cycle.mode(), Mode::kPlanned);
+  EXPECT_EQ(cell.out->state.grasp_nodes[0], cell.cycle.grasp_ids()[0]);
+  cell.send(CommandKind::kReset);
+  cell.tick();
+  ASSERT_EQ(cell.cycle.mode(), Mode::kIdle);
+  EXPECT_EQ(cell.out->state.grasp_nodes[0], messages::kNoGraspNode);
+}
+
 TEST(CycleModes, ApproachMovesAtBoundedSpeedWithOpenJaws) {
   FakeCell cell;
   cell.send_goal({0, 0, 0.005});

@@ -4,10 +4,18 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <utility>
 
 #include "planning_worker.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/dds/sample_text.hpp"
 #include "softgrasp/ipc/segment_name.hpp"
 #include "softgrasp/loop/bounded_text.hpp"
 
@@ -15,6 +23,108 @@ namespace softgrasp::daemon {
 namespace {
 
 std::int64_t seconds_to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
+
+void check_arms(const config::CellConfig& config) {
+  const config::ChannelNames& names = config.channels;
+  if (names.arm_state.empty() || names.arm_state.size() != names.gripper_command.size() ||
+      names.arm_state.size() > messages::kMaxArms) {
+    throw core::InputError(fmt::format(
+        "{}: channels: expected 1..{} arms with one arm_state and one "
+        "gripper_command channel each, got {} and {}",
+        config.source_file, messages::kMaxArms, names.arm_state.size(), names.gripper_command.size()));
+  }
+}
+
+dds::ParticipantSettings participant_settings(const config::CellConfig& config) {
+  dds::ParticipantSettings ps;
+  ps.config_file = config.dds.config_file;
+  ps.domain_id = config.dds.domain_id;
+  return ps;
+}
+
+/// The cycles' settings: the refactorisation runs off the loop thread (one
+/// ComplianceUpdater per cycle, at realtime.factorization_priority); the
+/// loop takes the newest snapshot each tick (docs/loop.md, "Compliance snapshots").
+loop::CycleConfig runtime_cycle_config(const config::CellConfig& config) {
+  loop::CycleConfig cycle_config = loop::cycle_config_from(config);
+  cycle_config.compliance = loop::ComplianceMode::kAsynchronous;
+  return cycle_config;
+}
+
+/// Why a channel the loop reads gives nothing, for Health (loop thread: no
+/// allocation): the ipc layer's reason for an incompatible file (bad
+/// magic, another layout, a directory...), or the failed call, or that no
+/// producer has created it.
+template <class T>
+void channel_problem(const ipc::LatestValueReader<T>& reader,
+                     char (&out)[messages::kMaxTextLength]) noexcept {
+  const ipc::ConsumerAttachment& a = reader.attachment();
+  const char* name = a.name().c_str();
+  if (a.state() == ipc::AttachState::kIncompatible && a.incompatibility()) {
+    const int n = std::snprintf(out, sizeof(out), "incompatible (%s): ", name);
+    if (n > 0 && static_cast<std::size_t>(n) < sizeof(out))
+      (void)ipc::describe_to(*a.incompatibility(), out + n, sizeof(out) - static_cast<std::size_t>(n));
+  } else if (a.state() == ipc::AttachState::kAbsent && a.last_error() != 0 && a.last_error() != ENOENT) {
+    std::snprintf(out, sizeof(out), "absent (%s): %s: %s", name, a.last_error_call(),
+                  strerrordesc_np(a.last_error()));
+  } else {
+    std::snprintf(out, sizeof(out), "absent (%s: no producer)", name);
+  }
+}
+
+// The journal tells the story of the cell: every mode transition and
+// event with its reason, every reply, every change of a device's health.
+// These run on the bridge's publisher thread (as it writes each sample),
+// never on the loop thread.
+
+void log_transition(const messages::ModeTransition& t) noexcept {
+  try {
+    const std::string_view reason = dds::text_of(t.reason);
+    if (t.from == t.to) {
+      spdlog::info("mode {}: {}", loop::to_string(t.to), reason);
+    } else {
+      spdlog::log(t.to == messages::Mode::kFault ? spdlog::level::warn : spdlog::level::info,
+                  "mode {} -> {}: {}", loop::to_string(t.from), loop::to_string(t.to), reason);
+    }
+  } catch (...) {  // a log line is never worth the publisher thread
+  }
+}
+
+void log_reply(const messages::CommandReply& r) noexcept {
+  try {
+    spdlog::log(r.accepted ? spdlog::level::info : spdlog::level::warn, "reply to request {}: {}: {}",
+                r.request_id, r.accepted ? "accepted" : "rejected", dds::text_of(r.reason));
+  } catch (...) {
+  }
+}
+
+/// Logs a device's health when its state changes, or its text while in
+/// error (the reason may change: absent → incompatible). The daemon's own
+/// health is told by its mode transitions.
+class HealthLog {
+ public:
+  void operator()(const messages::Health& h) noexcept {
+    try {
+      const std::string component(dds::text_of(h.component));
+      if (component == "softgraspd") return;
+      const std::string text(dds::text_of(h.text));
+      auto [it, first] = last_->try_emplace(component, h.state, text);
+      if (!first && it->second.first == h.state &&
+          (h.state != messages::HealthState::kError || it->second.second == text))
+        return;
+      it->second = {h.state, text};
+      const auto level = h.state == messages::HealthState::kOk      ? spdlog::level::info
+                         : h.state == messages::HealthState::kError ? spdlog::level::err
+                                                                    : spdlog::level::warn;
+      spdlog::log(level, "health {}: {}: {}", component, dds::health_name(h.state), text);
+    } catch (...) {
+    }
+  }
+
+ private:
+  std::shared_ptr<std::map<std::string, std::pair<messages::HealthState, std::string>>> last_ =
+      std::make_shared<std::map<std::string, std::pair<messages::HealthState, std::string>>>();
+};
 
 bool swappable(messages::Mode mode) noexcept {
   // The new cycle starts idle and holding: swap only while the gripper is
@@ -24,19 +134,26 @@ bool swappable(messages::Mode mode) noexcept {
 
 }  // namespace
 
+void check_cell_setup(const config::CellConfig& config, const fem::Scene& scene) {
+  check_arms(config);
+  const config::ChannelNames& names = config.channels;
+  (void)ipc::segment_name(config.name, names.key_points);
+  (void)ipc::segment_name(config.name, names.cloud);
+  for (const std::string& n : names.arm_state) (void)ipc::segment_name(config.name, n);
+  for (const std::string& n : names.gripper_command) (void)ipc::segment_name(config.name, n);
+  dds::check_configuration(participant_settings(config));
+  const loop::ControlCycle initial(
+      scene, PlanningWorker::initial_setup(scene, static_cast<int>(names.arm_state.size())),
+      runtime_cycle_config(config));
+}
+
 CellRuntime::CellRuntime(const config::CellConfig& config, const fem::Scene& scene)
     : config_(config),
       scene_(scene),
       period_s_(1.0 / config.loop_rate_hz),
       stats_period_ns_(seconds_to_ns(config.dds.stats_period_s)) {
+  check_arms(config);
   const config::ChannelNames& names = config.channels;
-  if (names.arm_state.empty() || names.arm_state.size() != names.gripper_command.size() ||
-      names.arm_state.size() > messages::kMaxArms) {
-    throw core::InputError(fmt::format(
-        "{}: channels: expected 1..{} arms with one arm_state and one "
-        "gripper_command channel each, got {} and {}",
-        config.source_file, messages::kMaxArms, names.arm_state.size(), names.gripper_command.size()));
-  }
   // shm: readers tolerate absent producers (they report kAbsent until one
   // appears); the daemon is the producer of the command rings.
   ipc::ReaderOptions kp(ipc::segment_name(config.name, names.key_points));
@@ -56,15 +173,16 @@ CellRuntime::CellRuntime(const config::CellConfig& config, const fem::Scene& sce
   }
 
   // DDS: the bridge owns the DDS threads; the queues are ours (heap: ~1 MB).
-  dds::ParticipantSettings ps;
-  ps.config_file = config.dds.config_file;
-  ps.domain_id = config.dds.domain_id;
+  const dds::ParticipantSettings ps = participant_settings(config);
   participant_ = std::make_unique<dds::Participant>(ps);
   channels_ = std::make_unique<dds::BridgeChannels>();
   dds::BridgeSettings bs;
   bs.topic_prefix = config.dds.topic_prefix;
   bs.state_deadline_s = 10.0 * period_s_;
   bs.stats_deadline_s = 3.0 * config.dds.stats_period_s;
+  bs.on_transition = log_transition;
+  bs.on_health = HealthLog{};
+  bs.on_reply = log_reply;
   bridge_ = std::make_unique<dds::DdsBridge>(*participant_, *channels_, bs);
   spdlog::info("DDS: domain {} ({}), topic prefix '{}'", ps.domain_id, participant_->config_source(),
                bs.topic_prefix);
@@ -79,14 +197,10 @@ CellRuntime::CellRuntime(const config::CellConfig& config, const fem::Scene& sce
   lc.replies = &channels_->replies;
   io_ = std::make_unique<loop::LoopIo>(lc);
 
-  // The refactorisation runs off the loop thread (one ComplianceUpdater per
-  // cycle, at realtime.factorization_priority); the loop takes the newest
-  // snapshot each tick (docs/loop.md, "Compliance snapshots").
-  loop::CycleConfig cycle_config = loop::cycle_config_from(config);
-  cycle_config.compliance = loop::ComplianceMode::kAsynchronous;
-  planner_ = std::make_unique<PlanningWorker>(config, scene, cycle_config, exchange_, *channels_);
+  planner_ =
+      std::make_unique<PlanningWorker>(config, scene, runtime_cycle_config(config), exchange_, *channels_);
   active_ = planner_->initial_bundle().release();
-  mode_ = static_cast<std::uint8_t>(active_->cycle->mode());
+  exchange_.mode = static_cast<std::uint8_t>(active_->cycle->mode());
 }
 
 CellRuntime::~CellRuntime() {
@@ -127,13 +241,26 @@ void CellRuntime::shutdown() {
 
 void CellRuntime::maybe_swap_() noexcept {
   if (exchange_.pending.load(std::memory_order_acquire) == nullptr) return;
-  if (!swappable(active_->cycle->mode())) return;
+  const messages::Mode mode = active_->cycle->mode();
+  if (!swappable(mode)) {
+    // Never left waiting for a later idle (a reset drops goals): refused
+    // now, and the planning thread says so.
+    if (exchange_.refused.load(std::memory_order_acquire) != nullptr)
+      return;  // the last one not answered yet
+    CycleBundle* refused = exchange_.pending.exchange(nullptr, std::memory_order_acq_rel);
+    if (refused == nullptr) return;
+    refused->refused_in = mode;
+    exchange_.refused.store(refused, std::memory_order_release);
+    return;
+  }
   if (exchange_.retired.load(std::memory_order_acquire) != nullptr) return;  // previous one not collected yet
   CycleBundle* next = exchange_.pending.exchange(nullptr, std::memory_order_acq_rel);
   if (next == nullptr) return;
   exchange_.retired.store(active_, std::memory_order_release);
   active_ = next;
   swaps_.fetch_add(1, std::memory_order_relaxed);
+  // "goal accepted" once its cycle is in use: the next `plan` reaches it.
+  if (next->has_reply) (void)channels_->replies.try_push(next->reply);
 }
 
 rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
@@ -159,15 +286,15 @@ rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
 
   if ((out_.flags & loop::flags::kPlanRequested) != 0) {
     exchange_.plan_request_id.store(out_.has_reply ? out_.reply.request_id : 0, std::memory_order_relaxed);
+    exchange_.plan_request_goal.store(active_->goal ? active_->goal->request_id : 0,
+                                      std::memory_order_relaxed);
     exchange_.plan_requests.fetch_add(1, std::memory_order_release);
   }
   dds::BridgeChannels& ch = *channels_;
   messages::CommandReply planner_reply;
-  // The planning thread's replies wait until the cycle they concern is in
-  // use, so an operator acting on "goal accepted" reaches that cycle.
-  if (exchange_.pending.load(std::memory_order_acquire) == nullptr) {
-    while (exchange_.replies.try_pop(planner_reply)) (void)ch.replies.try_push(planner_reply);
-  }
+  // The planning thread's replies (rejections: an accepted goal's reply
+  // comes with its cycle, above) go out at once.
+  while (exchange_.replies.try_pop(planner_reply)) (void)ch.replies.try_push(planner_reply);
   if (tick.now_ns >= next_stats_ns_ && tick.window != nullptr) {
     if (next_stats_ns_ != 0) {
       messages::LoopStatistics stats = tick.window->to_message(period_s_, tick.now_ns);
@@ -181,7 +308,7 @@ rt::TickAction CellRuntime::on_tick(const rt::TickInfo& tick) noexcept {
     next_stats_ns_ = tick.now_ns + stats_period_ns_;
   }
   ch.wakeup.notify();
-  mode_.store(static_cast<std::uint8_t>(cycle.mode()), std::memory_order_relaxed);
+  exchange_.mode.store(static_cast<std::uint8_t>(cycle.mode()), std::memory_order_release);
   return rt::TickAction::kContinue;
 }
 
@@ -223,7 +350,11 @@ void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window
   h.time_ns = tick.now_ns;
   loop::set_text(h.component, "camera");
   h.state = device_state(in_.observation_status);
-  if (in_.observation != nullptr) {
+  char problem[messages::kMaxTextLength];
+  if (in_.observation_status == loop::InputStatus::kAbsent) {
+    channel_problem(*key_points_, problem);
+    loop::set_text(h.text, "key points %s", problem);
+  } else if (in_.observation != nullptr) {
     loop::set_text(h.text, "key points %s, frame %llu, age %.1f ms", loop::to_string(in_.observation_status),
                    static_cast<unsigned long long>(in_.observation->frame_id),
                    1e-6 * static_cast<double>(tick.now_ns - in_.observation->capture_time_ns));
@@ -237,7 +368,10 @@ void CellRuntime::publish_health_(const rt::TickInfo& tick, std::uint64_t window
     loop::set_text(h.component, "arm%zu", a);
     h.state = device_state(in_.arm_status[a]);
     const ipc::ArmState* arm = in_.arm[a];
-    if (arm != nullptr) {
+    if (in_.arm_status[a] == loop::InputStatus::kAbsent) {
+      channel_problem(*arm_states_[a], problem);
+      loop::set_text(h.text, "state %s", problem);
+    } else if (arm != nullptr) {
       h.fault_codes = arm->fault_bits;
       if (arm->fault_bits != 0 && h.state == HealthState::kOk) h.state = HealthState::kError;
       loop::set_text(h.text, "state %s, fault bits 0x%x, driver state %u", loop::to_string(in_.arm_status[a]),

@@ -35,6 +35,15 @@ namespace softgrasp::daemon {
 
 class PlanningWorker;
 
+/// What `softgraspd --check-config` checks beyond the cell file and the
+/// scene: everything CellRuntime's constructor refuses as bad input, with
+/// the same code, but without opening a shm channel, starting a thread or
+/// sending anything: the arm/channel counts, each channel's segment name,
+/// the DDS configuration (Cyclone parses it and sets the domain up, no
+/// participant), and the initial control cycle built on the scene (the
+/// control law's limits, the features). Throws core::InputError.
+void check_cell_setup(const config::CellConfig& config, const fem::Scene& scene);
+
 class CellRuntime final : public rt::TickHandler {
  public:
   /// Opens the shm channels (absent producers are fine: the readers report
@@ -55,7 +64,9 @@ class CellRuntime final : public rt::TickHandler {
   rt::TickAction on_tick(const rt::TickInfo& tick) noexcept override;
 
   /// The mode of the cycle in use (any thread).
-  [[nodiscard]] messages::Mode mode() const noexcept { return static_cast<messages::Mode>(mode_.load()); }
+  [[nodiscard]] messages::Mode mode() const noexcept {
+    return static_cast<messages::Mode>(exchange_.mode.load(std::memory_order_relaxed));
+  }
   /// STATUS= text.
   [[nodiscard]] std::string status_text(const rt::LoopProgress& progress) const;
 
@@ -89,7 +100,6 @@ class CellRuntime final : public rt::TickHandler {
   std::int64_t next_stats_ns_ = 0;
   std::uint64_t overruns_at_last_stats_ = 0;
   std::uint64_t drops_at_last_stats_ = 0;  ///< LoopIo's dropped samples at the last Health
-  std::atomic<std::uint8_t> mode_{0};
   std::atomic<std::uint64_t> swaps_{0};
   bool has_last_output_ = false;
 

@@ -16,6 +16,7 @@
 #include "daemon.hpp"
 #include "exit_codes.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
 #include "softgrasp/rt/shutdown_signals.hpp"
 
 namespace {
@@ -36,7 +37,9 @@ extern "C" void forward_to_main_thread(int sig) {
 /// Call inside a catch (...) during setup: prints the exception and returns
 /// softgraspd's exit code for its branch (docs/daemon.md, "Exit codes"):
 /// bad input (cell config, scene, channel names, DDS config) is
-/// kExitBadConfig, which a restart cannot fix; anything else kExitRuntimeError.
+/// kExitBadConfig and a taken channel (a second daemon, a foreign file under
+/// its name) kExitSetupConflict, which a restart cannot fix; anything else
+/// kExitRuntimeError.
 int report_setup_failure() noexcept {
   using namespace softgrasp;
   try {
@@ -44,6 +47,9 @@ int report_setup_failure() noexcept {
   } catch (const core::InputError& e) {
     fmt::print(stderr, "softgraspd: invalid configuration: {}\n", e.what());
     return daemon::kExitBadConfig;
+  } catch (const ipc::ChannelConflictError& e) {
+    fmt::print(stderr, "softgraspd: setup conflict: {}\n", e.what());
+    return daemon::kExitSetupConflict;
   } catch (const std::exception& e) {
     fmt::print(stderr, "softgraspd: setup failed: {}\n", e.what());
     return daemon::kExitRuntimeError;
@@ -98,6 +104,7 @@ int main(int argc, char** argv) {
   daemon::Daemon d(options);
   try {
     d.setup();
+    if (check_only) daemon::check_cell_setup(d.config(), d.scene());
   } catch (...) {
     return report_setup_failure();
   }

@@ -14,6 +14,7 @@
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/core/spelling.hpp"
 #include "softgrasp/core/text.hpp"
+#include "softgrasp/loop/bounded_text.hpp"
 #include "softgrasp/planner/grasp_selection.hpp"
 #include "softgrasp/rt/clock.hpp"
 #include "softgrasp/rt/realtime.hpp"
@@ -86,22 +87,22 @@ PlanningWorker::PlanningWorker(const config::CellConfig& config, const fem::Scen
 
 PlanningWorker::~PlanningWorker() { stop(); }
 
-std::vector<fem::Index> PlanningWorker::placeholder_grasps_(int arms) const {
-  if (static_cast<int>(scene_.candidate_nodes.size()) < arms) {
-    throw core::InputError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms", scene_.name,
-                                       scene_.candidate_nodes.size(), arms));
+loop::CycleSetup PlanningWorker::initial_setup(const fem::Scene& scene, int arms) {
+  if (static_cast<int>(scene.candidate_nodes.size()) < arms) {
+    throw core::InputError(fmt::format("scene '{}': {} candidate nodes, the cell has {} arms", scene.name,
+                                       scene.candidate_nodes.size(), arms));
   }
-  return {scene_.candidate_nodes.begin(), scene_.candidate_nodes.begin() + arms};
+  loop::CycleSetup setup;
+  setup.grasp_nodes = {scene.candidate_nodes.begin(), scene.candidate_nodes.begin() + arms};
+  return setup;
 }
 
 std::unique_ptr<CycleBundle> PlanningWorker::initial_bundle() {
-  loop::CycleSetup setup;
-  setup.grasp_nodes = placeholder_grasps_(num_arms_);
-  return make_bundle(scene_, setup, cycle_config_, config_.realtime, next_serial_++);
+  return make_bundle(scene_, initial_setup(scene_, num_arms_), cycle_config_, config_.realtime,
+                     next_serial_++);
 }
 
 void PlanningWorker::start() {
-  goal_seq_ = channels_.goal.sequence();
   thread_ = std::thread([this] { run_(); });
 }
 
@@ -124,18 +125,34 @@ void PlanningWorker::run_() noexcept {
 
 void PlanningWorker::poll_once_() {
   delete exchange_.retired.exchange(nullptr);
-  if (channels_.goal.sequence() != goal_seq_) {
-    auto goal = std::make_unique<messages::Goal>();
-    std::uint64_t seq = 0;
-    if (channels_.goal.read(*goal, &seq)) {
-      goal_seq_ = seq;
-      on_goal_(*goal);
-    }
+  if (CycleBundle* refused = exchange_.refused.exchange(nullptr, std::memory_order_acq_rel)) {
+    const messages::Mode mode = refused->refused_in;
+    drop_(std::unique_ptr<CycleBundle>(refused),
+          fmt::format("the cell is in mode {} now (taken only in idle or planned)", loop::to_string(mode)));
   }
   const std::uint64_t requests = exchange_.plan_requests.load(std::memory_order_acquire);
   if (requests != plan_requests_seen_) {
     plan_requests_seen_ = requests;
-    on_plan_request_(exchange_.plan_request_id.load(std::memory_order_relaxed));
+    on_plan_request_(exchange_.plan_request_id.load(std::memory_order_relaxed),
+                     exchange_.plan_request_goal.load(std::memory_order_relaxed));
+  }
+  // One goal per pass, so a plan request never waits behind a queue of them.
+  auto goal = std::make_unique<messages::Goal>();
+  if (channels_.goals.try_pop(*goal)) on_goal_(*goal);
+}
+
+void PlanningWorker::drop_(std::unique_ptr<CycleBundle> bundle, const std::string& why) {
+  switch (bundle->origin) {
+    case CycleBundle::Origin::kGoal:
+      spdlog::warn("goal {} not taken: {}", bundle->request_id, why);
+      reply_(bundle->request_id, false, fmt::format("goal rejected: {}", why));
+      break;
+    case CycleBundle::Origin::kPlan:
+      spdlog::warn("plan {} not taken: {}", bundle->request_id, why);
+      reply_(bundle->request_id, false, fmt::format("plan dropped: {}", why));
+      break;
+    case CycleBundle::Origin::kInitial:
+      break;
   }
 }
 
@@ -148,8 +165,13 @@ void PlanningWorker::reply_(std::uint64_t request_id, bool accepted, const std::
 }
 
 void PlanningWorker::hand_over_(std::unique_ptr<CycleBundle> bundle) {
-  // A pending bundle the loop has not taken yet (it is engaged) is replaced.
-  delete exchange_.pending.exchange(bundle.release(), std::memory_order_acq_rel);
+  const std::string by =
+      fmt::format("superseded by {} {} before it was in force",
+                  bundle->origin == CycleBundle::Origin::kGoal ? "goal" : "plan", bundle->request_id);
+  // The loop takes or refuses a pending bundle at its next tick: one still
+  // there is replaced, and answered.
+  std::unique_ptr<CycleBundle> old(exchange_.pending.exchange(bundle.release(), std::memory_order_acq_rel));
+  if (old) drop_(std::move(old), by);
 }
 
 std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::FeatureTarget& target) const {
@@ -236,6 +258,23 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     spdlog::warn("goal {} rejected: {}", id, why);
     reply_(id, false, fmt::format("goal rejected: {}", why));
   };
+  // A goal is taken only where the loop takes its cycle (it never swaps
+  // under an engaged gripper); elsewhere it would wait, and be applied
+  // after a reset that is documented to drop goals.
+  const auto mode = static_cast<messages::Mode>(exchange_.mode.load(std::memory_order_acquire));
+  switch (mode) {
+    case messages::Mode::kIdle:
+    case messages::Mode::kPlanned:
+      break;
+    case messages::Mode::kFault:
+      return reject("the cell is in fault (send reset first)");
+    case messages::Mode::kConverged:
+    case messages::Mode::kStalled:
+      return reject(fmt::format("the cell is {} (send stop or reset first)", loop::to_string(mode)));
+    default:
+      return reject(
+          fmt::format("the cell is {}, the gripper engaged (send stop first)", loop::to_string(mode)));
+  }
   const bool cloud_goal = goal.key_point_count == 0 && goal.cloud_count > 0;
   if (goal.key_point_count == 0 && goal.cloud_count == 0) return reject("no key points and no cloud points");
   if (goal.key_point_count > messages::kMaxFeatures) return reject("too many key points");
@@ -302,8 +341,7 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     g.key_point_target_m[i] = to_vec(kept.target.features[i].target + mesh_origin_);
   }
 
-  loop::CycleSetup setup;
-  setup.grasp_nodes = placeholder_grasps_(kept.arms);
+  loop::CycleSetup setup = initial_setup(scene_, kept.arms);
   setup.feature_nodes = kept.feature_nodes;
   std::unique_ptr<CycleBundle> bundle;
   try {
@@ -312,6 +350,21 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     return reject(fmt::format("model for its features: {}", e.what()));
   }
   bundle->goal = std::make_unique<messages::Goal>(g);
+  bundle->origin = CycleBundle::Origin::kGoal;
+  bundle->request_id = id;
+  bundle->has_reply = true;
+  bundle->reply.request_id = id;
+  bundle->reply.accepted = true;
+  if (cloud_goal) {
+    const planner::TargetDiagnostics& d = kept.target.diagnostics;
+    set_text(
+        bundle->reply.reason,
+        fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm)",
+                    kept.feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
+                    1e3 * d.chamfer_after.distance));
+  } else {
+    set_text(bundle->reply.reason, fmt::format("goal accepted: {} features", kept.feature_nodes.size()));
+  }
   if (cloud_goal) {
     spdlog::info("goal {} accepted: cloud of {} points -> the scene's {} features, method {}", id,
                  goal.cloud_count, kept.feature_nodes.size(), planner::to_string(kept.method));
@@ -319,34 +372,28 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
     spdlog::info("goal {} accepted: {} key points -> {} features, method {}", id, goal.key_point_count,
                  kept.feature_nodes.size(), planner::to_string(kept.method));
   }
-  goal_ = std::move(kept);
+  if (goals_.size() == kKeptGoals) goals_.erase(goals_.begin());
+  goals_.push_back(std::move(kept));
   hand_over_(std::move(bundle));
-  if (cloud_goal) {
-    const planner::TargetDiagnostics& d = goal_->target.diagnostics;
-    reply_(
-        id, true,
-        fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm)",
-                    goal_->feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
-                    1e3 * d.chamfer_after.distance));
-  } else {
-    reply_(id, true, fmt::format("goal accepted: {} features", goal_->feature_nodes.size()));
-  }
 }
 
-void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
-  if (!goal_) {
-    reply_(request_id, false, "planning failed: no goal");
+void PlanningWorker::on_plan_request_(std::uint64_t request_id, std::uint64_t goal_id) {
+  const auto found = std::find_if(goals_.rbegin(), goals_.rend(),
+                                  [&](const KeptGoal& g) { return g.request_id == goal_id; });
+  if (goal_id == 0 || found == goals_.rend()) {
+    reply_(request_id, false, fmt::format("planning failed: goal {} is not known (send it again)", goal_id));
     return;
   }
+  const KeptGoal& goal = *found;
   const auto start = std::chrono::steady_clock::now();
   planner::SelectionOptions options;
-  options.arms = goal_->arms;
-  options.method = goal_->method;
+  options.arms = goal.arms;
+  options.method = goal.method;
   options.linearisation = config_.control.linearisation;
   options.force_bound = config_.safety.max_grasp_force_n;
   planner::GraspPlan plan;
   try {
-    plan = planner::plan_grasps(scene_, goal_->target, options);
+    plan = planner::plan_grasps(scene_, goal.target, options);
   } catch (const std::exception& e) {
     spdlog::error("plan {}: {}", request_id, e.what());
     reply_(request_id, false, fmt::format("planning failed: {}", e.what()));
@@ -376,7 +423,7 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
 
   loop::CycleSetup setup;
   setup.grasp_nodes = plan.chosen.nodes;
-  setup.feature_nodes = goal_->feature_nodes;
+  setup.feature_nodes = goal.feature_nodes;
   std::unique_ptr<CycleBundle> bundle;
   try {
     bundle = make_bundle(scene_, setup, cycle_config_, config_.realtime, next_serial_++);
@@ -385,8 +432,10 @@ void PlanningWorker::on_plan_request_(std::uint64_t request_id) {
     return;
   }
   m.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-  bundle->goal = std::make_unique<messages::Goal>(*goal_->in_feature_order);
+  bundle->goal = std::make_unique<messages::Goal>(*goal.in_feature_order);
   bundle->plan = std::make_unique<messages::GraspPlan>(m);
+  bundle->origin = CycleBundle::Origin::kPlan;
+  bundle->request_id = request_id;
   if (!channels_.plans.try_push(m, m.time_ns))
     spdlog::warn("plan {}: DDS queue full, not published", request_id);
   channels_.wakeup.notify();

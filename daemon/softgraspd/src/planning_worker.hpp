@@ -1,7 +1,9 @@
 #pragma once
 // PlanningWorker: softgraspd's non-RT planning thread (docs/daemon.md).
 //
-//  - Goal (bridge goal slot, cell frame = mesh frame). Key points: mapped to
+//  - Goal (the bridge's goal queue, in arrival order; cell frame). Taken
+//    only while the cell is idle or planned; in any other mode rejected at
+//    once with the mode and what to do (stop / reset). Key points: mapped to
 //    feature nodes (planner::key_point_target, closest vertex). A point
 //    cloud (key_point_count == 0): the FE model registered onto it at rest
 //    (planner::cloud_target, no ICP), the target read at the scene's
@@ -12,7 +14,9 @@
 //    (a key point off the surface, a registration that does not fit).
 //    Accepted: a new cycle whose features are the goal's (grasp placeholder:
 //    the first candidates) is handed to the loop with the goal in feature
-//    order, and the goal is kept.
+//    order and its reply "goal accepted: ..." (sent by the loop when the
+//    cycle is in use), and the goal is kept. A bundle the loop refuses or
+//    that is superseded before it is taken is answered as rejected.
 //  - Plan request (the loop's cycle accepted a `plan` command): grasp
 //    selection for the kept goal with its method (default: the cell's
 //    control.default_method), the GraspPlan published through the bridge,
@@ -23,7 +27,6 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
-#include <optional>
 #include <string>
 #include <thread>
 
@@ -51,6 +54,8 @@ class PlanningWorker {
 
   /// The cycle softgraspd starts with: scene features, the first candidates as grasps.
   [[nodiscard]] std::unique_ptr<CycleBundle> initial_bundle();
+  /// Its setup (throws core::InputError if the scene has fewer candidates than arms).
+  [[nodiscard]] static loop::CycleSetup initial_setup(const fem::Scene& scene, int arms);
 
  private:
   void run_() noexcept;
@@ -59,10 +64,12 @@ class PlanningWorker {
   /// A cloud goal's FeatureTarget (registration at rest, the scene's
   /// features) into `target`; the rejection reason if it cannot be made.
   [[nodiscard]] std::string cloud_target_(const messages::Goal& goal, planner::FeatureTarget& target) const;
-  void on_plan_request_(std::uint64_t request_id);
+  void on_plan_request_(std::uint64_t request_id, std::uint64_t goal_id);
+  /// Answers a bundle that never came into use (refused by the loop, or
+  /// replaced while pending) and deletes it.
+  void drop_(std::unique_ptr<CycleBundle> bundle, const std::string& why);
   void hand_over_(std::unique_ptr<CycleBundle> bundle);
   void reply_(std::uint64_t request_id, bool accepted, const std::string& text) noexcept;
-  [[nodiscard]] std::vector<fem::Index> placeholder_grasps_(int arms) const;
 
   const config::CellConfig& config_;
   const fem::Scene& scene_;
@@ -75,7 +82,6 @@ class PlanningWorker {
   int num_arms_;
 
   // planning thread only
-  std::uint64_t goal_seq_ = 0;
   std::uint64_t plan_requests_seen_ = 0;
   std::uint64_t next_serial_ = 1;
   struct KeptGoal {
@@ -86,7 +92,10 @@ class PlanningWorker {
     std::vector<fem::Index> feature_nodes;
     std::unique_ptr<messages::Goal> in_feature_order;
   };
-  std::optional<KeptGoal> goal_;
+  /// The last goals accepted (newest last), by request id: a plan request
+  /// names the goal of the cycle that asked (a newer one may be pending).
+  std::vector<KeptGoal> goals_;
+  static constexpr std::size_t kKeptGoals = 4;
 
   std::atomic<bool> stop_{false};
   std::thread thread_;

@@ -62,20 +62,30 @@ cloud::PointCloud as_cloud(const messages::Goal& g) {
   return c;
 }
 
-/// Writes the goal into a worker's goal slot and waits for its reply.
-std::optional<messages::CommandReply> send_goal(dds::BridgeChannels& channels,
-                                                daemon::CycleExchange& exchange, const messages::Goal& goal,
+/// Waits for the answer to request `id`: a rejection the worker queued,
+/// or the reply of the bundle it handed over (which the loop sends when it
+/// takes the bundle; left pending here).
+std::optional<messages::CommandReply> answer_to(daemon::CycleExchange& exchange, std::uint64_t id,
                                                 std::chrono::seconds timeout = 30s) {
-  channels.goal.write(goal);
   const auto until = std::chrono::steady_clock::now() + timeout;
   messages::CommandReply r;
   while (std::chrono::steady_clock::now() < until) {
     while (exchange.replies.try_pop(r)) {
-      if (r.request_id == goal.request_id) return r;
+      if (r.request_id == id) return r;
     }
+    const daemon::CycleBundle* pending = exchange.pending.load();
+    if (pending != nullptr && pending->request_id == id && pending->has_reply) return pending->reply;
     std::this_thread::sleep_for(2ms);
   }
   return std::nullopt;
+}
+
+/// Queues the goal for the worker and waits for its answer.
+std::optional<messages::CommandReply> send_goal(dds::BridgeChannels& channels,
+                                                daemon::CycleExchange& exchange, const messages::Goal& goal,
+                                                std::chrono::seconds timeout = 30s) {
+  EXPECT_TRUE(channels.goals.try_push(goal));
+  return answer_to(exchange, goal.request_id, timeout);
 }
 
 class PlanningWorkerTest : public ::testing::Test {
@@ -119,6 +129,77 @@ class PlanningWorkerTest : public ::testing::Test {
   std::unique_ptr<dds::BridgeChannels> channels_;
   std::unique_ptr<daemon::PlanningWorker> worker_;
 };
+
+// A goal is answered at once in every mode: taken in idle and planned,
+// rejected with the mode and what to do in any other (it used to wait
+// unanswered, and was applied after a reset that drops goals).
+TEST_F(PlanningWorkerTest, GoalOutsideIdleOrPlannedIsRejectedAtOnce) {
+  const auto goal = cloud_goal(21);
+  const std::pair<messages::Mode, const char*> cases[] = {
+      {messages::Mode::kFault, "the cell is in fault (send reset first)"},
+      {messages::Mode::kConverged, "the cell is converged (send stop or reset first)"},
+      {messages::Mode::kStalled, "the cell is stalled (send stop or reset first)"},
+      {messages::Mode::kManipulating, "the cell is manipulating, the gripper engaged (send stop first)"},
+      {messages::Mode::kApproaching, "the cell is approaching, the gripper engaged (send stop first)"},
+      {messages::Mode::kPaused, "the cell is paused, the gripper engaged (send stop first)"},
+  };
+  for (const auto& [mode, why] : cases) {
+    exchange_.mode = static_cast<std::uint8_t>(mode);
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = send(*goal);
+    ASSERT_TRUE(r.has_value()) << "no reply in mode " << static_cast<int>(mode);
+    EXPECT_FALSE(r->accepted);
+    EXPECT_EQ(reason(*r), std::string("goal rejected: ") + why);
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s) << "answered before any registration";
+    EXPECT_EQ(take_pending(), nullptr) << "nothing may wait to be applied later";
+  }
+}
+
+// A bundle the loop refuses (the cell left idle/planned while the goal was
+// being prepared) is answered as rejected and deleted; one still pending
+// when a newer goal is ready is answered as superseded.
+TEST_F(PlanningWorkerTest, RefusedAndSupersededBundlesAreAnswered) {
+  const auto first = cloud_goal(31);
+  const auto r1 = send(*first);
+  ASSERT_TRUE(r1 && r1->accepted);
+  // As the loop does in a mode that does not take cycles.
+  daemon::CycleBundle* pending = exchange_.pending.exchange(nullptr);
+  ASSERT_NE(pending, nullptr);
+  pending->refused_in = messages::Mode::kApproaching;
+  exchange_.refused.store(pending);
+  const auto refused = answer_to(exchange_, 31);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_FALSE(refused->accepted);
+  EXPECT_EQ(reason(*refused),
+            "goal rejected: the cell is in mode approaching now (taken only in idle or planned)");
+  for (int i = 0; i < 1000 && exchange_.refused.load() != nullptr; ++i) std::this_thread::sleep_for(2ms);
+  EXPECT_EQ(exchange_.refused.load(), nullptr) << "the refused bundle was not collected";
+
+  // Two goals back to back, no loop taking the first: the first is
+  // superseded while pending, and told so; the second is in the hand-over.
+  auto a = cloud_goal(41);
+  auto b = cloud_goal(42);
+  ASSERT_TRUE(channels_->goals.try_push(*a));
+  ASSERT_TRUE(channels_->goals.try_push(*b));
+  std::optional<messages::CommandReply> ra;
+  const auto until = std::chrono::steady_clock::now() + 60s;
+  messages::CommandReply r;
+  while (!ra && std::chrono::steady_clock::now() < until) {
+    while (exchange_.replies.try_pop(r)) {
+      if (r.request_id == 41) ra = r;
+    }
+    std::this_thread::sleep_for(2ms);
+  }
+  ASSERT_TRUE(ra.has_value()) << "the first of two goals was never answered";
+  EXPECT_FALSE(ra->accepted);
+  EXPECT_EQ(reason(*ra), "goal rejected: superseded by goal 42 before it was in force");
+  const auto rb = answer_to(exchange_, 42);
+  ASSERT_TRUE(rb.has_value());
+  EXPECT_TRUE(rb->accepted) << reason(*rb);
+  const auto bundle = take_pending();
+  ASSERT_NE(bundle, nullptr);
+  EXPECT_EQ(bundle->request_id, 42u);
+}
 
 TEST_F(PlanningWorkerTest, CloudGoalGivesTheSceneFeaturesWithTheRegisteredTarget) {
   const auto goal = cloud_goal(11);
@@ -170,6 +251,7 @@ TEST_F(PlanningWorkerTest, CloudGoalGivesTheSceneFeaturesWithTheRegisteredTarget
 
   // Planning the cloud goal: the lift was made by a force on node tag 284.
   exchange_.plan_request_id.store(12);
+  exchange_.plan_request_goal.store(11);  // the goal of the cycle that asked
   exchange_.plan_requests.fetch_add(1);
   messages::GraspPlan plan;
   bool published = false;
@@ -301,6 +383,7 @@ TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
   bad->cloud_count = 3;
   expect_rejected(*bad, "at least 10");
   exchange_.plan_request_id.store(33);
+  exchange_.plan_request_goal.store(31);
   exchange_.plan_requests.fetch_add(1);
   const auto until = std::chrono::steady_clock::now() + 30s;
   std::unique_ptr<daemon::CycleBundle> planned;

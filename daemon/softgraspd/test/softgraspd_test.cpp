@@ -222,6 +222,173 @@ TEST(SoftgraspdCheckConfig, BadConfigStartsNothing) {
   EXPECT_FALSE(sock.wait_for("READY=1", 200ms));
 }
 
+// What --check-config passes, the daemon starts with: everything the
+// daemon would refuse at start is refused here, exit 2, naming the key.
+struct RefusedCase {
+  const char* name;
+  std::string yaml;    ///< appended to write_cell's config
+  const char* needle;  ///< in stderr
+};
+
+class SoftgraspdCheckConfigRefuses : public ::testing::TestWithParam<RefusedCase> {};
+
+TEST_P(SoftgraspdCheckConfigRefuses, WhatWouldStopTheDaemon) {
+  TempDir dir;
+  const fs::path cell = write_cell(dir, GetParam().yaml);
+  Daemon d(dir, {"--config", cell.string(), "--check-config"});
+  EXPECT_EQ(d.wait(60s), 2) << d.out() << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("invalid configuration"));
+  EXPECT_THAT(d.err(), HasSubstr(GetParam().needle));
+  EXPECT_EQ(d.out(), "");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EachClass, SoftgraspdCheckConfigRefuses,
+    ::testing::Values(
+        RefusedCase{"channel_slash", "channels: {key_points: a/b}\n", "channels.key_points"},
+        RefusedCase{"channel_dotdot", "channels: {arm_state: ../.., gripper_command: c}\n",
+                    "channels.arm_state[0]"},
+        RefusedCase{"channel_too_long", "channels: {gripper_command: " + std::string(300, 'c') + "}\n",
+                    "fits the shm name limit"},
+        RefusedCase{"channel_duplicate", "channels: {arm_state: x, gripper_command: x}\n",
+                    "which channels.arm_state[0] uses too"},
+        RefusedCase{"channel_cloud", "channels: {cloud: 'c d'}\n", "channels.cloud"},
+        RefusedCase{"observation_timeout", "safety: {observation_timeout_s: 1e300}\n",
+                    "safety.observation_timeout_s"},
+        RefusedCase{"mesh_origin", "mesh_origin_in_cell_m: [1e308, 0, 0]\n", "mesh_origin_in_cell_m[0]"},
+        RefusedCase{"loop_rate", "loop_rate_hz: 1e-12\n", "loop_rate_hz"}),
+    [](const ::testing::TestParamInfo<RefusedCase>& p) { return std::string(p.param.name); });
+
+/// A cell whose `dds:` mapping is `dds` (write_cell has its own).
+fs::path write_cell_with_dds(const TempDir& dir, const std::string& dds) {
+  std::string unique = dir.path().filename().string();
+  for (char& ch : unique) {
+    if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
+  }
+  return dir.write("cell.yaml", "name: " + unique + "_" + std::to_string(::getpid()) +
+                                    "\nscene: " SOFTGRASP_SOURCE_DIR
+                                    "/config/scenes/liver.yaml\n"
+                                    "realtime: {policy: best_effort, mlockall: false}\n"
+                                    "dds: " +
+                                    dds + "\n");
+}
+
+TEST(SoftgraspdCheckConfig, DdsSettingsTheDaemonWouldRefuse) {
+  struct Case {
+    std::string dds;
+    std::string needle;
+  };
+  TempDir dir;
+  const fs::path bad = dir.write("bad.xml", "<CycloneDDS><Domain><Bogus>1</Bogus></Domain></CycloneDDS>\n");
+  const Case cases[] = {
+      {"{config_file: bad.xml}", bad.string() + ": Cyclone DDS rejected the configuration"},
+      {"{topic_prefix: '//'}", "dds.topic_prefix"},
+      {"{topic_prefix: 'a b'}", "dds.topic_prefix"},
+      {"{topic_prefix: " + std::string(5000, 'p') + "}", "at most 200 characters"},
+      // Passed once, then the daemon never exited (Cyclone's timed-event
+      // thread spinning on a ~0 deadline, SIGTERM ignored).
+      {"{stats_period_s: 1e-300}", "dds.stats_period_s"},
+  };
+  for (const Case& c : cases) {
+    const fs::path cell = write_cell_with_dds(dir, c.dds);
+    Daemon d(dir, {"--config", cell.string(), "--check-config"});
+    EXPECT_EQ(d.wait(60s), 2) << c.dds << "\n" << d.err();
+    EXPECT_THAT(d.err(), HasSubstr(c.needle)) << c.dds;
+  }
+  const fs::path good =
+      write_cell_with_dds(dir, "{config_file: " SOFTGRASP_SOURCE_DIR "/config/dds/loopback.xml}");
+  Daemon ok(dir, {"--config", good.string(), "--check-config"});
+  EXPECT_EQ(ok.wait(60s), 0) << ok.err();
+}
+
+/// The cell name write_cell gave `cell` (its `name:` line).
+std::string cell_name(const fs::path& cell) {
+  const std::string text = read_file(cell);
+  const std::size_t at = text.find("name: ") + 6;
+  return text.substr(at, text.find('\n', at) - at);
+}
+
+/// /dev/shm/softgrasp.<cell>.<channel>, removed (file, directory or link) at the end.
+class ShmPath {
+ public:
+  ShmPath(const std::string& cell, const std::string& channel)
+      : path_("/dev/shm/softgrasp." + cell + "." + channel) {}
+  ~ShmPath() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  ShmPath(const ShmPath&) = delete;
+  ShmPath& operator=(const ShmPath&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// A setup conflict a restart cannot fix exits 4 (RestartPreventExitStatus),
+// not 1 (a restart loop under Restart=on-failure): a second daemon on the
+// same cell, and a directory or a symlink where a channel's segment goes.
+TEST(SoftgraspdSetupConflict, SecondDaemonOnTheCellExitsFour) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "");
+  const ShmPath ring(cell_name(cell), "gripper_command");
+  Daemon first(dir, {"--config", cell.string()}, sock.path().string());
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s)) << first.err();
+  TempDir dir2;
+  Daemon second(dir2, {"--config", cell.string()});
+  EXPECT_EQ(second.wait(60s), 4) << second.err();
+  EXPECT_THAT(second.err(), HasSubstr("setup conflict"));
+  EXPECT_THAT(second.err(), HasSubstr("already has a live producer"));
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait(15s), 0) << first.err();
+}
+
+TEST(SoftgraspdSetupConflict, DirectoryOrSymlinkInPlaceOfAChannelExitsFour) {
+  TempDir dir;
+  const fs::path cell = write_cell(dir, "");
+  const ShmPath ring(cell_name(cell), "gripper_command");
+  fs::create_directory(ring.path());
+  Daemon d(dir, {"--config", cell.string()});
+  EXPECT_EQ(d.wait(60s), 4) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr(ring.path().string() + " is a directory, not a shared-memory segment"));
+  fs::remove(ring.path());
+  fs::create_symlink("/tmp", ring.path());
+  Daemon d2(dir, {"--config", cell.string()});
+  EXPECT_EQ(d2.wait(60s), 4) << d2.err();
+  EXPECT_THAT(d2.err(), HasSubstr(ring.path().string() + " is a symbolic link"));
+}
+
+// A junk or foreign file where a channel the daemon reads goes: the daemon
+// runs (the producer may replace it), and the ipc layer's reason reaches
+// the log and Health, not just "absent".
+TEST(SoftgraspdRun, JunkChannelFilesAreReportedWithTheirReason) {
+  TempDir dir;
+  std::string name = dir.path().filename().string() + "_" + std::to_string(::getpid());
+  for (char& ch : name) {
+    if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
+  }
+  const fs::path cfg = dir.write("cell.yaml", "name: " + name +
+                                                  "\nscene: " SOFTGRASP_SOURCE_DIR
+                                                  "/config/scenes/liver.yaml\n"
+                                                  "realtime: {policy: best_effort, mlockall: false}\n"
+                                                  "dds: {topic_prefix: " +
+                                                  name + ", stats_period_s: 0.2}\n");
+  const ShmPath keypoints(name, "keypoints");
+  const ShmPath arm(name, "arm_state");
+  const ShmPath ring(name, "gripper_command");
+  fs::create_directory(keypoints.path());
+  std::ofstream(arm.path()) << std::string(4096, 'x');  // junk: no channel header
+  Daemon d(dir, {"--config", cfg.string(), "--duration", "1.5"});
+  EXPECT_EQ(d.wait(60s), 0) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("health camera: ERROR: key points incompatible (/softgrasp." + name +
+                                 ".keypoints): not a shared-memory segment: expected a regular file, found a "
+                                 "directory"));
+  EXPECT_THAT(d.err(),
+              HasSubstr("health arm0: ERROR: state incompatible (/softgrasp." + name +
+                        ".arm_state): magic: expected 0x5244484350494753, found 0x7878787878787878"));
+}
+
 TEST(SoftgraspdCli, UsageErrorAndHelp) {
   TempDir dir;
   Daemon no_config(dir, {"--check-config"});

@@ -27,6 +27,9 @@ inline constexpr std::uint32_t kMaxRanking = 256;      ///< ranking entries kept
 inline constexpr std::uint32_t kMaxTextLength = 160;   ///< bytes incl. the terminating NUL
 inline constexpr std::uint32_t kMaxGoalPoints = 4096;  ///< goal point cloud points (bounded topic)
 
+/// TissueState::grasp_nodes while no plan is in force.
+inline constexpr std::uint32_t kNoGraspNode = 0xFFFFFFFFU;
+
 /// A NUL-terminated bounded string (no allocation).
 struct BoundedText {
   std::array<char, kMaxTextLength> chars{};
@@ -63,9 +66,11 @@ struct TissueState {
   double shape_error_m2 = 0.0;                           ///< e_s (paper eq. 15) [m^2]
   double chamfer_m = 0.0;                                ///< Chamfer distance, 0 if no cloud [m]
   std::uint32_t arm_count = 0;
-  std::array<std::uint32_t, kMaxArms> grasp_nodes{};  ///< mesh node tags
-  std::array<Vec3, kMaxArms> last_command_m{};        ///< last commanded gripper positions [m]
-  double compliance_age_s = 0.0;                      ///< age of the W/J in use [s]; -1: the W at rest
+  /// Mesh node tags of the plan in force; kNoGraspNode while there is none
+  /// (idle, or after stop/reset: the cycle's placeholder grasp is not shown).
+  std::array<std::uint32_t, kMaxArms> grasp_nodes{};
+  std::array<Vec3, kMaxArms> last_command_m{};  ///< last commanded gripper positions [m]
+  double compliance_age_s = 0.0;                ///< age of the W/J in use [s]; -1: the W at rest
 };
 
 /// Result of a planning request (topic softgrasp/grasp_plan; reliable, transient local).
