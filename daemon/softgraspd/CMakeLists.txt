@@ -1,7 +1,8 @@
 # softgraspd: the control daemon of one cell. docs/daemon.md.
 # The process (Daemon, CellRuntime, the planning thread) is a library so the
 # tests build on it; main.cpp holds the command line and the exit codes.
-add_library(softgrasp_daemon STATIC src/daemon.cpp src/cell_runtime.cpp src/planning_worker.cpp)
+add_library(softgrasp_daemon STATIC src/daemon.cpp src/cell_runtime.cpp src/planning_worker.cpp
+                                   src/shutdown_deadline.cpp)
 target_include_directories(softgrasp_daemon PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(softgrasp_daemon
   PUBLIC softgrasp::core softgrasp::rt softgrasp::config softgrasp::fem softgrasp::messages softgrasp::loop
@@ -25,4 +26,8 @@ if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME planning_worker_tests LABELS daemon TIMEOUT 120
     SOURCES test/planning_worker_test.cpp
     LIBS softgrasp_daemon softgrasp::sim fmt::fmt)
+  # The stop deadline (a forked child per case: it ends the process).
+  softgrasp_add_tests(NAME shutdown_deadline_tests LABELS daemon
+    SOURCES test/shutdown_deadline_test.cpp
+    LIBS softgrasp_daemon)
 endif()

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "exit_codes.hpp"
+#include "shutdown_deadline.hpp"
 #include "softgrasp/config/cell_config_loader.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/rt/clock.hpp"
@@ -181,6 +182,10 @@ int Daemon::run(rt::ShutdownSignals& signals) {
     }
   }
 
+  // From here on nothing may keep the process alive: the loop thread's
+  // join, the final hold, the DDS and planning threads' ends, and after
+  // run() the destructors (dds_delete) all run under the deadline.
+  if (options_.shutdown_timeout) arm_shutdown_deadline(*options_.shutdown_timeout, kExitRuntimeError);
   notifier.stopping();
   notifier.status("stopping");
   guard.stop();

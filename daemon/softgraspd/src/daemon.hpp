@@ -17,6 +17,7 @@
 // when WatchdogGate says the loop is alive and on time, refreshes STATUS=,
 // and ends when signalled, when --duration elapsed or when the loop stops.
 
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -33,6 +34,9 @@ namespace softgrasp::daemon {
 struct DaemonOptions {
   std::string config_path;
   std::optional<double> duration_s;  ///< stop by itself after this long [s] (tests, benchmarks)
+  /// Once the stop begins (signal, duration, loop ended), the process exits
+  /// within this long whatever hangs (arm_shutdown_deadline); none: no limit.
+  std::optional<std::chrono::milliseconds> shutdown_timeout;
 };
 
 /// Optional callbacks, all run on the main (supervisor) thread.

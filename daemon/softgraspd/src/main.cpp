@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <chrono>
 
 #include "cell_runtime.hpp"
 #include "daemon.hpp"
@@ -22,6 +23,11 @@
 namespace {
 
 pid_t g_main_tid = 0;
+
+/// A stop never takes longer than this (daemon::arm_shutdown_deadline):
+/// below the unit's TimeoutStopSec=15s, so the journal gets our line and
+/// exit code rather than systemd's SIGKILL; far above a normal stop (< 1 s).
+constexpr std::chrono::seconds kShutdownTimeout{10};
 
 /// A library may start a thread before main() (one with an empty signal mask
 /// exists at startup: a BLAS/OpenMP pool); a process-directed SIGTERM could
@@ -96,6 +102,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? daemon::kExitOk : daemon::kExitUsage;
   }
   if (duration_s > 0.0) options.duration_s = duration_s;
+  options.shutdown_timeout = kShutdownTimeout;
 
   // Logs on stderr (the journal under systemd); stdout stays for --check-config's verdict.
   spdlog::set_default_logger(spdlog::stderr_color_mt("softgraspd"));

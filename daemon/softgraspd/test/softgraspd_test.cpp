@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -154,12 +155,18 @@ class NotifySocket {
 // Each test's cell gets its own name (the shm channels are named after it)
 // and DDS topic prefix, so tests running in parallel never share a channel
 // ("already has a live producer") or a topic.
-fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
-  std::string unique = dir.path().filename().string();  // softgraspd-test-XXXXXX
+/// The cell name (and DDS topic prefix) unique to `dir` and this process,
+/// so parallel tests never share a shm segment or a topic.
+std::string unique_cell_name(const TempDir& dir) {
+  std::string unique = dir.path().filename().string();  // softgrasp_test_XXXXXX
   for (char& ch : unique) {
     if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
   }
-  unique += "_" + std::to_string(::getpid());
+  return unique + "_" + std::to_string(::getpid());
+}
+
+fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
+  const std::string unique = unique_cell_name(dir);
   return dir.write(name, "name: " + unique +
                              "\n"
                              "scene: " SOFTGRASP_SOURCE_DIR
@@ -168,6 +175,27 @@ fs::path write_cell(const TempDir& dir, const std::string& extra, const std::str
                              "dds: {topic_prefix: " +
                              unique + "}\n" + extra);
 }
+
+/// Every cell of this file is named `..._<pid>` (write_cell): at the end
+/// of the test program, nothing of them may be left in /dev/shm but the
+/// daemon's command rings, which outlive it by design (a reader then sees
+/// a closed producer). Those are removed; anything else is a failure (a
+/// test that did not clean up), and removed too.
+class ShmLeftovers : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string ours = "_" + std::to_string(::getpid()) + ".";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+      const std::string file = e.path().filename().string();
+      if (file.rfind("softgrasp.", 0) != 0 || file.find(ours) == std::string::npos) continue;
+      const bool ring = file.size() > 16 && file.compare(file.size() - 16, 16, ".gripper_command") == 0;
+      if (!ring) ADD_FAILURE() << "left in /dev/shm: " << file;
+      fs::remove_all(e.path(), ec);
+    }
+  }
+};
+const auto* const kShmLeftovers = ::testing::AddGlobalTestEnvironment(new ShmLeftovers);
 
 TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
   TempDir dir;
@@ -230,6 +258,9 @@ struct RefusedCase {
   const char* needle;  ///< in stderr
 };
 
+/// gtest prints the case by its name, not as 48 raw bytes.
+void PrintTo(const RefusedCase& c, std::ostream* os) { *os << c.name; }
+
 class SoftgraspdCheckConfigRefuses : public ::testing::TestWithParam<RefusedCase> {};
 
 TEST_P(SoftgraspdCheckConfigRefuses, WhatWouldStopTheDaemon) {
@@ -261,11 +292,7 @@ INSTANTIATE_TEST_SUITE_P(
 
 /// A cell whose `dds:` mapping is `dds` (write_cell has its own).
 fs::path write_cell_with_dds(const TempDir& dir, const std::string& dds) {
-  std::string unique = dir.path().filename().string();
-  for (char& ch : unique) {
-    if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
-  }
-  return dir.write("cell.yaml", "name: " + unique + "_" + std::to_string(::getpid()) +
+  return dir.write("cell.yaml", "name: " + unique_cell_name(dir) +
                                     "\nscene: " SOFTGRASP_SOURCE_DIR
                                     "/config/scenes/liver.yaml\n"
                                     "realtime: {policy: best_effort, mlockall: false}\n"
@@ -364,10 +391,7 @@ TEST(SoftgraspdSetupConflict, DirectoryOrSymlinkInPlaceOfAChannelExitsFour) {
 // the log and Health, not just "absent".
 TEST(SoftgraspdRun, JunkChannelFilesAreReportedWithTheirReason) {
   TempDir dir;
-  std::string name = dir.path().filename().string() + "_" + std::to_string(::getpid());
-  for (char& ch : name) {
-    if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
-  }
+  const std::string name = unique_cell_name(dir);
   const fs::path cfg = dir.write("cell.yaml", "name: " + name +
                                                   "\nscene: " SOFTGRASP_SOURCE_DIR
                                                   "/config/scenes/liver.yaml\n"
@@ -429,9 +453,13 @@ TEST(SoftgraspdRun, EnforceFailureExitsThreeBeforeReady) {
   // No machine has CPU 1000, so pinning fails whatever the privileges.
   TempDir dir;
   NotifySocket sock(dir.path() / "notify.sock");
-  const fs::path cell = dir.write("cell.yaml", "scene: " SOFTGRASP_SOURCE_DIR
-                                               "/config/scenes/liver.yaml\n"
-                                               "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n");
+  const std::string unique = unique_cell_name(dir);
+  const fs::path cell = dir.write("cell.yaml", "name: " + unique +
+                                                   "\nscene: " SOFTGRASP_SOURCE_DIR
+                                                   "/config/scenes/liver.yaml\n"
+                                                   "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n"
+                                                   "dds: {topic_prefix: " +
+                                                   unique + "}\n");
   Daemon d(dir, {"--config", cell.string()}, sock.path().string());
   EXPECT_EQ(d.wait(60s), 3) << d.err();
   EXPECT_THAT(d.err(), HasSubstr("realtime (policy enforce): cpu affinity 1000 failed"));
