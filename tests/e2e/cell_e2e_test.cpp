@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "softgrasp/cloud/key_points.hpp"
@@ -68,7 +69,9 @@ struct TestCell {
   fs::path config;
   std::string prefix;
 
-  explicit TestCell(double rate_hz) {
+  /// `overrides`: (key, value) replacing the development cell's, after the
+  /// test settings below.
+  explicit TestCell(double rate_hz, const std::vector<std::pair<std::string, std::string>>& overrides = {}) {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     name = "e2e" + std::to_string(::getpid()) + "_" + info->name();
     prefix = "t_" + name;
@@ -92,6 +95,7 @@ struct TestCell {
     // The timeouts are the shipped development cell's (0.3 s: it runs where
     // these tests run, loaded 2-core VMs included); the stale-observation
     // test stops the camera for far longer than that.
+    for (const auto& [key, value] : overrides) y = replace_line(y, key, value);
     config = dir / "cell.yaml";
     std::ofstream(config) << y;
   }
@@ -387,24 +391,54 @@ TEST(CellE2E, CloudGoalPlanManipulateConverges) {
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }
 
+// The camera stops 1 s into manipulating: the loop holds (an event, not a
+// fault) and stays manipulating. Robust to a loaded machine, where this
+// test once failed: the subject is the observation, so what a whole-machine
+// stall of the drivers would otherwise fault is put out of its reach (the
+// arm-state limit raised to 5 s; a 100 Hz loop, so the 64-command ring
+// holds 0.64 s), and the check is over every state and transition of a
+// window that includes such a stall (the peer stopped for 0.45 s), not one
+// sample at a fixed delay.
 TEST(CellE2E, StaleObservationHolds) {
-  TestCell cell(200.0);
+  TestCell cell(100.0, {{"arm_state_timeout_s", "5.0"}});
   Operator op(cell.prefix);
   Processes p;
   start(p, cell, {"--stale-after-grasp", "1.0"});
   ASSERT_NE(goal_and_plan(op), nullptr);
   ASSERT_TRUE(reached_manipulating(op, p));
-  EXPECT_TRUE(op.wait_until(
+  ASSERT_TRUE(op.wait_until(
       [&] {
         return has_transition(op, messages::Mode::kManipulating, messages::Mode::kManipulating,
-                              "observation");
+                              "observation stale");
       },
-      20s))
+      30s))
       << "no hold event for the stale observation";
-  std::this_thread::sleep_for(500ms);
-  op.pump();
-  EXPECT_EQ(op.last_state.mode, messages::Mode::kManipulating)
-      << "a stale observation holds, it does not fault";
+  // The camera stays stopped: for the next 1.5 s every state is
+  // manipulating (holding), and nothing leaves that mode, through a 0.45 s
+  // stall of the drivers as a loaded VM has them (the peer stopped).
+  const std::size_t seen = op.seen_transitions.size();
+  const auto until = std::chrono::steady_clock::now() + 1500ms;
+  ASSERT_EQ(::kill(p.peer->pid(), SIGSTOP), 0);
+  std::this_thread::sleep_for(450ms);
+  ASSERT_EQ(::kill(p.peer->pid(), SIGCONT), 0);
+  int states = 0;
+  while (std::chrono::steady_clock::now() < until) {
+    const std::int64_t stamp = op.last_state.time_ns;
+    op.pump();
+    if (op.last_state.time_ns != stamp) {
+      ++states;
+      EXPECT_EQ(op.last_state.mode, messages::Mode::kManipulating)
+          << "a stale observation holds, it does not fault";
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_GT(states, 0) << "no state in a second";
+  for (std::size_t i = seen; i < op.seen_transitions.size(); ++i) {
+    const auto& t = op.seen_transitions[i];
+    EXPECT_EQ(t.to, messages::Mode::kManipulating) << "left manipulating: " << text(t.reason);
+  }
+  EXPECT_FALSE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, ""))
+      << "a stale observation never faults";
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
 }

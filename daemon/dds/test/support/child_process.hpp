@@ -52,6 +52,7 @@ class ChildProcess {
   }
 
   [[nodiscard]] bool started() const { return pid_ > 0; }
+  [[nodiscard]] pid_t pid() const { return pid_; }
 
   /// Reads stdout until `needle` appears or the timeout passes.
   bool wait_for_output(const std::string& needle, std::chrono::milliseconds timeout) {
