@@ -19,7 +19,7 @@ if(SOFTGRASP_BUILD_TESTS)
   # Process-spawning tests: the daemon binary under test via SOFTGRASPD_PATH.
   softgrasp_add_tests(NAME softgraspd_tests LABELS daemon e2e TIMEOUT 120
     SOURCES test/softgraspd_test.cpp
-    LIBS fmt::fmt)
+    LIBS softgrasp::ipc fmt::fmt)
   target_compile_definitions(softgraspd_tests PRIVATE SOFTGRASPD_PATH="$<TARGET_FILE:softgraspd>")
   add_dependencies(softgraspd_tests softgraspd)
   # The planning thread in process (goals -> cycles, cloud goals, rejections).

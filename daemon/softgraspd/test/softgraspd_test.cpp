@@ -25,6 +25,10 @@
 #include <thread>
 #include <vector>
 
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 #include "softgrasp/test_support/test_files.hpp"
 
 extern char** environ;
@@ -411,6 +415,48 @@ TEST(SoftgraspdRun, JunkChannelFilesAreReportedWithTheirReason) {
   EXPECT_THAT(d.err(),
               HasSubstr("health arm0: ERROR: state incompatible (/softgrasp." + name +
                         ".arm_state): magic: expected 0x5244484350494753, found 0x7878787878787878"));
+}
+
+// The daemon queues a move for each arm every tick, driver or not. An arm
+// driver that dies and is restarted (here: a ring consumer closed, then a
+// new one) is never handed the moves queued while it was down: its first
+// command is one the daemon wrote after it attached (the ring's reader drops
+// the backlog on its first attach, docs/ipc.md "Crash and restart").
+TEST(SoftgraspdRun, RestartedArmDriverGetsNoQueuedMove) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "loop_rate_hz: 200\n");
+  Daemon d(dir, {"--config", cell.string()}, sock.path().string());
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s)) << d.err();
+  namespace ipc = softgrasp::ipc;
+  const ipc::ReaderOptions options(ipc::segment_name(unique_cell_name(dir), "gripper_command"));
+  const auto first_command = [&](ipc::RingReader<ipc::GripperCommand>& driver) {
+    ipc::GripperCommand c;
+    for (int i = 0; i < 500; ++i) {
+      if (driver.pop(c).updated) return std::optional<ipc::GripperCommand>(c);
+      std::this_thread::sleep_for(2ms);
+    }
+    return std::optional<ipc::GripperCommand>();
+  };
+  std::uint64_t last_sequence = 0;
+  {
+    ipc::RingReader<ipc::GripperCommand> driver(options);
+    const auto c = first_command(driver);
+    ASSERT_TRUE(c.has_value()) << "no command from the daemon";
+    last_sequence = c->sequence;
+  }                                    // the driver dies
+  std::this_thread::sleep_for(600ms);  // 120 ticks: the 64-command ring fills
+  const std::int64_t restarted_ns = softgrasp::ipc::monotonic_now_ns();
+  ipc::RingReader<ipc::GripperCommand> restarted(options);
+  const auto c = first_command(restarted);
+  ASSERT_TRUE(c.has_value()) << "no command after the restart";
+  EXPECT_GE(restarted.stats().discarded_on_attach, 60u) << "the ring held no backlog: nothing tested";
+  EXPECT_GE(c->time_ns, restarted_ns)
+      << "a move queued " << 1e-6 * static_cast<double>(restarted_ns - c->time_ns)
+      << " ms before the driver started reached it";
+  EXPECT_GT(c->sequence, last_sequence + 64);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(15s), 0) << d.err();
 }
 
 TEST(SoftgraspdCli, UsageErrorAndHelp) {
