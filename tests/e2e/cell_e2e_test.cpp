@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -537,6 +538,26 @@ TEST(CellE2E, GoalsInEveryModeAreAnsweredAtOnce) {
   op.pump();
   EXPECT_EQ(op.last_state.grasp_nodes[0], messages::kNoGraspNode) << "idle after reset shows no grasp";
 
+  // Two goals written back to back: both answered (the first used to get
+  // nothing), the second in force.
+  ASSERT_EQ(op.goals.write(liver_goal(60)), DDS_RETCODE_OK);
+  ASSERT_EQ(op.goals.write(liver_goal(61)), DDS_RETCODE_OK);
+  std::map<std::uint64_t, messages::CommandReply> answers;
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  while (answers.size() < 2 && std::chrono::steady_clock::now() < until) {
+    messages::CommandReply r;
+    while (op.replies.take(r) == dds::TakeResult::kSample) {
+      if (r.request_id == 60 || r.request_id == 61) answers[r.request_id] = r;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(answers.count(60), 1u) << "the first of two goals back to back was never answered";
+  ASSERT_EQ(answers.count(61), 1u) << "the second of two goals back to back was never answered";
+  if (!answers[60].accepted) {
+    EXPECT_EQ(text(answers[60].reason), "goal rejected: superseded by goal 61 before it was in force");
+  }
+  EXPECT_TRUE(answers[61].accepted) << text(answers[61].reason);
+
   p.daemon->terminate();
   EXPECT_EQ(p.daemon->wait_exit(15s), 0);
   const std::string log = cell.log_text();
@@ -548,6 +569,7 @@ TEST(CellE2E, GoalsInEveryModeAreAnsweredAtOnce) {
   EXPECT_NE(log.find("reply to request 1: accepted: goal accepted: 8 features"), std::string::npos) << log;
   EXPECT_NE(log.find("reply to request 52: rejected: goal rejected: the cell is in fault"), std::string::npos)
       << log;
+  EXPECT_NE(log.find("reply to request 61: accepted: goal accepted: 8 features"), std::string::npos) << log;
 }
 
 }  // namespace
