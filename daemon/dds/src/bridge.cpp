@@ -1,11 +1,13 @@
 #include "softgrasp/dds/bridge.hpp"
 
+#include <fmt/format.h>
 #include <pthread.h>
 #include <sched.h>
 
 #include <cstdarg>
 #include <cstdio>
 
+#include "softgrasp/core/error.hpp"
 #include "softgrasp/dds/conversions.hpp"
 
 namespace softgrasp::dds {
@@ -31,7 +33,19 @@ void goal_problem(const softgrasp_msg_Goal& g, char (&why)[messages::kMaxTextLen
   }
 }
 
-TopicQos with_deadline(TopicId id, double deadline_s) {
+// A deadline near 0 (3 x a stats period of 1e-300 s) kept Cyclone's
+// timed-event thread spinning, and dds_delete, hence the daemon's stop,
+// never returned. 1 ms is 10 periods of the fastest loop (10 kHz); a day
+// is far past any stats period.
+constexpr double kMinDeadline_s = 1e-3;
+constexpr double kMaxDeadline_s = 86400.0;
+
+TopicQos with_deadline(TopicId id, double deadline_s, const char* field) {
+  if (deadline_s != 0.0 && !(deadline_s >= kMinDeadline_s && deadline_s <= kMaxDeadline_s)) {
+    throw core::InputError(
+        fmt::format("DDS bridge: {}: expected 0 (the topic's own) or a deadline in [{:g}, {:g}] s, got {:g}",
+                    field, kMinDeadline_s, kMaxDeadline_s, deadline_s));
+  }
   TopicQos q = topic_qos(id);
   if (deadline_s > 0.0) q.deadline_s = deadline_s;
   return q;
@@ -53,11 +67,11 @@ DdsBridge::DdsBridge(const Participant& participant, BridgeChannels& channels, c
     : channels_(channels),
       settings_(settings),
       state_writer_(participant, settings.topic_prefix,
-                    with_deadline(TopicId::kTissueState, settings.state_deadline_s)),
+                    with_deadline(TopicId::kTissueState, settings.state_deadline_s, "state_deadline_s")),
       transition_writer_(participant, settings.topic_prefix),
       plan_writer_(participant, settings.topic_prefix),
       stats_writer_(participant, settings.topic_prefix,
-                    with_deadline(TopicId::kLoopStatistics, settings.stats_deadline_s)),
+                    with_deadline(TopicId::kLoopStatistics, settings.stats_deadline_s, "stats_deadline_s")),
       health_writer_(participant, settings.topic_prefix),
       reply_writer_(participant, settings.topic_prefix),
       reject_writer_(participant, settings.topic_prefix),

@@ -3,15 +3,18 @@
 
 #include "softgrasp/dds/bridge.hpp"
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "softgrasp/core/error.hpp"
 #include "softgrasp/dds/conversions.hpp"
 #include "support/dds_test_helpers.hpp"
 
@@ -273,6 +276,29 @@ TEST_F(Bridge, StopIsBoundedIdempotentAndFlushesTheQueue) {
   ASSERT_EQ(replies.take_within(got, 5s), TakeResult::kSample);
   EXPECT_EQ(got.request_id, 99u);
   bridge.reset();  // destructor after stop: no double join
+}
+
+// A deadline Cyclone cannot serve is refused before any writer exists
+// (with 1e-300 s the bridge's destruction never returned).
+TEST_F(Bridge, ADeadlineNearZeroOrHugeIsRefused) {
+  for (const double d : {1e-300, 1e-4, -1.0, 1e300, std::numeric_limits<double>::quiet_NaN()}) {
+    BridgeSettings s = settings();
+    s.stats_deadline_s = d;
+    try {
+      DdsBridge bridge(participant_, *channels_, s);
+      ADD_FAILURE() << "deadline " << d << " accepted";
+    } catch (const core::InputError& e) {
+      EXPECT_THAT(e.what(),
+                  ::testing::HasSubstr("DDS bridge: stats_deadline_s: expected 0 (the topic's own) or "
+                                       "a deadline in [0.001, 86400] s"));
+    }
+  }
+  BridgeSettings s = settings();
+  s.state_deadline_s = 1e-300;
+  EXPECT_THROW({ DdsBridge b(participant_, *channels_, s); }, core::InputError);
+  s.state_deadline_s = 0.001;  // 10 periods at 10 kHz
+  s.stats_deadline_s = 3.0 * 3600.0;
+  EXPECT_NO_THROW({ DdsBridge b(participant_, *channels_, s); });
 }
 
 TEST_F(Bridge, DestroyingAnUnstartedBridgeIsFine) {
