@@ -169,16 +169,22 @@ std::string unique_cell_name(const TempDir& dir) {
   return unique + "_" + std::to_string(::getpid());
 }
 
-fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
+/// The mappings of a test cell written by write_cell_with.
+struct CellMaps {
+  std::string realtime = "{policy: best_effort, mlockall: false}";
+  std::string dds;  ///< "": {topic_prefix: <the cell name>}
+};
+
+/// A cell named unique_cell_name(dir) on the liver scene with `maps`, then `extra`.
+fs::path write_cell_with(const TempDir& dir, const CellMaps& maps, const std::string& extra = "") {
   const std::string unique = unique_cell_name(dir);
-  return dir.write(name, "name: " + unique +
-                             "\n"
-                             "scene: " SOFTGRASP_SOURCE_DIR
-                             "/config/scenes/liver.yaml\n"
-                             "realtime: {policy: best_effort, mlockall: false}\n"
-                             "dds: {topic_prefix: " +
-                             unique + "}\n" + extra);
+  const std::string dds = maps.dds.empty() ? "{topic_prefix: " + unique + "}" : maps.dds;
+  return dir.write("cell.yaml", "name: " + unique +
+                                    "\nscene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\nrealtime: " +
+                                    maps.realtime + "\ndds: " + dds + "\n" + extra);
 }
+
+fs::path write_cell(const TempDir& dir, const std::string& extra) { return write_cell_with(dir, {}, extra); }
 
 /// Every cell of this file is named `..._<pid>` (write_cell): at the end
 /// of the test program, nothing of them may be left in /dev/shm but the
@@ -294,16 +300,6 @@ INSTANTIATE_TEST_SUITE_P(
         RefusedCase{"loop_rate", "loop_rate_hz: 1e-12\n", "loop_rate_hz"}),
     [](const ::testing::TestParamInfo<RefusedCase>& p) { return std::string(p.param.name); });
 
-/// A cell whose `dds:` mapping is `dds` (write_cell has its own).
-fs::path write_cell_with_dds(const TempDir& dir, const std::string& dds) {
-  return dir.write("cell.yaml", "name: " + unique_cell_name(dir) +
-                                    "\nscene: " SOFTGRASP_SOURCE_DIR
-                                    "/config/scenes/liver.yaml\n"
-                                    "realtime: {policy: best_effort, mlockall: false}\n"
-                                    "dds: " +
-                                    dds + "\n");
-}
-
 TEST(SoftgraspdCheckConfig, DdsSettingsTheDaemonWouldRefuse) {
   struct Case {
     std::string dds;
@@ -321,13 +317,13 @@ TEST(SoftgraspdCheckConfig, DdsSettingsTheDaemonWouldRefuse) {
       {"{stats_period_s: 1e-300}", "dds.stats_period_s"},
   };
   for (const Case& c : cases) {
-    const fs::path cell = write_cell_with_dds(dir, c.dds);
+    const fs::path cell = write_cell_with(dir, {.dds = c.dds});
     Daemon d(dir, {"--config", cell.string(), "--check-config"});
     EXPECT_EQ(d.wait(60s), 2) << c.dds << "\n" << d.err();
     EXPECT_THAT(d.err(), HasSubstr(c.needle)) << c.dds;
   }
   const fs::path good =
-      write_cell_with_dds(dir, "{config_file: " SOFTGRASP_SOURCE_DIR "/config/dds/loopback.xml}");
+      write_cell_with(dir, {.dds = "{config_file: " SOFTGRASP_SOURCE_DIR "/config/dds/loopback.xml}"});
   Daemon ok(dir, {"--config", good.string(), "--check-config"});
   EXPECT_EQ(ok.wait(60s), 0) << ok.err();
 }
@@ -396,12 +392,7 @@ TEST(SoftgraspdSetupConflict, DirectoryOrSymlinkInPlaceOfAChannelExitsFour) {
 TEST(SoftgraspdRun, JunkChannelFilesAreReportedWithTheirReason) {
   TempDir dir;
   const std::string name = unique_cell_name(dir);
-  const fs::path cfg = dir.write("cell.yaml", "name: " + name +
-                                                  "\nscene: " SOFTGRASP_SOURCE_DIR
-                                                  "/config/scenes/liver.yaml\n"
-                                                  "realtime: {policy: best_effort, mlockall: false}\n"
-                                                  "dds: {topic_prefix: " +
-                                                  name + ", stats_period_s: 0.2}\n");
+  const fs::path cfg = write_cell_with(dir, {.dds = "{topic_prefix: " + name + ", stats_period_s: 0.2}"});
   const ShmPath keypoints(name, "keypoints");
   const ShmPath arm(name, "arm_state");
   const ShmPath ring(name, "gripper_command");
@@ -499,13 +490,8 @@ TEST(SoftgraspdRun, EnforceFailureExitsThreeBeforeReady) {
   // No machine has CPU 1000, so pinning fails whatever the privileges.
   TempDir dir;
   NotifySocket sock(dir.path() / "notify.sock");
-  const std::string unique = unique_cell_name(dir);
-  const fs::path cell = dir.write("cell.yaml", "name: " + unique +
-                                                   "\nscene: " SOFTGRASP_SOURCE_DIR
-                                                   "/config/scenes/liver.yaml\n"
-                                                   "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n"
-                                                   "dds: {topic_prefix: " +
-                                                   unique + "}\n");
+  const fs::path cell =
+      write_cell_with(dir, {.realtime = "{policy: enforce, cpu: 1000, mlockall: false}", .dds = ""});
   Daemon d(dir, {"--config", cell.string()}, sock.path().string());
   EXPECT_EQ(d.wait(60s), 3) << d.err();
   EXPECT_THAT(d.err(), HasSubstr("realtime (policy enforce): cpu affinity 1000 failed"));
