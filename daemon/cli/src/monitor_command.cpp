@@ -53,7 +53,10 @@ std::string render(const View& v, const DdsCliOptions& dds, const std::string& s
         s.compliance_age_s < 0.0 ? std::string("at rest") : fmt::format("age {:.3f} s", s.compliance_age_s));
     std::string nodes;
     for (std::uint32_t a = 0; a < s.arm_count && a < messages::kMaxArms; ++a) {
-      nodes += fmt::format("{}{} -> ({:.4f}, {:.4f}, {:.4f}) m", a == 0 ? "" : "; ", s.grasp_nodes[a],
+      // kNoGraspNode: no plan in force (idle, after stop / reset).
+      const auto node =
+          s.grasp_nodes[a] == messages::kNoGraspNode ? std::string("none") : std::to_string(s.grasp_nodes[a]);
+      nodes += fmt::format("{}{} -> ({:.4f}, {:.4f}, {:.4f}) m", a == 0 ? "" : "; ", node,
                            s.last_command_m[a].x, s.last_command_m[a].y, s.last_command_m[a].z);
     }
     out += fmt::format("      features {}  grasp {}\n", s.feature_count, nodes.empty() ? "-" : nodes);
