@@ -570,6 +570,11 @@ TEST(CellE2E, GoalsInEveryModeAreAnsweredAtOnce) {
   EXPECT_NE(log.find("reply to request 52: rejected: goal rejected: the cell is in fault"), std::string::npos)
       << log;
   EXPECT_NE(log.find("reply to request 61: accepted: goal accepted: 8 features"), std::string::npos) << log;
+  // One goal, one "accepted" in the journal (not again when its plan came).
+  const std::string told = "mode idle: goal 1 accepted (8 features)";
+  const std::size_t first = log.find(told);
+  EXPECT_NE(first, std::string::npos) << log;
+  EXPECT_EQ(log.find(told, first + told.size()), std::string::npos) << "told twice:\n" << log;
 }
 
 }  // namespace

@@ -38,7 +38,12 @@ void ControlCycle::Impl::handle_goal(const CycleInputs& in, CycleOutputs& out) n
   task_.goal_set = true;
   task_.goal_request_id = g.request_id;
   progress_.restart(std::numeric_limits<double>::infinity());
-  modes_.note(in.now_ns, out, "goal %llu accepted (%zu features)", id, n_f);
+  // A goal that comes with its plan (softgraspd's planned cycle) was told
+  // when it came alone; "goal N and plan M ready" follows, so the journal
+  // does not say "accepted" twice for one goal.
+  const bool with_its_plan =
+      in.plan != nullptr && in.plan_sequence != 0 && in.plan_sequence != task_.last_plan_seq;
+  if (!with_its_plan) modes_.note(in.now_ns, out, "goal %llu accepted (%zu features)", id, n_f);
 }
 
 void ControlCycle::Impl::handle_plan(const CycleInputs& in, CycleOutputs& out) noexcept {

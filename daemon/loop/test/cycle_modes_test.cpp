@@ -24,8 +24,7 @@ TEST(CycleModes, NominalPathEmitsEveryTransitionWithItsReason) {
   // The arm was commanded towards the grasp point at bounded speed, then closed.
   EXPECT_NEAR((FakeCell::to_eig(cell.arm.gripper_position_m) - cell.cycle.grasp_point_cell(0)).norm(), 0.0,
               1e-9);
-  EXPECT_TRUE(cell.saw("goal 1 accepted"));
-  EXPECT_TRUE(cell.saw("ready"));
+  EXPECT_TRUE(cell.saw("goal 1 and plan 2 ready"));
   EXPECT_TRUE(cell.saw("operator start"));
   EXPECT_TRUE(cell.saw("grasp confirmed"));
   // World jumps to the target: the next frame converges.
@@ -40,6 +39,28 @@ TEST(CycleModes, NominalPathEmitsEveryTransitionWithItsReason) {
   EXPECT_EQ(t.from, Mode::kManipulating);
   EXPECT_EQ(t.to, Mode::kConverged);
   EXPECT_EQ(cell.out->state.mode, Mode::kConverged);
+}
+
+// A goal is told once: "accepted" when it comes alone, and not again when
+// it comes back with its plan (softgraspd's planned cycle), which says
+// "goal N and plan M ready".
+TEST(CycleModes, AGoalIsToldOnceAloneAndNotAgainWithItsPlan) {
+  const auto count = [](const FakeCell& c, const std::string& needle) {
+    int n = 0;
+    for (const auto& t : c.transitions) n += std::string(view(t.reason)).find(needle) != std::string::npos;
+    return n;
+  };
+  FakeCell alone;
+  alone.send_goal({0, 0, 0.005});
+  alone.tick();
+  EXPECT_EQ(count(alone, "goal 1 accepted (" + std::to_string(alone.cycle.num_features()) + " features)"), 1);
+  FakeCell with_plan;
+  with_plan.send_goal({0, 0, 0.005});
+  with_plan.send_plan();
+  with_plan.tick();
+  ASSERT_EQ(with_plan.cycle.mode(), Mode::kPlanned);
+  EXPECT_EQ(count(with_plan, "accepted"), 0);
+  EXPECT_EQ(count(with_plan, "goal 1 and plan 2 ready"), 1);
 }
 
 // The state shows a grasp only while a plan is in force: not in idle
