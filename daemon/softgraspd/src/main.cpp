@@ -11,17 +11,24 @@
 
 #include <CLI/CLI.hpp>
 #include <cerrno>
+#include <chrono>
 
 #include "cell_runtime.hpp"
 #include "daemon.hpp"
 #include "escaped_exception.hpp"
 #include "exit_codes.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/ipc/errors.hpp"
 #include "softgrasp/rt/shutdown_signals.hpp"
 
 namespace {
 
 pid_t g_main_tid = 0;
+
+/// A stop never takes longer than this (daemon::arm_shutdown_deadline):
+/// below the unit's TimeoutStopSec=15s, so the journal gets our line and
+/// exit code rather than systemd's SIGKILL; far above a normal stop (< 1 s).
+constexpr std::chrono::seconds kShutdownTimeout{10};
 
 /// A library may start a thread before main() (one with an empty signal mask
 /// exists at startup: a BLAS/OpenMP pool); a process-directed SIGTERM could
@@ -37,7 +44,9 @@ extern "C" void forward_to_main_thread(int sig) {
 /// Call inside a catch (...) during setup: prints the exception and returns
 /// softgraspd's exit code for its branch (docs/daemon.md, "Exit codes"):
 /// bad input (cell config, scene, channel names, DDS config) is
-/// kExitBadConfig, which a restart cannot fix; anything else kExitRuntimeError.
+/// kExitBadConfig and a taken channel (a second daemon, a foreign file under
+/// its name) kExitSetupConflict, which a restart cannot fix; anything else
+/// kExitRuntimeError.
 int report_setup_failure() noexcept {
   using namespace softgrasp;
   try {
@@ -45,6 +54,9 @@ int report_setup_failure() noexcept {
   } catch (const core::InputError& e) {
     fmt::print(stderr, "softgraspd: invalid configuration: {}\n", e.what());
     return daemon::kExitBadConfig;
+  } catch (const ipc::ChannelConflictError& e) {
+    fmt::print(stderr, "softgraspd: setup conflict: {}\n", e.what());
+    return daemon::kExitSetupConflict;
   } catch (const std::exception& e) {
     fmt::print(stderr, "softgraspd: setup failed: {}\n", e.what());
     return daemon::kExitRuntimeError;
@@ -89,6 +101,7 @@ int run(int argc, char** argv) {
     return app.exit(e) == 0 ? daemon::kExitOk : daemon::kExitUsage;
   }
   if (duration_s > 0.0) options.duration_s = duration_s;
+  options.shutdown_timeout = kShutdownTimeout;
 
   // Logs on stderr (the journal under systemd); stdout stays for --check-config's verdict.
   spdlog::set_default_logger(spdlog::stderr_color_mt("softgraspd"));
@@ -97,6 +110,7 @@ int run(int argc, char** argv) {
   daemon::Daemon d(options);
   try {
     d.setup();
+    if (check_only) daemon::check_cell_setup(d.config(), d.scene());
   } catch (...) {
     return report_setup_failure();
   }

@@ -19,11 +19,16 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <ostream>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "softgrasp/ipc/clock.hpp"
+#include "softgrasp/ipc/payloads.hpp"
+#include "softgrasp/ipc/ring_channel.hpp"
+#include "softgrasp/ipc/segment_name.hpp"
 #include "softgrasp/test_support/test_files.hpp"
 
 extern char** environ;
@@ -154,20 +159,53 @@ class NotifySocket {
 // Each test's cell gets its own name (the shm channels are named after it)
 // and DDS topic prefix, so tests running in parallel never share a channel
 // ("already has a live producer") or a topic.
-fs::path write_cell(const TempDir& dir, const std::string& extra, const std::string& name = "cell.yaml") {
-  std::string unique = dir.path().filename().string();  // softgraspd-test-XXXXXX
+/// The cell name (and DDS topic prefix) unique to `dir` and this process,
+/// so parallel tests never share a shm segment or a topic.
+std::string unique_cell_name(const TempDir& dir) {
+  std::string unique = dir.path().filename().string();  // softgrasp_test_XXXXXX
   for (char& ch : unique) {
     if (std::isalnum(static_cast<unsigned char>(ch)) == 0) ch = '_';
   }
-  unique += "_" + std::to_string(::getpid());
-  return dir.write(name, "name: " + unique +
-                             "\n"
-                             "scene: " SOFTGRASP_SOURCE_DIR
-                             "/config/scenes/liver.yaml\n"
-                             "realtime: {policy: best_effort, mlockall: false}\n"
-                             "dds: {topic_prefix: " +
-                             unique + "}\n" + extra);
+  return unique + "_" + std::to_string(::getpid());
 }
+
+/// The mappings of a test cell written by write_cell_with.
+struct CellMaps {
+  std::string realtime = "{policy: best_effort, mlockall: false}";
+  std::string dds;  ///< "": {topic_prefix: <the cell name>}
+};
+
+/// A cell named unique_cell_name(dir) on the liver scene with `maps`, then `extra`.
+fs::path write_cell_with(const TempDir& dir, const CellMaps& maps, const std::string& extra = "") {
+  const std::string unique = unique_cell_name(dir);
+  const std::string dds = maps.dds.empty() ? "{topic_prefix: " + unique + "}" : maps.dds;
+  return dir.write("cell.yaml", "name: " + unique +
+                                    "\nscene: " SOFTGRASP_SOURCE_DIR "/config/scenes/liver.yaml\nrealtime: " +
+                                    maps.realtime + "\ndds: " + dds + "\n" + extra);
+}
+
+fs::path write_cell(const TempDir& dir, const std::string& extra) { return write_cell_with(dir, {}, extra); }
+
+/// Every cell of this file is named `..._<pid>` (write_cell): at the end
+/// of the test program, nothing of them may be left in /dev/shm but the
+/// daemon's command rings, which outlive it by design (a reader then sees
+/// a closed producer). Those are removed; anything else is a failure (a
+/// test that did not clean up), and removed too.
+class ShmLeftovers : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    const std::string ours = "_" + std::to_string(::getpid()) + ".";
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator("/dev/shm", ec)) {
+      const std::string file = e.path().filename().string();
+      if (file.rfind("softgrasp.", 0) != 0 || file.find(ours) == std::string::npos) continue;
+      const bool ring = file.size() > 16 && file.compare(file.size() - 16, 16, ".gripper_command") == 0;
+      if (!ring) ADD_FAILURE() << "left in /dev/shm: " << file;
+      fs::remove_all(e.path(), ec);
+    }
+  }
+};
+const auto* const kShmLeftovers = ::testing::AddGlobalTestEnvironment(new ShmLeftovers);
 
 TEST(SoftgraspdCheckConfig, ShippedMockCellPasses) {
   TempDir dir;
@@ -222,6 +260,196 @@ TEST(SoftgraspdCheckConfig, BadConfigStartsNothing) {
   EXPECT_FALSE(sock.wait_for("READY=1", 200ms));
 }
 
+// What --check-config passes, the daemon starts with: everything the
+// daemon would refuse at start is refused here, exit 2, naming the key.
+struct RefusedCase {
+  const char* name;
+  std::string yaml;    ///< appended to write_cell's config
+  const char* needle;  ///< in stderr
+};
+
+/// gtest prints the case by its name, not as 48 raw bytes.
+void PrintTo(const RefusedCase& c, std::ostream* os) { *os << c.name; }
+
+class SoftgraspdCheckConfigRefuses : public ::testing::TestWithParam<RefusedCase> {};
+
+TEST_P(SoftgraspdCheckConfigRefuses, WhatWouldStopTheDaemon) {
+  TempDir dir;
+  const fs::path cell = write_cell(dir, GetParam().yaml);
+  Daemon d(dir, {"--config", cell.string(), "--check-config"});
+  EXPECT_EQ(d.wait(60s), 2) << d.out() << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("invalid configuration"));
+  EXPECT_THAT(d.err(), HasSubstr(GetParam().needle));
+  EXPECT_EQ(d.out(), "");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    EachClass, SoftgraspdCheckConfigRefuses,
+    ::testing::Values(
+        RefusedCase{"channel_slash", "channels: {key_points: a/b}\n", "channels.key_points"},
+        RefusedCase{"channel_dotdot", "channels: {arm_state: ../.., gripper_command: c}\n",
+                    "channels.arm_state[0]"},
+        RefusedCase{"channel_too_long", "channels: {gripper_command: " + std::string(300, 'c') + "}\n",
+                    "fits the shm name limit"},
+        RefusedCase{"channel_duplicate", "channels: {arm_state: x, gripper_command: x}\n",
+                    "which channels.arm_state[0] uses too"},
+        RefusedCase{"channel_cloud", "channels: {cloud: 'c d'}\n", "channels.cloud"},
+        RefusedCase{"observation_timeout", "safety: {observation_timeout_s: 1e300}\n",
+                    "safety.observation_timeout_s"},
+        RefusedCase{"mesh_origin", "mesh_origin_in_cell_m: [1e308, 0, 0]\n", "mesh_origin_in_cell_m[0]"},
+        RefusedCase{"loop_rate", "loop_rate_hz: 1e-12\n", "loop_rate_hz"}),
+    [](const ::testing::TestParamInfo<RefusedCase>& p) { return std::string(p.param.name); });
+
+TEST(SoftgraspdCheckConfig, DdsSettingsTheDaemonWouldRefuse) {
+  struct Case {
+    std::string dds;
+    std::string needle;
+  };
+  TempDir dir;
+  const fs::path bad = dir.write("bad.xml", "<CycloneDDS><Domain><Bogus>1</Bogus></Domain></CycloneDDS>\n");
+  const Case cases[] = {
+      {"{config_file: bad.xml}", bad.string() + ": Cyclone DDS rejected the configuration"},
+      {"{topic_prefix: '//'}", "dds.topic_prefix"},
+      {"{topic_prefix: 'a b'}", "dds.topic_prefix"},
+      {"{topic_prefix: " + std::string(5000, 'p') + "}", "at most 200 characters"},
+      // Passed once, then the daemon never exited (Cyclone's timed-event
+      // thread spinning on a ~0 deadline, SIGTERM ignored).
+      {"{stats_period_s: 1e-300}", "dds.stats_period_s"},
+  };
+  for (const Case& c : cases) {
+    const fs::path cell = write_cell_with(dir, {.dds = c.dds});
+    Daemon d(dir, {"--config", cell.string(), "--check-config"});
+    EXPECT_EQ(d.wait(60s), 2) << c.dds << "\n" << d.err();
+    EXPECT_THAT(d.err(), HasSubstr(c.needle)) << c.dds;
+  }
+  const fs::path good =
+      write_cell_with(dir, {.dds = "{config_file: " SOFTGRASP_SOURCE_DIR "/config/dds/loopback.xml}"});
+  Daemon ok(dir, {"--config", good.string(), "--check-config"});
+  EXPECT_EQ(ok.wait(60s), 0) << ok.err();
+}
+
+/// The cell name write_cell gave `cell` (its `name:` line).
+std::string cell_name(const fs::path& cell) {
+  const std::string text = read_file(cell);
+  const std::size_t at = text.find("name: ") + 6;
+  return text.substr(at, text.find('\n', at) - at);
+}
+
+/// /dev/shm/softgrasp.<cell>.<channel>, removed (file, directory or link) at the end.
+class ShmPath {
+ public:
+  ShmPath(const std::string& cell, const std::string& channel)
+      : path_("/dev/shm/softgrasp." + cell + "." + channel) {}
+  ~ShmPath() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  ShmPath(const ShmPath&) = delete;
+  ShmPath& operator=(const ShmPath&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+
+ private:
+  fs::path path_;
+};
+
+// A setup conflict a restart cannot fix exits 4 (RestartPreventExitStatus),
+// not 1 (a restart loop under Restart=on-failure): a second daemon on the
+// same cell, and a directory or a symlink where a channel's segment goes.
+TEST(SoftgraspdSetupConflict, SecondDaemonOnTheCellExitsFour) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "");
+  const ShmPath ring(cell_name(cell), "gripper_command");
+  Daemon first(dir, {"--config", cell.string()}, sock.path().string());
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s)) << first.err();
+  TempDir dir2;
+  Daemon second(dir2, {"--config", cell.string()});
+  EXPECT_EQ(second.wait(60s), 4) << second.err();
+  EXPECT_THAT(second.err(), HasSubstr("setup conflict"));
+  EXPECT_THAT(second.err(), HasSubstr("already has a live producer"));
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait(15s), 0) << first.err();
+}
+
+TEST(SoftgraspdSetupConflict, DirectoryOrSymlinkInPlaceOfAChannelExitsFour) {
+  TempDir dir;
+  const fs::path cell = write_cell(dir, "");
+  const ShmPath ring(cell_name(cell), "gripper_command");
+  fs::create_directory(ring.path());
+  Daemon d(dir, {"--config", cell.string()});
+  EXPECT_EQ(d.wait(60s), 4) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr(ring.path().string() + " is a directory, not a shared-memory segment"));
+  fs::remove(ring.path());
+  fs::create_symlink("/tmp", ring.path());
+  Daemon d2(dir, {"--config", cell.string()});
+  EXPECT_EQ(d2.wait(60s), 4) << d2.err();
+  EXPECT_THAT(d2.err(), HasSubstr(ring.path().string() + " is a symbolic link"));
+}
+
+// A junk or foreign file where a channel the daemon reads goes: the daemon
+// runs (the producer may replace it), and the ipc layer's reason reaches
+// the log and Health, not just "absent".
+TEST(SoftgraspdRun, JunkChannelFilesAreReportedWithTheirReason) {
+  TempDir dir;
+  const std::string name = unique_cell_name(dir);
+  const fs::path cfg = write_cell_with(dir, {.dds = "{topic_prefix: " + name + ", stats_period_s: 0.2}"});
+  const ShmPath keypoints(name, "keypoints");
+  const ShmPath arm(name, "arm_state");
+  const ShmPath ring(name, "gripper_command");
+  fs::create_directory(keypoints.path());
+  std::ofstream(arm.path()) << std::string(4096, 'x');  // junk: no channel header
+  Daemon d(dir, {"--config", cfg.string(), "--duration", "1.5"});
+  EXPECT_EQ(d.wait(60s), 0) << d.err();
+  EXPECT_THAT(d.err(), HasSubstr("health camera: ERROR: key points incompatible (/softgrasp." + name +
+                                 ".keypoints): not a shared-memory segment: expected a regular file, found a "
+                                 "directory"));
+  EXPECT_THAT(d.err(),
+              HasSubstr("health arm0: ERROR: state incompatible (/softgrasp." + name +
+                        ".arm_state): magic: expected 0x5244484350494753, found 0x7878787878787878"));
+}
+
+// The daemon queues a move for each arm every tick, driver or not. An arm
+// driver that dies and is restarted (here: a ring consumer closed, then a
+// new one) is never handed the moves queued while it was down: its first
+// command is one the daemon wrote after it attached (the ring's reader drops
+// the backlog on its first attach, docs/ipc.md "Crash and restart").
+TEST(SoftgraspdRun, RestartedArmDriverGetsNoQueuedMove) {
+  TempDir dir;
+  NotifySocket sock(dir.path() / "notify.sock");
+  const fs::path cell = write_cell(dir, "loop_rate_hz: 200\n");
+  Daemon d(dir, {"--config", cell.string()}, sock.path().string());
+  ASSERT_TRUE(sock.wait_for("READY=1", 60s)) << d.err();
+  namespace ipc = softgrasp::ipc;
+  const ipc::ReaderOptions options(ipc::segment_name(unique_cell_name(dir), "gripper_command"));
+  const auto first_command = [&](ipc::RingReader<ipc::GripperCommand>& driver) {
+    ipc::GripperCommand c;
+    for (int i = 0; i < 500; ++i) {
+      if (driver.pop(c).updated) return std::optional<ipc::GripperCommand>(c);
+      std::this_thread::sleep_for(2ms);
+    }
+    return std::optional<ipc::GripperCommand>();
+  };
+  std::uint64_t last_sequence = 0;
+  {
+    ipc::RingReader<ipc::GripperCommand> driver(options);
+    const auto c = first_command(driver);
+    ASSERT_TRUE(c.has_value()) << "no command from the daemon";
+    last_sequence = c->sequence;
+  }                                    // the driver dies
+  std::this_thread::sleep_for(600ms);  // 120 ticks: the 64-command ring fills
+  const std::int64_t restarted_ns = softgrasp::ipc::monotonic_now_ns();
+  ipc::RingReader<ipc::GripperCommand> restarted(options);
+  const auto c = first_command(restarted);
+  ASSERT_TRUE(c.has_value()) << "no command after the restart";
+  EXPECT_GE(restarted.stats().discarded_on_attach, 60u) << "the ring held no backlog: nothing tested";
+  EXPECT_GE(c->time_ns, restarted_ns)
+      << "a move queued " << 1e-6 * static_cast<double>(restarted_ns - c->time_ns)
+      << " ms before the driver started reached it";
+  EXPECT_GT(c->sequence, last_sequence + 64);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(15s), 0) << d.err();
+}
+
 TEST(SoftgraspdCli, UsageErrorAndHelp) {
   TempDir dir;
   Daemon no_config(dir, {"--check-config"});
@@ -262,9 +490,8 @@ TEST(SoftgraspdRun, EnforceFailureExitsThreeBeforeReady) {
   // No machine has CPU 1000, so pinning fails whatever the privileges.
   TempDir dir;
   NotifySocket sock(dir.path() / "notify.sock");
-  const fs::path cell = dir.write("cell.yaml", "scene: " SOFTGRASP_SOURCE_DIR
-                                               "/config/scenes/liver.yaml\n"
-                                               "realtime: {policy: enforce, cpu: 1000, mlockall: false}\n");
+  const fs::path cell =
+      write_cell_with(dir, {.realtime = "{policy: enforce, cpu: 1000, mlockall: false}", .dds = ""});
   Daemon d(dir, {"--config", cell.string()}, sock.path().string());
   EXPECT_EQ(d.wait(60s), 3) << d.err();
   EXPECT_THAT(d.err(), HasSubstr("realtime (policy enforce): cpu affinity 1000 failed"));

@@ -151,7 +151,6 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
   stats.period_s = 0.002;
   auto goal = std::make_unique<messages::Goal>();
   messages::Command command;
-  std::uint64_t goal_seq = 0;
   std::uint64_t command_seq = 0;
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
   std::uint64_t tick = 0;
@@ -169,7 +168,7 @@ int run_fake_daemon(const std::string& config, const std::string& prefix, double
                   std::string(dds::command_name(command.kind)).c_str());
       std::fflush(stdout);
     }
-    if (channels->goal.sequence() != goal_seq && channels->goal.read(*goal, &goal_seq)) {
+    if (channels->goals.try_pop(*goal)) {
       std::printf("goal id=%llu arms=%u method=%s key_points=%u cloud=%u first_target_z=%.6f\n",
                   static_cast<unsigned long long>(goal->request_id), goal->arm_count,
                   goal->method.chars.data(), goal->key_point_count, goal->cloud_count,
