@@ -56,7 +56,7 @@ std::vector<KeyPoint> parse_key_points(std::string_view text, std::string_view s
 }
 
 std::vector<KeyPoint> read_key_points(const std::filesystem::path& path) {
-  return parse_key_points(core::read_file(path, "key-point file"), path.string());
+  return parse_key_points(core::read_file(path, "key-point file", kMaxKeyPointFileBytes), path.string());
 }
 
 std::string format_key_points(const std::vector<KeyPoint>& points, std::string_view comment) {

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "cloud_parsing.hpp"
+#include "softgrasp/core/checked_math.hpp"
 #include "softgrasp/core/line_scanner.hpp"
 #include "softgrasp/core/text.hpp"
 
@@ -64,6 +65,8 @@ PcdHeader parse_header(core::LineScanner& s) {
   bool have_version = false;
   bool have_data = false;
   std::int64_t fields_line = 0;
+  std::int64_t count_line = 0;
+  std::int64_t points_line = 0;
   while (s.next()) {
     const auto tokens = s.tokens();
     const std::string key = core::to_lower(tokens[0]);
@@ -96,6 +99,7 @@ PcdHeader parse_header(core::LineScanner& s) {
         types.push_back(tokens[i][0]);
       }
     } else if (key == "count") {
+      count_line = s.line_number();
       for (std::size_t i = 1; i < tokens.size(); ++i) {
         const auto v = core::parse_integer(tokens[i]);
         if (!v || *v < 1) {
@@ -104,10 +108,12 @@ PcdHeader parse_header(core::LineScanner& s) {
         counts.push_back(static_cast<std::size_t>(*v));
       }
     } else if (key == "width") {
+      if (points_line == 0) points_line = s.line_number();
       width = one_count("WIDTH");
     } else if (key == "height") {
       height = one_count("HEIGHT");
     } else if (key == "points") {
+      points_line = s.line_number();
       points = one_count("POINTS");
     } else if (key == "viewpoint") {
       // The sensor pose; the cloud is taken as given in its own frame (an
@@ -147,6 +153,24 @@ PcdHeader parse_header(core::LineScanner& s) {
     fail(source, "header",
          fmt::format("COUNT has {} entries, FIELDS {}", counts.size(), header.fields.size()));
   }
+  if (!width) fail(source, "header", "no WIDTH");
+  if (!height) height = 1;
+  const auto grid = core::checked_mul(*width, *height);
+  if (!grid) {
+    s.fail_at(points_line,
+              fmt::format("WIDTH × HEIGHT = {} × {} is more points than any file holds", *width, *height));
+  }
+  if (points && *points != *grid) {
+    fail(source, "header",
+         fmt::format("POINTS {} differs from WIDTH × HEIGHT = {} × {}", *points, *width, *height));
+  }
+  header.points = points.value_or(*grid);
+  // Sizes from the header are checked before they are used: a COUNT that
+  // made the size of a point wrap around would have points read far outside
+  // the data, or the size check below skipped. A binary point never spans
+  // more than the data after the header.
+  const std::size_t data_bytes = s.remaining();
+  const bool binary = header.data == PcdData::kBinary;
   for (std::size_t i = 0; i < header.fields.size(); ++i) {
     PcdField& f = header.fields[i];
     f.size = sizes[i];
@@ -154,8 +178,19 @@ PcdHeader parse_header(core::LineScanner& s) {
     f.count = counts[i];
     f.offset = header.point_bytes;
     f.column = header.point_tokens;
-    header.point_bytes += f.size * f.count;
-    header.point_tokens += f.count;
+    const auto field_bytes = core::checked_mul(f.size, f.count);
+    const auto point_bytes = field_bytes ? core::checked_add(header.point_bytes, *field_bytes) : std::nullopt;
+    const auto point_tokens = core::checked_add(header.point_tokens, f.count);
+    if (!point_bytes || !point_tokens || (binary && header.points > 0 && *point_bytes > data_bytes)) {
+      s.fail_at(count_line != 0 ? count_line : fields_line,
+                fmt::format("COUNT of field {} is {}: {} (wrong COUNT?)", core::quote_token(f.name), f.count,
+                            point_bytes && point_tokens
+                                ? fmt::format("a point of {} bytes is larger than the {} of data",
+                                              *point_bytes, core::bytes_text(data_bytes))
+                                : std::string("a point would have 2^64 bytes or values or more")));
+    }
+    header.point_bytes = *point_bytes;
+    header.point_tokens = *point_tokens;
   }
   static constexpr std::array<const char*, 3> kAxes{"x", "y", "z"};
   for (std::size_t a = 0; a < 3; ++a) {
@@ -169,22 +204,15 @@ PcdHeader parse_header(core::LineScanner& s) {
     }
     header.xyz[a] = *idx;
   }
-  if (!width) fail(source, "header", "no WIDTH");
-  if (!height) height = 1;
-  const std::size_t grid = *width * *height;
-  if (points && *points != grid) {
-    fail(source, "header",
-         fmt::format("POINTS {} differs from WIDTH × HEIGHT = {} × {}", *points, *width, *height));
-  }
-  header.points = points.value_or(grid);
   return header;
 }
 
 /// The text body, read on from the header's scanner (so line numbers are the file's).
-PointCloud parse_ascii(core::LineScanner& s, const PcdHeader& header, const CloudReadOptions& options,
-                       std::size_t bytes) {
-  // A corrupt WIDTH must not reserve more than the file can hold.
-  PointSink sink(s.file(), options.non_finite, std::min(header.points, bytes));
+PointCloud parse_ascii(core::LineScanner& s, const PcdHeader& header, const CloudReadOptions& options) {
+  // A corrupt WIDTH must not reserve more than the file can hold: a point
+  // line of k values has at least 2k - 1 bytes.
+  PointSink sink(s.file(), options.non_finite,
+                 std::min(header.points, s.remaining() / (2 * header.point_tokens - 1)));
   const auto fail_here = [&](std::string_view what) { s.fail(what); };
   std::size_t read = 0;
   while (s.next()) {
@@ -216,11 +244,20 @@ PointCloud parse_ascii(core::LineScanner& s, const PcdHeader& header, const Clou
 
 PointCloud parse_binary(std::string_view bytes, std::string_view source, const PcdHeader& header,
                         const CloudReadOptions& options) {
+  // point_bytes >= 1 (SIZE >= 1, COUNT >= 1, no wrap-around: parse_header).
   const std::size_t available = bytes.size() - header.data_offset;
-  if (header.point_bytes > 0 && available / header.point_bytes < header.points) {
+  if (available / header.point_bytes < header.points) {
+    const auto needed = core::checked_mul(header.points, header.point_bytes);
     fail(source, "binary data",
          fmt::format("{} bytes for {} points of {} bytes each ({} needed; truncated?)", available,
-                     header.points, header.point_bytes, header.points * header.point_bytes));
+                     header.points, header.point_bytes,
+                     needed ? fmt::format("{}", *needed) : std::string("2^64 or more")));
+  }
+  if (const std::size_t extra = available - header.points * header.point_bytes; extra > 0) {
+    fail(
+        source, "binary data",
+        fmt::format("{} byte(s) after the {} points of {} bytes the header declares (wrong POINTS or COUNT?)",
+                    extra, header.points, header.point_bytes));
   }
   PointSink sink(source, options.non_finite, header.points);
   const char* base = bytes.data() + header.data_offset;
@@ -243,7 +280,7 @@ PointCloud parse_pcd(std::string_view bytes, std::string_view source, const Clou
   if (bytes.empty()) return PointSink(source, options.non_finite, 0).finish();
   core::LineScanner s(bytes, std::string(source), {.comment = '#'});
   const PcdHeader header = parse_header(s);
-  return header.data == PcdData::kAscii ? parse_ascii(s, header, options, bytes.size())
+  return header.data == PcdData::kAscii ? parse_ascii(s, header, options)
                                         : parse_binary(bytes, source, header, options);
 }
 

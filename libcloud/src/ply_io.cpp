@@ -2,6 +2,7 @@
 // are kept; every other property and element is parsed just far enough to
 // be skipped (binary lists must be walked to find where the next item starts).
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -87,7 +88,22 @@ struct PlyElement {
   std::string name;
   std::size_t count = 0;
   std::vector<PlyProperty> properties;
+
+  /// The fewest bytes one item takes: binary, its scalars and list counts;
+  /// ascii, one value and a separator per property but the last.
+  [[nodiscard]] std::size_t min_item_bytes(bool binary) const {
+    std::size_t n = 0;
+    for (const PlyProperty& p : properties) n += binary ? ply_size(p.is_list ? p.count_type : p.type) : 2;
+    return binary || n == 0 ? n : n - 1;
+  }
 };
+
+/// At most `count` items, and no more than `data_bytes` can hold: what a
+/// reader may reserve for an element whatever its header says.
+std::size_t reservation(const PlyElement& element, bool binary, std::size_t data_bytes) {
+  const std::size_t per_item = std::max<std::size_t>(element.min_item_bytes(binary), 1);
+  return std::min(element.count, data_bytes / per_item);
+}
 
 enum class PlyEncoding { kAscii, kBinaryLittleEndian };
 
@@ -129,7 +145,8 @@ PlyHeader parse_header(core::LineScanner& s) {
       have_format = true;
     } else if (key == "element") {
       if (tokens.size() != 3) s.fail("expected 'element <name> <count>'");
-      const std::int64_t count = s.count(2, fmt::format("the count of element '{}'", tokens[1]));
+      const std::int64_t count =
+          s.count(2, fmt::format("the count of element {}", core::quote_token(tokens[1])));
       header.elements.push_back({std::string(tokens[1]), static_cast<std::size_t>(count), {}});
     } else if (key == "property") {
       if (header.elements.empty()) s.fail("'property' before any 'element'");
@@ -180,15 +197,17 @@ PlyHeader parse_header(core::LineScanner& s) {
 /// The text body, read on from the header's scanner (so line numbers are the file's).
 PointCloud parse_ascii(core::LineScanner& s, const PlyHeader& header, const CloudReadOptions& options) {
   const PlyElement& vertex = header.elements[static_cast<std::size_t>(header.vertex_element)];
-  PointSink sink(s.file(), options.non_finite, vertex.count);
+  PointSink sink(s.file(), options.non_finite, reservation(vertex, false, s.remaining()));
   const auto fail_here = [&](std::string_view what) { s.fail(what); };
-  for (std::size_t e = 0; e <= static_cast<std::size_t>(header.vertex_element); ++e) {
+  // Every element is walked (one line per item), so that data after the
+  // last one is found.
+  for (std::size_t e = 0; e < header.elements.size(); ++e) {
     const PlyElement& element = header.elements[e];
     for (std::size_t i = 0; i < element.count; ++i) {
       if (!s.next()) {
         fail(s.file(), "data",
-             fmt::format("the file ends after {} of {} '{}' lines (truncated?)", i, element.count,
-                         element.name));
+             fmt::format("the file ends after {} of {} {} lines (truncated?)", i, element.count,
+                         core::quote_token(element.name)));
       }
       if (e != static_cast<std::size_t>(header.vertex_element)) continue;
       const auto tokens = s.tokens();
@@ -203,8 +222,8 @@ PointCloud parse_ascii(core::LineScanner& s, const PlyHeader& header, const Clou
         if (prop.is_list) {
           const auto n = core::parse_integer(tokens[t]);
           if (!n || *n < 0) {
-            s.fail(fmt::format("vertex {}: list '{}': expected a count, got {}", i, prop.name,
-                               core::quote_token(tokens[t])));
+            s.fail(fmt::format("vertex {}: list {}: expected a count, got {}", i,
+                               core::quote_token(prop.name), core::quote_token(tokens[t])));
           }
           t += 1 + static_cast<std::size_t>(*n);
           continue;
@@ -226,6 +245,11 @@ PointCloud parse_ascii(core::LineScanner& s, const PlyHeader& header, const Clou
       sink.add(xyz[0], xyz[1], xyz[2], fail_here);
     }
   }
+  if (s.next()) {
+    const PlyElement& last = header.elements.back();
+    s.fail(fmt::format("data after the {} {} items the header declares (wrong element count?)", last.count,
+                       core::quote_token(last.name)));
+  }
   return sink.finish();
 }
 
@@ -233,15 +257,16 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
                         const CloudReadOptions& options) {
   std::size_t pos = header.data_offset;
   const PlyElement& vertex = header.elements[static_cast<std::size_t>(header.vertex_element)];
-  PointSink sink(source, options.non_finite, vertex.count);
+  PointSink sink(source, options.non_finite, reservation(vertex, true, bytes.size() - pos));
   auto need = [&](std::size_t n, const PlyElement& element, std::size_t i) {
     if (bytes.size() - pos < n) {
       fail(source, "binary data",
-           fmt::format("ends inside {} {} of {} (truncated? {} bytes after the header)", element.name, i,
-                       element.count, bytes.size() - header.data_offset));
+           fmt::format("ends inside {} {} of {} (truncated? {} bytes after the header)",
+                       core::name_text(element.name), i, element.count, bytes.size() - header.data_offset));
     }
   };
-  for (std::size_t e = 0; e <= static_cast<std::size_t>(header.vertex_element); ++e) {
+  // Every element is walked, so that data after the last one is found.
+  for (std::size_t e = 0; e < header.elements.size(); ++e) {
     const PlyElement& element = header.elements[e];
     const bool is_vertex = e == static_cast<std::size_t>(header.vertex_element);
     for (std::size_t i = 0; i < element.count; ++i) {
@@ -253,7 +278,8 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
           const double n = ply_value(prop.count_type, bytes.data() + pos);
           pos += ply_size(prop.count_type);
           if (n < 0)
-            fail(source, "binary data", fmt::format("'{}' {}: negative list count", element.name, i));
+            fail(source, "binary data",
+                 fmt::format("{} {}: negative list count", core::quote_token(element.name), i));
           const std::size_t skip = static_cast<std::size_t>(n) * ply_size(prop.type);
           need(skip, element, i);
           pos += skip;
@@ -272,6 +298,12 @@ PointCloud parse_binary(std::string_view bytes, std::string_view source, const P
                  [&](std::string_view what) { fail(source, fmt::format("vertex {}", i), what); });
       }
     }
+  }
+  if (pos != bytes.size()) {
+    const PlyElement& last = header.elements.back();
+    fail(source, "binary data",
+         fmt::format("{} byte(s) after the last element ({}, {} items the header declares; wrong count?)",
+                     bytes.size() - pos, core::quote_token(last.name), last.count));
   }
   return sink.finish();
 }

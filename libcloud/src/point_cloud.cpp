@@ -44,6 +44,23 @@ void check_cloud(const PointCloud& cloud) {
   }
 }
 
+Eigen::Matrix3Xd thinned(const Eigen::Matrix3Xd& points, Eigen::Index max_points, std::uint64_t seed) {
+  SOFTGRASP_INVARIANT(max_points >= 0);
+  const Eigen::Index n = points.cols();
+  if (n <= max_points) return points;
+  // Knuth's algorithm S: keep point i with probability (still needed) / (still left).
+  Eigen::Matrix3Xd out(3, max_points);
+  SplitMix64 rng(seed);
+  Eigen::Index kept = 0;
+  for (Eigen::Index i = 0; i < n && kept < max_points; ++i) {
+    if (static_cast<double>(n - i) * rng.uniform() < static_cast<double>(max_points - kept)) {
+      out.col(kept++) = points.col(i);
+    }
+  }
+  SOFTGRASP_INVARIANT(kept == max_points);
+  return out;
+}
+
 Eigen::Matrix3Xd transformed(const Eigen::Matrix3Xd& points, const Eigen::Isometry3d& transform) {
   Eigen::Matrix3Xd out = (transform.linear() * points).colwise() + transform.translation();
   return out;

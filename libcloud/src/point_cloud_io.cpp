@@ -104,7 +104,7 @@ PointCloud read_point_cloud(const std::filesystem::path& path, const CloudReadOp
         fmt::format("{}: unknown point-cloud extension '{}' (expected .ply, .pcd, .xyz or .txt)", name,
                     path.extension().string()));
   }
-  const std::string bytes = core::read_file(path, "point-cloud file");
+  const std::string bytes = core::read_file(path, "point-cloud file", kMaxCloudFileBytes);
   return parse_point_cloud(bytes, *format, name, options);
 }
 

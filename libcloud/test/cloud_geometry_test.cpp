@@ -26,6 +26,22 @@ Eigen::Matrix3Xd random_points(int n, std::uint64_t seed, double scale = 0.1) {
   return p;
 }
 
+TEST(CloudThinning, KeepsAnOrderedDeterministicSubsetOfTheRequestedSize) {
+  Eigen::Matrix3Xd p(3, 1000);
+  for (int i = 0; i < 1000; ++i) p.col(i) = Eigen::Vector3d(i, 2.0 * i, -i);
+  const Eigen::Matrix3Xd a = thinned(p, 300, 5);
+  ASSERT_EQ(a.cols(), 300);
+  for (Eigen::Index j = 1; j < a.cols(); ++j) EXPECT_LT(a(0, j - 1), a(0, j));  // in order, no repeats
+  for (Eigen::Index j = 0; j < a.cols(); ++j) EXPECT_EQ(a.col(j), p.col(static_cast<Eigen::Index>(a(0, j))));
+  EXPECT_EQ(thinned(p, 300, 5), a);
+  EXPECT_NE(thinned(p, 300, 6), a);
+  // Spread over the whole cloud, not its first part.
+  EXPECT_GT(a(0, a.cols() - 1), 900.0);
+  EXPECT_LT(a(0, 0), 100.0);
+  EXPECT_EQ(thinned(p, 1000, 5), p);
+  EXPECT_EQ(thinned(p, 5000, 5), p);
+}
+
 TEST(CloudKdTree, NearestAndKNearestMatchBruteForce) {
   const Eigen::Matrix3Xd p = random_points(2000, 1);
   const KdTree tree(p);

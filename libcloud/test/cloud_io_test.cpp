@@ -1,13 +1,18 @@
 // Point-cloud readers and writers: round trips of every format and encoding,
 // skipped properties, the NaN policy, and one test per malformed input.
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <limits>
 #include <string>
 
+#include "softgrasp/cloud/key_points.hpp"
 #include "softgrasp/cloud/point_cloud_io.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/test_support/liver_fixtures.hpp"
@@ -140,7 +145,8 @@ TEST(CloudIoPly, BinarySkipsListsAndOtherElements) {
     append<std::uint16_t>(b, static_cast<std::uint16_t>(v + 1));
     for (int k = 0; k <= v; ++k) append<double>(b, 0.5);
   }
-  append<std::uint8_t>(b, 3);  // the face, never read
+  append<std::uint8_t>(b, 3);  // the face: walked to the end of the data, not kept
+  for (std::int32_t k = 0; k < 3; ++k) append<std::int32_t>(b, k);
   const PointCloud c = parse_point_cloud(b, CloudFormat::kPly, "b.ply");
   ASSERT_EQ(c.size(), 2);
   EXPECT_EQ(c.points.col(0), Eigen::Vector3d(1, 2, -3));
@@ -331,6 +337,165 @@ INSTANTIATE_TEST_SUITE_P(
                   {"t.cloud:1:", "header line must start with '#'"}},
         Malformed{"XyzEmptyField", CloudFormat::kXyz, "1,,3\n", {"t.cloud:1:", "column 2"}}),
     [](const ::testing::TestParamInfo<Malformed>& p) { return std::string(p.param.name); });
+
+// A binary PCD header with the given FIELDS/SIZE/TYPE/COUNT and WIDTH, then
+// `data` bytes of zeros.
+std::string pcd_binary(std::string_view fields, std::string_view size, std::string_view type,
+                       std::string_view count, std::string_view width, std::size_t data) {
+  return fmt::format("VERSION 0.7\nFIELDS {}\nSIZE {}\nTYPE {}\nCOUNT {}\nWIDTH {}\nHEIGHT 1\nDATA binary\n",
+                     fields, size, type, count, width) +
+         std::string(data, '\0');
+}
+
+TEST(CloudIoPcd, HeaderArithmeticNeverWrapsAround) {
+  // SIZE × COUNT summed over the fields would wrap to 10 bytes per point.
+  EXPECT_THAT(error_of_parse(pcd_binary("a x y z b", "1 4 4 4 1", "U F F F U",
+                                        "9223372036854775807 1 1 1 9223372036854775807", "2", 40),
+                             CloudFormat::kPcd),
+              AllOf(HasSubstr("t.cloud:5: COUNT"), HasSubstr("field 'a'")));
+  // ... to 4 bytes: every point would be read 8 bytes past its end.
+  EXPECT_THAT(
+      error_of_parse(pcd_binary("x y z pad", "4 4 4 4", "F F F F", "1 1 1 4611686018427387902", "2", 64),
+                     CloudFormat::kPcd),
+      AllOf(HasSubstr("t.cloud:5: COUNT"), HasSubstr("field 'pad'")));
+  // ... to 0: the size check would be skipped and 200 million points read.
+  EXPECT_THAT(
+      error_of_parse(pcd_binary("x y z pad", "4 4 4 4", "F F F F", "1 1 1 4611686018427387901", "40", 64),
+                     CloudFormat::kPcd),
+      HasSubstr("t.cloud:5: COUNT"));
+  // The same in an ascii file (COUNT values per point on each line).
+  EXPECT_THAT(error_of_parse("VERSION 0.7\nFIELDS x y z n\nSIZE 4 4 4 4\nTYPE F F F F\n"
+                             "COUNT 1 1 1 18446744073709551613\nWIDTH 1\nDATA ascii\n1 2 3\n",
+                             CloudFormat::kPcd),
+              HasSubstr("t.cloud:5: COUNT"));
+  // WIDTH × HEIGHT that wraps to 0.
+  EXPECT_THAT(error_of_parse("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 4294967296\n"
+                             "HEIGHT 4294967296\nDATA binary\n" +
+                                 std::string(64, '\0'),
+                             CloudFormat::kPcd),
+              AllOf(HasSubstr("t.cloud"), HasSubstr("WIDTH")));
+}
+
+TEST(CloudIoPcd, PointsAreBoundedByTheBytesOfData) {
+  // 10^12 points, binary and ascii: refused from the header, before anything is reserved.
+  EXPECT_THAT(error_of_parse("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1000000000000\n"
+                             "POINTS 1000000000000\nDATA binary\n" +
+                                 std::string(1 << 16, '\0'),
+                             CloudFormat::kPcd),
+              AllOf(HasSubstr("t.cloud"), HasSubstr("1000000000000")));
+  EXPECT_THAT(
+      error_of_parse(pcd_binary("x y z", "4 4 4", "F F F", "1 1 1", "10000", 1 << 16), CloudFormat::kPcd),
+      HasSubstr("65536 bytes for 10000 points of 12 bytes each (120000 needed; truncated?)"));
+  // Ascii: what is reserved is bounded by the bytes of data, and the body is read as far as it goes.
+  EXPECT_THAT(error_of_parse("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10000\nDATA ascii\n" +
+                                 std::string(1 << 16, '1'),
+                             CloudFormat::kPcd),
+              HasSubstr("t.cloud:7: 1 values, FIELDS/COUNT declare 3"));
+}
+
+TEST(CloudIoPcd, DataAfterTheDeclaredPointsIsAnError) {
+  EXPECT_THAT(error_of_parse(pcd_binary("x y z", "4 4 4", "F F F", "1 1 1", "2", 25), CloudFormat::kPcd),
+              AllOf(HasSubstr("t.cloud: binary data"), HasSubstr("1 byte(s) after the 2 points")));
+}
+
+// An ascii PLY of `vertices` declared vertices followed by `lines` point lines.
+std::string ply_ascii(int vertices, int lines) {
+  std::string s = fmt::format(
+      "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n"
+      "end_header\n",
+      vertices);
+  for (int i = 0; i < lines; ++i) s += fmt::format("{} 0.5 0.25\n", i);
+  return s;
+}
+
+TEST(CloudIoPly, DataAfterTheDeclaredElementsIsAnError) {
+  EXPECT_EQ(parse_point_cloud(ply_ascii(309, 309), CloudFormat::kPly, "t.ply").size(), 309);
+  // 309 declared, 409 given: line 8 + 309 is the first one too many.
+  EXPECT_THAT(
+      error_of_parse(ply_ascii(309, 409), CloudFormat::kPly),
+      AllOf(HasSubstr("t.cloud:317: "), HasSubstr("after the 309 'vertex' items the header declares")));
+  // Elements after the vertices are walked to the end of the data too.
+  std::string faces = ply_ascii(3, 3);
+  faces.replace(faces.find("end_header"), 10,
+                "element face 1\nproperty list uchar int vertex_indices\nend_header");
+  EXPECT_EQ(parse_point_cloud(faces + "3 0 1 2\n", CloudFormat::kPly, "t.ply").size(), 3);
+  EXPECT_THAT(error_of_parse(faces, CloudFormat::kPly), HasSubstr("ends after 0 of 1 'face' lines"));
+  EXPECT_THAT(error_of_parse(faces + "3 0 1 2\n3 0 1 2\n", CloudFormat::kPly),
+              AllOf(HasSubstr("t.cloud:14: "), HasSubstr("after the 1 'face' items")));
+  // Binary: bytes after the last element.
+  std::string b =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  for (float v : {1.0F, 2.0F, 3.0F}) append<float>(b, v);
+  EXPECT_EQ(parse_point_cloud(b, CloudFormat::kPly, "t.ply").size(), 1);
+  EXPECT_THAT(error_of_parse(b + "junk", CloudFormat::kPly),
+              AllOf(HasSubstr("t.cloud: binary data"), HasSubstr("4 byte(s) after the last element")));
+}
+
+TEST(CloudIoPly, ElementCountsAreBoundedByTheBytesOfData) {
+  const std::string head =
+      "ply\nformat binary_little_endian 1.0\nelement vertex {}\nproperty float x\nproperty float y\n"
+      "property float z\nend_header\n";
+  // 10^12 vertices, and 10^5 of 12 bytes in 64 kB: refused before anything is reserved.
+  EXPECT_THAT(error_of_parse(fmt::format(fmt::runtime(head), 1000000000000LL) + std::string(1 << 16, '\0'),
+                             CloudFormat::kPly),
+              AllOf(HasSubstr("t.cloud:3: "), HasSubstr("'vertex'")));
+  EXPECT_THAT(
+      error_of_parse(fmt::format(fmt::runtime(head), 10000) + std::string(1 << 16, '\0'), CloudFormat::kPly),
+      AllOf(HasSubstr("t.cloud: binary data"), HasSubstr("ends inside vertex 5461 of 10000")));
+  // Each list item takes at least its count's bytes: 2^40 faces do not fit either.
+  EXPECT_THAT(error_of_parse("ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\n"
+                             "property float y\nproperty float z\nelement face 1099511627776\n"
+                             "property list uchar int vertex_indices\nend_header\n" +
+                                 std::string(1 << 16, '\0'),
+                             CloudFormat::kPly),
+              AllOf(HasSubstr("t.cloud:7: "), HasSubstr("'face'")));
+}
+
+TEST(CloudIoMessages, RawBytesOfTheFileAreEscaped) {
+  const std::string ply =
+      "ply\nformat ascii 1.0\nelement \x1b[31mvertex\xff 99999999\nproperty float x\nend_header\n";
+  const std::string msg = error_of_parse(ply, CloudFormat::kPly);
+  EXPECT_THAT(msg, HasSubstr("\\x1b[31mvertex\\xff"));
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos);
+  const std::string pcd =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 \x07\xfe\n";
+  EXPECT_EQ(error_of_parse(pcd, CloudFormat::kPcd).find('\x07'), std::string::npos);
+  const std::string pcd_field =
+      "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1\nDATA ascii\n1 2 zz\n";
+  EXPECT_THAT(error_of_parse(pcd_field, CloudFormat::kPcd), HasSubstr("field 'z'"));
+  const std::string ply_prop =
+      "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\n"
+      "property list uchar float \x01q\nend_header\n1 2 3 x\n";
+  const std::string prop_msg = error_of_parse(ply_prop, CloudFormat::kPly);
+  EXPECT_THAT(prop_msg, HasSubstr("'\\x01q'"));
+  EXPECT_EQ(prop_msg.find('\x01'), std::string::npos);
+}
+
+TEST(CloudIoFiles, FifoAndDevicesAreRefusedWithoutBlocking) {
+  const auto dir = test_support::test_dir();
+  const auto fifo = dir / "pipe.ply";
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const auto read = [](auto f) {
+    return test_support::finishes_within(std::chrono::seconds(10), [f] { return error_of(f); });
+  };
+  EXPECT_THAT(read([&] { (void)read_point_cloud(fifo); }),
+              HasSubstr("pipe.ply: cannot read point-cloud file: it is a FIFO"));
+  const auto zero = dir / "zero.pcd";
+  std::filesystem::remove(zero);
+  std::filesystem::create_symlink("/dev/zero", zero);
+  EXPECT_THAT(read([&] { (void)read_point_cloud(zero); }),
+              HasSubstr("zero.pcd: cannot read point-cloud file: it is a character device"));
+  const auto csv = dir / "pipe.csv";
+  std::filesystem::remove(csv);
+  ASSERT_EQ(::mkfifo(csv.c_str(), 0600), 0);
+  EXPECT_THAT(read([&] { (void)read_key_points(csv); }),
+              HasSubstr("pipe.csv: cannot read key-point file: it is a FIFO"));
+  std::filesystem::create_directories(dir / "folder.ply");
+  EXPECT_THAT(read([&] { (void)read_point_cloud(dir / "folder.ply"); }),
+              HasSubstr("folder.ply: cannot read point-cloud file: it is a directory"));
+}
 
 TEST(CloudIoFiles, UnknownExtensionAndMissingFile) {
   EXPECT_THAT(error_of([] { (void)read_point_cloud("cloud.obj"); }),

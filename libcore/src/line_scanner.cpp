@@ -1,5 +1,6 @@
 #include "softgrasp/core/line_scanner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -116,12 +117,26 @@ double LineScanner::real(std::size_t i, std::string_view what) const {
   return *value;
 }
 
-std::int64_t LineScanner::count(std::size_t i, std::string_view what) const {
+std::int64_t LineScanner::count(std::size_t i, std::string_view what, std::size_t min_entry_bytes) const {
   const std::int64_t n = integer(i, what);
   if (n < 0) fail(str(what) + " is negative (" + std::to_string(n) + ")");
-  if (static_cast<std::uint64_t>(n) > text_.size()) {
-    fail(str(what) + " is " + std::to_string(n) + ", more than a file of " + std::to_string(text_.size()) +
-         " bytes can hold (wrong count or truncated file)");
+  const std::size_t per_entry = std::max<std::size_t>(min_entry_bytes, 1);
+  if (static_cast<std::uint64_t>(n) > remaining() / per_entry) {
+    fail(str(what) + " is " + std::to_string(n) + ", more than the " + std::to_string(remaining()) +
+         " bytes after this line can hold (" +
+         (per_entry > 1 ? "at least " + std::to_string(per_entry) + " bytes each; " : std::string()) +
+         "wrong count or truncated file)");
+  }
+  return n;
+}
+
+std::int64_t LineScanner::count_on_line(std::size_t i, std::string_view what) const {
+  const std::int64_t n = integer(i, what);
+  if (n < 0) fail(str(what) + " is negative (" + std::to_string(n) + ")");
+  const std::size_t after = tokens_.size() - i - 1;
+  if (static_cast<std::uint64_t>(n) > after) {
+    fail(str(what) + " is " + std::to_string(n) + ", but only " + std::to_string(after) +
+         " values follow on the line");
   }
   return n;
 }

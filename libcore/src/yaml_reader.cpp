@@ -26,11 +26,16 @@ bool scalar_as(const YAML::Node& n, T& out) {
 }  // namespace
 
 YAML::Node YamlReader::parse(std::string_view text) const {
+  if (text.size() > kMaxBytes) {
+    fail("(yaml)", fmt::format("the document is {}, more than the {} a YAML file may have",
+                               bytes_text(text.size()), bytes_text(kMaxBytes)));
+  }
   try {
     return YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
-    fail("(yaml)",
-         fmt::format("not valid YAML: {} (line {}, column {})", e.msg, e.mark.line + 1, e.mark.column + 1));
+    // yaml-cpp's messages may quote a byte of the input ("unknown escape character: ...").
+    fail("(yaml)", fmt::format("not valid YAML: {} (line {}, column {})", escaped(e.msg), e.mark.line + 1,
+                               e.mark.column + 1));
   }
 }
 
@@ -54,14 +59,16 @@ std::map<std::string, YAML::Node> YamlReader::entries(const YAML::Node& map, con
   std::map<std::string, YAML::Node> out;
   for (auto it = map.begin(); it != map.end(); ++it) {
     if (!it->first.IsScalar()) fail(here, it->first, "keys must be plain names");
-    const std::string key = it->first.Scalar();
+    const std::string& raw = it->first.Scalar();
+    // A key from the file is named as it is when printable, else quoted with raw bytes escaped.
+    const std::string key = name_text(raw);
     const std::string path = prefix.empty() ? key : prefix + "." + key;
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+    if (std::find(allowed.begin(), allowed.end(), raw) == allowed.end()) {
       fail(path, it->first,
            fmt::format("unknown key (expected one of: {}){}", join_words(allowed),
-                       did_you_mean(key, allowed)));
+                       did_you_mean(raw, allowed)));
     }
-    if (!out.emplace(key, it->second).second) fail(path, it->first, "duplicate key");
+    if (!out.emplace(raw, it->second).second) fail(path, it->first, "duplicate key");
   }
   return out;
 }

@@ -85,8 +85,38 @@ TEST(LineScanner, ErrorsNameTheFileAndLine) {
   EXPECT_THAT([&] { (void)s.integer(7, "tag"); }, ThrowsMessage<InputError>("m.msh:2: missing tag"));
   EXPECT_THAT([&] { (void)s.count(3, "count"); },
               ThrowsMessage<InputError>(HasSubstr("count is negative (-1)")));
-  EXPECT_THAT([&] { (void)s.count(4, "count"); },
-              ThrowsMessage<InputError>(HasSubstr("count is 99999, more than a file of 22 bytes can hold")));
+  EXPECT_THAT(
+      [&] { (void)s.count(4, "count"); },
+      ThrowsMessage<InputError>(HasSubstr("count is 99999, more than the 0 bytes after this line can hold")));
+}
+
+TEST(LineScanner, CountsAreBoundedByWhatTheRestOfTheTextCanHoldPerEntry) {
+  // A header line, then 40 bytes: room for 5 entries of 8 bytes, not for 6.
+  const std::string text = "5 6 40 41\n" + std::string(40, 'x');
+  LineScanner s(text, "big.node");
+  ASSERT_TRUE(s.next());
+  EXPECT_EQ(s.count(0, "number of points", 8), 5);
+  EXPECT_THAT([&] { (void)s.count(1, "number of points", 8); },
+              ThrowsMessage<InputError>(
+                  "big.node:1: number of points is 6, more than the 40 bytes after this line can hold "
+                  "(at least 8 bytes each; wrong count or truncated file)"));
+  EXPECT_EQ(s.count(2, "bytes"), 40);
+  EXPECT_THAT([&] { (void)s.count(3, "bytes"); },
+              ThrowsMessage<InputError>(HasSubstr("bytes is 41, more than the 40 bytes after this line")));
+  const std::string tags = "2 7 8\n3 7 8\n";
+  LineScanner t(tags, "e.msh");
+  ASSERT_TRUE(t.next());
+  EXPECT_EQ(t.count_on_line(0, "number of tags"), 2);
+  ASSERT_TRUE(t.next());
+  EXPECT_THAT(
+      [&] { (void)t.count_on_line(0, "number of tags"); },
+      ThrowsMessage<InputError>("e.msh:2: number of tags is 3, but only 2 values follow on the line"));
+  // Counts at the edge of the integer range do not wrap.
+  const std::string huge = "9223372036854775807\n";
+  LineScanner h(huge, "h.node");
+  ASSERT_TRUE(h.next());
+  EXPECT_THAT([&] { (void)h.count(0, "n", 24); },
+              ThrowsMessage<InputError>(HasSubstr("n is 9223372036854775807")));
 }
 
 TEST(LineScanner, NonFiniteRealsAreNamed) {

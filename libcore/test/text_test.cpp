@@ -4,7 +4,9 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -16,21 +18,85 @@
 namespace softgrasp::core {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 
 TEST(Text, ReadFileNamesThePathAndWhatIsMissing) {
   const test_support::TempDir dir;
   const auto path = dir.write("a.txt", std::string("one\0two", 7));
-  EXPECT_EQ(read_file(path, "test file"), std::string("one\0two", 7));
+  EXPECT_EQ(read_file(path, "test file", 1024), std::string("one\0two", 7));
 
   const auto missing = dir.path() / "absent.txt";
-  const auto r = try_read_file(missing, "test file");
+  const auto r = try_read_file(missing, "test file", 1024);
   ASSERT_FALSE(r.has_value());
   EXPECT_EQ(r.error(), missing.string() + ": cannot open test file: no such file");
   EXPECT_THAT(
-      [&] { (void)read_file(missing, "test file"); },
+      [&] { (void)read_file(missing, "test file", 1024); },
       ::testing::ThrowsMessage<InputError>(HasSubstr("absent.txt: cannot open test file: no such file")));
-  EXPECT_THAT(try_read_file(dir.path(), "mesh").error(), HasSubstr(": cannot read mesh: it is a directory"));
+  EXPECT_THAT(try_read_file(dir.path(), "mesh", 1024).error(),
+              HasSubstr(": cannot read mesh: it is a directory"));
+}
+
+// What try_read_file says about `path`, or "" if it read it (in bounded time:
+// a FIFO without a writer must not block).
+std::string read_error(const std::filesystem::path& path, std::size_t max_bytes = 1 << 20) {
+  return test_support::finishes_within(std::chrono::seconds(10), [path, max_bytes] {
+    auto text = try_read_file(path, "mesh", max_bytes);
+    return text ? std::string() : text.error();
+  });
+}
+
+TEST(Text, ReadFileNamesWhatAPathIsWhenItIsNoRegularFile) {
+  const test_support::TempDir dir;
+  const auto fifo = dir.path() / "cloud.ply";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THAT(read_error(fifo), HasSubstr("cloud.ply: cannot read mesh: it is a FIFO"));
+
+  EXPECT_THAT(read_error("/dev/null"), HasSubstr("/dev/null: cannot read mesh: it is a character device"));
+  const auto zero = dir.path() / "zero.msh";
+  std::filesystem::create_symlink("/dev/zero", zero);
+  EXPECT_THAT(read_error(zero), AllOf(HasSubstr("zero.msh: cannot read mesh: it is a character device"),
+                                      HasSubstr("/dev/zero")));
+  const auto urandom = dir.path() / "urandom.msh";
+  std::filesystem::create_symlink("/dev/urandom", urandom);
+  EXPECT_THAT(read_error(urandom), HasSubstr("it is a character device"));
+
+  const auto sub = dir.path() / "sub.msh";
+  std::filesystem::create_directory(sub);
+  EXPECT_THAT(read_error(sub), HasSubstr("sub.msh: cannot read mesh: it is a directory"));
+  const auto to_dir = dir.path() / "link.msh";
+  std::filesystem::create_symlink(sub, to_dir);
+  EXPECT_THAT(read_error(to_dir), HasSubstr("link.msh: cannot read mesh: it is a directory"));
+
+  const auto a = dir.path() / "a.msh";
+  const auto b = dir.path() / "b.msh";
+  std::filesystem::create_symlink(b, a);
+  std::filesystem::create_symlink(a, b);
+  EXPECT_THAT(read_error(a), HasSubstr("a.msh: cannot open mesh: too many levels of symbolic links"));
+
+  const auto dangling = dir.path() / "dangling.msh";
+  std::filesystem::create_symlink(dir.path() / "gone.msh", dangling);
+  EXPECT_THAT(read_error(dangling),
+              AllOf(HasSubstr("dangling.msh: cannot open mesh: no such file"), HasSubstr("gone.msh")));
+
+  const auto under_file = dir.write("plain.txt", "x") / "inside.msh";
+  EXPECT_THAT(read_error(under_file), HasSubstr("inside.msh: cannot open mesh: "));
+
+  EXPECT_EQ(not_a_regular_file(dir.write("ok.msh", "x")), std::nullopt);
+  EXPECT_THAT(not_a_regular_file(fifo).value_or(""), HasSubstr("it is a FIFO"));
+}
+
+TEST(Text, ReadFileRefusesAFileOverItsLimit) {
+  const test_support::TempDir dir;
+  const auto path = dir.write("big.csv", std::string(101, 'x'));
+  EXPECT_EQ(read_error(path, 101), "");
+  EXPECT_THAT(
+      read_error(path, 100),
+      HasSubstr("big.csv: cannot read mesh: it is 101 bytes, more than the 100 bytes a mesh may have"));
+  // A sparse file is refused by its size, before anything is read.
+  const auto sparse = dir.path() / "sparse.node";
+  std::filesystem::resize_file(dir.write("sparse.node", ""), std::uintmax_t{1} << 40);
+  EXPECT_THAT(read_error(sparse, std::size_t{1} << 28), HasSubstr("more than the 268435456 bytes (256 MiB)"));
 }
 
 TEST(Text, IntegersAreWholeTokens) {
@@ -55,6 +121,16 @@ TEST(Text, QuoteTokenEscapesRawBytesAndShortens) {
   EXPECT_EQ(quote_token("abc"), "'abc'");
   EXPECT_EQ(quote_token(std::string("\x89PNG\r\0", 6)), "'\\x89PNG\\x0d\\x00'");
   EXPECT_EQ(quote_token(std::string(50, 'a')), "'" + std::string(40, 'a') + "...'");
+}
+
+TEST(Text, EscapedKeepsPrintableAsciiOnly) {
+  EXPECT_EQ(escaped("a b~"), "a b~");
+  EXPECT_EQ(escaped(std::string("\x1b[0m\n\xc3\xa9\0", 8)), "\\x1b[0m\\x0a\\xc3\\xa9\\x00");
+  EXPECT_TRUE(is_printable("x = 1"));
+  EXPECT_EQ(name_text("vertex"), "vertex");
+  EXPECT_EQ(name_text("\x1bvertex"), "'\\x1bvertex'");
+  EXPECT_EQ(name_text(""), "''");
+  EXPECT_FALSE(is_printable("tab\t"));
 }
 
 TEST(Text, TrimAndLowerCase) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::core {
 namespace {
@@ -27,6 +28,27 @@ std::optional<Policy> parse_policy(std::string_view s) {
 }
 
 constexpr std::array<std::string_view, 2> kPolicies{"enforce", "best_effort"};
+
+TEST(YamlReader, RawBytesOfTheDocumentAreEscapedInMessages) {
+  const YamlReader r("cell.yaml");
+  const std::string key = "\x1b[2Jpol\x7f";
+  EXPECT_THAT([&] { (void)r.entries(r.parse(key + ": 1\n"), "", {"policy"}); },
+              ThrowsMessage<InputError>(HasSubstr("cell.yaml: '\\x1b[2Jpol\\x7f': unknown key")));
+  try {
+    (void)r.parse("a: \"\\\x01\"\n");  // an unknown escape of a raw control byte
+    FAIL() << "parsed";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("not valid YAML"));
+    EXPECT_TRUE(is_printable(e.what())) << e.what();
+  }
+}
+
+TEST(YamlReader, RefusesADocumentOverItsLimit) {
+  const YamlReader r("scene.yaml");
+  const std::string big = "a: [" + std::string(YamlReader::kMaxBytes, '1') + "]\n";
+  EXPECT_THAT([&] { (void)r.parse(big); },
+              ThrowsMessage<InputError>(HasSubstr("scene.yaml: (yaml): the document is 1048582 bytes")));
+}
 
 TEST(YamlReader, EntriesRejectUnknownAndDuplicateKeys) {
   const YamlReader r("cell.yaml");

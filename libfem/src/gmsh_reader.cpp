@@ -19,6 +19,11 @@
 // mesh. A node in a physical group but in no tetrahedron is an error (the
 // group would refer to something the FEM model does not have), and so is a
 // node that no element references at all (validate_mesh: unreferenced node).
+//
+// Counts in the file are only checked to be possible (no more entries than
+// bytes left, LineScanner::count): none sizes an allocation, entries are
+// appended as they are read, so memory follows the file's real content and
+// a truncated file gets "end of file after 3 of the 5 nodes".
 
 #include <fmt/format.h>
 
@@ -238,7 +243,7 @@ void parse_entities(LineScanner& s, GmshFile& file) {
       s.expect_at_least(first_phys, fmt::format("a {} entity", kNames[d]));
       const std::int64_t tag = s.integer(0, fmt::format("{} tag", kNames[d]));
       for (std::size_t k = 1; k < first_phys - 1; ++k) static_cast<void>(s.real(k, "entity coordinate"));
-      const std::int64_t num_phys = s.count(first_phys - 1, "number of physical tags");
+      const std::int64_t num_phys = s.count_on_line(first_phys - 1, "number of physical tags");
       std::vector<std::int64_t> phys;
       s.expect_at_least(first_phys + static_cast<std::size_t>(num_phys), "physical tags");
       for (std::int64_t k = 0; k < num_phys; ++k) {
@@ -248,7 +253,7 @@ void parse_entities(LineScanner& s, GmshFile& file) {
         s.expect_size(first_phys + static_cast<std::size_t>(num_phys), "a point entity");
       } else {
         const std::size_t at = first_phys + static_cast<std::size_t>(num_phys);
-        const std::int64_t num_bounding = s.count(at, "number of bounding entities");
+        const std::int64_t num_bounding = s.count_on_line(at, "number of bounding entities");
         s.expect_size(at + 1 + static_cast<std::size_t>(num_bounding), fmt::format("a {} entity", kNames[d]));
         for (std::int64_t k = 0; k < num_bounding; ++k) {
           static_cast<void>(s.integer(at + 1 + static_cast<std::size_t>(k), "bounding entity tag"));
@@ -342,7 +347,7 @@ void parse_elements(LineScanner& s, GmshFile& file, bool& seen) {
       const std::int64_t type_id = s.integer(1, "element type");
       const auto type = supported_type(type_id);
       if (!type) fail_unsupported_type(s, type_id);
-      const std::int64_t num_tags = s.count(2, "number of element tags");
+      const std::int64_t num_tags = s.count_on_line(2, "number of element tags");
       s.expect_size(3 + static_cast<std::size_t>(num_tags) + static_cast<std::size_t>(type->num_nodes),
                     fmt::format("tag, type, {} tags and {} node tags", num_tags, type->num_nodes));
       e.group_key = num_tags > 0 ? s.integer(3, "physical tag") : 0;
@@ -413,8 +418,8 @@ void skip_section(LineScanner& s, std::string_view name) {
   while (s.next()) {
     if (s.tokens()[0] == end) return;
   }
-  s.fail(fmt::format("end of file inside the {} section begun on line {}: missing {} (truncated file?)", name,
-                     start, end));
+  s.fail(fmt::format("end of file inside the {} section begun on line {}: missing {} (truncated file?)",
+                     core::quote_token(name), start, core::quote_token(end)));
 }
 
 GmshFile parse(LineScanner& s) {
@@ -564,11 +569,11 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
       const std::size_t node = resolved[i][static_cast<std::size_t>(k)];
       if (in_tet[node] == 0) {
         throw core::InputError(
-            fmt::format("{}:{}: element {} of physical group '{}' uses node {} (line {}), which belongs to "
+            fmt::format("{}:{}: element {} of physical group {} uses node {} (line {}), which belongs to "
                         "no tetrahedron; "
                         "physical groups must lie on the tetrahedral mesh",
-                        path, e.line, e.tag, group_name(file, e.dim, groups.front()), file.nodes[node].tag,
-                        file.nodes[node].line));
+                        path, e.line, e.tag, core::quote_token(group_name(file, e.dim, groups.front())),
+                        file.nodes[node].tag, file.nodes[node].line));
       }
     }
   }
@@ -621,11 +626,14 @@ TetMesh assemble(const GmshFile& file, const std::string& path) {
 
 }  // namespace
 
-TetMesh read_gmsh(const std::filesystem::path& path) {
-  const std::string text = core::read_file(path, "Gmsh mesh");
-  LineScanner scanner(text, path.string());
+TetMesh parse_gmsh(std::string_view text, const std::string& source) {
+  LineScanner scanner(text, source);
   const GmshFile file = parse(scanner);
-  return assemble(file, path.string());
+  return assemble(file, source);
+}
+
+TetMesh read_gmsh(const std::filesystem::path& path) {
+  return parse_gmsh(core::read_file(path, "Gmsh mesh", kMaxMeshFileBytes), path.string());
 }
 
 }  // namespace softgrasp::fem

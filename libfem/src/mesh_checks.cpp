@@ -4,14 +4,17 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
 #include <utility>
 
 #include "mesh_topology.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 
 namespace softgrasp::fem {
 
@@ -184,14 +187,55 @@ void check_and_orient(TetMesh& mesh, const MeshValidationOptions& options, const
   }
 }
 
+// Distinct nodes at one position: the two sides of a crack (elements on
+// either side referencing their own copy of the nodes on it). Each side
+// passes every other check, but the body is cut in two there. Positions are
+// compared on a grid of kCoincident × the bounding-box diagonal (after the
+// orientation check, so the diagonal is > 0): O(n log n).
+constexpr double kCoincident = 1e-9;
+
+void check_coincident_nodes(const TetMesh& mesh, const MeshLocator& locate) {
+  const Index n = mesh.num_nodes();
+  const Eigen::Vector3d lo = mesh.nodes.rowwise().minCoeff();
+  const double cell = kCoincident * (mesh.nodes.rowwise().maxCoeff() - lo).norm();
+  using Key = std::array<std::int64_t, 3>;
+  std::vector<std::pair<Key, Index>> keyed(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    const Eigen::Vector3d q = ((mesh.nodes.col(i) - lo) / cell).array().round();
+    keyed[static_cast<std::size_t>(i)] = {{static_cast<std::int64_t>(q.x()), static_cast<std::int64_t>(q.y()),
+                                           static_cast<std::int64_t>(q.z())},
+                                          i};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  std::vector<Index> copies;  // every node at the position of an earlier one
+  Index first_original = -1;
+  for (std::size_t k = 1; k < keyed.size(); ++k) {
+    if (keyed[k].first != keyed[k - 1].first) continue;
+    if (copies.empty()) {
+      std::size_t o = k - 1;
+      while (o > 0 && keyed[o - 1].first == keyed[k].first) --o;
+      first_original = keyed[o].second;
+    }
+    copies.push_back(keyed[k].second);
+  }
+  if (copies.empty()) return;
+  const Index a = first_original;
+  const Index b = copies.front();
+  throw core::InputError(fmt::format(
+      "{} is at the same position as {} ({:g}, {:g}, {:g}): coincident nodes, as on the two sides of a crack "
+      "(elements on either side use their own copy of the nodes); merge them (gmsh: Coherence Mesh){}",
+      locate.node_at(b), locate.node_ref(a), mesh.nodes(0, a), mesh.nodes(1, a), mesh.nodes(2, a),
+      list_more(copies, [&locate](Index i) { return locate.node_ref(i); })));
+}
+
 void check_groups(TetMesh& mesh, const MeshLocator& locate) {
   for (auto& [name, members] : mesh.node_groups) {
     std::sort(members.begin(), members.end());
     members.erase(std::unique(members.begin(), members.end()), members.end());
     if (!members.empty() && (members.front() < 0 || members.back() >= mesh.num_nodes())) {
-      throw core::InputError(
-          fmt::format("{}: node group '{}' holds node index {}, outside 0..{}", locate.node_file(), name,
-                      members.front() < 0 ? members.front() : members.back(), mesh.num_nodes() - 1));
+      throw core::InputError(fmt::format(
+          "{}: node group {} holds node index {}, outside 0..{}", locate.node_file(), core::quote_token(name),
+          members.front() < 0 ? members.front() : members.back(), mesh.num_nodes() - 1));
     }
   }
 }
@@ -213,6 +257,7 @@ void validate_mesh(TetMesh& mesh, const MeshValidationOptions& options, const Me
       [&locate](Index i) { return locate.tet_ref(i); }, "element");
   check_connectivity(mesh, locate);
   check_and_orient(mesh, options, locate);
+  check_coincident_nodes(mesh, locate);
   static_cast<void>(detail::boundary_triangles(mesh, locate));
   check_groups(mesh, locate);
   build_node_lookup(mesh);

@@ -28,8 +28,8 @@ constexpr std::string_view kPointForms =
     "{auto: N} (optionally {auto: N, clearance: m}), {nodes: [tag, ...]}, {physical_group: name} or {box: "
     "[xmin, ymin, zmin, xmax, ymax, zmax]}";
 constexpr std::string_view kMaterialForm =
-    "{model: linear|corotational|neohookean, young_modulus: Pa, poisson_ratio: (-1, 0.5), density: kg/m^3 "
-    "(optional)}";
+    "{model: linear|corotational|neohookean, young_modulus: Pa in [1, 1e12], poisson_ratio: [0, 0.4999], "
+    "density: kg/m^3 in [1, 1e5] (optional)}";
 
 enum class Role { kFixed, kCandidates, kFeatures };
 
@@ -44,21 +44,23 @@ MaterialParams parse_material(const YamlReader& r, const YAML::Node& n) {
   }
   MaterialParams m;
   m.model = r.choice(e.at("model"), "material.model", kMaterialModelNames, parse_material_model);
-  m.young_modulus = r.number(e.at("young_modulus"), "material.young_modulus");
-  if (!(m.young_modulus > 0.0)) {
-    r.fail("material.young_modulus", e.at("young_modulus"),
-           fmt::format("expected Young's modulus > 0 (Pa), got {}", m.young_modulus));
-  }
-  m.poisson_ratio = r.number(e.at("poisson_ratio"), "material.poisson_ratio");
-  if (!(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5)) {
-    r.fail("material.poisson_ratio", e.at("poisson_ratio"),
-           fmt::format("expected Poisson's ratio in (-1, 0.5), got {}", m.poisson_ratio));
-  }
-  if (const auto it = e.find("density"); it != e.end()) {
-    m.density = r.number(it->second, "material.density");
-    if (!(m.density > 0.0)) {
-      r.fail("material.density", it->second, fmt::format("expected density > 0 (kg/m^3), got {}", m.density));
+  // "expected <what> in [min, max] <unit>, got v": the plausible ranges of material.hpp.
+  const auto read = [&](const YAML::Node& node, const std::string& key, std::string_view what,
+                        const PlausibleRange& range) {
+    const double v = r.number(node, key);
+    if (!range.contains(v)) {
+      r.fail(key, node,
+             fmt::format("expected {} in [{:g}, {:g}]{}{}, got {:g}", what, range.min, range.max,
+                         range.unit.empty() ? "" : " ", range.unit, v));
     }
+    return v;
+  };
+  m.young_modulus =
+      read(e.at("young_modulus"), "material.young_modulus", "Young's modulus", kPlausibleYoungModulus);
+  m.poisson_ratio =
+      read(e.at("poisson_ratio"), "material.poisson_ratio", "Poisson's ratio", kPlausiblePoissonRatio);
+  if (const auto it = e.find("density"); it != e.end()) {
+    m.density = read(it->second, "material.density", "a density", kPlausibleDensity);
   }
   return m;
 }
@@ -159,15 +161,20 @@ std::vector<Index> resolve_form(const YamlReader& r, const YAML::Node& n, const 
     const std::string group = r.text(value, fkey, "the name of a physical group of the mesh");
     const auto it = mesh.node_groups.find(group);
     if (it == mesh.node_groups.end()) {
-      std::vector<std::string_view> names;
-      for (const auto& [name, nodes] : mesh.node_groups) names.push_back(name);
+      // The names come from the mesh file: quoted, raw bytes escaped.
+      std::vector<std::string> quoted;
+      for (const auto& [name, nodes] : mesh.node_groups) quoted.push_back(core::quote_token(name));
+      const std::vector<std::string_view> names(quoted.begin(), quoted.end());
       r.fail(fkey, value,
-             fmt::format("mesh {} has no physical group '{}' (it has: {})", info.mesh_name, group,
+             fmt::format("mesh {} has no physical group {} (it has: {})", info.mesh_name,
+                         core::quote_token(group),
                          names.empty() ? std::string("none") : core::join_words(names)));
     }
-    if (it->second.empty()) r.fail(fkey, value, fmt::format("physical group '{}' has no node", group));
+    if (it->second.empty())
+      r.fail(fkey, value, fmt::format("physical group {} has no node", core::quote_token(group)));
     if (!points) return it->second;
-    return usable_points(r, info, it->second, fkey, value, fmt::format("physical group '{}'", group));
+    return usable_points(r, info, it->second, fkey, value,
+                         fmt::format("physical group {}", core::quote_token(group)));
   }
 
   if (form == "box") {
@@ -319,10 +326,10 @@ Scene parse(const YamlReader& r, const YAML::Node& root, const fs::path& path) {
   const YAML::Node& mesh_node = top.at("mesh");
   const fs::path mesh_rel = r.text(mesh_node, "mesh", "a mesh file path (relative to the scene file)");
   scene.mesh_path = mesh_rel.is_absolute() ? mesh_rel : path.parent_path() / mesh_rel;
-  std::error_code ec;
-  if (!fs::is_regular_file(scene.mesh_path, ec)) {
+  if (const auto why = core::not_a_regular_file(scene.mesh_path)) {
+    std::error_code ec;
     r.fail("mesh", mesh_node,
-           fmt::format("mesh file '{}' not found (looked for {})", mesh_rel.string(),
+           fmt::format("mesh file '{}': {} (looked for {})", mesh_rel.string(), *why,
                        fs::absolute(scene.mesh_path, ec).string()));
   }
   try {
@@ -381,7 +388,9 @@ std::vector<Tag> Scene::tags_of(const std::vector<Index>& indices) const {
   return tags;
 }
 
-Scene load_scene(const fs::path& path) { return parse_text(core::read_file(path, "scene file"), path); }
+Scene load_scene(const fs::path& path) {
+  return parse_text(core::read_file(path, "scene file", YamlReader::kMaxBytes), path);
+}
 
 Scene parse_scene(std::string_view yaml_text, const fs::path& path) { return parse_text(yaml_text, path); }
 

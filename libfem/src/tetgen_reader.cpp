@@ -70,18 +70,24 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
                     node_or_ele_path.string()));
   }
 
+  const std::string node_text = core::read_file(node_path, "TetGen node file", kMaxMeshFileBytes);
+  const std::string ele_text = core::read_file(ele_path, "TetGen element file", kMaxMeshFileBytes);
+  return parse_tetgen(node_text, node_path.string(), ele_text, ele_path.string());
+}
+
+TetMesh parse_tetgen(std::string_view node_text, const std::string& node_source, std::string_view ele_text,
+                     const std::string& ele_source) {
   TetMesh mesh;
   MeshSourceMap where;
-  where.node_file = node_path.string();
-  where.tet_file = ele_path.string();
-  mesh.source = ele_path.string();
+  where.node_file = node_source;
+  where.tet_file = ele_source;
+  mesh.source = ele_source;
+  const std::string node_name = std::filesystem::path(node_source).filename().string();
 
   // .node
-  const std::string node_text = core::read_file(node_path, "TetGen node file");
-  LineScanner s(node_text, node_path.string(), {.comment = '#'});
+  LineScanner s(node_text, node_source, {.comment = '#'});
   if (!s.next()) s.fail_file("empty TetGen .node file (no header line)");
   s.expect_size(4, "header: #points, dimension, #attributes, #boundary markers");
-  const std::int64_t num_points = s.count(0, "number of points");
   const std::int64_t dimension = s.integer(1, "dimension");
   const std::int64_t num_attributes = s.count(2, "number of attributes");
   const std::int64_t num_markers = s.integer(3, "number of boundary markers");
@@ -91,6 +97,8 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   }
   const std::size_t point_values =
       4 + static_cast<std::size_t>(num_attributes) + static_cast<std::size_t>(num_markers);
+  // Each point line holds point_values values: at least 2 bytes each.
+  const std::int64_t num_points = s.count(0, "number of points", 2 * point_values);
   mesh.nodes.resize(3, static_cast<Eigen::Index>(num_points));
   mesh.node_tags.reserve(static_cast<std::size_t>(num_points));
   where.node_lines.reserve(static_cast<std::size_t>(num_points));
@@ -130,11 +138,9 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
   }
 
   // .ele
-  const std::string ele_text = core::read_file(ele_path, "TetGen element file");
-  LineScanner e(ele_text, ele_path.string(), {.comment = '#'});
+  LineScanner e(ele_text, ele_source, {.comment = '#'});
   if (!e.next()) e.fail_file("empty TetGen .ele file (no header line)");
   e.expect_size(3, "header: #tetrahedra, nodes per tetrahedron, #attributes");
-  const std::int64_t num_tets = e.count(0, "number of tetrahedra");
   const std::int64_t nodes_per_tet = e.integer(1, "nodes per tetrahedron");
   const std::int64_t num_tet_attributes = e.count(2, "number of attributes");
   if (nodes_per_tet != 4) {
@@ -143,6 +149,7 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
                     nodes_per_tet));
   }
   const std::size_t tet_values = 5 + static_cast<std::size_t>(num_tet_attributes);
+  const std::int64_t num_tets = e.count(0, "number of tetrahedra", 2 * tet_values);
   mesh.tets.reserve(static_cast<std::size_t>(num_tets));
   mesh.tet_tags.reserve(static_cast<std::size_t>(num_tets));
   where.tet_lines.reserve(static_cast<std::size_t>(num_tets));
@@ -155,8 +162,7 @@ TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path) {
       const Tag node_tag = e.integer(1 + k, "point index");
       const auto node = mesh.node_index(node_tag);
       if (!node) {
-        e.fail(fmt::format("element {} references point {}, which is not in {}", tag, node_tag,
-                           node_path.filename().string()));
+        e.fail(fmt::format("element {} references point {}, which is not in {}", tag, node_tag, node_name));
       }
       tet[k] = *node;
     }

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <limits>
+#include <map>
 #include <utility>
 #include <vector>
 
@@ -141,6 +142,48 @@ TEST(MeshValidate, DuplicateTagsAndNonFiniteNodes) {
   mesh.nodes(1, 6) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT([&] { validate_mesh(mesh); },
               ThrowsMessage<core::InputError>(HasSubstr("node 7 has a non-finite coordinate")));
+}
+
+/// kuhn_cube(2) cut along x = 1: the cells with x > 1 get their own copies
+/// of the nodes on that plane (tags 28, 29, ...), so the two halves touch
+/// without sharing a node. Every other check passes.
+TetMesh cracked_cube() {
+  TetMesh mesh = testing::kuhn_cube(2);
+  std::map<Index, Index> copy;
+  for (auto& tet : mesh.tets) {
+    double cx = 0.0;
+    for (Index v : tet) cx += 0.25 * mesh.nodes(0, v);
+    if (cx < 1.0) continue;
+    for (Index& v : tet) {
+      if (mesh.nodes(0, v) != 1.0) continue;
+      auto [it, added] = copy.try_emplace(v, static_cast<Index>(mesh.nodes.cols()));
+      if (added) {
+        mesh.nodes.conservativeResize(3, mesh.nodes.cols() + 1);
+        mesh.nodes.col(it->second) = mesh.nodes.col(v);
+      }
+      v = it->second;
+    }
+  }
+  return mesh;
+}
+
+TEST(MeshValidate, CoincidentNodesOfACrackAreRefusedNamingBoth) {
+  TetMesh mesh = cracked_cube();
+  ASSERT_EQ(mesh.num_nodes(), 27 + 9);
+  mesh.source = "crack.msh";
+  try {
+    validate_mesh(mesh);
+    FAIL() << "a cracked mesh passed validate_mesh";
+  } catch (const core::InputError& e) {
+    // The lowest coincident pair: node 2 (0-based 1, at (1, 0, 0)) and its copy.
+    EXPECT_THAT(e.what(), HasSubstr("crack.msh: node 28 is at the same position as node 2 (1, 0, 0)"));
+    EXPECT_THAT(e.what(), HasSubstr("coincident nodes"));
+    EXPECT_THAT(e.what(), HasSubstr("8 more"));
+  }
+  // Nearly coincident (1e-12 of the mesh's size apart) is coincident too.
+  mesh = cracked_cube();
+  mesh.nodes(1, 27) += 1e-12;
+  EXPECT_THAT([&] { validate_mesh(mesh); }, ThrowsMessage<core::InputError>(HasSubstr("coincident nodes")));
 }
 
 TEST(MeshValidate, SourceMapLinesAppearInMessages) {

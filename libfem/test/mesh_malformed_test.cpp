@@ -4,9 +4,12 @@
 #include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <ostream>
 #include <stdexcept>
 #include <string>
@@ -20,6 +23,7 @@
 namespace softgrasp::fem {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using testing::TempDir;
 
@@ -116,7 +120,7 @@ std::vector<Case> make_cases() {
   c.push_back(
       {"UnterminatedUnknownSection",
        {{"bad.msh", base + "$NodeData\n1\n\"u\"\n"}},
-       {"bad.msh:26: end of file inside the $NodeData section begun on line 24: missing $EndNodeData"}});
+       {"bad.msh:26: end of file inside the '$NodeData' section begun on line 24: missing '$EndNodeData'"}});
   c.push_back({"Partitioned",
                {{"bad.msh", replaced(base41, "$Entities", "$PartitionedEntities")}},
                {"bad.msh:12: partitioned MSH files are not supported"}});
@@ -148,9 +152,10 @@ std::vector<Case> make_cases() {
   c.push_back({"ElementCountTooLarge",
                {{"bad.msh", replaced(base, "$Elements\n4\n", "$Elements\n7\n")}},
                {"bad.msh:23: $Elements ends ('$EndElements') after 4 of the 7 elements announced"}});
-  c.push_back({"HugeCount",
-               {{"bad.msh", replaced(base, "$Nodes\n5\n", "$Nodes\n99999999999\n")}},
-               {"bad.msh:10: number of nodes is 99999999999, more than a file of"}});
+  c.push_back(
+      {"HugeCount",
+       {{"bad.msh", replaced(base, "$Nodes\n5\n", "$Nodes\n99999999999\n")}},
+       {"bad.msh:10: number of nodes is 99999999999, more than the 144 bytes after this line can hold"}});
   c.push_back({"NegativeCount",
                {{"bad.msh", replaced(base, "$Elements\n4\n", "$Elements\n-4\n")}},
                {"bad.msh:18: number of elements is negative (-4)"}});
@@ -369,6 +374,50 @@ TEST(MeshMalformedPaths, DirectoryInsteadOfFile) {
   EXPECT_THAT([&] { static_cast<void>(read_mesh(path)); },
               ::testing::ThrowsMessage<core::InputError>(
                   HasSubstr(path.string() + ": cannot read Gmsh mesh: it is a directory")));
+}
+
+// Every mesh path is checked to be a regular file before it is opened: a
+// FIFO must not block, a device must not be read without end.
+TEST(MeshMalformedPaths, FifoDeviceAndLinkLoopAreNamed) {
+  TempDir dir;
+  const auto error = [](const std::filesystem::path& p) {
+    return test_support::finishes_within(std::chrono::seconds(10), [p] {
+      try {
+        static_cast<void>(read_mesh(p));
+      } catch (const core::InputError& e) {
+        return std::string(e.what());
+      }
+      return std::string("read");
+    });
+  };
+  const auto fifo = dir.path() / "pipe.msh";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_THAT(error(fifo), HasSubstr("pipe.msh: cannot read Gmsh mesh: it is a FIFO"));
+  const auto zero = dir.path() / "zero.msh";
+  std::filesystem::create_symlink("/dev/zero", zero);
+  EXPECT_THAT(error(zero), HasSubstr("zero.msh: cannot read Gmsh mesh: it is a character device"));
+  const auto urandom = dir.path() / "random.node";
+  std::filesystem::create_symlink("/dev/urandom", urandom);
+  static_cast<void>(dir.write("random.ele", "1 4 0\n1 1 2 3 4\n"));
+  EXPECT_THAT(error(urandom),
+              HasSubstr("random.node: cannot read TetGen node file: it is a character device"));
+  const auto a = dir.path() / "a.msh";
+  std::filesystem::create_symlink(dir.path() / "b.msh", a);
+  std::filesystem::create_symlink(a, dir.path() / "b.msh");
+  EXPECT_THAT(error(a), HasSubstr("a.msh: cannot open Gmsh mesh: too many levels of symbolic links"));
+}
+
+// A TetGen count that passes "count <= file size" in a sparse file must not
+// ask for memory the file cannot fill: each point line is >= 8 bytes.
+TEST(MeshMalformedPaths, TetgenCountBeyondWhatTheFileHoldsIsRefusedFromTheHeader) {
+  TempDir dir;
+  const auto node = dir.write("sparse.node", "10000000 3 0 0\n");
+  std::filesystem::resize_file(node, 16u << 20);
+  static_cast<void>(dir.write("sparse.ele", "1 4 0\n1 1 2 3 4\n"));
+  EXPECT_THAT([&] { static_cast<void>(read_mesh(node)); },
+              ::testing::ThrowsMessage<core::InputError>(
+                  AllOf(HasSubstr("sparse.node:1: number of points is 10000000, more than the"),
+                        HasSubstr("at least 8 bytes each"))));
 }
 
 TEST(MeshMalformedPaths, TetgenNeedsNodeOrEle) {

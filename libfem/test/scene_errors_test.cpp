@@ -25,6 +25,7 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 /// A scratch directory for scene files, one per test process (removed at
 /// exit when every test passed).
@@ -213,7 +214,7 @@ TEST(SceneErrors, UnknownPhysicalGroupListsTheMeshsGroups) {
   Parts p;
   p.fixed = "fixed: {physical_group: base}\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("fixed.physical_group"), HasSubstr("no physical group 'base'"),
-                                        HasSubstr("fixed, free_surface, liver")));
+                                        HasSubstr("'fixed', 'free_surface', 'liver'")));
 }
 
 TEST(SceneErrors, FewerFeaturesThanCandidates) {
@@ -328,19 +329,78 @@ TEST(SceneErrors, MaterialChecks) {
   EXPECT_THAT(error_of(p.text()), AllOf(names("material.model"), HasSubstr("got 'elastic'"),
                                         HasSubstr("linear, corotational or neohookean")));
   p.material = "material: {model: linear, young_modulus: 1e5, poisson_ratio: 0.5}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.poisson_ratio"), HasSubstr("in (-1, 0.5), got 0.5")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("material.poisson_ratio"), HasSubstr("in [0, 0.4999], got 0.5")));
   p.material = "material: {model: linear, young_modulus: -3, poisson_ratio: 0.3}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.young_modulus"), HasSubstr("> 0 (Pa), got -3")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("material.young_modulus"), HasSubstr("in [1, 1e+12] Pa, got -3")));
   p.material = "material: {model: linear, young_modulus: soft, poisson_ratio: 0.3}\n";
   EXPECT_THAT(error_of(p.text()),
               AllOf(names("material.young_modulus"), HasSubstr("finite number, got 'soft'")));
   p.material = "material: {model: linear, young_modulus: 1e5, poisson_ratio: 0.3, density: 0}\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("material.density"), HasSubstr("> 0 (kg/m^3), got 0")));
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("material.density"), HasSubstr("in [1, 100000] kg/m^3, got 0")));
   p.material = "material: {model: linear, poisson_ratio: 0.3}\n";
   EXPECT_THAT(error_of(p.text()),
               AllOf(names("material.young_modulus"), HasSubstr("missing (expected {model:")));
   p.material = "material: linear\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("material"), HasSubstr("expected {model:")));
+}
+
+TEST(SceneErrors, ImplausibleMaterialValuesNameTheirRange) {
+  Parts p;
+  for (const char* e : {"1e305", "1e-300", "0.5", "2e12"}) {
+    p.material = fmt::format("material: {{model: linear, young_modulus: {}, poisson_ratio: 0.3}}\n", e);
+    EXPECT_THAT(error_of(p.text()),
+                AllOf(names("material.young_modulus"), HasSubstr("expected Young's modulus in [1, 1e+12] Pa"),
+                      HasSubstr("(line 2)")))
+        << e;
+  }
+  for (const char* nu : {"-0.2", "0.49999", "-0.99"}) {
+    p.material = fmt::format("material: {{model: linear, young_modulus: 1e5, poisson_ratio: {}}}\n", nu);
+    EXPECT_THAT(error_of(p.text()),
+                AllOf(names("material.poisson_ratio"), HasSubstr("expected Poisson's ratio in [0, 0.4999]")))
+        << nu;
+  }
+  for (const char* rho : {"1e-300", "1e300", "0.5"}) {
+    p.material = fmt::format(
+        "material: {{model: linear, young_modulus: 1e5, poisson_ratio: 0.3, density: {}}}\n", rho);
+    EXPECT_THAT(error_of(p.text()),
+                AllOf(names("material.density"), HasSubstr("expected a density in [1, 100000] kg/m^3")))
+        << rho;
+  }
+  // The edges of each range are accepted.
+  for (const char* m : {"young_modulus: 1, poisson_ratio: 0", "young_modulus: 1e12, poisson_ratio: 0.4999",
+                        "young_modulus: 1e5, poisson_ratio: 0.3, density: 1",
+                        "young_modulus: 1e5, poisson_ratio: 0.3, density: 1e5"}) {
+    p.material = fmt::format("material: {{model: linear, {}}}\n", m);
+    EXPECT_NO_THROW((void)load_scene(write_file("edge.yaml", p.text()))) << m;
+  }
+}
+
+TEST(SceneErrors, MeshPathThatIsNoRegularFileIsNamedAsSuch) {
+  Parts p;
+  const fs::path dir = scratch() / "folder.msh";
+  fs::create_directories(dir);
+  p.mesh = "mesh: folder.msh\n";
+  EXPECT_THAT(error_of(p.text()),
+              AllOf(names("mesh"), HasSubstr("mesh file 'folder.msh': it is a directory")));
+  const fs::path zero = scratch() / "zero.msh";
+  fs::remove(zero);
+  fs::create_symlink("/dev/zero", zero);
+  p.mesh = "mesh: zero.msh\n";
+  EXPECT_THAT(error_of(p.text()), AllOf(names("mesh"), HasSubstr("it is a character device"),
+                                        HasSubstr("/dev/zero"), Not(HasSubstr("not found"))));
+}
+
+TEST(SceneErrors, SceneFileThatIsNoRegularFileIsNamedAsSuch) {
+  EXPECT_THAT([] { (void)load_scene("/dev/null"); },
+              ::testing::ThrowsMessage<core::InputError>(
+                  AllOf(HasSubstr("/dev/null: cannot read scene file: it is a character device"),
+                        Not(HasSubstr("expected a mapping")))));
+  EXPECT_THAT(
+      [] { (void)load_scene(scratch()); },
+      ::testing::ThrowsMessage<core::InputError>(HasSubstr("cannot read scene file: it is a directory")));
 }
 
 TEST(SceneErrors, MissingRequiredKey) {
@@ -359,7 +419,7 @@ TEST(SceneErrors, DuplicateKey) {
 TEST(SceneErrors, MissingMeshFile) {
   Parts p;
   p.mesh = "mesh: nope.msh\n";
-  EXPECT_THAT(error_of(p.text()), AllOf(names("mesh"), HasSubstr("mesh file 'nope.msh' not found"),
+  EXPECT_THAT(error_of(p.text()), AllOf(names("mesh"), HasSubstr("mesh file 'nope.msh': no such file"),
                                         HasSubstr((scratch() / "nope.msh").string())));
 }
 

@@ -28,6 +28,11 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr fem::Tag kMaxCalculixNumber = 99'999'999;
+// A result file holds a few blocks of one line per node: 1 GiB is ~10^7
+// nodes, far beyond any mesh the FE model is solved on (meshes are at most
+// fem::kMaxMeshFileBytes). The log is only shown on failure.
+constexpr std::size_t kMaxFrdBytes = 1024 * core::kMiB;
+constexpr std::size_t kMaxLogBytes = 16 * core::kMiB;
 
 /// A number as a deck field: %.10e is at most 17 characters, within ccx's 20.
 std::string num(double v) { return fmt::format("{:.10e}", v); }
@@ -232,7 +237,7 @@ void write_calculix_deck(const fs::path& inp_path, const fem::TetMesh& mesh, con
 CalculixResult read_calculix_frd(const fs::path& frd_path) {
   // A result file that cannot be read or parsed means ccx failed, not that
   // the user's input is wrong: core::SystemError throughout.
-  const auto text = core::try_read_file(frd_path, "CalculiX result file");
+  const auto text = core::try_read_file(frd_path, "CalculiX result file", kMaxFrdBytes);
   if (!text) throw core::SystemError(text.error());
   const std::string where = frd_path.string();
   core::LineScanner s(*text, where);
@@ -433,7 +438,7 @@ CalculixRun run_calculix(const fs::path& job_dir, std::string_view job, const Ca
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   run.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  run.output = core::try_read_file(log, "CalculiX log").value_or("");
+  run.output = core::try_read_file(log, "CalculiX log", kMaxLogBytes).value_or("");
 
   std::string failure;
   if (timed_out) {

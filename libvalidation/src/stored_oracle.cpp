@@ -35,12 +35,16 @@ struct Row {
   }
 };
 
+/// A bench CSV has a row per target and method: a few MB for the longest protocol.
+constexpr std::size_t kMaxBenchFileBytes = 64 * core::kMiB;
+
 /// Calls row(Row) for each data row of a CSV file, with `columns` resolved
 /// to their indices in the header (Row::fields[i] for columns[i]); a row
 /// with fewer fields than the header is an error.
 template <typename Visit>
 void for_each_row(const std::filesystem::path& file, const std::vector<std::string>& columns, Visit&& visit) {
-  const std::string text = core::read_file(file, "bench file (expected the output of an earlier run)");
+  const std::string text =
+      core::read_file(file, "bench file (expected the output of an earlier run)", kMaxBenchFileBytes);
   core::LineScanner s(text, file.string(), {.fields = core::Fields::kCommas});
   std::vector<std::string> header;
   if (s.next()) header.assign(s.tokens().begin(), s.tokens().end());

@@ -262,7 +262,7 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
 }  // namespace
 
 CellConfig load_cell_config(const fs::path& path) {
-  return parse(core::read_file(path, "cell config"), path);
+  return parse(core::read_file(path, "cell config", core::YamlReader::kMaxBytes), path);
 }
 
 CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) {

@@ -9,6 +9,7 @@
 //   "keys.csv: line 4: column 'ty': expected a number, got 'abc'".
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -26,6 +27,11 @@ struct KeyPoint {
   /// 1-based line in the file (0 if not from a file).
   int line = 0;
 };
+
+/// The largest key-point file read_key_points accepts: 1 MiB, ~15,000 rows.
+/// Every key point maps to a surface node of its own (or is merged), and
+/// the mapping looks at every feature point for every row.
+inline constexpr std::size_t kMaxKeyPointFileBytes = std::size_t{1} << 20;
 
 /// Parses CSV text; `source` names it in messages. A file with a header and
 /// no rows gives an empty list (the target builder rejects it).

@@ -49,6 +49,13 @@ struct Aabb {
 /// NaN/Inf coordinate (0-based index), or if the cloud is empty.
 void check_cloud(const PointCloud& cloud);
 
+/// At most `max_points` of the columns of `points`: all of them if there are
+/// no more, else a uniformly random subset of exactly `max_points`, in their
+/// original order, the same for the same seed on every platform (selection
+/// sampling, one pass: O(n)).
+[[nodiscard]] Eigen::Matrix3Xd thinned(const Eigen::Matrix3Xd& points, Eigen::Index max_points,
+                                       std::uint64_t seed);
+
 /// `transform` applied to every point (a copy).
 [[nodiscard]] Eigen::Matrix3Xd transformed(const Eigen::Matrix3Xd& points,
                                            const Eigen::Isometry3d& transform);

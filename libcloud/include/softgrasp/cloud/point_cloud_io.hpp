@@ -22,6 +22,7 @@
 // counts them in PointCloud::dropped_points.
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -33,6 +34,13 @@
 namespace softgrasp::cloud {
 
 enum class CloudFormat { kPly, kPcd, kXyz };
+
+/// The largest cloud file read_point_cloud accepts: 512 MiB, a 10^7-point
+/// ascii cloud (~300 MB), which the target pipeline thins to what a
+/// registration uses (planner::kMaxRegistrationPoints); a depth camera's
+/// frame with colour and normals is ~50 MB. A larger file, or a device that
+/// never ends, is refused before it is read.
+inline constexpr std::size_t kMaxCloudFileBytes = std::size_t{512} << 20;
 
 enum class NonFinitePolicy {
   /// A NaN/Inf coordinate is a core::InputError naming the line or point.

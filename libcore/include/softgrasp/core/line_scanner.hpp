@@ -68,10 +68,18 @@ class LineScanner {
   /// Token `i` as an integer / a finite real; `what` names it in the error.
   [[nodiscard]] std::int64_t integer(std::size_t i, std::string_view what) const;
   [[nodiscard]] double real(std::size_t i, std::string_view what) const;
-  /// Token `i` as a count: an integer >= 0 no larger than the text's size in
-  /// bytes, so that a corrupt count cannot make a reader allocate without
-  /// bound.
-  [[nodiscard]] std::int64_t count(std::size_t i, std::string_view what) const;
+  /// Token `i` as a count of entries that follow: an integer >= 0 such that
+  /// `count` entries of at least `min_entry_bytes` each fit in the text after
+  /// the current line, so that a corrupt count cannot make a reader allocate
+  /// (reserve) more than the file can hold. A text line of k values is at
+  /// least 2k bytes (each value and its separator).
+  [[nodiscard]] std::int64_t count(std::size_t i, std::string_view what,
+                                   std::size_t min_entry_bytes = 1) const;
+  /// Token `i` as a count of values that follow it on the current line: an
+  /// integer >= 0 and no more than the tokens after it.
+  [[nodiscard]] std::int64_t count_on_line(std::size_t i, std::string_view what) const;
+  /// Bytes of the text after the current line.
+  [[nodiscard]] std::size_t remaining() const { return text_.size() - pos_; }
 
  private:
   void split(std::string_view line);

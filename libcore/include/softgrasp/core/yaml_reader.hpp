@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
 #include <map>
 #include <span>
 #include <string>
@@ -24,12 +25,19 @@ namespace softgrasp::core {
 
 class YamlReader {
  public:
+  /// The largest YAML document read (1 MiB). yaml-cpp keeps a node of a few
+  /// hundred bytes per scalar, so a document of flow lists ("[1,1,1,...") costs
+  /// ~100× its size in memory; a scene or cell config is a few kB (an
+  /// explicit list of every node tag of a 10^5-node mesh is ~700 kB).
+  static constexpr std::size_t kMaxBytes = std::size_t{1} << 20;
+
   /// `file` names the document in every message.
   explicit YamlReader(std::string file) : file_(std::move(file)) {}
 
   [[nodiscard]] const std::string& file() const { return file_; }
 
-  /// Parses YAML text. Invalid YAML: "<file>: (yaml): not valid YAML: <reason> (line N, column M)".
+  /// Parses YAML text. Invalid YAML: "<file>: (yaml): not valid YAML: <reason> (line N, column M)";
+  /// text over kMaxBytes: "<file>: (yaml): N bytes, more than ...".
   [[nodiscard]] YAML::Node parse(std::string_view text) const;
 
   /// "<file>: <key>: <message> (line N)"; the line is that of `at` when it has one.

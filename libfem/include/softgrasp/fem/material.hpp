@@ -46,6 +46,29 @@ struct MaterialParams {
 /// Throws core::InputError unless E > 0, −1 < ν < 0.5 and density > 0 (all finite).
 void validate_material(const MaterialParams& material);
 
+/// A closed range of values a material file may give, with its unit for
+/// messages ("" for none).
+struct PlausibleRange {
+  double min;
+  double max;
+  std::string_view unit;
+  [[nodiscard]] constexpr bool contains(double v) const { return v >= min && v <= max; }
+};
+
+/// What a scene may give (the scene loader refuses anything else; the FE
+/// model itself takes any value validate_material accepts). Wide enough for
+/// every tissue and for the paper's 1 GPa validation solid, narrow enough
+/// that stiffness, mass and their products stay far from overflow and
+/// underflow (E = 1e305 Pa or 1e-300 Pa):
+///  - Young's modulus: 1 Pa (softer than any tissue or hydrogel, ~10 Pa) to
+///    1e12 Pa (diamond);
+///  - Poisson's ratio: 0 to 0.4999 (nearly incompressible tissue; at 0.5 the
+///    bulk modulus is infinite, and auxetic values are no tissue);
+///  - density: 1 kg/m^3 (aerogel) to 1e5 kg/m^3 (four times osmium).
+inline constexpr PlausibleRange kPlausibleYoungModulus{1.0, 1e12, "Pa"};
+inline constexpr PlausibleRange kPlausiblePoissonRatio{0.0, 0.4999, ""};
+inline constexpr PlausibleRange kPlausibleDensity{1.0, 1e5, "kg/m^3"};
+
 /// The names of MaterialModel, in the enum's order.
 inline constexpr std::array<std::string_view, 3> kMaterialModelNames{"linear", "corotational", "neohookean"};
 

@@ -93,7 +93,8 @@ struct MeshValidationOptions {
 ///    tetrahedron tags, node indices in range and distinct within each
 ///    tetrahedron, every node used by a tetrahedron, no two tetrahedra on the
 ///    same four nodes, no degenerate tetrahedra, a consistent orientation
-///    (see MeshValidationOptions), every face shared by at most two
+///    (see MeshValidationOptions), no two nodes at the same position (within
+///    1e-9 of the bounding-box diagonal: the two sides of a crack), every face shared by at most two
 ///    tetrahedra lying on opposite sides of it, and a boundary surface that
 ///    is a 2-manifold (every boundary edge in exactly two boundary triangles,
 ///    the triangles around every boundary node forming one fan);

@@ -29,13 +29,21 @@
 // "boundary_marker_M", an integral first tetrahedron attribute R gives
 // "region_R".
 
+#include <cstddef>
 #include <filesystem>
 #include <span>
+#include <string_view>
 
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/fem/mesh.hpp"
 
 namespace softgrasp::fem {
+
+/// The largest mesh file (each TetGen file) a reader accepts: 256 MiB, about
+/// 7·10^5 nodes with their tetrahedra in Gmsh 4.1 text, already far more than
+/// the FE model can factorise per control step. A larger file (or a device
+/// that never ends, such as /dev/zero) is refused before it is read.
+inline constexpr std::size_t kMaxMeshFileBytes = std::size_t{256} << 20;
 
 /// Reads a mesh by extension: `.msh` (Gmsh 2.2/4.1 ASCII), `.node` or `.ele`
 /// (TetGen; the sibling file with the same stem is read too). Throws core::InputError.
@@ -43,6 +51,12 @@ namespace softgrasp::fem {
 
 [[nodiscard]] TetMesh read_gmsh(const std::filesystem::path& path);
 [[nodiscard]] TetMesh read_tetgen(const std::filesystem::path& node_or_ele_path);
+
+/// The readers' parsers, on file contents: `text` (binary-safe) is named
+/// `source` in messages; for TetGen, the .node and the .ele file's contents.
+[[nodiscard]] TetMesh parse_gmsh(std::string_view text, const std::string& source);
+[[nodiscard]] TetMesh parse_tetgen(std::string_view node_text, const std::string& node_source,
+                                   std::string_view ele_text, const std::string& ele_source);
 
 /// Writes a VTU (ParaView XML UnstructuredGrid, ASCII, cell type 10) of the
 /// mesh at rest positions, with point data `node_tag` (Int64) and, when

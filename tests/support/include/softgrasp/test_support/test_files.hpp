@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <string>
 #include <string_view>
 #include <system_error>
@@ -59,6 +62,22 @@ class TempDir {
  private:
   std::filesystem::path path_;
 };
+
+/// `f()`, run on another thread; if it has not returned within `limit`, the
+/// test fails and the process ends (a read that blocks for ever, on a FIFO
+/// say, must fail the test instead of hanging the suite).
+template <typename F>
+auto finishes_within(std::chrono::seconds limit, F&& f) {
+  auto result = std::async(std::launch::async, std::forward<F>(f));
+  if (result.wait_for(limit) != std::future_status::ready) {
+    ADD_FAILURE() << "did not finish within " << limit.count() << " s";
+    std::fprintf(stderr, "a call did not finish within %lld s: ending the test process\n",
+                 static_cast<long long>(limit.count()));
+    std::fflush(stderr);
+    std::_Exit(1);
+  }
+  return result.get();
+}
 
 /// A process-wide scratch directory at a fixed path, removed at exit if
 /// every test passed (kept for inspection after a failure, or always with
