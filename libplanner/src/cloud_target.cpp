@@ -3,7 +3,12 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdint>
+#include <vector>
 
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/planner/targets.hpp"
@@ -20,11 +25,11 @@ void check_plausible(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& cur
   const double diagonal = mesh_box.diagonal();
   const double offset = (cloud::centroid(points) - mesh_box.center()).norm();
   if (offset > o.max_centroid_offset * diagonal) {
-    throw core::InputError(fmt::format(
-        "{}: the cloud's cloud::centroid is {:.3g} m from the mesh's centre {}, more than {} × the "
-        "mesh's size ({:.3g} m): "
-        "wrong frame (cloud_to_mesh) or units (millimetres instead of metres)?",
-        source, offset, stage, o.max_centroid_offset, diagonal));
+    throw core::InputError(
+        fmt::format("{}: the cloud's centroid is {:.3g} m from the mesh's centre {}, more than {} × the "
+                    "mesh's size ({:.3g} m): "
+                    "wrong frame (cloud_to_mesh) or units (millimetres instead of metres)?",
+                    source, offset, stage, o.max_centroid_offset, diagonal));
   }
   const double extent = cloud::bounding_box(points).diagonal();
   if (extent > o.max_extent_ratio * diagonal) {
@@ -32,6 +37,43 @@ void check_plausible(const Eigen::Matrix3Xd& points, const Eigen::Matrix3Xd& cur
         "{}: the cloud spans {:.3g} m {}, more than {} × the mesh's {:.3g} m: unsegmented background, or "
         "millimetres instead of metres?",
         source, extent, stage, o.max_extent_ratio, diagonal));
+  }
+}
+
+// Seed of the thinning: one fixed subset per cloud.
+constexpr std::uint64_t kThinningSeed = 0x5eed'c10d;
+// A spread across the main axis below this fraction of the spread along it
+// is a line: no surface to register onto.
+constexpr double kMinRelativeSpread = 1e-3;
+
+// Refuses a cloud of fewer than `min_points` distinct points, or of points on
+// a line (or at one point): registering it would make up a surface (50 copies
+// of one point, or 100 on a line, planned a 178 N grasp).
+void check_spread(const Eigen::Matrix3Xd& points, int min_points, std::string_view source) {
+  std::vector<std::array<double, 3>> sorted(static_cast<std::size_t>(points.cols()));
+  for (Eigen::Index i = 0; i < points.cols(); ++i) {
+    sorted[static_cast<std::size_t>(i)] = {points(0, i), points(1, i), points(2, i)};
+  }
+  std::sort(sorted.begin(), sorted.end());
+  const auto distinct = static_cast<std::size_t>(std::unique(sorted.begin(), sorted.end()) - sorted.begin());
+  if (distinct < static_cast<std::size_t>(min_points)) {
+    throw core::InputError(
+        fmt::format("{}: {} points, but only {} distinct: at least {} distinct points needed "
+                    "for a registration",
+                    source, points.cols(), distinct, min_points));
+  }
+  const Eigen::Vector3d mean = points.rowwise().mean();
+  const Eigen::Matrix3Xd centred = points.colwise() - mean;
+  const Eigen::Matrix3d covariance = centred * centred.transpose() / static_cast<double>(points.cols());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(covariance, Eigen::EigenvaluesOnly);
+  // Standard deviations along the principal axes, ascending.
+  const Eigen::Vector3d spread = eigen.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+  if (!(spread(1) >= kMinRelativeSpread * spread(2))) {
+    throw core::InputError(
+        fmt::format("{}: the {} points lie on a line (spread {:.3g} m along it, {:.3g} m across): a cloud of "
+                    "a surface is "
+                    "needed (a depth image of the organ)",
+                    source, points.cols(), spread(2), spread(1)));
   }
 }
 
@@ -62,14 +104,22 @@ FeatureTarget cloud_target(const fem::Scene& scene, const fem::Model& model, con
                                  : std::string(),
         options.min_points));
   }
+  if (options.max_points < options.min_points) {
+    throw core::InputError(fmt::format("CloudTargetOptions.max_points: expected ≥ min_points = {}, got {}",
+                                       options.min_points, options.max_points));
+  }
 
   FeatureTarget out;
   out.kind = TargetKind::kPointCloud;
   out.source = source;
-  out.diagnostics.cloud_points = cloud.size();
   out.diagnostics.dropped_points = cloud.dropped_points;
 
-  Eigen::Matrix3Xd points = cloud::transformed(cloud.points, options.cloud_to_mesh);
+  // Thinned before anything else: every later stage is at least linear in the points.
+  Eigen::Matrix3Xd points = cloud::transformed(
+      cloud::thinned(cloud.points, options.max_points, kThinningSeed), options.cloud_to_mesh);
+  if (points.cols() < cloud.size()) out.diagnostics.thinned_from = cloud.size();
+  out.diagnostics.cloud_points = points.cols();
+  check_spread(points, options.min_points, source);
   check_plausible(points, current, options, source, "(after the cloud_to_mesh transform)");
   if (options.align) {
     cloud::IcpResult icp = cloud::icp_to_surface(points, scene.surface, current, options.icp);
@@ -100,6 +150,7 @@ FeatureTarget cloud_target(const fem::Scene& scene, const fem::Model& model, con
   out.diagnostics.registration_stop = reg.stop;
   out.diagnostics.registration_message = reg.message;
   out.registered_positions = std::move(reg.positions);
+  out.registered_cloud = std::move(points);
 
   out.features.reserve(scene.feature_nodes.size());
   for (const fem::Index n : scene.feature_nodes) {

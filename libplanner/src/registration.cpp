@@ -113,7 +113,7 @@ void evaluate(const fem::Model& model, const Setup& s, const RegistrationOptions
     worst = std::max(worst, d);
     const Eigen::Vector3d normal = planes.normals.col(nn.index);
     // The plane through the nearest cloud point itself, not through its
-    // neighbourhood cloud::centroid: that cloud::centroid lies inside a convex feature
+    // neighbourhood centroid: that centroid lies inside a convex feature
     // (MLS shrinkage) and would pull a tip of the organ in.
     const double gap = normal.dot(cloud.points().col(nn.index) - x.col(n));
     plane_sum += std::abs(gap);

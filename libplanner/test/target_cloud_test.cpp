@@ -166,6 +166,48 @@ TEST(TargetCloud, BadCloudsAreClearErrors) {
               HasSubstr("no feature points"));
 }
 
+TEST(TargetCloud, DegenerateCloudsAreRefused) {
+  const fem::Scene& scene = test_support::liver_scene();
+  const Eigen::Vector3d on_surface = scene.mesh.nodes.col(scene.feature_nodes.front());
+  // 50 copies of one surface point.
+  cloud::PointCloud same{Eigen::Matrix3Xd(3, 50), "same.ply", 0};
+  for (int i = 0; i < 50; ++i) same.points.col(i) = on_surface;
+  EXPECT_THAT(error_of([&] { (void)cloud_target(scene, same); }),
+              AllOf(HasSubstr("same.ply: 50 points, but only 1 distinct"), HasSubstr("at least 10")));
+  // 100 points on a line across the organ.
+  cloud::PointCloud line{Eigen::Matrix3Xd(3, 100), "line.ply", 0};
+  const cloud::Aabb box = cloud::bounding_box(scene.mesh.nodes);
+  for (int i = 0; i < 100; ++i) line.points.col(i) = box.min + (box.max - box.min) * (i / 99.0);
+  EXPECT_THAT(error_of([&] { (void)cloud_target(scene, line); }),
+              AllOf(HasSubstr("line.ply: the 100 points lie on a line"), HasSubstr("a cloud of a surface")));
+  // ... also after a rigid transform, with float rounding.
+  cloud::PointCloud tilted = line;
+  for (int i = 0; i < 100; ++i) {
+    tilted.points.col(i) =
+        (line.points.col(i) + Eigen::Vector3d(1e-9 * (i % 3), 0, 0)).cast<float>().cast<double>();
+  }
+  EXPECT_THAT(error_of([&] { (void)cloud_target(scene, tilted); }), HasSubstr("lie on a line"));
+}
+
+TEST(TargetCloud, LargeCloudsAreThinnedDeterministically) {
+  const fem::Scene& scene = test_support::liver_scene();
+  CloudTargetOptions o;
+  o.max_points = 1500;
+  const cloud::PointCloud big = lifted_cloud(4000, 7);
+  const FeatureTarget a = cloud_target(scene, big, o);
+  EXPECT_EQ(a.diagnostics.cloud_points, 1500);
+  EXPECT_EQ(a.diagnostics.thinned_from, 4000);
+  EXPECT_LT(relative_feature_error(a, test_support::liver_lifted()), 0.10);
+  const FeatureTarget b = cloud_target(scene, big, o);
+  EXPECT_EQ(a.registered_positions, b.registered_positions);
+  // Below the limit nothing is thinned.
+  const FeatureTarget c = cloud_target(scene, lifted_cloud(1000, 7), o);
+  EXPECT_EQ(c.diagnostics.cloud_points, 1000);
+  EXPECT_EQ(c.diagnostics.thinned_from, 0);
+  // The default limit keeps what registration can use in seconds.
+  EXPECT_EQ(CloudTargetOptions{}.max_points, kMaxRegistrationPoints);
+}
+
 TEST(TargetCloud, NonFinitePointsCanBeDropped) {
   const fem::Scene& scene = test_support::liver_scene();
   const auto dir = test_support::test_dir();

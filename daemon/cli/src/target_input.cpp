@@ -23,7 +23,9 @@ TargetInput load_target_input(const fem::Scene& scene, const std::optional<std::
   }
   const cloud::PointCloud pc = cloud::read_point_cloud(*cloud);
   in.target = planner::cloud_target(scene, pc);
-  in.cloud = pc.points;
+  // The cloud as registered (thinned to what the registration uses): the
+  // closed loop's Chamfer distances are computed against it at every step.
+  in.cloud = in.target.registered_cloud;
   return in;
 }
 
@@ -34,11 +36,16 @@ std::string describe_target(const TargetInput& input) {
                        t.diagnostics.key_points, t.size(), t.max_displacement());
   }
   return fmt::format(
-      "{}: {} cloud points, registered in {} iterations ({}), Chamfer {:.4g} -> {:.4g} m; {} feature "
+      "{}: {} cloud points{}, registered in {} iterations ({}), Chamfer {:.4g} -> {:.4g} m; {} feature "
       "points, largest motion {:.4g} m",
-      t.source, t.diagnostics.cloud_points, t.diagnostics.registration_iterations,
-      planner::to_string(t.diagnostics.registration_stop), t.diagnostics.chamfer_before.distance,
-      t.diagnostics.chamfer_after.distance, t.size(), t.max_displacement());
+      t.source, t.diagnostics.cloud_points,
+      t.diagnostics.thinned_from > 0
+          ? fmt::format(" (thinned from {}: the registration uses at most {})", t.diagnostics.thinned_from,
+                        planner::kMaxRegistrationPoints)
+          : std::string(),
+      t.diagnostics.registration_iterations, planner::to_string(t.diagnostics.registration_stop),
+      t.diagnostics.chamfer_before.distance, t.diagnostics.chamfer_after.distance, t.size(),
+      t.max_displacement());
 }
 
 std::string tags_text(const std::vector<fem::Tag>& tags) { return fmt::format("{}", fmt::join(tags, ",")); }

@@ -91,8 +91,21 @@ struct KeyPointOptions {
   double max_displacement = 0.0;
 };
 
+/// The most cloud points a registration uses (CloudTargetOptions::max_points):
+/// a larger cloud is thinned to this many. Each registration iteration queries
+/// every cloud point against the surface and the surface against the cloud
+/// (docs/targets.md has the timings: ~2 s at this size on the liver); a depth
+/// camera's 0.3–1 M points add time, not accuracy (a 4000-point cloud already
+/// recovers the shipped targets to 5 %).
+inline constexpr Eigen::Index kMaxRegistrationPoints = 50'000;
+
 struct CloudTargetOptions {
   cloud::CloudReadOptions read;
+  /// A cloud with more points (after NaN dropping) is thinned to this many,
+  /// a uniformly random subset (cloud::thinned, fixed seed: the same cloud
+  /// always gives the same target), before anything else runs on it; the
+  /// diagnostics say so (thinned_from). ≥ min_points.
+  Eigen::Index max_points = kMaxRegistrationPoints;
   /// Applied to the cloud first (camera → mesh frame extrinsics).
   Eigen::Isometry3d cloud_to_mesh = Eigen::Isometry3d::Identity();
   /// Rigid ICP of the (deformed) cloud onto the current surface before
@@ -108,9 +121,11 @@ struct CloudTargetOptions {
     return o;
   }();
   RegistrationOptions registration;
-  /// Fewer points than this (after NaN dropping) is an error.
+  /// Fewer points than this (after NaN dropping), or fewer distinct ones, is
+  /// an error; so is a cloud whose points lie on a line (or at one point):
+  /// its spread across its main axis is below 1e-3 of its spread along it.
   int min_points = 10;
-  /// The cloud's cloud::centroid farther than this × the mesh's bounding-box
+  /// The cloud's centroid farther than this × the mesh's bounding-box
   /// diagonal from the box's centre (after the transform and the optional
   /// ICP) is an error: wrong frame or units.
   double max_centroid_offset = 2.0;
@@ -154,8 +169,11 @@ struct TargetDiagnostics {
   double max_surface_distance = 0.0;
   double max_feature_offset = 0.0;
   // IOS
+  /// Points registered (after NaN dropping and thinning).
   Eigen::Index cloud_points = 0;
   std::size_t dropped_points = 0;
+  /// The cloud's size before it was thinned to max_points (0: not thinned).
+  Eigen::Index thinned_from = 0;
   /// The ICP result if `align` was on.
   std::optional<cloud::IcpResult> icp;
   cloud::ChamferResult chamfer_before;
@@ -175,6 +193,10 @@ struct FeatureTarget {
   std::vector<FeaturePoint> features;
   /// IOS: the registered nodal positions, 3 × num_nodes (m); empty for IOK.
   Eigen::Matrix3Xd registered_positions;
+  /// IOS: the cloud they were registered onto (m, mesh frame: after
+  /// thinning, cloud_to_mesh and the optional ICP), 3 × cloud_points; empty
+  /// for IOK.
+  Eigen::Matrix3Xd registered_cloud;
   TargetDiagnostics diagnostics;
 
   [[nodiscard]] int size() const { return static_cast<int>(features.size()); }
