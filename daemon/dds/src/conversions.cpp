@@ -1,7 +1,12 @@
 #include "softgrasp/dds/conversions.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <string_view>
+#include <utility>
 
 namespace softgrasp::dds {
 
@@ -318,6 +323,59 @@ bool from_wire(const softgrasp_msg_CommandReply& in, messages::CommandReply& out
   out.accepted = in.accepted;
   copy_text(in.reason, out.reason);
   return true;
+}
+
+namespace {
+
+/// "NaN", "inf" or "-inf" for a non-finite value; "" for a finite one.
+template <class T>
+std::string_view non_finite_name(T v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return {};
+}
+
+/// "<field>[i].<axis> is NaN" for the first non-finite coordinate of a Vec3 / CloudPoint.
+template <class Point>
+std::string first_non_finite(std::string_view field, const Point* points, std::uint32_t count,
+                             std::array<std::string_view, 3> axes) {
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const auto& p = points[i];
+    const std::array<double, 3> v = [&p]() -> std::array<double, 3> {
+      if constexpr (requires { p.x_m; }) {
+        return {p.x_m, p.y_m, p.z_m};
+      } else {
+        return {p.x, p.y, p.z};
+      }
+    }();
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (const std::string_view what = non_finite_name(v[a]); !what.empty()) {
+        return fmt::format("{}[{}].{} is {}", field, i, axes[a], what);
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string goal_problem(const messages::Goal& goal) {
+  if (goal.key_point_count > messages::kMaxFeatures) {
+    return fmt::format("{} key points, more than the {} a goal carries", goal.key_point_count,
+                       messages::kMaxFeatures);
+  }
+  if (goal.cloud_count > messages::kMaxGoalPoints) {
+    return fmt::format("{} cloud points, more than the {} a goal carries", goal.cloud_count,
+                       messages::kMaxGoalPoints);
+  }
+  static constexpr std::array<std::string_view, 3> kAxes{"x", "y", "z"};
+  // The IDL's names (idl/softgrasp.idl, struct Goal), what a sender sees.
+  for (const auto& [field, points] : {std::pair{"key_point_current_m", goal.key_point_current_m.data()},
+                                      std::pair{"key_point_target_m", goal.key_point_target_m.data()}}) {
+    if (std::string why = first_non_finite(field, points, goal.key_point_count, kAxes); !why.empty())
+      return why;
+  }
+  return first_non_finite("cloud", goal.cloud.data(), goal.cloud_count, kAxes);
 }
 
 }  // namespace softgrasp::dds

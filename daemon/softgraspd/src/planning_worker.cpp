@@ -14,6 +14,7 @@
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/core/spelling.hpp"
 #include "softgrasp/core/text.hpp"
+#include "softgrasp/dds/conversions.hpp"
 #include "softgrasp/planner/grasp_selection.hpp"
 #include "softgrasp/rt/clock.hpp"
 #include "softgrasp/rt/realtime.hpp"
@@ -169,17 +170,10 @@ std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::F
   cloud::PointCloud cloud;
   cloud.source = fmt::format("goal {} cloud", id);
   cloud.points.resize(3, goal.cloud_count);
-  std::uint32_t non_finite = 0;
-  std::uint32_t first_non_finite = 0;
+  // Every point is finite (dds::goal_problem, on_goal_).
   for (std::uint32_t i = 0; i < goal.cloud_count; ++i) {
     const ipc::CloudPoint& p = goal.cloud[i];
     cloud.points.col(i) = Eigen::Vector3d(p.x_m, p.y_m, p.z_m) - mesh_origin_;  // cell → mesh frame
-    if (!cloud.points.col(i).allFinite() && non_finite++ == 0) first_non_finite = i;
-  }
-  if (non_finite > 0) {
-    const ipc::CloudPoint& p = goal.cloud[first_non_finite];
-    return fmt::format("{} of {} cloud points not finite, the first is point {} ({}, {}, {})", non_finite,
-                       goal.cloud_count, first_non_finite, p.x_m, p.y_m, p.z_m);
   }
   if (cloud.size() < options.min_points) {
     return fmt::format("cloud of {} points, a registration needs at least {}", cloud.size(),
@@ -238,6 +232,9 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   };
   const bool cloud_goal = goal.key_point_count == 0 && goal.cloud_count > 0;
   if (goal.key_point_count == 0 && goal.cloud_count == 0) return reject("no key points and no cloud points");
+  if (const std::string problem = dds::goal_problem(goal); !problem.empty()) {
+    return reject(fmt::format("goal {}: {}", id, problem));
+  }
   if (goal.key_point_count > messages::kMaxFeatures) return reject("too many key points");
   if (goal.arm_count < 1 || static_cast<int>(goal.arm_count) != num_arms_) {
     return reject(fmt::format("{} arms requested, the cell has {}", goal.arm_count, num_arms_));

@@ -52,6 +52,19 @@ std::unique_ptr<messages::Goal> cloud_goal(std::uint64_t id) {
   return g;
 }
 
+/// The shipped key points as `softgrasp goal --target-keypoints` sends them.
+std::unique_ptr<messages::Goal> key_point_goal(std::uint64_t id) {
+  auto g = std::make_unique<messages::Goal>();
+  g->request_id = id;
+  const auto points = cloud::read_key_points(kKeyPoints);
+  g->key_point_count = static_cast<std::uint32_t>(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    g->key_point_current_m[i] = {points[i].current.x(), points[i].current.y(), points[i].current.z()};
+    g->key_point_target_m[i] = {points[i].target.x(), points[i].target.y(), points[i].target.z()};
+  }
+  return g;
+}
+
 /// The goal's cloud as the planner's PointCloud (the worker's conversion).
 cloud::PointCloud as_cloud(const messages::Goal& g) {
   cloud::PointCloud c;
@@ -202,7 +215,13 @@ TEST_F(PlanningWorkerTest, CloudWithNaNIsRejectedNamingThePoint) {
   auto goal = cloud_goal(22);
   goal->cloud[5].y_m = std::numeric_limits<float>::quiet_NaN();
   goal->cloud[9].x_m = std::numeric_limits<float>::infinity();
-  expect_rejected(*goal, "2 of 3000 cloud points not finite, the first is point 5");
+  expect_rejected(*goal, "goal 22: cloud[5].y is NaN");
+}
+
+TEST_F(PlanningWorkerTest, KeyPointWithNaNIsRejectedNamingTheField) {
+  auto goal = key_point_goal(17);
+  goal->key_point_target_m[3].y = std::numeric_limits<double>::quiet_NaN();
+  expect_rejected(*goal, "goal 17: key_point_target_m[3].y is NaN");
 }
 
 TEST_F(PlanningWorkerTest, CloudFarFromTheOrganIsRejected) {
@@ -285,15 +304,8 @@ TEST_F(PlanningWorkerTest, GoalMethodIsParsedWhereTheGoalIsTakenIn) {
 
 TEST_F(PlanningWorkerTest, RejectedCloudGoalKeepsThePreviousGoal) {
   // A key-point goal, then a bad cloud goal: planning still plans the first.
-  messages::Goal kp;
-  kp.request_id = 31;
-  const auto points = cloud::read_key_points(kKeyPoints);
-  kp.key_point_count = static_cast<std::uint32_t>(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    kp.key_point_current_m[i] = {points[i].current.x(), points[i].current.y(), points[i].current.z()};
-    kp.key_point_target_m[i] = {points[i].target.x(), points[i].target.y(), points[i].target.z()};
-  }
-  const auto r = send(kp);
+  const auto kp = key_point_goal(31);
+  const auto r = send(*kp);
   ASSERT_TRUE(r && r->accepted) << (r ? reason(*r) : "no reply");
   EXPECT_EQ(reason(*r), "goal accepted: 8 features");
   ASSERT_NE(take_pending(), nullptr);

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -134,6 +135,40 @@ TEST(Conversions, GoalRoundTripWithCloud) {
   EXPECT_FLOAT_EQ(out->cloud[4095].x_m, 0.001F * 4095);
   ASSERT_EQ(out->key_point_count, 2u);
   EXPECT_DOUBLE_EQ(out->key_point_target_m[1].y, 2.0);
+}
+
+TEST(Conversions, GoalProblemsNameTheFieldAndIndex) {
+  auto goal = std::make_unique<messages::Goal>();
+  goal->key_point_count = 5;
+  goal->cloud_count = 20;
+  EXPECT_EQ(goal_problem(*goal), "");
+  goal->key_point_target_m[3].y = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(goal_problem(*goal), "key_point_target_m[3].y is NaN");
+  goal->key_point_current_m[0].z = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(goal_problem(*goal), "key_point_current_m[0].z is -inf");
+  goal = std::make_unique<messages::Goal>();
+  goal->cloud_count = 20;
+  goal->cloud[17].x_m = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(goal_problem(*goal), "cloud[17].x is inf");
+  // Beyond the counts nothing is looked at.
+  goal->cloud_count = 17;
+  goal->key_point_target_m[5].x = std::numeric_limits<double>::quiet_NaN();
+  goal->key_point_count = 5;
+  EXPECT_EQ(goal_problem(*goal), "");
+  // Counts above the bounds are named, not read past.
+  goal->key_point_count = messages::kMaxFeatures + 1;
+  EXPECT_EQ(goal_problem(*goal), "129 key points, more than the 128 a goal carries");
+}
+
+TEST(Conversions, GoalProblemsOfAReceivedSample) {
+  auto in = std::make_unique<messages::Goal>();
+  in->key_point_count = 4;
+  in->key_point_target_m[3].y = std::numeric_limits<double>::quiet_NaN();
+  auto wire = std::make_unique<GoalWire>();
+  EXPECT_TRUE(to_wire(*in, *wire));
+  auto out = std::make_unique<messages::Goal>();
+  EXPECT_TRUE(from_wire(wire->sample, *out));
+  EXPECT_EQ(goal_problem(*out), "key_point_target_m[3].y is NaN");
 }
 
 TEST(Conversions, SmallTopicsRoundTrip) {

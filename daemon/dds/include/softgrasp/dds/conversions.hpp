@@ -11,6 +11,7 @@
 // enum values out of range are cut/mapped and reported by returning false.
 
 #include <array>
+#include <string>
 
 #include "softgrasp.h"
 #include "softgrasp/messages/samples.hpp"
@@ -96,5 +97,12 @@ bool from_wire(const softgrasp_msg_LoopStatistics& in, messages::LoopStatistics&
 bool from_wire(const softgrasp_msg_Health& in, messages::Health& out) noexcept;
 bool from_wire(const softgrasp_msg_Command& in, messages::Command& out) noexcept;
 bool from_wire(const softgrasp_msg_CommandReply& in, messages::CommandReply& out) noexcept;
+
+/// What makes a received goal unusable, naming its field and index as the
+/// IDL does ("key_point_target_m[3].y is NaN", "cloud[17].z is inf", "129 key
+/// points, more than the 128 a goal carries"); "" if nothing does. Only the
+/// first `key_point_count` / `cloud_count` entries are looked at. The
+/// planning thread rejects such a goal with "goal <id>: <this>".
+[[nodiscard]] std::string goal_problem(const messages::Goal& goal);
 
 }  // namespace softgrasp::dds
