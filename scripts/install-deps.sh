@@ -12,6 +12,8 @@ packages=(
   libnanoflann-dev
   cyclonedds-dev cyclonedds-tools libsystemd-dev systemd
   gmsh calculix-ccx
+  # the fuzz pass (ctest -L fuzz, tests/fuzz): clang 16 (not 14: libstdc++ 12's std::expected and std::source_location need 16), libFuzzer and sanitizer runtimes
+  clang-16 libclang-rt-16-dev
   python3 python3-matplotlib python3-numpy
   # cpack -G DEB: dpkg-shlibdeps (dpkg-dev) derives Depends, on the ELF files `file` finds
   dpkg-dev file

@@ -1,0 +1,11 @@
+// The PLY reader (cloud::parse_point_cloud). Seeds: tests/fuzz/seeds/ply/
+// and the shipped target clouds.
+
+#include "cloud_fuzzer.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) { return 0; }
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  softgrasp::fuzz::fuzz_cloud(data, size, softgrasp::cloud::CloudFormat::kPly, "fuzz.ply");
+  return 0;
+}
