@@ -156,10 +156,7 @@ void PlanningWorker::hand_over_(std::unique_ptr<CycleBundle> bundle) {
 std::string PlanningWorker::cloud_target_(const messages::Goal& goal, planner::FeatureTarget& target) const {
   const std::uint64_t id = goal.request_id;
   const planner::CloudTargetOptions options;  // no transform (cell frame = mesh frame), no ICP
-  if (goal.cloud_count > messages::kMaxGoalPoints) {
-    return fmt::format("cloud of {} points, the goal carries at most {}", goal.cloud_count,
-                       messages::kMaxGoalPoints);
-  }
+  // goal.cloud_count is within the topic's bound (dds::goal_problem, on_goal_).
   if (scene_.feature_nodes.empty()) {
     return fmt::format("scene '{}' has no feature points, a cloud goal needs its 'features'", scene_.name);
   }
@@ -235,7 +232,6 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   if (const std::string problem = dds::goal_problem(goal); !problem.empty()) {
     return reject(fmt::format("goal {}: {}", id, problem));
   }
-  if (goal.key_point_count > messages::kMaxFeatures) return reject("too many key points");
   if (goal.arm_count < 1 || static_cast<int>(goal.arm_count) != num_arms_) {
     return reject(fmt::format("{} arms requested, the cell has {}", goal.arm_count, num_arms_));
   }

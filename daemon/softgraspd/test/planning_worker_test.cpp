@@ -251,7 +251,7 @@ TEST_F(PlanningWorkerTest, TooFewCloudPointsAreRejected) {
 TEST_F(PlanningWorkerTest, CloudOverTheTopicBoundIsRejected) {
   auto goal = cloud_goal(26);
   goal->cloud_count = messages::kMaxGoalPoints + 1;
-  expect_rejected(*goal, "cloud of 4097 points, the goal carries at most 4096");
+  expect_rejected(*goal, "goal 26: 4097 cloud points, more than the 4096 a goal carries");
 }
 
 TEST_F(PlanningWorkerTest, CloudTheModelCannotFitIsRejected) {
