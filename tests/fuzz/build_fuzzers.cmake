@@ -2,6 +2,7 @@
 # libFuzzer + ASan + UBSan, at -O1 with assertions (Eigen's, libstdc++'s).
 #   cmake -DSOURCE_DIR=... -DBINARY_DIR=... -DCXX=clang++-16 -DCC=clang-16 -DGENERATOR=Ninja -P build_fuzzers.cmake
 # $SOFTGRASP_FUZZ_JOBS: build jobs (default 2).
+cmake_minimum_required(VERSION 3.25)  # script mode: the policies of the project (IN_LIST)
 string(TIMESTAMP start "%s")
 set(jobs 2)
 if(DEFINED ENV{SOFTGRASP_FUZZ_JOBS})

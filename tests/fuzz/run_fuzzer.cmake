@@ -7,6 +7,7 @@
 # REGRESSIONS); a crash, leak, timeout (10 s per input) or out-of-memory
 # (2 GB) fails the test and leaves the input in WORK_DIR/artifacts: keep it
 # in tests/fuzz/regressions/<harness>/ once fixed.
+cmake_minimum_required(VERSION 3.25)  # script mode: the policies of the project (IN_LIST)
 set(seconds 20)
 if(DEFINED ENV{SOFTGRASP_FUZZ_SECONDS})
   set(seconds $ENV{SOFTGRASP_FUZZ_SECONDS})
