@@ -329,8 +329,8 @@ Scene parse(const YamlReader& r, const YAML::Node& root, const fs::path& path) {
   if (const auto why = core::not_a_regular_file(scene.mesh_path)) {
     std::error_code ec;
     r.fail("mesh", mesh_node,
-           fmt::format("mesh file '{}': {} (looked for {})", mesh_rel.string(), *why,
-                       fs::absolute(scene.mesh_path, ec).string()));
+           fmt::format("mesh file '{}': {} (looked for {})", core::escaped(mesh_rel.string()),
+                       core::escaped(*why), core::escaped(fs::absolute(scene.mesh_path, ec).string())));
   }
   try {
     scene.mesh = read_mesh(scene.mesh_path);

@@ -421,6 +421,11 @@ TEST(SceneErrors, MissingMeshFile) {
   p.mesh = "mesh: nope.msh\n";
   EXPECT_THAT(error_of(p.text()), AllOf(names("mesh"), HasSubstr("mesh file 'nope.msh': no such file"),
                                         HasSubstr((scratch() / "nope.msh").string())));
+  // Raw bytes of the path (from the file) are escaped in the message.
+  p.mesh = "mesh: \"box\\x1b\\x7f.msh\"\n";
+  EXPECT_THAT(
+      error_of(p.text()),
+      AllOf(names("mesh"), HasSubstr("mesh file 'box\\x1b\\x7f.msh': no such file"), Not(HasSubstr("\x1b"))));
 }
 
 TEST(SceneErrors, MalformedMeshFileIsReportedThroughTheScene) {

@@ -47,9 +47,11 @@ std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::s
   fs::path p(given);
   if (p.is_relative()) p = cell.parent_path() / p;
   p = fs::absolute(p).lexically_normal();
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) {
-    r.fail(key, n, fmt::format("{} '{}' not found (resolved to {})", what, given, p.string()));
+  // The path comes from the file: raw bytes are escaped in the message.
+  if (const auto why = core::not_a_regular_file(p)) {
+    r.fail(key, n,
+           fmt::format("{} '{}': {} (resolved to {})", what, core::escaped(given), core::escaped(*why),
+                       core::escaped(p.string())));
   }
   return p.string();
 }

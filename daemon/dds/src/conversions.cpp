@@ -50,9 +50,14 @@ CEnum enum_to_c(MEnum value, std::uint32_t count, bool& fits) noexcept {
   }
   return static_cast<CEnum>(v);
 }
+// A received C enum may hold any 32-bit value (the wire carries an integer);
+// loading one outside the enumerators as the enum type is undefined
+// behaviour in C++, so its bytes are read as an integer.
 template <class MEnum, class CEnum>
-MEnum enum_from_c(CEnum value, std::uint32_t count, MEnum fallback, bool& fits) noexcept {
-  const auto v = static_cast<std::uint32_t>(value);
+MEnum enum_from_c(const CEnum& value, std::uint32_t count, MEnum fallback, bool& fits) noexcept {
+  static_assert(sizeof(CEnum) == sizeof(std::uint32_t));
+  std::uint32_t v = 0;
+  std::memcpy(&v, &value, sizeof v);
   if (v >= count) {
     fits = false;
     return fallback;

@@ -79,7 +79,11 @@ void fuzz_goal(fuzz::ByteReader& in) {
 void fuzz_command(fuzz::ByteReader& in) {
   softgrasp_msg_Command sample{};
   sample.request_id = in.take<std::uint64_t>();
-  sample.kind = static_cast<softgrasp_msg_CommandKind>(in.take<std::uint32_t>());
+  // Any 32-bit value, as the wire may carry (written as bytes: a C++ enum
+  // value outside the enumerators is undefined behaviour).
+  const auto raw_kind = in.take<std::uint32_t>();
+  static_assert(sizeof(sample.kind) == sizeof(raw_kind));
+  std::memcpy(&sample.kind, &raw_kind, sizeof raw_kind);
   messages::Command command;
   const bool fits = dds::from_wire(sample, command);
   const auto kind = static_cast<std::uint32_t>(command.kind);
@@ -88,8 +92,7 @@ void fuzz_command(fuzz::ByteReader& in) {
   if (!fits && command.kind != messages::CommandKind::kAbort) {
     fuzz::finding("an unknown command kind became a real one", "command");
   }
-  if (fits && static_cast<std::uint32_t>(sample.kind) != kind)
-    fuzz::finding("a command kind changed", "command");
+  if (fits && raw_kind != kind) fuzz::finding("a command kind changed", "command");
 }
 
 }  // namespace
