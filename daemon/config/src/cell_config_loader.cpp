@@ -212,7 +212,8 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, c
       const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
                       ch == '_' || ch == '/';
       if (!ok)
-        r.fail("dds.topic_prefix", it->second, fmt::format("expected {}, got '{}'", kWhat, d.topic_prefix));
+        r.fail("dds.topic_prefix", it->second,
+               fmt::format("expected {}, got {}", kWhat, core::quote_token(d.topic_prefix)));
     }
   }
   if (auto it = e.find("stats_period_s"); it != e.end()) {

@@ -231,6 +231,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"dds_file", "dds: {config_file: nope.xml}\n", "dds.config_file", "'nope.xml': no such file"},
         BadCase{"dds_domain", "dds: {domain_id: 300}\n", "dds.domain_id", "an integer in [0, 230]"},
         BadCase{"dds_prefix", "dds: {topic_prefix: 'a b'}\n", "dds.topic_prefix", "letters, digits"},
+        BadCase{"dds_prefix_raw_bytes", "dds: {topic_prefix: \"cell\\x7fa\"}\n", "dds.topic_prefix",
+                "got 'cell\\x7fa'"},
         BadCase{"dds_period", "dds: {stats_period_s: 0}\n", "dds.stats_period_s", "> 0 (s)"},
         BadCase{"dds_unknown", "dds: {domain: 1}\n", "dds.domain", "did you mean 'domain_id'"},
         BadCase{"not_yaml", "realtime: {policy: [\n", "(yaml)", "not valid YAML"},
