@@ -65,9 +65,11 @@ std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::s
   fs::path p(given);
   if (p.is_relative()) p = cell.parent_path() / p;
   p = fs::absolute(p).lexically_normal();
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) {
-    r.fail(key, n, fmt::format("{} '{}' not found (resolved to {})", what, given, p.string()));
+  // The path comes from the file: raw bytes are escaped in the message.
+  if (const auto why = core::not_a_regular_file(p)) {
+    r.fail(key, n,
+           fmt::format("{} '{}': {} (resolved to {})", what, core::escaped(given), core::escaped(*why),
+                       core::escaped(p.string())));
   }
   return p.string();
 }
@@ -324,8 +326,10 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
 
 std::string topic_prefix_problem(std::string_view prefix) {
   const auto got = [&] {
-    return prefix.size() > 40 ? fmt::format("'{}...' ({} characters)", prefix.substr(0, 40), prefix.size())
-                              : fmt::format("'{}'", prefix);
+    // Quoted with raw bytes escaped: the prefix may be anything a file held.
+    return prefix.size() > 40 ? fmt::format("{}... ({} characters)", core::quote_token(prefix.substr(0, 40)),
+                                            prefix.size())
+                              : core::quote_token(prefix);
   };
   constexpr std::string_view kRule =
       "a topic prefix of letters, digits, '_' and '/' between path parts (not first or last, never two in a "
@@ -349,7 +353,7 @@ std::string topic_prefix_problem(std::string_view prefix) {
 }
 
 CellConfig load_cell_config(const fs::path& path) {
-  return parse(core::read_file(path, "cell config"), path);
+  return parse(core::read_file(path, "cell config", core::YamlReader::kMaxBytes), path);
 }
 
 CellConfig parse_cell_config(std::string_view yaml_text, const fs::path& path) {
