@@ -17,9 +17,14 @@
 
 namespace softgrasp::ipc::testing {
 
-inline std::vector<std::string> peer(std::vector<std::string> args) {
-  args.insert(args.begin(), IPC_TEST_PEER);
-  return args;
+inline std::vector<std::string> peer(const std::vector<std::string>& args) {
+  // Built front to back: GCC 12 at -O2 reports a false -Warray-bounds for
+  // vector<string>::insert at begin() (inside libstdc++).
+  std::vector<std::string> command;
+  command.reserve(args.size() + 1);
+  command.emplace_back(IPC_TEST_PEER);
+  command.insert(command.end(), args.begin(), args.end());
+  return command;
 }
 
 /// Integrity counters over everything a reader delivered.
