@@ -52,6 +52,27 @@ TEST(ShutdownSignals, ThreadsStartedAfterwardInheritTheMask) {
   EXPECT_EQ(*got, SIGTERM);
 }
 
+// A thread that existed before (as OpenBLAS's workers do, started when
+// CHOLMOD's libraries load) blocks neither signal, so the kernel delivers a
+// process-directed SIGTERM to it: with the default action that ended the
+// process (exit by signal); the handler hands it to wait_for().
+TEST(ShutdownSignals, ASignalTakenByAThreadStartedBeforeIsReceived) {
+  std::atomic<bool> stop{false};
+  std::thread early([&] {
+    while (!stop) std::this_thread::sleep_for(1ms);
+  });
+  {
+    ShutdownSignals signals;
+    ASSERT_EQ(kill(getpid(), SIGTERM), 0);
+    std::this_thread::sleep_for(50ms);  // the early thread takes it while nobody reads the signalfd
+    const auto got = signals.wait_for(2000ms);
+    ASSERT_TRUE(got.has_value());
+    EXPECT_EQ(*got, SIGTERM);
+  }
+  stop = true;
+  early.join();
+}
+
 TEST(ShutdownSignals, PendingSignalsAreDiscardedOnDestruction) {
   {
     ShutdownSignals signals;

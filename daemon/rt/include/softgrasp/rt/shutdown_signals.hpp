@@ -6,6 +6,14 @@
 // thread least of all) is ever interrupted, and the signals queue on the fd
 // until the main thread reads them.
 //
+// A thread that exists before main() (OpenBLAS, loaded with CHOLMOD, starts
+// its workers from a library constructor) has neither signal blocked, and
+// the kernel hands a process-directed SIGTERM to such a thread rather than
+// let it queue: with the default disposition the whole process would die
+// (exit by signal, no orderly stop). So the constructor also installs a
+// handler for both; wherever it runs, it writes the signal number to a pipe
+// that wait_for() polls beside the signalfd.
+//
 //   rt::ShutdownSignals signals;          // first thing in main
 //   ... start threads ...
 //   while (!signals.wait_for(100ms)) { supervise(); }
@@ -19,10 +27,11 @@ namespace softgrasp::rt {
 
 class ShutdownSignals {
  public:
-  /// Blocks SIGTERM and SIGINT in the calling thread; throws core::SystemError
-  /// if the signalfd cannot be created.
+  /// Blocks SIGTERM and SIGINT in the calling thread and installs their
+  /// handler; throws core::SystemError if the signalfd, the pipe or the
+  /// handler cannot be set up. One instance at a time per process.
   ShutdownSignals();
-  /// Discards signals still pending, restores the previous mask.
+  /// Discards signals still pending, restores the previous mask and handlers.
   ~ShutdownSignals();
   ShutdownSignals(const ShutdownSignals&) = delete;
   ShutdownSignals& operator=(const ShutdownSignals&) = delete;
@@ -30,12 +39,14 @@ class ShutdownSignals {
   /// Waits up to `timeout` for SIGTERM or SIGINT; the signal number, or
   /// nothing on timeout.
   [[nodiscard]] std::optional<int> wait_for(std::chrono::milliseconds timeout);
-  /// The signalfd (readable when a signal is pending), e.g. for poll().
-  [[nodiscard]] int fd() const noexcept { return fd_; }
 
  private:
-  int fd_ = -1;
+  int fd_ = -1;         // signalfd: signals queued while every thread blocks them
+  int pipe_read_ = -1;  // the handler's pipe: signals delivered to a thread that does not
+  int pipe_write_ = -1;
   sigset_t old_mask_{};
+  struct sigaction old_term_ {};  // restored by the destructor
+  struct sigaction old_int_ {};
 };
 
 }  // namespace softgrasp::rt
