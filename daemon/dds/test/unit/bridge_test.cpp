@@ -71,8 +71,9 @@ TEST_F(Bridge, PublisherDrainsTheStateQueueInOrder) {
     steps.push_back(out->step);
   ASSERT_EQ(steps.size(), kCount);
   for (std::size_t i = 0; i < steps.size(); ++i) EXPECT_EQ(steps[i], i + 1);
-  EXPECT_TRUE(channels_->tissue_state.try_pop(*out) == false);  // drained
   bridge.stop();
+  // Popped only after the stop: the queue has one consumer, the bridge.
+  EXPECT_TRUE(channels_->tissue_state.try_pop(*out) == false);  // drained
   EXPECT_GE(bridge.counters().written.load(), kCount);
   EXPECT_EQ(bridge.counters().write_errors.load(), 0u);
 }

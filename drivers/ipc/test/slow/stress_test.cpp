@@ -13,6 +13,14 @@
 namespace softgrasp::ipc {
 namespace {
 
+#if defined(__SANITIZE_THREAD__)
+constexpr long long kMinReaderAccepted = 1'000;
+constexpr long long kMinWriterUpdates = 10'000;
+#else
+constexpr long long kMinReaderAccepted = 10'000;
+constexpr long long kMinWriterUpdates = 100'000;
+#endif
+
 using namespace std::chrono_literals;
 using testing::ChildProcess;
 using testing::parse_fields;
@@ -46,8 +54,10 @@ TEST(E2eStress, SeparateWriterAndReaderProcessesAcceptNoCorruptPayload) {
   EXPECT_EQ(r["backwards"], 0);
   // r["torn"] is not asserted: a writer descheduled mid-write for longer
   // than --stale-ms is (correctly) reported torn on a loaded machine.
-  EXPECT_GT(r["updated"], 10'000);
-  EXPECT_GT(w["updates"], 100'000);
+  // Enough traffic to have raced writer and reader (a floor, not a speed
+  // target): ThreadSanitizer slows both sides about tenfold.
+  EXPECT_GT(r["updated"], kMinReaderAccepted);
+  EXPECT_GT(w["updates"], kMinWriterUpdates);
   EXPECT_EQ(reader.wait(), 0);
   EXPECT_EQ(writer.wait(), 0);
 }
