@@ -6,6 +6,7 @@
 #include <climits>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/ipc/errors.hpp"
 
 namespace softgrasp::ipc {
@@ -20,8 +21,9 @@ void check_part(std::string_view what, std::string_view value) {
   if (value.empty()) throw core::InputError("ipc segment name: " + std::string(what) + " is empty");
   for (const char c : value) {
     if (!is_word_char(c)) {
-      throw core::InputError("ipc segment name: " + std::string(what) + " '" + std::string(value) +
-                             "' may contain only [A-Za-z0-9_-]");
+      // Quoted with raw bytes escaped: the name may come from any file.
+      throw core::InputError("ipc segment name: " + std::string(what) + " " + core::quote_token(value) +
+                             " may contain only [A-Za-z0-9_-]");
     }
   }
 }
