@@ -140,8 +140,8 @@ void check_channel_names(const YamlReader& r, const std::map<std::string, YAML::
     (void)ipc::segment_name(cell.name, "x");
   } catch (const core::InputError& e) {
     r.fail("name", top.contains("name") ? top.at("name") : YAML::Node(),
-           fmt::format("expected a cell name of [A-Za-z0-9_-] (it names the shm channels; {}), got '{}'",
-                       e.what(), cell.name));
+           fmt::format("expected a cell name of [A-Za-z0-9_-] (it names the shm channels; {}), got {}",
+                       e.what(), core::quote_token(cell.name)));
   }
   struct Named {
     std::string key;
@@ -159,14 +159,14 @@ void check_channel_names(const YamlReader& r, const std::map<std::string, YAML::
     } catch (const core::InputError& e) {
       r.fail(where(ch.key, ch.index), node_of(ch.key, ch.index),
              fmt::format("expected a channel name of [A-Za-z0-9_-] that fits the shm name limit with the "
-                         "cell name ({}), got '{}'",
-                         e.what(), *ch.value));
+                         "cell name ({}), got {}",
+                         e.what(), core::quote_token(*ch.value)));
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (*all[j].value == *ch.value) {
         r.fail(where(ch.key, ch.index), node_of(ch.key, ch.index),
-               fmt::format("expected a channel name of its own, got '{}', which {} uses too", *ch.value,
-                           where(all[j].key, all[j].index)));
+               fmt::format("expected a channel name of its own, got {}, which {} uses too",
+                           core::quote_token(*ch.value), where(all[j].key, all[j].index)));
       }
     }
   }
@@ -327,9 +327,9 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
 std::string topic_prefix_problem(std::string_view prefix) {
   const auto got = [&] {
     // Quoted with raw bytes escaped: the prefix may be anything a file held.
-    return prefix.size() > 40 ? fmt::format("{}... ({} characters)", core::quote_token(prefix.substr(0, 40)),
-                                            prefix.size())
-                              : core::quote_token(prefix);
+    return prefix.size() > 40
+               ? fmt::format("{}... ({} characters)", core::quote_token(prefix.substr(0, 40)), prefix.size())
+               : core::quote_token(prefix);
   };
   constexpr std::string_view kRule =
       "a topic prefix of letters, digits, '_' and '/' between path parts (not first or last, never two in a "
