@@ -358,15 +358,15 @@ void PlanningWorker::on_goal_(const messages::Goal& goal) {
   bundle->reply.accepted = true;
   if (cloud_goal) {
     const planner::TargetDiagnostics& d = kept.target.diagnostics;
-    set_text(
-        bundle->reply.reason,
-        fmt::format("goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm), "
-                    "method {}",
-                    kept.feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
-                    1e3 * d.chamfer_after.distance, planner::to_string(kept.method)));
+    set_text(bundle->reply.reason,
+             fmt::format(
+                 "goal accepted: {} features (cloud of {} points registered: Chamfer {:.2f} -> {:.2f} mm), "
+                 "method {}",
+                 kept.feature_nodes.size(), goal.cloud_count, 1e3 * d.chamfer_before.distance,
+                 1e3 * d.chamfer_after.distance, planner::to_string(kept.method)));
   } else {
-    set_text(bundle->reply.reason, fmt::format("goal accepted: {} features, method {}", kept.feature_nodes.size(),
-                                               planner::to_string(kept.method)));
+    set_text(bundle->reply.reason, fmt::format("goal accepted: {} features, method {}",
+                                               kept.feature_nodes.size(), planner::to_string(kept.method)));
   }
   if (cloud_goal) {
     spdlog::info("goal {} accepted: cloud of {} points -> the scene's {} features, method {}", id,

@@ -29,8 +29,10 @@ constexpr bool kFenceFree = true;
 #else
 constexpr bool kFenceFree = false;
 #endif
-constexpr std::memory_order kDataStoreOrder = kFenceFree ? std::memory_order_release : std::memory_order_relaxed;
-constexpr std::memory_order kDataLoadOrder = kFenceFree ? std::memory_order_acquire : std::memory_order_relaxed;
+constexpr std::memory_order kDataStoreOrder =
+    kFenceFree ? std::memory_order_release : std::memory_order_relaxed;
+constexpr std::memory_order kDataLoadOrder =
+    kFenceFree ? std::memory_order_acquire : std::memory_order_relaxed;
 
 inline void writer_fence() noexcept {
   if constexpr (!kFenceFree) std::atomic_thread_fence(std::memory_order_release);
