@@ -22,6 +22,8 @@ set(SOFTGRASP_LAYERS
   "validation:core,fem,cloud,planner,sim"
   "idl:"
   "ipc:core"
+  "can:core"
+  "canopen:core,can"
   "messages:core,ipc"
   "config:core,ipc,messages,qp,planner"
   "rt:core,ipc,messages,config"

@@ -1,2 +1,4 @@
 # drivers/: the driver <-> daemon contract (ipc) and the driver processes.
 add_subdirectory(ipc)
+add_subdirectory(can)
+add_subdirectory(canopen)

@@ -1,0 +1,12 @@
+# drivers/canopen: a CANopen master for the arm driver (CiA 301: NMT, SDO
+# client, PDO configuration, SYNC, heartbeat and EMCY consumers; CiA 402:
+# the drive state machine, cyclic synchronous position), on a can::CanChannel.
+softgrasp_add_library(canopen
+  SOURCES src/protocol.cpp
+  PUBLIC softgrasp::core softgrasp::can)
+
+if(SOFTGRASP_BUILD_TESTS)
+  softgrasp_add_tests(NAME canopen_tests LABELS canopen arm
+    SOURCES test/protocol_test.cpp
+    LIBS softgrasp::canopen)
+endif()
