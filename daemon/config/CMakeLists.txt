@@ -2,7 +2,7 @@
 # and its YAML loader (validation with messages that name the key path).
 softgrasp_add_library(config
   SOURCES src/cell_config_loader.cpp
-  PUBLIC softgrasp::core softgrasp::messages softgrasp::planner
+  PUBLIC softgrasp::core softgrasp::messages softgrasp::planner softgrasp::rt
   PRIVATE softgrasp::ipc fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)

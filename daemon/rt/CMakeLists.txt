@@ -7,7 +7,7 @@ pkg_check_modules(LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 softgrasp_add_library(rt
   SOURCES src/clock.cpp src/latency_histogram.cpp src/loop_runner.cpp src/periodic_schedule.cpp src/realtime.cpp
           src/shutdown_signals.cpp src/systemd_notifier.cpp src/timing_statistics.cpp
-  PUBLIC softgrasp::core softgrasp::messages softgrasp::config
+  PUBLIC softgrasp::core softgrasp::messages
   PRIVATE softgrasp::ipc fmt::fmt spdlog::spdlog PkgConfig::LIBSYSTEMD Threads::Threads)
 
 if(SOFTGRASP_BUILD_TESTS)

@@ -22,9 +22,6 @@ namespace fs = std::filesystem;
 using config::CellConfig;
 using core::YamlReader;
 
-/// The names of config::RealtimePolicy, in the enum's order.
-constexpr std::array<std::string_view, 2> kPolicyNames{"enforce", "best_effort"};
-
 constexpr double kMaxCellCoordinate_m = 10.0;  ///< |x|, |y|, |z| of a position in the cell frame
 constexpr double kMinLoopRate_hz = 1.0;
 constexpr double kMaxLoopRate_hz = 10000.0;
@@ -32,10 +29,6 @@ constexpr double kMinStatsPeriod_s = 0.01;
 /// Longest topic prefix: `<prefix>/mode_transition` stays under the 256
 /// characters that DDS implementations accept as a topic name.
 constexpr std::size_t kMaxTopicPrefix = 200;
-
-std::optional<config::RealtimePolicy> parse_policy(std::string_view name) {
-  return core::enum_from_name<config::RealtimePolicy>(kPolicyNames, name);
-}
 
 /// A finite number in [lo, hi] (`unit` for the message). Every number of a
 /// cell config has a plausible range: a value far outside it is a typo or
@@ -234,12 +227,12 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
   }
 }
 
-void parse_realtime(const YamlReader& r, const YAML::Node& n, config::RealtimeSettings& rt) {
+void parse_realtime(const YamlReader& r, const YAML::Node& n, rt::RealtimeSettings& rt) {
   const auto e = r.entries(
       n, "realtime",
       {"policy", "priority", "cpu", "mlockall", "factorization_priority", "spin_before_release_us"});
   if (auto it = e.find("policy"); it != e.end()) {
-    rt.policy = r.choice(it->second, "realtime.policy", kPolicyNames, parse_policy);
+    rt.policy = r.choice(it->second, "realtime.policy", rt::kRealtimePolicyNames, rt::parse_realtime_policy);
   }
   if (auto it = e.find("priority"); it != e.end()) {
     rt.priority = static_cast<int>(integer_in(r, it->second, "realtime.priority", 1, 99));

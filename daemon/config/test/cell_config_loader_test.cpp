@@ -108,7 +108,7 @@ dds:
   EXPECT_DOUBLE_EQ(c.control.approach_speed_m_s, 0.01);
   EXPECT_EQ(c.control.default_method, planner::GraspMethod::kSparse);
   EXPECT_EQ(c.control.linearisation, planner::Linearisation::kSecant);
-  EXPECT_EQ(c.realtime.policy, config::RealtimePolicy::kEnforce);
+  EXPECT_EQ(c.realtime.policy, rt::RealtimePolicy::kEnforce);
   EXPECT_EQ(c.realtime.priority, 70);
   EXPECT_EQ(c.realtime.cpu, 1);
   EXPECT_FALSE(c.realtime.mlockall);
@@ -313,7 +313,7 @@ TEST(CellConfigFile, ShippedCellsLoad) {
   EXPECT_DOUBLE_EQ(dev.safety.arm_state_timeout_s, 0.3);
   EXPECT_DOUBLE_EQ(dev.safety.observation_timeout_s, 0.3);
   const auto prod = load_cell_config(SOFTGRASP_SOURCE_DIR "/config/cells/production_example.yaml");
-  EXPECT_EQ(prod.realtime.policy, config::RealtimePolicy::kEnforce);
+  EXPECT_EQ(prod.realtime.policy, rt::RealtimePolicy::kEnforce);
   EXPECT_LT(prod.safety.arm_state_timeout_s, dev.safety.arm_state_timeout_s);
   EXPECT_LT(prod.safety.observation_timeout_s, dev.safety.observation_timeout_s);
   EXPECT_THAT(prod.dds.config_file, HasSubstr("config/dds/cell-production.xml"));
@@ -322,7 +322,7 @@ TEST(CellConfigFile, ShippedCellsLoad) {
 TEST(CellConfigFile, ShippedMockCellLoads) {
   const auto c = load_cell_config(SOFTGRASP_SOURCE_DIR "/config/cells/mock_liver.yaml");
   EXPECT_EQ(c.name, "mock_liver");
-  EXPECT_EQ(c.realtime.policy, config::RealtimePolicy::kBestEffort);
+  EXPECT_EQ(c.realtime.policy, rt::RealtimePolicy::kBestEffort);
   EXPECT_THAT(c.scene_file, HasSubstr("config/scenes/liver.yaml"));
   EXPECT_THAT(c.dds.config_file, HasSubstr("config/dds/loopback.xml"));
 }

@@ -88,9 +88,8 @@ RateResult run_rate(const Options& o, double rate_hz) {
   std::string error;
   std::thread loop([&] {
     if (o.realtime != "off") {
-      config::RealtimeSettings s;
-      s.policy =
-          o.realtime == "enforce" ? config::RealtimePolicy::kEnforce : config::RealtimePolicy::kBestEffort;
+      rt::RealtimeSettings s;
+      s.policy = o.realtime == "enforce" ? rt::RealtimePolicy::kEnforce : rt::RealtimePolicy::kBestEffort;
       s.priority = o.priority;
       s.cpu = o.cpu;
       s.mlockall = !o.no_mlockall;

@@ -10,12 +10,16 @@
 #include <cerrno>
 #include <cstring>
 
+#include "softgrasp/core/enum_names.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::rt {
-namespace {
 
-using config::RealtimePolicy;
+std::optional<RealtimePolicy> parse_realtime_policy(std::string_view name) noexcept {
+  return core::enum_from_name<RealtimePolicy>(kRealtimePolicyNames, name);
+}
+
+namespace {
 
 std::string error_text(int error) { return std::strerror(error); }
 
@@ -105,7 +109,7 @@ std::string RealtimeReport::summary() const {
                      describe(stack, "stack prefault"), describe(timer_slack, "timer slack"));
 }
 
-RealtimeReport apply_realtime(const config::RealtimeSettings& settings, RealtimeSystem& system) {
+RealtimeReport apply_realtime(const rt::RealtimeSettings& settings, RealtimeSystem& system) {
   RealtimeReport report;
   // Memory first: once locked, the pages the later steps touch are locked too.
   if (settings.mlockall) {
@@ -125,12 +129,12 @@ RealtimeReport apply_realtime(const config::RealtimeSettings& settings, Realtime
   return report;
 }
 
-RealtimeReport apply_realtime(const config::RealtimeSettings& settings) {
+RealtimeReport apply_realtime(const rt::RealtimeSettings& settings) {
   LinuxRealtimeSystem system;
   return apply_realtime(settings, system);
 }
 
-StepResult apply_worker_priority(int priority, config::RealtimePolicy policy, RealtimeSystem& system) {
+StepResult apply_worker_priority(int priority, rt::RealtimePolicy policy, RealtimeSystem& system) {
   StepResult step;
   if (priority <= 0) {
     settle(step, system.set_other_scheduler(), "SCHED_OTHER (worker)", policy);
@@ -141,7 +145,7 @@ StepResult apply_worker_priority(int priority, config::RealtimePolicy policy, Re
   return step;
 }
 
-StepResult apply_worker_priority(int priority, config::RealtimePolicy policy) {
+StepResult apply_worker_priority(int priority, rt::RealtimePolicy policy) {
   LinuxRealtimeSystem system;
   return apply_worker_priority(priority, policy, system);
 }

@@ -14,8 +14,8 @@
 namespace softgrasp::rt {
 namespace {
 
-using config::RealtimePolicy;
-using config::RealtimeSettings;
+using rt::RealtimePolicy;
+using rt::RealtimeSettings;
 using ::testing::HasSubstr;
 
 /// Records the calls; each returns the errno configured for it.

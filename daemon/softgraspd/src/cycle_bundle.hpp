@@ -55,7 +55,7 @@ struct CycleBundle {
 /// and starts its updater thread at `factorization_priority` (best effort).
 [[nodiscard]] std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
                                                        const loop::CycleConfig& config,
-                                                       const config::RealtimeSettings& realtime,
+                                                       const rt::RealtimeSettings& realtime,
                                                        std::uint64_t serial);
 
 struct CycleExchange {

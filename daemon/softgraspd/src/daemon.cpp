@@ -71,7 +71,7 @@ void Daemon::setup() {
   config_ = config::load_cell_config(options_.config_path);
   spdlog::info("cell '{}' from {}: scene {}, {} Hz, realtime {}, spin before release {} us", config_.name,
                config_.source_file, config_.scene_file, config_.loop_rate_hz,
-               config_.realtime.policy == config::RealtimePolicy::kEnforce ? "enforce" : "best_effort",
+               config_.realtime.policy == rt::RealtimePolicy::kEnforce ? "enforce" : "best_effort",
                config_.realtime.spin_before_release_us);
   scene_ = std::make_unique<fem::Scene>(fem::load_scene(config_.scene_file));
   spdlog::info("scene '{}': {} nodes, {} tetrahedra, {} fixed, {} candidates, {} features", scene_->name,

@@ -52,17 +52,17 @@ std::string text_of(const messages::BoundedText& t) {
 
 std::unique_ptr<CycleBundle> make_bundle(const fem::Scene& scene, const loop::CycleSetup& setup,
                                          const loop::CycleConfig& config,
-                                         const config::RealtimeSettings& realtime, std::uint64_t serial) {
+                                         const rt::RealtimeSettings& realtime, std::uint64_t serial) {
   auto bundle = std::make_unique<CycleBundle>();
   bundle->serial = serial;
   bundle->cycle = std::make_unique<loop::ControlCycle>(scene, setup, config);
   if (config.compliance == loop::ComplianceMode::kAsynchronous) {
     loop::UpdaterOptions options;
     const int priority = realtime.factorization_priority;
-    const config::RealtimePolicy policy = realtime.policy;
+    const rt::RealtimePolicy policy = realtime.policy;
     options.on_thread_start = [priority, policy] {
       try {
-        if (priority > 0) (void)rt::apply_worker_priority(priority, config::RealtimePolicy::kBestEffort);
+        if (priority > 0) (void)rt::apply_worker_priority(priority, rt::RealtimePolicy::kBestEffort);
       } catch (...) {
         // best effort on this thread (noexcept): the loop's own setup enforces
       }

@@ -9,25 +9,9 @@
 #include <vector>
 
 #include "softgrasp/planner/choices.hpp"
+#include "softgrasp/rt/realtime_settings.hpp"
 
 namespace softgrasp::config {
-
-enum class RealtimePolicy : std::uint8_t {
-  kEnforce,     ///< SCHED_FIFO, mlockall and affinity must succeed, else exit
-  kBestEffort,  ///< try each, log what failed, run anyway
-};
-
-struct RealtimeSettings {
-  RealtimePolicy policy = RealtimePolicy::kBestEffort;
-  int priority = 80;                ///< SCHED_FIFO priority of the loop thread, 1..99
-  int cpu = -1;                     ///< CPU the loop thread is pinned to; -1: not pinned
-  bool mlockall = true;             ///< lock current and future pages
-  int factorization_priority = 40;  ///< SCHED_FIFO priority of the refactorisation thread; 0: SCHED_OTHER
-  /// Busy-wait this long before each release instead of sleeping to it
-  /// (rt::MonotonicClock: timer wake-ups on a VM are slow); 0: sleep. Costs
-  /// up to this much of the loop's CPU per period [µs].
-  int spin_before_release_us = 0;
-};
 
 /// Safety limits the loop enforces every tick (never skipped silently).
 struct SafetyLimits {
@@ -80,7 +64,7 @@ struct CellConfig {
   ChannelNames channels;
   SafetyLimits safety;
   ControlSettings control;
-  RealtimeSettings realtime;
+  rt::RealtimeSettings realtime;
   DdsSettings dds;
   std::string name;         ///< `name`, or the cell file's stem (logs, STATUS=)
   std::string description;  ///< `description`, or empty

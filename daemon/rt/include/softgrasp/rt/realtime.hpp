@@ -17,8 +17,8 @@
 #include <cstddef>
 #include <string>
 
-#include "softgrasp/config/cell_config.hpp"
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/rt/realtime_settings.hpp"
 
 namespace softgrasp::rt {
 
@@ -94,13 +94,13 @@ inline constexpr std::size_t kStackPrefaultBytes = 256 * 1024;
 /// Applies `settings` to the calling thread (and the process, for mlockall).
 /// enforce: throws RealtimeError on the first failed step, naming it.
 /// best_effort: logs each failure and returns the report.
-RealtimeReport apply_realtime(const config::RealtimeSettings& settings, RealtimeSystem& system);
-RealtimeReport apply_realtime(const config::RealtimeSettings& settings);
+RealtimeReport apply_realtime(const rt::RealtimeSettings& settings, RealtimeSystem& system);
+RealtimeReport apply_realtime(const rt::RealtimeSettings& settings);
 
 /// Scheduling for a worker thread at `priority` (SCHED_FIFO; 0: SCHED_OTHER),
 /// e.g. the compliance refactorisation thread at realtime.factorization_priority.
 /// Same policy handling as apply_realtime; affinity and memory are not touched.
-StepResult apply_worker_priority(int priority, config::RealtimePolicy policy, RealtimeSystem& system);
-StepResult apply_worker_priority(int priority, config::RealtimePolicy policy);
+StepResult apply_worker_priority(int priority, rt::RealtimePolicy policy, RealtimeSystem& system);
+StepResult apply_worker_priority(int priority, rt::RealtimePolicy policy);
 
 }  // namespace softgrasp::rt
