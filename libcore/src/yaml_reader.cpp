@@ -94,6 +94,23 @@ long long YamlReader::integer(const YAML::Node& n, const std::string& key, std::
   return v;
 }
 
+double YamlReader::number_in(const YAML::Node& n, const std::string& key, double lo, double hi,
+                             std::string_view unit) const {
+  const double v = number(n, key);
+  if (!(v >= lo && v <= hi)) {
+    fail(key, n, fmt::format("expected a number in [{:g}, {:g}] {}, got {:g}", lo, hi, unit, v));
+  }
+  return v;
+}
+
+long long YamlReader::integer_in(const YAML::Node& n, const std::string& key, long long lo,
+                                 long long hi) const {
+  const std::string what = fmt::format("an integer in [{}, {}]", lo, hi);
+  const long long v = integer(n, key, what);
+  if (v < lo || v > hi) fail(key, n, fmt::format("expected {}, got {}", what, v));
+  return v;
+}
+
 bool YamlReader::boolean(const YAML::Node& n, const std::string& key) const {
   bool v = false;
   if (!scalar_as(n, v)) fail(key, n, fmt::format("expected true or false, got {}", describe(n)));

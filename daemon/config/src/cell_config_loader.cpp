@@ -30,27 +30,6 @@ constexpr double kMinStatsPeriod_s = 0.01;
 /// characters that DDS implementations accept as a topic name.
 constexpr std::size_t kMaxTopicPrefix = 200;
 
-/// A finite number in [lo, hi] (`unit` for the message). Every number of a
-/// cell config has a plausible range: a value far outside it is a typo or
-/// a unit error, and some (a timeout of 1e300 s, a rate of 1e-12 Hz) would
-/// overflow the nanosecond clocks or stall DDS's timers (docs/daemon.md).
-double number_in(const YamlReader& r, const YAML::Node& n, const std::string& key, double lo, double hi,
-                 std::string_view unit) {
-  const double v = r.number(n, key);
-  if (!(v >= lo && v <= hi)) {
-    r.fail(key, n, fmt::format("expected a number in [{:g}, {:g}] {}, got {:g}", lo, hi, unit, v));
-  }
-  return v;
-}
-
-long long integer_in(const YamlReader& r, const YAML::Node& n, const std::string& key, long long lo,
-                     long long hi) {
-  const std::string what = fmt::format("an integer in [{}, {}]", lo, hi);
-  const long long v = r.integer(n, key, what);
-  if (v < lo || v > hi) r.fail(key, n, fmt::format("expected {}, got {}", what, v));
-  return v;
-}
-
 /// A path relative to the cell file's directory (absolute paths stay), which must exist.
 std::string existing_path(const YamlReader& r, const YAML::Node& n, const std::string& key,
                           const fs::path& cell, std::string_view what) {
@@ -73,8 +52,8 @@ void read_vec3(const YamlReader& r, const YAML::Node& n, const std::string& key,
     r.fail(key, n, fmt::format("expected 3 numbers [x, y, z] (m), got {}", YamlReader::describe(n)));
   }
   for (std::size_t i = 0; i < 3; ++i) {
-    out[i] = number_in(r, n[i], fmt::format("{}[{}]", key, i), -kMaxCellCoordinate_m, kMaxCellCoordinate_m,
-                       "m (a robot cell)");
+    out[i] = r.number_in(n[i], fmt::format("{}[{}]", key, i), -kMaxCellCoordinate_m, kMaxCellCoordinate_m,
+                         "m (a robot cell)");
   }
 }
 
@@ -172,7 +151,7 @@ void parse_safety(const YamlReader& r, const YAML::Node& n, config::SafetyLimits
        "max_grasp_force_n", "observation_timeout_s", "arm_state_timeout_s", "max_consecutive_overruns"});
   const auto in = [&](const char* key, double& out, double lo, double hi, std::string_view unit) {
     if (auto it = e.find(key); it != e.end())
-      out = number_in(r, it->second, fmt::format("safety.{}", key), lo, hi, unit);
+      out = r.number_in(it->second, fmt::format("safety.{}", key), lo, hi, unit);
   };
   in("max_gripper_speed_m_s", s.max_gripper_speed_m_s, 1e-4, 1.0, "m/s");
   in("max_step_m", s.max_step_m, 0.0, 0.01, "m (0: speed x period)");
@@ -194,7 +173,7 @@ void parse_safety(const YamlReader& r, const YAML::Node& n, config::SafetyLimits
   in("arm_state_timeout_s", s.arm_state_timeout_s, 1e-3, 10.0, "s");
   if (auto it = e.find("max_consecutive_overruns"); it != e.end()) {
     s.max_consecutive_overruns =
-        static_cast<std::uint32_t>(integer_in(r, it->second, "safety.max_consecutive_overruns", 1, 1000000));
+        static_cast<std::uint32_t>(r.integer_in(it->second, "safety.max_consecutive_overruns", 1, 1000000));
   }
 }
 
@@ -203,10 +182,10 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
                            {"convergence_tolerance_m", "stall_window_s", "stall_min_decrease",
                             "approach_speed_m_s", "default_method", "linearisation"});
   if (auto it = e.find("convergence_tolerance_m"); it != e.end()) {
-    c.convergence_tolerance_m = number_in(r, it->second, "control.convergence_tolerance_m", 1e-6, 0.1, "m");
+    c.convergence_tolerance_m = r.number_in(it->second, "control.convergence_tolerance_m", 1e-6, 0.1, "m");
   }
   if (auto it = e.find("stall_window_s"); it != e.end())
-    c.stall_window_s = number_in(r, it->second, "control.stall_window_s", 0.1, 600.0, "s");
+    c.stall_window_s = r.number_in(it->second, "control.stall_window_s", 0.1, 600.0, "s");
   if (auto it = e.find("stall_min_decrease"); it != e.end()) {
     c.stall_min_decrease = r.number(it->second, "control.stall_min_decrease");
     if (!(c.stall_min_decrease >= 0.0 && c.stall_min_decrease < 1.0)) {
@@ -215,7 +194,7 @@ void parse_control(const YamlReader& r, const YAML::Node& n, config::ControlSett
     }
   }
   if (auto it = e.find("approach_speed_m_s"); it != e.end()) {
-    c.approach_speed_m_s = number_in(r, it->second, "control.approach_speed_m_s", 1e-4, 1.0, "m/s");
+    c.approach_speed_m_s = r.number_in(it->second, "control.approach_speed_m_s", 1e-4, 1.0, "m/s");
   }
   if (auto it = e.find("default_method"); it != e.end()) {
     c.default_method = r.choice(it->second, "control.default_method", planner::kGraspMethodNames,
@@ -235,19 +214,19 @@ void parse_realtime(const YamlReader& r, const YAML::Node& n, rt::RealtimeSettin
     rt.policy = r.choice(it->second, "realtime.policy", rt::kRealtimePolicyNames, rt::parse_realtime_policy);
   }
   if (auto it = e.find("priority"); it != e.end()) {
-    rt.priority = static_cast<int>(integer_in(r, it->second, "realtime.priority", 1, 99));
+    rt.priority = static_cast<int>(r.integer_in(it->second, "realtime.priority", 1, 99));
   }
   if (auto it = e.find("cpu"); it != e.end()) {
-    rt.cpu = static_cast<int>(integer_in(r, it->second, "realtime.cpu", -1, 1023));
+    rt.cpu = static_cast<int>(r.integer_in(it->second, "realtime.cpu", -1, 1023));
   }
   if (auto it = e.find("mlockall"); it != e.end()) rt.mlockall = r.boolean(it->second, "realtime.mlockall");
   if (auto it = e.find("factorization_priority"); it != e.end()) {
     rt.factorization_priority =
-        static_cast<int>(integer_in(r, it->second, "realtime.factorization_priority", 0, 98));
+        static_cast<int>(r.integer_in(it->second, "realtime.factorization_priority", 0, 98));
   }
   if (auto it = e.find("spin_before_release_us"); it != e.end()) {
     rt.spin_before_release_us =
-        static_cast<int>(integer_in(r, it->second, "realtime.spin_before_release_us", 0, 1'000'000));
+        static_cast<int>(r.integer_in(it->second, "realtime.spin_before_release_us", 0, 1'000'000));
   }
   if (rt.factorization_priority >= rt.priority) {
     const YAML::Node at = e.contains("factorization_priority") ? e.at("factorization_priority") : n;
@@ -263,7 +242,7 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, c
     d.config_file = existing_path(r, it->second, "dds.config_file", cell, "Cyclone DDS XML file");
   }
   if (auto it = e.find("domain_id"); it != e.end()) {
-    d.domain_id = static_cast<std::uint32_t>(integer_in(r, it->second, "dds.domain_id", 0, 230));
+    d.domain_id = static_cast<std::uint32_t>(r.integer_in(it->second, "dds.domain_id", 0, 230));
   }
   if (auto it = e.find("topic_prefix"); it != e.end()) {
     d.topic_prefix = r.text(it->second, "dds.topic_prefix", "a topic prefix");
@@ -273,7 +252,7 @@ void parse_dds(const YamlReader& r, const YAML::Node& n, const fs::path& cell, c
   if (auto it = e.find("stats_period_s"); it != e.end()) {
     // Cyclone gets 3 x this as the loop_stats deadline: a deadline of ~0
     // keeps its timed-event thread busy forever (and dds_delete with it).
-    d.stats_period_s = number_in(r, it->second, "dds.stats_period_s", kMinStatsPeriod_s, 3600.0, "s");
+    d.stats_period_s = r.number_in(it->second, "dds.stats_period_s", kMinStatsPeriod_s, 3600.0, "s");
   }
 }
 
@@ -293,7 +272,7 @@ CellConfig parse(std::string_view yaml_text, const fs::path& path) {
   if (!e.contains("scene")) r.fail("scene", root, "missing (expected the scene YAML, relative to this file)");
   c.scene_file = existing_path(r, e.at("scene"), "scene", path, "scene file");
   if (auto it = e.find("loop_rate_hz"); it != e.end()) {
-    c.loop_rate_hz = number_in(r, it->second, "loop_rate_hz", kMinLoopRate_hz, kMaxLoopRate_hz, "Hz");
+    c.loop_rate_hz = r.number_in(it->second, "loop_rate_hz", kMinLoopRate_hz, kMaxLoopRate_hz, "Hz");
   }
   if (auto it = e.find("mesh_origin_in_cell_m"); it != e.end())
     read_vec3(r, it->second, "mesh_origin_in_cell_m", c.mesh_origin_in_cell_m);

@@ -56,6 +56,16 @@ class YamlReader {
   [[nodiscard]] double number(const YAML::Node& n, const std::string& key) const;
   /// An integer; `what` says which ("an integer in [1, 99]").
   [[nodiscard]] long long integer(const YAML::Node& n, const std::string& key, std::string_view what) const;
+  /// A finite number in [lo, hi]; `unit` completes the message ("expected
+  /// a number in [0.001, 10] s, got 100"). Every number of a config file
+  /// has a plausible range: a value far outside it is a typo or a unit
+  /// error, and some (a timeout of 1e300 s) would overflow the nanosecond
+  /// clocks.
+  [[nodiscard]] double number_in(const YAML::Node& n, const std::string& key, double lo, double hi,
+                                 std::string_view unit) const;
+  /// An integer in [lo, hi].
+  [[nodiscard]] long long integer_in(const YAML::Node& n, const std::string& key, long long lo,
+                                     long long hi) const;
   /// true or false.
   [[nodiscard]] bool boolean(const YAML::Node& n, const std::string& key) const;
   /// A non-empty scalar string; `what` says what it names.
