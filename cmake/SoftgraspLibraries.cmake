@@ -25,13 +25,15 @@ set(SOFTGRASP_LAYERS
   "can:core"
   "canopen:core,can"
   "messages:core,ipc"
-  "config:core,ipc,messages,qp,planner,rt"
   "rt:core,ipc,messages"
+  "config:core,ipc,messages,qp,planner,rt"
   "loop:core,fem,qp,control,ipc,messages,config"
   "dds:core,idl,messages"
   "daemon:core,fem,qp,cloud,planner,control,ipc,messages,config,rt,loop,dds"
   "softgraspd:daemon,core,config,rt,loop,dds,ipc,fem"
   "cli:core,fem,qp,cloud,planner,control,sim,validation,ipc,messages,config,dds,idl"
+  "arm:core,ipc,messages,rt,can,canopen,canopen_sim,kinematics"
+  "softgrasp_arm:arm,core,ipc,rt,can,canopen,canopen_sim,kinematics"
   CACHE INTERNAL "softgrasp library layers")
 
 function(_softgrasp_allowed out name)

@@ -1,0 +1,118 @@
+#pragma once
+// The configuration of one softgrasp-arm process (`softgrasp-arm --config
+// arm.yaml`): one arm of six CiA 402 joint drives and a gripper drive on
+// one CAN bus, as plain aggregates. arm_config_loader.hpp fills and
+// validates them (docs/arm.md lists every key); defaults are the values the
+// shipped virtual arm runs with. SI units throughout; CAN timings in
+// seconds here, converted to the protocol's units (ms, µs) by the master.
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include "softgrasp/rt/realtime_settings.hpp"
+
+namespace softgrasp::arm {
+
+inline constexpr std::size_t kJointCount = 6;
+
+enum class CanBackend : std::uint8_t {
+  kSocketCan,  ///< a Linux CAN interface (can0, vcan0)
+  kVirtual,    ///< the in-process bus with simulated drives (docs/arm.md, "The virtual arm")
+};
+
+struct CanSettings {
+  CanBackend backend = CanBackend::kVirtual;
+  /// SocketCAN interface name (backend socketcan).
+  std::string interface = "can0";
+  /// SYNC period: the driver's cycle. [s]
+  double sync_period_s = 0.001;
+  /// Heartbeat producer time written to every drive (0x1017). [s]
+  double heartbeat_period_s = 0.05;
+  /// A drive whose heartbeat is older than this is lost (a fault). [s]
+  double heartbeat_timeout_s = 0.15;
+  /// One SDO transfer at boot. [s]
+  double sdo_timeout_s = 0.1;
+  /// From NMT reset to every drive in Operation enabled. [s]
+  double boot_timeout_s = 5.0;
+};
+
+/// One revolute joint: its drive and its link (standard Denavit–Hartenberg).
+struct JointSettings {
+  std::uint8_t node_id = 0;              ///< CANopen node id, 1..127
+  double dh_a_m = 0.0;                   ///< link length a [m]
+  double dh_alpha_rad = 0.0;             ///< link twist alpha [rad]
+  double dh_d_m = 0.0;                   ///< link offset d [m]
+  double dh_theta_offset_rad = 0.0;      ///< joint angle at zero drive position [rad]
+  double lower_rad = -3.14159;           ///< joint limit [rad]
+  double upper_rad = 3.14159;            ///< joint limit [rad]
+  double max_speed_rad_s = 1.0;          ///< [rad/s]
+  double max_acceleration_rad_s2 = 5.0;  ///< [rad/s^2]
+  /// Drive position units per radian at the joint (encoder counts × gear ratio / 2π).
+  double counts_per_rad = 166886.0;
+  /// |target − actual| beyond this is a following error (0x6065, and the driver's own check). [rad]
+  double following_error_window_rad = 0.05;
+};
+
+/// The gripper: one drive whose position is the jaw opening.
+struct GripperSettings {
+  std::uint8_t node_id = 7;
+  double counts_per_m = 1.0e6;     ///< drive units per metre of jaw opening
+  double open_m = 0.03;            ///< opening commanded by GripperAction::kOpen [m]
+  double closed_m = 0.0;           ///< the mechanical closed end [m]
+  double speed_m_s = 0.05;         ///< jaw speed [m/s]
+  double acceleration_m_s2 = 0.5;  ///< [m/s^2]
+  /// Stopped this far short of closed_m with the drive still pushing: grasped. [m]
+  double grasp_detection_m = 0.001;
+  /// Following error that says the jaws are blocked (on tissue, or jammed). [m]
+  double blocked_following_error_m = 0.002;
+  /// Blocked before reaching the tissue-holding range for this long: jam. [s]
+  double jam_timeout_s = 0.5;
+};
+
+/// A rigid transform: translation, then roll-pitch-yaw (x, y, z fixed axes). [m], [rad]
+struct PoseSettings {
+  std::array<double, 3> position_m{0.0, 0.0, 0.0};
+  std::array<double, 3> rpy_rad{0.0, 0.0, 0.0};
+};
+
+struct ChannelSettings {
+  std::string cell;                                 ///< the cell name of the segments (softgraspd's `name`)
+  std::string arm_state = "arm_state";              ///< ArmState latest value, written here
+  std::string gripper_command = "gripper_command";  ///< GripperCommand ring, read here
+};
+
+/// The simulated drives behind the virtual backend.
+struct VirtualArmSettings {
+  double lag_s = 0.002;  ///< first-order lag of each drive's position loop [s]
+  /// Initial joint positions [rad] (a pose inside the workspace).
+  std::array<double, kJointCount> initial_joints_rad{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
+  /// Width of tissue between the jaws when the gripper closes (0: nothing). [m]
+  double object_width_m = 0.004;
+};
+
+struct ArmConfig {
+  std::string source_file;  ///< the YAML this came from (for messages)
+  std::string name;         ///< `name`, or the file's stem (logs, STATUS=)
+  CanSettings can;
+  std::array<JointSettings, kJointCount> joints{};
+  GripperSettings gripper;
+  PoseSettings base;  ///< cell frame <- arm base
+  PoseSettings tool;  ///< flange <- tool centre point (the gripper's jaws)
+  /// Workspace box of the tool centre point, cell frame [m]: a target outside is refused.
+  std::array<double, 3> workspace_min_m{-1.0, -1.0, -1.0};
+  std::array<double, 3> workspace_max_m{1.0, 1.0, 1.0};
+  /// No fresh command for this long: quick stop (ArmFault::kCommandTimeout). [s]
+  double command_timeout_s = 0.2;
+  ChannelSettings channels;
+  /// Below softgraspd's loop (80 by default): the arm follows the daemon's commands.
+  rt::RealtimeSettings realtime{.policy = rt::RealtimePolicy::kBestEffort,
+                                .priority = 70,
+                                .cpu = -1,
+                                .mlockall = true,
+                                .factorization_priority = 0,
+                                .spin_before_release_us = 0};
+  VirtualArmSettings virtual_arm;
+};
+
+}  // namespace softgrasp::arm
