@@ -17,6 +17,9 @@ packages=(
   python3 python3-matplotlib python3-numpy
   # cpack -G DEB: dpkg-shlibdeps (dpkg-dev) derives Depends, on the ELF files `file` finds
   dpkg-dev file
+  # the vcan tests (ctest -L vcan, tests/vcan, docs/vcan.md): a QEMU guest with
+  # a real Linux CAN stack; busybox is its userland, can-utils its CAN tools
+  qemu-system-x86 busybox-static can-utils
 )
 
 if [[ $(id -u) -ne 0 ]]; then
@@ -46,4 +49,47 @@ for alt in libblas.so.3-x86_64-linux-gnu liblapack.so.3-x86_64-linux-gnu; do
   cand=$(update-alternatives --list "$alt" 2>/dev/null | grep openblas-serial | head -n1 || true)
   if [[ -n "$cand" ]]; then update-alternatives --set "$alt" "$cand" >/dev/null; fi
 done
+
+# The vcan guest's kernel: Debian 12's own (linux-image-amd64), unpacked from
+# its .deb into a cache folder rather than installed. Installing it would run
+# its postinst hooks in this container (depmod, an initramfs-tools image of
+# ~60 MB in /boot) and pull in initramfs-tools, kmod and linux-base, none of
+# which the tests need; they need the bzImage and the CAN modules (~10 MB).
+# The versioned package (linux-image-6.1.0-N-amd64) is the metapackage's
+# dependency; a new one (a security update) replaces the cached one.
+vcan_cache=/var/cache/softgrasp/vcan-kernel
+kernel_package() {
+  apt-cache depends linux-image-amd64 2>/dev/null | awk '$1 == "Depends:" && $2 ~ /^linux-image-/ { print $2; exit }'
+}
+kpkg=$(kernel_package)
+if [[ -z "$kpkg" ]]; then
+  apt-get update -qq
+  kpkg=$(kernel_package)
+fi
+if [[ -z "$kpkg" ]]; then
+  echo "install-deps: apt-cache names no linux-image-* dependency of linux-image-amd64" >&2
+  exit 1
+fi
+kver=${kpkg#linux-image-}
+if [[ -f "$vcan_cache/$kver/boot/vmlinuz-$kver" && -d "$vcan_cache/$kver/lib/modules/$kver/kernel/net/can" ]]; then
+  echo "install-deps: vcan guest kernel $kver present in $vcan_cache"
+else
+  echo "install-deps: unpacking $kpkg into $vcan_cache/$kver"
+  mkdir -p "$vcan_cache"
+  tmp=$(mktemp -d "$vcan_cache/.download.XXXXXX")
+  trap 'rm -rf "$tmp"' EXIT
+  # apt's download sandbox user must be able to write the target folder.
+  chown _apt "$tmp" 2>/dev/null || true
+  (cd "$tmp" && apt-get download -qq "$kpkg")
+  mkdir "$tmp/$kver"
+  dpkg-deb --fsys-tarfile "$tmp"/"$kpkg"_*.deb |
+    tar -x -C "$tmp/$kver" --wildcards "./boot/vmlinuz-$kver" "./boot/config-$kver" \
+      "./lib/modules/$kver/kernel/net/can/*" "./lib/modules/$kver/kernel/drivers/net/can/*" \
+      "./lib/modules/$kver/modules.*"
+  chmod -R a+rX "$tmp/$kver"
+  find "$vcan_cache" -mindepth 1 -maxdepth 1 -not -name '.download.*' -exec rm -rf {} +
+  mv "$tmp/$kver" "$vcan_cache/$kver"
+  rm -rf "$tmp"
+  trap - EXIT
+fi
 echo "install-deps: done"
