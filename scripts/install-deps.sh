@@ -19,7 +19,7 @@ packages=(
   dpkg-dev file
   # the vcan tests (ctest -L vcan, tests/vcan, docs/vcan.md): a QEMU guest with
   # a real Linux CAN stack; busybox is its userland, can-utils its CAN tools
-  qemu-system-x86 busybox-static can-utils
+  qemu-system-x86 busybox-static can-utils xz-utils
 )
 
 if [[ $(id -u) -ne 0 ]]; then
@@ -57,9 +57,24 @@ done
 # which the tests need; they need the bzImage and the CAN modules (~10 MB).
 # The versioned package (linux-image-6.1.0-N-amd64) is the metapackage's
 # dependency; a new one (a security update) replaces the cached one.
+# Beside the bzImage goes its uncompressed ELF (vmlinux-<version>): QEMU
+# boots that directly through the kernel's PVH entry (CONFIG_PVH), which
+# skips the BIOS boot path and the in-guest xz decompression, ~4 s of a
+# 7 s TCG boot (docs/vcan.md).
 vcan_cache=/var/cache/softgrasp/vcan-kernel
+extract_vmlinux() { # extract_vmlinux BZIMAGE OUTPUT: the first xz stream that is an ELF
+  local off
+  for off in $(LC_ALL=C grep -obUaP '\xfd7zXZ\x00' "$1" | cut -d: -f1); do
+    tail -c +$((off + 1)) "$1" | xz -dc --single-stream >"$2" 2>/dev/null || true
+    if [[ $(head -c4 "$2" | od -An -c | tr -d ' ') == '177ELF' ]]; then
+      return 0
+    fi
+  done
+  rm -f "$2"
+  return 1
+}
 kernel_package() {
-  apt-cache depends linux-image-amd64 2>/dev/null | awk '$1 == "Depends:" && $2 ~ /^linux-image-/ { print $2; exit }'
+  apt-cache depends linux-image-amd64 2>/dev/null | awk '!found && $1 == "Depends:" && $2 ~ /^linux-image-/ { print $2; found = 1 }'
 }
 kpkg=$(kernel_package)
 if [[ -z "$kpkg" ]]; then
@@ -71,7 +86,8 @@ if [[ -z "$kpkg" ]]; then
   exit 1
 fi
 kver=${kpkg#linux-image-}
-if [[ -f "$vcan_cache/$kver/boot/vmlinuz-$kver" && -d "$vcan_cache/$kver/lib/modules/$kver/kernel/net/can" ]]; then
+if [[ -f "$vcan_cache/$kver/boot/vmlinuz-$kver" && -f "$vcan_cache/$kver/boot/vmlinux-$kver" &&
+  -d "$vcan_cache/$kver/lib/modules/$kver/kernel/net/can" ]]; then
   echo "install-deps: vcan guest kernel $kver present in $vcan_cache"
 else
   echo "install-deps: unpacking $kpkg into $vcan_cache/$kver"
@@ -86,6 +102,8 @@ else
     tar -x -C "$tmp/$kver" --wildcards "./boot/vmlinuz-$kver" "./boot/config-$kver" \
       "./lib/modules/$kver/kernel/net/can/*" "./lib/modules/$kver/kernel/drivers/net/can/*" \
       "./lib/modules/$kver/modules.*"
+  extract_vmlinux "$tmp/$kver/boot/vmlinuz-$kver" "$tmp/$kver/boot/vmlinux-$kver" ||
+    echo "install-deps: no xz-compressed ELF in vmlinuz-$kver; the vcan guest boots the bzImage (slower)" >&2
   chmod -R a+rX "$tmp/$kver"
   find "$vcan_cache" -mindepth 1 -maxdepth 1 -not -name '.download.*' -exec rm -rf {} +
   mv "$tmp/$kver" "$vcan_cache/$kver"

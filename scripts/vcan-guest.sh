@@ -61,8 +61,9 @@ done
 install_hint="run scripts/install-deps.sh as root"
 qemu=$(command -v qemu-system-x86_64) || die "qemu-system-x86_64 not found (Debian package qemu-system-x86; $install_hint)"
 busybox=/bin/busybox
-[[ -x "$busybox" ]] && "$busybox" --list | grep -qx ip ||
-  die "$busybox not found (Debian package busybox-static; $install_hint)"
+# (No `| grep -q` under pipefail: grep's early exit would fail the pipe.)
+[[ -x "$busybox" && $'\n'$("$busybox" --list)$'\n' == *$'\n'ip$'\n'* ]] ||
+  die "$busybox not found or without the ip applet (Debian package busybox-static; $install_hint)"
 [[ $(file -b "$busybox" 2>/dev/null || true) != *dynamically* ]] ||
   die "$busybox is dynamically linked; the guest needs busybox-static"
 can_tools=(candump cansend cangen canplayer)
@@ -79,6 +80,10 @@ kdir=$kernel_root/$kver
 vmlinuz=$kdir/boot/vmlinuz-$kver
 moddir=$kdir/lib/modules/$kver
 [[ -r "$vmlinuz" ]] || die "kernel image $vmlinuz missing or unreadable ($install_hint)"
+# The uncompressed ELF boots through the PVH entry, ~2x faster under TCG
+# than the bzImage; install-deps.sh extracts it when it can.
+kernel=$vmlinuz
+[[ -r "$kdir/boot/vmlinux-$kver" ]] && kernel=$kdir/boot/vmlinux-$kver
 
 # --- Copying files into a staging tree --------------------------------------
 # Debian 12 has merged /usr: /lib, /lib64, /bin and /sbin are links into
@@ -133,7 +138,7 @@ make_cpio() { # make_cpio ROOT OUTPUT.cpio.gz
 modules_wanted=(can can-raw can-dev vcan)
 module_file() {
   local f
-  f=$(find "$moddir/kernel" -name "$1.ko" -o -name "$1.ko.xz" -o -name "${1//-/_}.ko" | head -n1)
+  f=$(find "$moddir/kernel" \( -name "$1.ko" -o -name "$1.ko.xz" -o -name "${1//-/_}.ko" \) -print -quit)
   [[ -n "$f" ]] || die "kernel module $1 not found under $moddir ($install_hint)"
   echo "$f"
 }
@@ -143,7 +148,7 @@ module_depends() {
   case "$f" in
     *.xz) xz -dc "$f" ;;
     *) cat "$f" ;;
-  esac | tr '\0' '\n' | sed -n 's/^depends=//p' | head -n1 | tr ',' ' '
+  esac | tr '\0' '\n' | sed -n 's/^depends=//p' | tr ',' ' '
 }
 module_order=()
 add_module() {
@@ -282,7 +287,7 @@ start_ns=$(date +%s%N)
 set +e
 timeout -k 5 "$timeout_s" "$qemu" -accel "$accel" -machine pc -m "$memory" -smp 1 \
   -nodefaults -no-user-config -display none -nic none -no-reboot \
-  -kernel "$vmlinuz" -initrd "$run/initrd.img" \
+  -kernel "$kernel" -initrd "$run/initrd.img" \
   -append "console=ttyS0 panic=-1 quiet loglevel=4 rdinit=/init" \
   -serial "file:$console" -serial "file:$chan" </dev/null >"$run/qemu.log" 2>&1
 qemu_rc=$?
@@ -324,7 +329,7 @@ if [[ -z "$status" || "$status" == bad ]]; then
   show_console
   die "no VCAN-GUEST-EXIT line from the guest (qemu exit $qemu_rc): it crashed or did not boot"
 fi
-echo "vcan-guest: $name: guest script exited $status; boot-run-poweroff ${elapsed} s (qemu $accel, kernel $kver)" >&2
+echo "vcan-guest: $name: guest script exited $status; boot-run-poweroff ${elapsed} s (qemu $accel, $(basename "$kernel"))" >&2
 if [[ "$status" -ne 0 ]]; then
   show_console
   exit "$status"

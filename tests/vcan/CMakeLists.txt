@@ -11,3 +11,10 @@ softgrasp_add_vcan_test(NAME vcan_smoke SCRIPT smoke_guest.sh CHECK smoke_check.
 add_executable(vcan_raw_probe vcan_raw_probe.cpp)
 target_link_libraries(vcan_raw_probe PRIVATE softgrasp_warnings)
 softgrasp_add_vcan_test(NAME vcan_raw_probe SCRIPT raw_probe_guest.sh PROGRAMS vcan_raw_probe TIMEOUT 120)
+
+# The harness's own failure paths: a missing kernel, a failing and a hung
+# guest, a wrong candump log (expect_failures.sh). Two boots, one of them
+# held to its 15 s timeout.
+add_test(NAME vcan_harness_failures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_failures.sh ${SOFTGRASP_VCAN_WORK})
+math(EXPR _vcan_failures_timeout "120 * ${SOFTGRASP_TEST_TIMEOUT_FACTOR}")
+set_tests_properties(vcan_harness_failures PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_vcan_failures_timeout})

@@ -13,6 +13,8 @@
 include_guard(GLOBAL)
 
 set(SOFTGRASP_VCAN_GUEST "${CMAKE_CURRENT_LIST_DIR}/../../scripts/vcan-guest.sh")
+# One cache of the base initramfs per build tree, shared by every vcan test.
+set(SOFTGRASP_VCAN_WORK "${PROJECT_BINARY_DIR}/vcan-guest")
 cmake_path(NORMAL_PATH SOFTGRASP_VCAN_GUEST)
 
 function(softgrasp_add_vcan_test)
@@ -39,7 +41,7 @@ function(softgrasp_add_vcan_test)
   math(EXPR guest_timeout "${V_TIMEOUT} - 20")
 
   cmake_path(ABSOLUTE_PATH V_SCRIPT BASE_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  set(args --work ${PROJECT_BINARY_DIR}/vcan-guest --name ${V_NAME} --script ${V_SCRIPT} --timeout ${guest_timeout})
+  set(args --work ${SOFTGRASP_VCAN_WORK} --name ${V_NAME} --script ${V_SCRIPT} --timeout ${guest_timeout})
   foreach(p IN LISTS V_PROGRAMS)
     list(APPEND args --program $<TARGET_FILE:${p}>)
     # The program is built by the default target even when
