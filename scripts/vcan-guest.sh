@@ -239,7 +239,7 @@ ip link set up vcan0 || setup_failed "ip link set up vcan0"
 
 read -r up _ </proc/uptime
 echo "vcan-guest: vcan0 up at ${up} s uptime; running /vcan/guest.sh" >/dev/console
-cd /tmp
+cd /tmp || setup_failed "cd /tmp"
 sh /vcan/guest.sh </dev/null >"$chan" 2>&1
 status=$?
 read -r up _ </proc/uptime

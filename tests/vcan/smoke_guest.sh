@@ -1,3 +1,4 @@
+#!/bin/sh
 # The vcan smoke test, guest side: candump logs what cansend and cangen put
 # on vcan0; smoke_check.sh checks the log on the host.
 set -eu
