@@ -107,6 +107,21 @@ endfunction()
 # With SOFTGRASP_TEST_LABELS set and none of them among LABELS, the target
 # is still defined (callers may add definitions to it) but not built and
 # not registered with ctest.
+# softgrasp_labels_selected(<out> label...): TRUE if SOFTGRASP_TEST_LABELS
+# is empty (every test) or names one of the labels.
+function(softgrasp_labels_selected out)
+  set(selected TRUE)
+  if(SOFTGRASP_TEST_LABELS)
+    set(selected FALSE)
+    foreach(l IN LISTS ARGN)
+      if(l IN_LIST SOFTGRASP_TEST_LABELS)
+        set(selected TRUE)
+      endif()
+    endforeach()
+  endif()
+  set(${out} ${selected} PARENT_SCOPE)
+endfunction()
+
 function(softgrasp_add_tests)
   cmake_parse_arguments(T "RUN_SERIAL" "NAME;TIMEOUT" "LABELS;SOURCES;LIBS" ${ARGN})
   if(NOT T_SOURCES)
@@ -116,15 +131,7 @@ function(softgrasp_add_tests)
     set(T_TIMEOUT 600)
   endif()
   math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${SOFTGRASP_TEST_TIMEOUT_FACTOR}")
-  set(selected TRUE)
-  if(SOFTGRASP_TEST_LABELS)
-    set(selected FALSE)
-    foreach(l IN LISTS T_LABELS)
-      if(l IN_LIST SOFTGRASP_TEST_LABELS)
-        set(selected TRUE)
-      endif()
-    endforeach()
-  endif()
+  softgrasp_labels_selected(selected ${T_LABELS})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} softgrasp_test_support GTest::gmock_main softgrasp_warnings)
   # Tests find shipped data (scenes, meshes) relative to the source tree.
