@@ -22,6 +22,7 @@ set(SOFTGRASP_LAYERS
   "validation:core,fem,cloud,planner,sim"
   "idl:"
   "ipc:core"
+  "kinematics:core"
   "messages:core,ipc"
   "config:core,ipc,messages,qp,planner"
   "rt:core,ipc,messages,config"

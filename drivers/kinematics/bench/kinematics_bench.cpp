@@ -1,0 +1,91 @@
+// Per-cycle kinematics costs of the arm driver (README.md, "Figures"):
+// forward kinematics, the Jacobian, and an IK solve from a seed 0.01 rad
+// (a typical 1 kHz increment at ~π rad/s is 0.003 rad) and 0.2 rad away per
+// joint, over a fixed set of well-conditioned UR5e configurations.
+//
+//   kinematics_bench [--benchmark_filter=...]
+
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <cstddef>
+#include <random>
+
+#include "softgrasp/kinematics/forward_kinematics.hpp"
+#include "softgrasp/kinematics/ik_solver.hpp"
+
+namespace {
+
+using namespace softgrasp::kinematics;
+
+constexpr std::size_t kCases = 64;
+
+struct Case {
+  JointVector solution;
+  JointVector seed;
+  Eigen::Vector3d position;
+  Eigen::Quaterniond orientation;
+};
+
+const ArmModel& model() {
+  static const ArmModel m(ur5e_parameters());
+  return m;
+}
+
+// Configurations away from the damping band (σ_min ≥ ε), seeds `offset` rad off on every joint.
+std::array<Case, kCases> make_cases(double offset) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::array<Case, kCases> cases;
+  const IkSettings settings;
+  Eigen::Matrix<double, 6, 1> w;
+  w << Eigen::Vector3d::Constant(settings.position_weight),
+      Eigen::Vector3d::Constant(settings.orientation_weight);
+  for (Case& c : cases) {
+    do {
+      for (int i = 0; i < kNumJoints; ++i) c.solution[i] = 2.5 * u(rng);
+    } while (Eigen::JacobiSVD<Jacobian>(w.asDiagonal() * jacobian(model(), c.solution)).singularValues()[5] <
+             settings.singular_threshold);
+    for (int i = 0; i < kNumJoints; ++i) c.seed[i] = c.solution[i] + (u(rng) < 0.0 ? -offset : offset);
+    const Eigen::Isometry3d t = forward(model(), c.solution);
+    c.position = t.translation();
+    c.orientation = Eigen::Quaterniond(t.linear());
+  }
+  return cases;
+}
+
+void BM_Forward(benchmark::State& state) {
+  const auto cases = make_cases(0.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(forward(model(), cases[k++ % kCases].solution));
+  }
+}
+BENCHMARK(BM_Forward);
+
+void BM_Jacobian(benchmark::State& state) {
+  const auto cases = make_cases(0.0);
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(jacobian(model(), cases[k++ % kCases].solution));
+  }
+}
+BENCHMARK(BM_Jacobian);
+
+// Arg: seed offset in mrad.
+void BM_IkSolve(benchmark::State& state) {
+  const auto cases = make_cases(static_cast<double>(state.range(0)) * 1e-3);
+  IkSolver ik(model());
+  std::size_t k = 0;
+  double iterations = 0.0;
+  for (auto _ : state) {
+    const Case& c = cases[k++ % kCases];
+    const IkResult r = ik.solve(c.position, c.orientation, c.seed);
+    benchmark::DoNotOptimize(r);
+    iterations += r.iterations;
+  }
+  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_IkSolve)->Arg(10)->Arg(200);
+
+}  // namespace

@@ -1,0 +1,35 @@
+#pragma once
+// Shared by the kinematics tests: random joint positions inside the limits
+// and the angle between two rotations.
+
+#include <Eigen/Geometry>
+#include <random>
+
+#include "softgrasp/kinematics/arm_model.hpp"
+
+namespace softgrasp::kinematics::testing {
+
+/// Uniform in [lower + margin, upper − margin] per joint [rad].
+inline JointVector random_joints(const ArmModel& model, std::mt19937& rng, double margin = 0.0) {
+  JointVector q;
+  for (int i = 0; i < kNumJoints; ++i) {
+    std::uniform_real_distribution<double> u(model.lower_rad()[i] + margin, model.upper_rad()[i] - margin);
+    q[i] = u(rng);
+  }
+  return q;
+}
+
+/// Each joint moved by up to ±`amplitude` [rad].
+inline JointVector perturbed(const JointVector& q, std::mt19937& rng, double amplitude) {
+  std::uniform_real_distribution<double> u(-amplitude, amplitude);
+  JointVector out = q;
+  for (int i = 0; i < kNumJoints; ++i) out[i] += u(rng);
+  return out;
+}
+
+/// The angle of a bᵀ [rad].
+inline double rotation_angle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a * b.transpose()).angle();
+}
+
+}  // namespace softgrasp::kinematics::testing
