@@ -1,7 +1,8 @@
 // Per-cycle kinematics costs of the arm driver (README.md, "Figures"):
 // forward kinematics, the Jacobian, and an IK solve from a seed 0.01 rad
 // (a typical 1 kHz increment at ~π rad/s is 0.003 rad) and 0.2 rad away per
-// joint, over a fixed set of well-conditioned UR5e configurations.
+// joint, over a fixed set of well-conditioned UR5e configurations; and the
+// worst cases, beyond reach and next to a singularity.
 //
 //   kinematics_bench [--benchmark_filter=...]
 
@@ -87,5 +88,40 @@ void BM_IkSolve(benchmark::State& state) {
   state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_IkSolve)->Arg(10)->Arg(200);
+
+// The worst cases of one call: a target beyond reach (runs to the cap or
+// stalls), and a per-cycle move 0.23° from the wrist singularity (inside
+// the damping band: the eigen-decomposition path).
+void BM_IkSolveBeyondReach(benchmark::State& state) {
+  IkSolver ik(model());
+  JointVector seed;
+  seed << 0.3, -1.2, 1.5, -0.8, 1.1, 0.4;
+  const Eigen::Quaterniond orientation(forward(model(), seed).linear());
+  double iterations = 0.0;
+  for (auto _ : state) {
+    const IkResult r = ik.solve(Eigen::Vector3d(1.5, 0.8, 0.5), orientation, seed);
+    benchmark::DoNotOptimize(r);
+    iterations += r.iterations;
+  }
+  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_IkSolveBeyondReach);
+
+void BM_IkSolveNearWristSingularity(benchmark::State& state) {
+  IkSolver ik(model());
+  JointVector solution;
+  solution << 0.4, -1.3, 1.2, -0.6, 0.004, 0.7;
+  const JointVector seed = solution + JointVector::Constant(0.01);
+  const Eigen::Isometry3d t = forward(model(), solution);
+  const Eigen::Quaterniond orientation(t.linear());
+  double iterations = 0.0;
+  for (auto _ : state) {
+    const IkResult r = ik.solve(t.translation(), orientation, seed);
+    benchmark::DoNotOptimize(r);
+    iterations += r.iterations;
+  }
+  state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
+}
+BENCHMARK(BM_IkSolveNearWristSingularity);
 
 }  // namespace

@@ -81,6 +81,8 @@ ArmModel::ArmModel(const ArmParameters& parameters, std::string_view field_prefi
     upper_rad_[i] = j.upper_rad;
     max_speed_rad_s_[i] = j.max_speed_rad_s;
     max_acceleration_rad_s2_[i] = j.max_acceleration_rad_s2;
+    cos_alpha_[i] = std::cos(j.dh.alpha_rad);
+    sin_alpha_[i] = std::sin(j.dh.alpha_rad);
   }
 }
 

@@ -52,25 +52,15 @@ double squared_damping(double sigma_min, const IkSettings& s) noexcept {
   return s.max_damping * s.max_damping * (1.0 - r * r);
 }
 
-using Vector6 = Eigen::Matrix<double, 6, 1>;
-
-// Σ_i σ_i / (σ_i² + λ²) (u_iᵀ e) along v_i: the coefficients of the DLS step in V.
-Vector6 filtered(const Vector6& sigma, const Vector6& projected, double lambda2) noexcept {
-  Vector6 out;
-  for (int i = 0; i < 6; ++i) {
-    const double denominator = sigma[i] * sigma[i] + lambda2;
-    out[i] = denominator > 0.0 ? projected[i] * sigma[i] / denominator : 0.0;
-  }
-  return out;
-}
-
-// Whether the undamped step, V Σ⁻¹ Uᵀ e, moves no joint by more than `bound` [rad].
-// ‖V c‖∞ ≤ ‖V c‖₂ = ‖c‖₂, so the check needs no product with V.
-bool undamped_step_within(const Vector6& sigma, const Vector6& projected, double bound) noexcept {
+// Whether the undamped step J_wᵀ U Λ⁻¹ c (c = Uᵀ e, Λ = σ²) moves no joint
+// by more than `bound` [rad]. ‖·‖∞ ≤ ‖·‖₂ and ‖J_wᵀ U Λ⁻¹ c‖₂² = Σ c_i²/Λ_i,
+// so the check needs no product with J_wᵀ.
+bool undamped_step_within(const IkSolver::Vector6& sigma2, const IkSolver::Vector6& c,
+                          double bound) noexcept {
   double squared = 0.0;
   for (int i = 0; i < 6; ++i) {
-    if (!(std::abs(projected[i]) < bound * sigma[i])) return false;
-    squared += (projected[i] / sigma[i]) * (projected[i] / sigma[i]);
+    if (!(c[i] * c[i] < bound * bound * sigma2[i])) return false;
+    squared += c[i] * c[i] / sigma2[i];
   }
   return squared <= bound * bound;
 }
@@ -108,6 +98,41 @@ IkSolver::IkSolver(const ArmModel& model, const IkSettings& settings) : model_(m
       Eigen::Vector3d::Constant(settings.orientation_weight);
 }
 
+JointVector IkSolver::dls_step(const Jacobian& jw, const Vector6& ew, IkResult& r) noexcept {
+  // J_w is square, so σ_i² are the eigenvalues of A = J_w J_wᵀ and the DLS
+  // step is J_wᵀ (A + λ² I)⁻¹ e. Fast path: a Cholesky factor of A and the
+  // bound σ_min² ≥ 1/‖A⁻¹‖_F; when that bound is outside the band the law
+  // gives λ = 0 and the step is a Cholesky solve. Otherwise the exact
+  // eigen-decomposition decides.
+  const Matrix6 a = jw * jw.transpose();
+  const double threshold2 = settings_.singular_threshold * settings_.singular_threshold;
+  llt_.compute(a);
+  if (llt_.info() == Eigen::Success) {
+    const double bound = 1.0 / llt_.solve(Matrix6::Identity()).norm();
+    if (bound >= threshold2) {
+      r.min_singular_value = std::sqrt(bound);
+      r.damping = 0.0;
+      return jw.transpose() * llt_.solve(ew);
+    }
+  }
+  eigen_.compute(a);
+  const Vector6 sigma2 = eigen_.eigenvalues().cwiseMax(0.0);  // ascending
+  const Vector6 c = eigen_.eigenvectors().transpose() * ew;
+  r.min_singular_value = std::sqrt(sigma2[0]);
+  double lambda2 = squared_damping(r.min_singular_value, settings_);
+  // The damping only bounds the step: an undamped step that is small
+  // anyway (close to the solution) is taken as it is, which keeps the
+  // convergence quadratic inside the singular band.
+  if (lambda2 > 0.0 && undamped_step_within(sigma2, c, settings_.undamped_step_rad)) lambda2 = 0.0;
+  r.damping = std::sqrt(lambda2);
+  Vector6 coefficients;
+  for (int i = 0; i < 6; ++i) {
+    const double denominator = sigma2[i] + lambda2;
+    coefficients[i] = denominator > 0.0 ? c[i] / denominator : 0.0;
+  }
+  return jw.transpose() * (eigen_.eigenvectors() * coefficients);
+}
+
 IkResult IkSolver::solve(const Eigen::Vector3d& position_m, const Eigen::Quaterniond& orientation,
                          const JointVector& seed) noexcept {
   IkResult r;
@@ -121,7 +146,7 @@ IkResult IkSolver::solve(const Eigen::Vector3d& position_m, const Eigen::Quatern
   const Eigen::Quaterniond target(orientation.coeffs() / norm);
 
   Jacobian j;
-  Eigen::Matrix<double, 6, 1> error;
+  Vector6 error;
   r.status = IkStatus::kNotConverged;
   for (;;) {
     const Eigen::Isometry3d pose = forward_with_jacobian(model_, r.joints, j);
@@ -137,17 +162,7 @@ IkResult IkSolver::solve(const Eigen::Vector3d& position_m, const Eigen::Quatern
     }
     if (r.iterations >= settings_.max_iterations) break;
 
-    svd_.compute(weights_.asDiagonal() * j, Eigen::ComputeFullU | Eigen::ComputeFullV);
-    const auto& sigma = svd_.singularValues();  // descending
-    r.min_singular_value = sigma[kNumJoints - 1];
-    const Eigen::Matrix<double, 6, 1> projected = svd_.matrixU().transpose() * weights_.cwiseProduct(error);
-    double lambda2 = squared_damping(r.min_singular_value, settings_);
-    // The damping only bounds the step: an undamped step that is small
-    // anyway (close to the solution) is taken as it is, which keeps the
-    // convergence quadratic inside the singular band.
-    if (lambda2 > 0.0 && undamped_step_within(sigma, projected, settings_.undamped_step_rad)) lambda2 = 0.0;
-    r.damping = std::sqrt(lambda2);
-    JointVector step = svd_.matrixV() * filtered(sigma, projected, lambda2);
+    JointVector step = dls_step(weights_.asDiagonal() * j, weights_.cwiseProduct(error), r);
     const double largest = step.cwiseAbs().maxCoeff();
     if (largest > settings_.max_step_rad) step *= settings_.max_step_rad / largest;
     if (!(largest > settings_.stall_step_rad)) break;

@@ -77,6 +77,9 @@ class ArmModel {
   [[nodiscard]] const JointVector& max_acceleration_rad_s2() const noexcept {
     return max_acceleration_rad_s2_;
   }
+  /// cos α_i and sin α_i, computed once for the forward kinematics.
+  [[nodiscard]] const JointVector& cos_alpha() const noexcept { return cos_alpha_; }
+  [[nodiscard]] const JointVector& sin_alpha() const noexcept { return sin_alpha_; }
 
   /// The first joint of `q` outside [lower_rad, upper_rad] (a NaN is
   /// outside), or −1 if every joint is inside.
@@ -85,6 +88,7 @@ class ArmModel {
  private:
   ArmParameters parameters_;
   JointVector lower_rad_, upper_rad_, max_speed_rad_s_, max_acceleration_rad_s2_;
+  JointVector cos_alpha_, sin_alpha_;
 };
 
 /// The Universal Robots UR5e: its published standard DH table (d1 = 0.1625,

@@ -27,11 +27,12 @@
 //
 // Real-time contract (the Model/Workspace split): the constructor copies
 // the model and settings and throws core::InputError for bad settings;
-// solve() never allocates and never throws (fixed-size Eigen only, the SVD
-// workspace is a member).
+// solve() never allocates and never throws (fixed-size Eigen only, the
+// factorisations are members).
 
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 #include <cstdint>
 #include <string_view>
 
@@ -40,7 +41,7 @@
 namespace softgrasp::kinematics {
 
 struct IkSettings {
-  int max_iterations = 50;                  ///< cap on the iterations per solve (≥ 1)
+  int max_iterations = 20;                  ///< cap on the iterations per solve (≥ 1)
   double position_tolerance_m = 1e-8;       ///< converged when ‖p* − p‖ ≤ this [m] (> 0) ...
   double orientation_tolerance_rad = 1e-8;  ///< ... and the rotation angle of R* R(q)ᵀ ≤ this [rad] (> 0)
   double position_weight = 1.0;             ///< w_p, dimensionless (> 0)
@@ -94,11 +95,19 @@ class IkSolver {
   [[nodiscard]] const ArmModel& model() const noexcept { return model_; }
   [[nodiscard]] const IkSettings& settings() const noexcept { return settings_; }
 
+  using Vector6 = Eigen::Matrix<double, 6, 1>;
+
  private:
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
+  // The step Δq for the weighted Jacobian and error; sets r's damping and σ_min.
+  [[nodiscard]] JointVector dls_step(const Jacobian& jw, const Vector6& ew, IkResult& r) noexcept;
+
   ArmModel model_;
   IkSettings settings_;
-  Eigen::Matrix<double, 6, 1> weights_;
-  Eigen::JacobiSVD<Eigen::Matrix<double, 6, kNumJoints>> svd_;  // the per-iteration workspace
+  Vector6 weights_;
+  // The per-iteration workspace.
+  Eigen::LLT<Matrix6> llt_;
+  Eigen::SelfAdjointEigenSolver<Matrix6> eigen_;
 };
 
 /// The rotation vector (axis · angle, angle in [0, π]) of `error` = R* R(q)ᵀ:
