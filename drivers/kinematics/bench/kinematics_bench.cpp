@@ -2,7 +2,7 @@
 // forward kinematics, the Jacobian, and an IK solve from a seed 0.01 rad
 // (a typical 1 kHz increment at ~π rad/s is 0.003 rad) and 0.2 rad away per
 // joint, over a fixed set of well-conditioned UR5e configurations; and the
-// worst cases, beyond reach and next to a singularity.
+// worst cases, beyond reach and next to a singularity; one limiter period.
 //
 //   kinematics_bench [--benchmark_filter=...]
 
@@ -14,6 +14,7 @@
 
 #include "softgrasp/kinematics/forward_kinematics.hpp"
 #include "softgrasp/kinematics/ik_solver.hpp"
+#include "softgrasp/kinematics/joint_motion_limiter.hpp"
 
 namespace {
 
@@ -123,5 +124,17 @@ void BM_IkSolveNearWristSingularity(benchmark::State& state) {
   state.counters["iterations"] = benchmark::Counter(iterations, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_IkSolveNearWristSingularity);
+
+void BM_LimiterStep(benchmark::State& state) {
+  const JointMotionLimiter limiter(model());
+  JointSetpoint s;
+  const JointVector target = JointVector::Constant(1.0);
+  for (auto _ : state) {
+    const LimitedStep step = limiter.step(s, target, 1e-3);
+    benchmark::DoNotOptimize(step);
+    s = step.next.position_rad[0] == target[0] ? JointSetpoint{} : step.next;
+  }
+}
+BENCHMARK(BM_LimiterStep);
 
 }  // namespace
