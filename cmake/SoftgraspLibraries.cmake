@@ -24,6 +24,8 @@ set(SOFTGRASP_LAYERS
   "ipc:core"
   "can:core"
   "canopen:core,can"
+  "canopen_sim:core,can,canopen"
+  "kinematics:core"
   "messages:core,ipc"
   "rt:core,ipc,messages"
   "config:core,ipc,messages,qp,planner,rt"

@@ -1,5 +1,7 @@
-# drivers/: the driver <-> daemon contract (ipc) and the driver processes.
+# drivers/: the driver <-> daemon contract (ipc), the CAN transport and the
+# CANopen master, the arm's kinematics, and the driver processes.
 add_subdirectory(ipc)
 add_subdirectory(can)
 add_subdirectory(canopen)
+add_subdirectory(kinematics)
 add_subdirectory(arm)
