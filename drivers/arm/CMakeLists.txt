@@ -1,7 +1,7 @@
 # drivers/arm: softgrasp-arm, the CAN-bus arm and gripper driver (docs/arm.md).
 softgrasp_add_library(arm
   SOURCES src/arm_config_loader.cpp src/command_gate.cpp src/gripper_logic.cpp
-  PUBLIC softgrasp::core softgrasp::rt softgrasp::ipc Eigen3::Eigen
+  PUBLIC softgrasp::core softgrasp::rt softgrasp::ipc softgrasp::kinematics Eigen3::Eigen
   PRIVATE fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)

@@ -41,13 +41,22 @@ std::array<double, 3> read_vec3(const YamlReader& r, const YAML::Node& n, const 
   return out;
 }
 
-PoseSettings read_pose(const YamlReader& r, const YAML::Node& n, const std::string& key) {
-  PoseSettings pose;
+/// {position_m: [x, y, z], rpy_rad: [roll, pitch, yaw]}: translation, then
+/// rotation about the fixed x, y and z axes in that order (R = Rz Ry Rx).
+Eigen::Isometry3d read_pose(const YamlReader& r, const YAML::Node& n, const std::string& key) {
+  std::array<double, 3> p{0.0, 0.0, 0.0};
+  std::array<double, 3> rpy{0.0, 0.0, 0.0};
   const auto e = r.entries(n, key, {"position_m", "rpy_rad"});
   if (auto it = e.find("position_m"); it != e.end())
-    pose.position_m = read_vec3(r, it->second, key + ".position_m", kMaxCoordinate_m, "m");
+    p = read_vec3(r, it->second, key + ".position_m", kMaxCoordinate_m, "m");
   if (auto it = e.find("rpy_rad"); it != e.end())
-    pose.rpy_rad = read_vec3(r, it->second, key + ".rpy_rad", kTwoPi, "rad");
+    rpy = read_vec3(r, it->second, key + ".rpy_rad", kTwoPi, "rad");
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = (Eigen::AngleAxisd(rpy[2], Eigen::Vector3d::UnitZ()) *
+                   Eigen::AngleAxisd(rpy[1], Eigen::Vector3d::UnitY()) *
+                   Eigen::AngleAxisd(rpy[0], Eigen::Vector3d::UnitX()))
+                      .toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(p[0], p[1], p[2]);
   return pose;
 }
 
@@ -102,55 +111,64 @@ void read_can(const YamlReader& r, const YAML::Node& n, CanSettings& can) {
     can.boot_timeout_s = r.number_in(it->second, "can.boot_timeout_s", 0.01, 600.0, "s");
 }
 
-JointSettings read_joint(const YamlReader& r, const YAML::Node& n, const std::string& key) {
-  JointSettings j;
+void read_joint(const YamlReader& r, const YAML::Node& n, const std::string& key, JointDrive& drive,
+                kinematics::JointParameters& link) {
   const auto e = r.entries(n, key, {"node", "dh", "limits", "counts_per_rad", "following_error_window_rad"});
   if (!e.contains("node"))
     r.fail(key + ".node", n, "expected the drive's CANopen node id (1..127), got nothing");
-  j.node_id = read_node_id(r, e.at("node"), key + ".node");
+  drive.node_id = read_node_id(r, e.at("node"), key + ".node");
   if (auto it = e.find("dh"); it != e.end()) {
     const std::string k = key + ".dh";
     const auto d = r.entries(it->second, k, {"a_m", "alpha_rad", "d_m", "theta_offset_rad"});
-    if (auto f = d.find("a_m"); f != d.end()) j.dh_a_m = r.number_in(f->second, k + ".a_m", -5.0, 5.0, "m");
+    if (auto f = d.find("a_m"); f != d.end())
+      link.dh.a_m = r.number_in(f->second, k + ".a_m", -5.0, 5.0, "m");
     if (auto f = d.find("alpha_rad"); f != d.end())
-      j.dh_alpha_rad = r.number_in(f->second, k + ".alpha_rad", -kTwoPi, kTwoPi, "rad");
-    if (auto f = d.find("d_m"); f != d.end()) j.dh_d_m = r.number_in(f->second, k + ".d_m", -5.0, 5.0, "m");
+      link.dh.alpha_rad = r.number_in(f->second, k + ".alpha_rad", -kTwoPi, kTwoPi, "rad");
+    if (auto f = d.find("d_m"); f != d.end())
+      link.dh.d_m = r.number_in(f->second, k + ".d_m", -5.0, 5.0, "m");
     if (auto f = d.find("theta_offset_rad"); f != d.end())
-      j.dh_theta_offset_rad = r.number_in(f->second, k + ".theta_offset_rad", -kTwoPi, kTwoPi, "rad");
+      link.dh.theta_offset_rad = r.number_in(f->second, k + ".theta_offset_rad", -kTwoPi, kTwoPi, "rad");
   } else {
     r.fail(key + ".dh", n,
            "expected the link's Denavit-Hartenberg parameters {a_m, alpha_rad, d_m}, got nothing");
   }
-  if (auto it = e.find("limits"); it != e.end()) {
+  if (!e.contains("limits")) {
+    r.fail(
+        key + ".limits", n,
+        "expected the joint's limits {lower_rad, upper_rad, speed_rad_s, acceleration_rad_s2}, got nothing");
+  }
+  {
+    const YAML::Node& limits = e.at("limits");
     const std::string k = key + ".limits";
-    const auto l = r.entries(it->second, k, {"lower_rad", "upper_rad", "speed_rad_s", "acceleration_rad_s2"});
-    if (auto f = l.find("lower_rad"); f != l.end())
-      j.lower_rad = r.number_in(f->second, k + ".lower_rad", -kTwoPi, kTwoPi, "rad");
-    if (auto f = l.find("upper_rad"); f != l.end())
-      j.upper_rad = r.number_in(f->second, k + ".upper_rad", -kTwoPi, kTwoPi, "rad");
-    if (j.lower_rad >= j.upper_rad) {
-      r.fail(k + ".upper_rad", l.contains("upper_rad") ? l.at("upper_rad") : it->second,
-             fmt::format("expected more than lower_rad ({:g} rad), got {:g} rad", j.lower_rad, j.upper_rad));
+    const auto l = r.entries(limits, k, {"lower_rad", "upper_rad", "speed_rad_s", "acceleration_rad_s2"});
+    const auto need = [&](const char* name, double lo, double hi, std::string_view unit) {
+      if (!l.contains(name))
+        r.fail(k + "." + name, limits, fmt::format("expected a number [{}], got nothing", unit));
+      return r.number_in(l.at(name), k + "." + name, lo, hi, unit);
+    };
+    link.lower_rad = need("lower_rad", -kTwoPi, kTwoPi, "rad");
+    link.upper_rad = need("upper_rad", -kTwoPi, kTwoPi, "rad");
+    if (link.lower_rad >= link.upper_rad) {
+      r.fail(k + ".upper_rad", l.at("upper_rad"),
+             fmt::format("expected more than lower_rad ({:g} rad), got {:g} rad", link.lower_rad,
+                         link.upper_rad));
     }
-    if (auto f = l.find("speed_rad_s"); f != l.end())
-      j.max_speed_rad_s = r.number_in(f->second, k + ".speed_rad_s", 1e-3, 20.0, "rad/s");
-    if (auto f = l.find("acceleration_rad_s2"); f != l.end())
-      j.max_acceleration_rad_s2 = r.number_in(f->second, k + ".acceleration_rad_s2", 1e-3, 1000.0, "rad/s^2");
+    link.max_speed_rad_s = need("speed_rad_s", 1e-3, 20.0, "rad/s");
+    link.max_acceleration_rad_s2 = need("acceleration_rad_s2", 1e-3, 1000.0, "rad/s^2");
   }
   if (auto it = e.find("counts_per_rad"); it != e.end())
-    j.counts_per_rad = r.number_in(it->second, key + ".counts_per_rad", 1.0, 1e8, "counts/rad");
-  const double reach = std::max(std::abs(j.lower_rad), std::abs(j.upper_rad)) * j.counts_per_rad;
+    drive.counts_per_rad = r.number_in(it->second, key + ".counts_per_rad", 1.0, 1e8, "counts/rad");
+  const double reach = std::max(std::abs(link.lower_rad), std::abs(link.upper_rad)) * drive.counts_per_rad;
   if (reach > kMaxDriveCounts) {
     r.fail(
         key + ".counts_per_rad", e.contains("counts_per_rad") ? e.at("counts_per_rad") : n,
         fmt::format("expected at most {:g} counts/rad: the joint limits would need {:.0f} counts, more than "
                     "the drive's 32-bit position holds",
-                    kMaxDriveCounts / std::max(std::abs(j.lower_rad), std::abs(j.upper_rad)), reach));
+                    kMaxDriveCounts / std::max(std::abs(link.lower_rad), std::abs(link.upper_rad)), reach));
   }
   if (auto it = e.find("following_error_window_rad"); it != e.end())
-    j.following_error_window_rad =
+    drive.following_error_window_rad =
         r.number_in(it->second, key + ".following_error_window_rad", 1e-5, 1.0, "rad");
-  return j;
 }
 
 void read_gripper(const YamlReader& r, const YAML::Node& n, GripperSettings& g) {
@@ -223,7 +241,7 @@ void read_virtual(const YamlReader& r, const YAML::Node& n, const ArmConfig& c, 
                          YamlReader::describe(it->second)));
     }
     for (std::size_t i = 0; i < kJointCount; ++i) {
-      const JointSettings& j = c.joints[i];
+      const kinematics::JointParameters& j = c.kinematics.joints[i];
       v.initial_joints_rad[i] =
           r.number_in(it->second[i], fmt::format("virtual.initial_joints_rad[{}]", i), j.lower_rad,
                       j.upper_rad, fmt::format("rad (joints[{}].limits)", i));
@@ -253,23 +271,24 @@ ArmConfig parse(std::string_view text, const fs::path& path) {
            fmt::format("expected a list of {} joints (the driver drives a 6-axis arm), got {}", kJointCount,
                        YamlReader::describe(joints)));
   }
-  for (std::size_t i = 0; i < kJointCount; ++i)
-    c.joints[i] = read_joint(r, joints[i], fmt::format("joints[{}]", i));
+  for (std::size_t i = 0; i < kJointCount; ++i) {
+    read_joint(r, joints[i], fmt::format("joints[{}]", i), c.drives[i], c.kinematics.joints[i]);
+  }
   if (auto it = e.find("gripper"); it != e.end()) read_gripper(r, it->second, c.gripper);
   // One node id per drive: two drives answering one SDO id would corrupt both.
   std::set<int> ids;
   for (std::size_t i = 0; i < kJointCount; ++i) {
-    if (!ids.insert(c.joints[i].node_id).second) {
+    if (!ids.insert(c.drives[i].node_id).second) {
       r.fail(fmt::format("joints[{}].node", i), joints[i]["node"],
-             fmt::format("expected a node id no other drive has, got {} twice", c.joints[i].node_id));
+             fmt::format("expected a node id no other drive has, got {} twice", c.drives[i].node_id));
     }
   }
   if (!ids.insert(c.gripper.node_id).second) {
     r.fail("gripper.node", e.contains("gripper") ? e.at("gripper") : root,
            fmt::format("expected a node id no joint has, got {} (a joint's)", c.gripper.node_id));
   }
-  if (auto it = e.find("base"); it != e.end()) c.base = read_pose(r, it->second, "base");
-  if (auto it = e.find("tool"); it != e.end()) c.tool = read_pose(r, it->second, "tool");
+  if (auto it = e.find("base"); it != e.end()) c.kinematics.base = read_pose(r, it->second, "base");
+  if (auto it = e.find("tool"); it != e.end()) c.kinematics.tool = read_pose(r, it->second, "tool");
   if (auto it = e.find("workspace"); it != e.end()) {
     const auto w = r.entries(it->second, "workspace", {"min_m", "max_m"});
     if (auto f = w.find("min_m"); f != w.end())

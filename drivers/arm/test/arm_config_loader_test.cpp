@@ -51,12 +51,15 @@ TEST(ArmConfig, ShippedVirtualArmLoads) {
   EXPECT_EQ(c.name, "arm0");
   EXPECT_EQ(c.can.backend, CanBackend::kVirtual);
   EXPECT_DOUBLE_EQ(c.can.sync_period_s, 0.001);
-  EXPECT_EQ(c.joints[0].node_id, 1);
-  EXPECT_EQ(c.joints[5].node_id, 6);
-  EXPECT_DOUBLE_EQ(c.joints[1].dh_a_m, -0.425);
-  EXPECT_DOUBLE_EQ(c.joints[2].upper_rad, 3.1416);
+  EXPECT_EQ(c.drives[0].node_id, 1);
+  EXPECT_EQ(c.drives[5].node_id, 6);
+  EXPECT_DOUBLE_EQ(c.kinematics.joints[1].dh.a_m, -0.425);
+  EXPECT_DOUBLE_EQ(c.kinematics.joints[2].upper_rad, 3.1416);
   EXPECT_EQ(c.gripper.node_id, 7);
-  EXPECT_DOUBLE_EQ(c.tool.position_m[2], 0.15);
+  EXPECT_DOUBLE_EQ(c.kinematics.tool.translation().z(), 0.15);
+  EXPECT_DOUBLE_EQ(c.kinematics.base.translation().y(), -0.4);
+  // Every joint's limits made a valid model.
+  EXPECT_NO_THROW(kinematics::ArmModel(c.kinematics, "arm.yaml: joints"));
   EXPECT_EQ(c.channels.cell, "mock_liver");
   EXPECT_EQ(c.realtime.priority, 70);
   EXPECT_DOUBLE_EQ(c.virtual_arm.object_width_m, 0.004);

@@ -10,11 +10,12 @@
 #include <cstdint>
 #include <string>
 
+#include "softgrasp/kinematics/arm_model.hpp"
 #include "softgrasp/rt/realtime_settings.hpp"
 
 namespace softgrasp::arm {
 
-inline constexpr std::size_t kJointCount = 6;
+inline constexpr std::size_t kJointCount = kinematics::kNumJoints;
 
 enum class CanBackend : std::uint8_t {
   kSocketCan,  ///< a Linux CAN interface (can0, vcan0)
@@ -37,17 +38,9 @@ struct CanSettings {
   double boot_timeout_s = 5.0;
 };
 
-/// One revolute joint: its drive and its link (standard Denavit–Hartenberg).
-struct JointSettings {
-  std::uint8_t node_id = 0;              ///< CANopen node id, 1..127
-  double dh_a_m = 0.0;                   ///< link length a [m]
-  double dh_alpha_rad = 0.0;             ///< link twist alpha [rad]
-  double dh_d_m = 0.0;                   ///< link offset d [m]
-  double dh_theta_offset_rad = 0.0;      ///< joint angle at zero drive position [rad]
-  double lower_rad = -3.14159;           ///< joint limit [rad]
-  double upper_rad = 3.14159;            ///< joint limit [rad]
-  double max_speed_rad_s = 1.0;          ///< [rad/s]
-  double max_acceleration_rad_s2 = 5.0;  ///< [rad/s^2]
+/// One joint's drive (its link and limits are in ArmConfig::kinematics).
+struct JointDrive {
+  std::uint8_t node_id = 0;  ///< CANopen node id, 1..127
   /// Drive position units per radian at the joint (encoder counts × gear ratio / 2π).
   double counts_per_rad = 166886.0;
   /// |target − actual| beyond this is a following error (0x6065, and the driver's own check). [rad]
@@ -70,12 +63,6 @@ struct GripperSettings {
   double jam_timeout_s = 0.5;
 };
 
-/// A rigid transform: translation, then roll-pitch-yaw (x, y, z fixed axes). [m], [rad]
-struct PoseSettings {
-  std::array<double, 3> position_m{0.0, 0.0, 0.0};
-  std::array<double, 3> rpy_rad{0.0, 0.0, 0.0};
-};
-
 struct ChannelSettings {
   std::string cell;                                 ///< the cell name of the segments (softgraspd's `name`)
   std::string arm_state = "arm_state";              ///< ArmState latest value, written here
@@ -95,10 +82,10 @@ struct ArmConfig {
   std::string source_file;  ///< the YAML this came from (for messages)
   std::string name;         ///< `name`, or the file's stem (logs, STATUS=)
   CanSettings can;
-  std::array<JointSettings, kJointCount> joints{};
+  std::array<JointDrive, kJointCount> drives{};
+  /// The links (standard DH), joint limits, tool (flange <- jaws) and base (cell <- arm base).
+  kinematics::ArmParameters kinematics;
   GripperSettings gripper;
-  PoseSettings base;  ///< cell frame <- arm base
-  PoseSettings tool;  ///< flange <- tool centre point (the gripper's jaws)
   /// Workspace box of the tool centre point, cell frame [m]: a target outside is refused.
   std::array<double, 3> workspace_min_m{-1.0, -1.0, -1.0};
   std::array<double, 3> workspace_max_m{1.0, 1.0, 1.0};
