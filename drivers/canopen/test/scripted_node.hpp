@@ -1,0 +1,74 @@
+#pragma once
+// A scripted CANopen device for the master's tests: a virtual-bus node that
+// expects an exact sequence of frames from the master and answers each with
+// the frames the script gives. A frame that differs from the next expected
+// one is recorded (with its bytes) and not answered, so a test sees both
+// what the master sent and that it stopped where the script says.
+
+#include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "softgrasp/can/virtual_bus.hpp"
+
+namespace softgrasp::canopen::testing {
+
+inline std::string frame_text(const can::CanFrame& frame) {
+  std::string text;
+  char part[16];
+  std::snprintf(part, sizeof part, "%03X [%u]", static_cast<unsigned>(frame.id),
+                static_cast<unsigned>(frame.dlc));
+  text += part;
+  for (int i = 0; i < frame.dlc; ++i) {
+    std::snprintf(part, sizeof part, " %02X", static_cast<unsigned>(frame.data[static_cast<std::size_t>(i)]));
+    text += part;
+  }
+  return text;
+}
+
+class ScriptedNode final : public can::VirtualNode {
+ public:
+  /// When the master sends `request`, the node answers `replies` (in order).
+  void expect(const can::CanFrame& request, std::vector<can::CanFrame> replies = {}) {
+    script_.push_back({request, std::move(replies)});
+  }
+  /// Frames with this id are neither checked nor answered (e.g. SYNC, RPDOs).
+  void ignore(std::uint32_t id) { ignored_.insert(id); }
+
+  void on_frame(const can::CanFrame& frame, can::Transmitter& tx) noexcept override {
+    if (ignored_.contains(frame.id)) return;
+    received_.push_back(frame_text(frame));
+    if (next_ >= script_.size()) {
+      mismatches_.push_back("unexpected " + frame_text(frame) + " after the script's end");
+      return;
+    }
+    const Step& step = script_[next_];
+    if (!can::same_bytes(frame, step.request)) {
+      mismatches_.push_back("step " + std::to_string(next_) + ": expected " + frame_text(step.request) +
+                            ", got " + frame_text(frame));
+      return;
+    }
+    ++next_;
+    for (const can::CanFrame& reply : step.replies) tx.send(reply);
+  }
+  void on_time(can::Transmitter& /*tx*/) noexcept override {}
+
+  [[nodiscard]] bool finished() const { return next_ == script_.size(); }
+  [[nodiscard]] std::size_t step() const { return next_; }
+  [[nodiscard]] const std::vector<std::string>& mismatches() const { return mismatches_; }
+  [[nodiscard]] const std::vector<std::string>& received() const { return received_; }
+
+ private:
+  struct Step {
+    can::CanFrame request;
+    std::vector<can::CanFrame> replies;
+  };
+  std::vector<Step> script_;
+  std::size_t next_ = 0;
+  std::set<std::uint32_t> ignored_;
+  std::vector<std::string> mismatches_;
+  std::vector<std::string> received_;
+};
+
+}  // namespace softgrasp::canopen::testing
