@@ -71,4 +71,47 @@ class ScriptedNode final : public can::VirtualNode {
   std::vector<std::string> received_;
 };
 
+/// An expedited download request of `size` bytes (1..4) from the master.
+inline can::CanFrame download_request(std::uint8_t id, std::uint16_t index, std::uint8_t sub,
+                                      std::uint32_t value, std::size_t size) {
+  can::CanFrame request = can::make_frame(0x600U + id, {0, 0, 0, 0, 0, 0, 0, 0});
+  request.data[0] = static_cast<std::uint8_t>(0x23 | ((4 - size) << 2));
+  request.data[1] = static_cast<std::uint8_t>(index);
+  request.data[2] = static_cast<std::uint8_t>(index >> 8);
+  request.data[3] = sub;
+  for (std::size_t i = 0; i < size; ++i) request.data[4 + i] = static_cast<std::uint8_t>(value >> (8 * i));
+  return request;
+}
+
+/// The request and the confirmation of an expedited download of `size` bytes.
+inline void expect_download(ScriptedNode& node, std::uint8_t id, std::uint16_t index, std::uint8_t sub,
+                            std::uint32_t value, std::size_t size) {
+  const can::CanFrame request = download_request(id, index, sub, value, size);
+  can::CanFrame reply =
+      can::make_frame(0x580U + id, {0x60, request.data[1], request.data[2], sub, 0, 0, 0, 0});
+  node.expect(request, {reply});
+}
+
+/// The request and the expedited response of an upload of `size` bytes.
+inline void expect_upload(ScriptedNode& node, std::uint8_t id, std::uint16_t index, std::uint8_t sub,
+                          std::uint32_t value, std::size_t size) {
+  const auto lo = static_cast<std::uint8_t>(index);
+  const auto hi = static_cast<std::uint8_t>(index >> 8);
+  can::CanFrame reply = can::make_frame(0x580U + id, {0, lo, hi, sub, 0, 0, 0, 0});
+  reply.data[0] = static_cast<std::uint8_t>(0x43 | ((4 - size) << 2));
+  for (std::size_t i = 0; i < size; ++i) reply.data[4 + i] = static_cast<std::uint8_t>(value >> (8 * i));
+  node.expect(can::make_frame(0x600U + id, {0x40, lo, hi, sub, 0, 0, 0, 0}), {reply});
+}
+
+/// A download request of `size` bytes that the node answers with abort `code`.
+inline void expect_download_aborted(ScriptedNode& node, std::uint8_t id, std::uint16_t index,
+                                    std::uint8_t sub, std::uint32_t value, std::size_t size,
+                                    std::uint32_t code) {
+  const can::CanFrame request = download_request(id, index, sub, value, size);
+  can::CanFrame reply =
+      can::make_frame(0x580U + id, {0x80, request.data[1], request.data[2], sub, 0, 0, 0, 0});
+  for (std::size_t i = 0; i < 4; ++i) reply.data[4 + i] = static_cast<std::uint8_t>(code >> (8 * i));
+  node.expect(request, {reply});
+}
+
 }  // namespace softgrasp::canopen::testing
