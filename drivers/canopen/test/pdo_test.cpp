@@ -38,23 +38,9 @@ TEST(Pdo, MappingValuePacksIndexSubAndBits) {
   EXPECT_EQ(mapping_value({0x2001, 0x03, 8}), 0x20010308U);
 }
 
-/// The CiA 301 sequence of one PDO, frame by frame.
-void expect_pdo(testing::ScriptedNode& node, std::uint16_t communication, std::uint16_t mapping,
-                std::uint32_t cob_id, std::initializer_list<std::uint32_t> entries) {
-  expect_download(node, kNode, communication, 1, cob_id | 0x80000000U, 4);
-  expect_download(node, kNode, mapping, 0, 0, 1);
-  std::uint8_t sub = 1;
-  for (std::uint32_t entry : entries) expect_download(node, kNode, mapping, sub++, entry, 4);
-  expect_download(node, kNode, mapping, 0, static_cast<std::uint32_t>(entries.size()), 1);
-  expect_download(node, kNode, communication, 2, 1, 1);
-  expect_download(node, kNode, communication, 1, cob_id, 4);
-}
-
 TEST(Pdo, ArmMappingFollowsTheProcedureFrameByFrame) {
   Bus b;
-  expect_pdo(b.node, 0x1400, 0x1600, 0x205, {0x60400010U, 0x607A0020U});
-  expect_pdo(b.node, 0x1800, 0x1A00, 0x185, {0x60410010U, 0x60640020U});
-  expect_pdo(b.node, 0x1801, 0x1A01, 0x285, {0x606C0020U});
+  testing::expect_arm_pdos(b.node, kNode);
   SdoSession session(*b.channel, kNode, 50'000'000, &ticking_clock);
   configure_arm_pdos(session);
   EXPECT_TRUE(b.node.mismatches().empty()) << b.node.mismatches().front();

@@ -114,4 +114,24 @@ inline void expect_download_aborted(ScriptedNode& node, std::uint8_t id, std::ui
   node.expect(request, {reply});
 }
 
+/// The CiA 301 mapping procedure of one PDO, download by download.
+inline void expect_pdo(ScriptedNode& node, std::uint8_t id, std::uint16_t communication,
+                       std::uint16_t mapping, std::uint32_t cob_id,
+                       std::initializer_list<std::uint32_t> entries) {
+  expect_download(node, id, communication, 1, cob_id | 0x80000000U, 4);
+  expect_download(node, id, mapping, 0, 0, 1);
+  std::uint8_t sub = 1;
+  for (std::uint32_t entry : entries) expect_download(node, id, mapping, sub++, entry, 4);
+  expect_download(node, id, mapping, 0, static_cast<std::uint32_t>(entries.size()), 1);
+  expect_download(node, id, communication, 2, 1, 1);
+  expect_download(node, id, communication, 1, cob_id, 4);
+}
+
+/// The arm's mapping: RPDO1 = 0x6040 + 0x607A, TPDO1 = 0x6041 + 0x6064, TPDO2 = 0x606C.
+inline void expect_arm_pdos(ScriptedNode& node, std::uint8_t id) {
+  expect_pdo(node, id, 0x1400, 0x1600, 0x200U + id, {0x60400010U, 0x607A0020U});
+  expect_pdo(node, id, 0x1800, 0x1A00, 0x180U + id, {0x60410010U, 0x60640020U});
+  expect_pdo(node, id, 0x1801, 0x1A01, 0x280U + id, {0x606C0020U});
+}
+
 }  // namespace softgrasp::canopen::testing
