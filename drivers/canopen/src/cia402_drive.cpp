@@ -71,9 +71,11 @@ bool Cia402Drive::at_goal(DriveState state) const noexcept {
     case DriveRequest::kEnable:
       return state == DriveState::kOperationEnabled;
     case DriveRequest::kDisable:
-      return state == DriveState::kSwitchOnDisabled;
+      // Both are "no torque"; a drive not heard from yet shows statusword 0 (not ready).
+      return state == DriveState::kSwitchOnDisabled || state == DriveState::kNotReadyToSwitchOn;
     case DriveRequest::kQuickStop:
-      return state == DriveState::kQuickStopActive || state == DriveState::kSwitchOnDisabled;
+      return state == DriveState::kQuickStopActive || state == DriveState::kSwitchOnDisabled ||
+             state == DriveState::kNotReadyToSwitchOn;
     case DriveRequest::kFaultReset:
       return true;  // timed by the reset attempts
   }
@@ -210,6 +212,29 @@ DriveCommand Cia402Drive::step(std::uint16_t statusword, std::int32_t position_a
   out.target_position = target;
   first_step_ = false;
   return out;
+}
+
+ProfilePositionSetpoint::Output ProfilePositionSetpoint::step(bool following, std::int32_t target,
+                                                              std::uint16_t statusword) noexcept {
+  const bool acknowledged = (statusword & sw::kOperationModeSpecific12) != 0;
+  if (!following) {
+    pending_ = false;
+    accepted_ = target;
+    return {0, target};
+  }
+  if (pending_) {
+    if (!acknowledged)
+      return {static_cast<std::uint16_t>(cw::kNewSetPoint | cw::kChangeSetImmediately), handing_};
+    pending_ = false;
+    accepted_ = handing_;
+    return {cw::kChangeSetImmediately, accepted_};
+  }
+  if (target != accepted_ && !acknowledged) {
+    pending_ = true;
+    handing_ = target;
+    return {static_cast<std::uint16_t>(cw::kNewSetPoint | cw::kChangeSetImmediately), handing_};
+  }
+  return {cw::kChangeSetImmediately, accepted_};
 }
 
 }  // namespace softgrasp::canopen

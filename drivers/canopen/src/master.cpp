@@ -37,6 +37,13 @@ Master::Master(std::span<const NodeConfig> nodes, std::int64_t now_ns, double he
     Node& node = nodes_[count_++];
     node.status.node = config.node;
     node.drive = Cia402Drive(config.drive);
+    if (config.mode != OperationMode::kCyclicSynchronousPosition &&
+        config.mode != OperationMode::kProfilePosition) {
+      throw core::InputError("CANopen master: node " + std::to_string(config.node) + ": mode " +
+                             std::to_string(static_cast<int>(config.mode)) +
+                             ", expected 8 (cyclic synchronous position) or 1 (profile position)");
+    }
+    node.profile_position = config.mode == OperationMode::kProfilePosition;
     heartbeats_.watch(config.node, config.heartbeat_period_ns, now_ns);
   }
 }
@@ -126,8 +133,14 @@ std::span<const can::CanFrame> Master::write_cycle(std::span<const std::int32_t>
     status.missed_cycles = node.fresh ? 0 : status.missed_cycles + 1;
     node.fresh = false;
     const std::int32_t commanded = i < targets.size() ? targets[i] : status.feedback.position_actual;
-    const DriveCommand command =
+    DriveCommand command =
         node.drive.step(status.feedback.statusword, status.feedback.position_actual, commanded, now_ns);
+    if (node.profile_position) {
+      const ProfilePositionSetpoint::Output setpoint =
+          node.setpoint.step(node.drive.following(), command.target_position, status.feedback.statusword);
+      command.controlword |= setpoint.controlword_bits;
+      command.target_position = setpoint.target_position;
+    }
     node.events.drive |= command.events;
     status.controlword = command.controlword;
     status.target_position = command.target_position;

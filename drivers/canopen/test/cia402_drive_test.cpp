@@ -250,3 +250,36 @@ TEST(Cia402Drive, StepAllocatesNothing) {
 
 }  // namespace
 }  // namespace softgrasp::canopen
+
+namespace softgrasp::canopen {
+namespace {
+
+TEST(ProfilePositionSetpoint, HandsOverAChangedTargetWithTheHandshake) {
+  ProfilePositionSetpoint setpoint;
+  auto out = setpoint.step(false, 100, 0x0237);
+  EXPECT_EQ(out.controlword_bits, 0);
+  EXPECT_EQ(out.target_position, 100);
+  out = setpoint.step(true, 100, 0x0237);  // same as the held position: nothing to hand over
+  EXPECT_EQ(out.controlword_bits, 0x0020);
+  out = setpoint.step(true, 500, 0x0237);
+  EXPECT_EQ(out.controlword_bits, 0x0030) << "new set-point + change immediately";
+  EXPECT_EQ(out.target_position, 500);
+  out = setpoint.step(true, 600, 0x0237);  // not acknowledged yet: keep handing 500
+  EXPECT_EQ(out.controlword_bits, 0x0030);
+  EXPECT_EQ(out.target_position, 500);
+  out = setpoint.step(true, 600, 0x1237);  // bit 12: acknowledged
+  EXPECT_EQ(out.controlword_bits, 0x0020);
+  EXPECT_EQ(out.target_position, 500);
+  out = setpoint.step(true, 600, 0x1237);  // acknowledge still high: wait
+  EXPECT_EQ(out.controlword_bits, 0x0020);
+  out = setpoint.step(true, 600, 0x0237);
+  EXPECT_EQ(out.controlword_bits, 0x0030);
+  EXPECT_EQ(out.target_position, 600);
+  EXPECT_TRUE(setpoint.pending());
+  out = setpoint.step(false, 42, 0x0233);  // disabled: dropped
+  EXPECT_EQ(out.controlword_bits, 0);
+  EXPECT_FALSE(setpoint.pending());
+}
+
+}  // namespace
+}  // namespace softgrasp::canopen

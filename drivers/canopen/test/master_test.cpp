@@ -164,6 +164,26 @@ TEST(Master, EnablesTwoDrivesOverTheVirtualBusWithoutATargetJump) {
   EXPECT_EQ(master.take_events(0).drive, drive_event::kEnabled);
 }
 
+TEST(Master, TheGripperInProfilePositionGetsTheSetpointHandshake) {
+  std::vector<NodeConfig> nodes = two_nodes();
+  nodes[1].node = 9;
+  nodes[1].mode = OperationMode::kProfilePosition;
+  Master master(nodes, 0);
+  master.request_all(DriveRequest::kEnable);
+  const std::array<std::int32_t, 2> targets{10, 700};
+  master.process(tpdo1(9, 0x0237, 100));
+  auto out = master.write_cycle(targets, kCycle);
+  EXPECT_EQ(frame_text(out[1]), "209 [6] 0F 00 64 00 00 00") << "enabling cycle: hold, no set-point";
+  master.process(tpdo1(9, 0x0237, 100));
+  out = master.write_cycle(targets, 2 * kCycle);
+  EXPECT_EQ(frame_text(out[1]), "209 [6] 3F 00 BC 02 00 00") << "new set-point 700, change immediately";
+  master.process(tpdo1(9, 0x1237, 120));
+  out = master.write_cycle(targets, 3 * kCycle);
+  EXPECT_EQ(frame_text(out[1]), "209 [6] 2F 00 BC 02 00 00") << "acknowledged: bit 4 drops";
+  nodes[1].mode = OperationMode::kHoming;
+  EXPECT_THROW(Master(nodes, 0), core::InputError);
+}
+
 TEST(Master, ProcessAndWriteCycleAllocateNothing) {
   const auto nodes = two_nodes();
   Master master(nodes, 0);

@@ -27,7 +27,8 @@
 // than transition_timeout_ns, the master latches a fault of its own
 // (kTransitionTimeout; fault_reason() names the state it stuck in) and the
 // request falls back to kDisable. Quick stop active is a goal of kQuickStop
-// (its deceleration takes what it takes).
+// (its deceleration takes what it takes); Not ready to switch on is a goal
+// of kDisable and kQuickStop (no torque either way).
 //
 // The CSP rule (no jump on enable): the target position sent is the actual
 // position in every cycle the drive is not yet following, that is, until it
@@ -152,6 +153,31 @@ class Cia402Drive {
   bool window_exceeded_ = false;
   std::int64_t window_exceeded_since_ns_ = 0;
   bool following_error_active_ = false;
+};
+
+/// Profile position's set-point handshake (CiA 402 §12, the gripper's
+/// mode): a new target is handed over with controlword bit 4 (new
+/// set-point) and bit 5 (change set immediately); bit 4 stays high until the
+/// drive acknowledges with statusword bit 12, then drops, and the next
+/// different target is handed over once the acknowledge has cleared. The
+/// target in the RPDO is the one being handed over (or the last accepted).
+/// Never allocates, never throws.
+class ProfilePositionSetpoint {
+ public:
+  struct Output {
+    std::uint16_t controlword_bits = 0;  ///< bits 4 and 5 to OR into the controlword
+    std::int32_t target_position = 0;    ///< [position units]
+  };
+  /// `following`: the drive is enabled (Cia402Drive::following()); while it
+  /// is not, nothing is handed over and `target` is only remembered as the
+  /// starting point (the actual position the drive holds).
+  Output step(bool following, std::int32_t target, std::uint16_t statusword) noexcept;
+  [[nodiscard]] bool pending() const noexcept { return pending_; }
+
+ private:
+  bool pending_ = false;
+  std::int32_t accepted_ = 0;
+  std::int32_t handing_ = 0;
 };
 
 }  // namespace softgrasp::canopen

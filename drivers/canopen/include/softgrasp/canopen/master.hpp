@@ -50,6 +50,10 @@ namespace softgrasp::canopen {
 /// One drive on the bus.
 struct NodeConfig {
   NodeId node = 0;
+  /// kCyclicSynchronousPosition (the joints: the target goes every cycle) or
+  /// kProfilePosition (the gripper: a changed target is handed over with the
+  /// new set-point handshake, ProfilePositionSetpoint).
+  OperationMode mode = OperationMode::kCyclicSynchronousPosition;
   /// The drive's producer heartbeat period (its 0x1017), 0: not watched. [ns]
   std::int64_t heartbeat_period_ns = 100'000'000;
   DriveSettings drive;
@@ -130,6 +134,8 @@ class Master {
   struct Node {
     NodeStatus status;
     Cia402Drive drive{DriveSettings{}};
+    bool profile_position = false;
+    ProfilePositionSetpoint setpoint;
     NodeEvents events;
     bool fresh = false;  // TPDO1 since the last cycle
   };
