@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "little_endian.hpp"
+
 namespace softgrasp::canopen {
 
 namespace {
@@ -117,7 +119,7 @@ bool decode_emcy(const can::CanFrame& frame, EmcyMessage& out) noexcept {
   if (frame.kind != can::FrameKind::kData || frame.extended || frame.dlc < 3) return false;
   if (frame.id <= cob::kEmcyBase || frame.id > cob::kEmcyBase + kMaxNodeId) return false;
   out.node = static_cast<NodeId>(frame.id - cob::kEmcyBase);
-  out.error_code = static_cast<std::uint16_t>(frame.data[0] | (frame.data[1] << 8));
+  out.error_code = static_cast<std::uint16_t>(detail::load_le(&frame.data[0], 2));
   out.error_register = frame.data[2];
   for (std::size_t i = 0; i < out.manufacturer.size(); ++i) out.manufacturer[i] = frame.data[3 + i];
   out.time_ns = frame.time_ns;

@@ -2,20 +2,11 @@
 
 #include <string>
 
+#include "little_endian.hpp"
 #include "softgrasp/canopen/sdo_session.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::canopen {
-
-namespace {
-
-std::uint32_t get_le(const can::CanFrame& frame, std::size_t at, std::size_t size) noexcept {
-  std::uint32_t value = 0;
-  for (std::size_t i = 0; i < size; ++i) value |= static_cast<std::uint32_t>(frame.data[at + i]) << (8 * i);
-  return value;
-}
-
-}  // namespace
 
 void configure_pdo(SdoSession& session, const PdoConfig& config) {
   const bool rx = config.direction == PdoDirection::kReceive;
@@ -66,23 +57,21 @@ can::CanFrame encode_rpdo1(NodeId node, const ArmCommand& command) noexcept {
   can::CanFrame frame;
   frame.id = cob::rpdo(1, node);
   frame.dlc = 6;
-  frame.data[0] = static_cast<std::uint8_t>(command.controlword);
-  frame.data[1] = static_cast<std::uint8_t>(command.controlword >> 8);
-  const auto target = static_cast<std::uint32_t>(command.target_position);
-  for (std::size_t i = 0; i < 4; ++i) frame.data[2 + i] = static_cast<std::uint8_t>(target >> (8 * i));
+  detail::store_le(&frame.data[0], command.controlword, 2);
+  detail::store_le(&frame.data[2], static_cast<std::uint32_t>(command.target_position), 4);
   return frame;
 }
 
 bool decode_tpdo1(const can::CanFrame& frame, ArmFeedback& out) noexcept {
   if (frame.kind != can::FrameKind::kData || frame.dlc < 6) return false;
-  out.statusword = static_cast<std::uint16_t>(get_le(frame, 0, 2));
-  out.position_actual = static_cast<std::int32_t>(get_le(frame, 2, 4));
+  out.statusword = static_cast<std::uint16_t>(detail::load_le(&frame.data[0], 2));
+  out.position_actual = static_cast<std::int32_t>(detail::load_le(&frame.data[2], 4));
   return true;
 }
 
 bool decode_tpdo2(const can::CanFrame& frame, ArmFeedback& out) noexcept {
   if (frame.kind != can::FrameKind::kData || frame.dlc < 4) return false;
-  out.velocity_actual = static_cast<std::int32_t>(get_le(frame, 0, 4));
+  out.velocity_actual = static_cast<std::int32_t>(detail::load_le(&frame.data[0], 4));
   return true;
 }
 

@@ -2,21 +2,9 @@
 
 #include <algorithm>
 
+#include "little_endian.hpp"
+
 namespace softgrasp::canopen {
-
-namespace {
-
-void put_u32(std::array<std::uint8_t, 8>& bytes, std::size_t at, std::uint32_t value) noexcept {
-  for (std::size_t i = 0; i < 4; ++i) bytes[at + i] = static_cast<std::uint8_t>(value >> (8 * i));
-}
-
-std::uint32_t get_u32(const can::CanFrame& frame, std::size_t at) noexcept {
-  std::uint32_t value = 0;
-  for (std::size_t i = 0; i < 4; ++i) value |= static_cast<std::uint32_t>(frame.data[at + i]) << (8 * i);
-  return value;
-}
-
-}  // namespace
 
 std::string_view to_string(SdoStatus status) noexcept {
   switch (status) {
@@ -82,7 +70,7 @@ bool SdoClient::start_download(std::uint16_t index, std::uint8_t sub, std::span<
     std::copy(bytes.begin(), bytes.end(), out.begin() + 4);
   } else {
     out[0] = sdo::kClientInitiateDownload | sdo::kSizeIndicated;
-    put_u32(out, 4, static_cast<std::uint32_t>(length_));
+    detail::store_le(&out[4], static_cast<std::uint32_t>(length_), 4);
   }
   queue(out);
   return true;
@@ -117,7 +105,7 @@ void SdoClient::fail(SdoStatus status, SdoAbort code) noexcept {
                                   0,
                                   0,
                                   0};
-  put_u32(out, 4, static_cast<std::uint32_t>(code));
+  detail::store_le(&out[4], static_cast<std::uint32_t>(code), 4);
   queue(out);
   abort_code_ = code;
   abort_origin_ = SdoAbortOrigin::kClient;
@@ -150,7 +138,7 @@ void SdoClient::on_frame(const can::CanFrame& frame) noexcept {
   }
   const std::uint8_t command = frame.data[0];
   if ((command & sdo::kSpecifierMask) == sdo::kAbort) {
-    abort_code_ = static_cast<SdoAbort>(get_u32(frame, 4));
+    abort_code_ = static_cast<SdoAbort>(detail::load_le(&frame.data[4], 4));
     abort_origin_ = SdoAbortOrigin::kServer;
     finish(SdoStatus::kAborted);
     return;
@@ -193,7 +181,7 @@ void SdoClient::on_upload_initiate(const can::CanFrame& frame) noexcept {
     return;
   }
   if (size_indicated_) {
-    indicated_ = get_u32(frame, 4);
+    indicated_ = detail::load_le(&frame.data[4], 4);
     if (indicated_ > kMaxBytes) {
       fail(SdoStatus::kAborted, SdoAbort::kOutOfMemory);
       return;
@@ -209,16 +197,21 @@ void SdoClient::queue_upload_segment_request() noexcept {
          0, 0});
 }
 
-void SdoClient::on_upload_segment(const can::CanFrame& frame) noexcept {
-  const std::uint8_t command = frame.data[0];
-  if ((command & sdo::kSpecifierMask) != sdo::kServerUploadSegment) {
+bool SdoClient::segment_ok(std::uint8_t command, std::uint8_t specifier) noexcept {
+  if ((command & sdo::kSpecifierMask) != specifier) {
     fail(SdoStatus::kAborted, SdoAbort::kInvalidCommandSpecifier);
-    return;
+    return false;
   }
   if (((command & sdo::kToggle) != 0) != toggle_) {
     fail(SdoStatus::kAborted, SdoAbort::kToggleBitNotAlternated);
-    return;
+    return false;
   }
+  return true;
+}
+
+void SdoClient::on_upload_segment(const can::CanFrame& frame) noexcept {
+  const std::uint8_t command = frame.data[0];
+  if (!segment_ok(command, sdo::kServerUploadSegment)) return;
   const std::size_t n = 7U - sdo::segment_unused(command);
   if (length_ + n > kMaxBytes) {
     fail(SdoStatus::kAborted, SdoAbort::kOutOfMemory);
@@ -269,14 +262,7 @@ void SdoClient::queue_download_segment() noexcept {
 
 void SdoClient::on_download_segment(const can::CanFrame& frame) noexcept {
   const std::uint8_t command = frame.data[0];
-  if ((command & sdo::kSpecifierMask) != sdo::kServerDownloadSegment) {
-    fail(SdoStatus::kAborted, SdoAbort::kInvalidCommandSpecifier);
-    return;
-  }
-  if (((command & sdo::kToggle) != 0) != toggle_) {
-    fail(SdoStatus::kAborted, SdoAbort::kToggleBitNotAlternated);
-    return;
-  }
+  if (!segment_ok(command, sdo::kServerDownloadSegment)) return;
   if (position_ == length_) {
     finish(SdoStatus::kDone);
     return;

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <utility>
 
+#include "little_endian.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::canopen {
@@ -120,15 +121,13 @@ std::uint32_t SdoSession::read_unsigned(std::uint16_t index, std::uint8_t sub, s
                             object_name(index, sub) + ": " + std::to_string(bytes.size()) +
                             " bytes, expected " + std::to_string(size));
   }
-  std::uint32_t value = 0;
-  for (std::size_t i = 0; i < size; ++i) value |= static_cast<std::uint32_t>(bytes[i]) << (8 * i);
-  return value;
+  return detail::load_le(bytes.data(), size);
 }
 
 void SdoSession::write_unsigned(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
                                 std::size_t size) {
   std::array<std::uint8_t, 4> bytes{};
-  for (std::size_t i = 0; i < size; ++i) bytes[i] = static_cast<std::uint8_t>(value >> (8 * i));
+  detail::store_le(bytes.data(), value, size);
   download(index, sub, std::span<const std::uint8_t>(bytes.data(), size));
 }
 

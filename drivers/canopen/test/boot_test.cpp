@@ -19,21 +19,8 @@ using testing::expect_download;
 using testing::expect_download_aborted;
 using testing::expect_upload;
 
-std::int64_t g_now_ns = 0;
-std::int64_t ticking_clock() noexcept { return g_now_ns += 1'000'000; }
-
-struct Bus {
-  Bus() : bus(options()), channel(bus.open_channel("master")) { bus.attach(node); }
-  ~Bus() { bus.detach(node); }
-  static can::VirtualBusOptions options() {
-    can::VirtualBusOptions o;
-    o.clock = &ticking_clock;
-    return o;
-  }
-  testing::ScriptedNode node;
-  can::VirtualBus bus;
-  std::unique_ptr<can::CanChannel> channel;
-};
+using Bus = testing::ScriptedBus;
+using testing::ticking_clock;
 
 constexpr NodeId kNode = 3;
 

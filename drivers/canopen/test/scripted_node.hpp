@@ -6,6 +6,7 @@
 // what the master sent and that it stopped where the script says.
 
 #include <cstdio>
+#include <memory>
 #include <set>
 #include <string>
 #include <vector>
@@ -69,6 +70,27 @@ class ScriptedNode final : public can::VirtualNode {
   std::set<std::uint32_t> ignored_;
   std::vector<std::string> mismatches_;
   std::vector<std::string> received_;
+};
+
+/// Each reading advances time by 1 ms, so a blocking setup call waiting on
+/// a silent node reaches its timeout without sleeping.
+inline std::int64_t g_ticking_now_ns = 0;
+inline std::int64_t ticking_clock() noexcept { return g_ticking_now_ns += 1'000'000; }
+
+/// A virtual bus on the ticking clock with a ScriptedNode and the master's channel.
+struct ScriptedBus {
+  ScriptedBus() : bus(options()), channel(bus.open_channel("master")) { bus.attach(node); }
+  ~ScriptedBus() { bus.detach(node); }
+  ScriptedBus(const ScriptedBus&) = delete;
+  ScriptedBus& operator=(const ScriptedBus&) = delete;
+  static can::VirtualBusOptions options() {
+    can::VirtualBusOptions o;
+    o.clock = &ticking_clock;
+    return o;
+  }
+  ScriptedNode node;
+  can::VirtualBus bus;
+  std::unique_ptr<can::CanChannel> channel;
 };
 
 /// An expedited download request of `size` bytes (1..4) from the master.

@@ -230,23 +230,8 @@ TEST(SdoClient, TransfersAllocateNothing) {
 
 // --- SdoSession over a virtual bus, against a scripted node.
 
-std::int64_t g_now_ns = 0;
-/// Each reading advances time by 1 ms, so a session waiting on a silent
-/// node reaches its timeout without sleeping.
-std::int64_t ticking_clock() noexcept { return g_now_ns += 1'000'000; }
-
-struct Bus {
-  Bus() : bus(options()), channel(bus.open_channel("master")) { bus.attach(node); }
-  ~Bus() { bus.detach(node); }
-  static can::VirtualBusOptions options() {
-    can::VirtualBusOptions o;
-    o.clock = &ticking_clock;
-    return o;
-  }
-  testing::ScriptedNode node;
-  can::VirtualBus bus;
-  std::unique_ptr<can::CanChannel> channel;
-};
+using Bus = testing::ScriptedBus;
+using testing::ticking_clock;
 
 TEST(SdoSession, TypedWritesAndReadsRunToCompletion) {
   Bus b;

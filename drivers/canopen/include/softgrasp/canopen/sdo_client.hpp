@@ -116,6 +116,8 @@ class SdoClient {
   void on_upload_segment(const can::CanFrame& frame) noexcept;
   void on_download_initiate(const can::CanFrame& frame) noexcept;
   void on_download_segment(const can::CanFrame& frame) noexcept;
+  /// A segment response's specifier and toggle; false (and aborted) if wrong.
+  bool segment_ok(std::uint8_t command, std::uint8_t specifier) noexcept;
   [[nodiscard]] bool same_object(const can::CanFrame& frame) const noexcept;
 
   NodeId node_;
