@@ -11,3 +11,8 @@ if(SOFTGRASP_BUILD_TESTS)
     SOURCES test/protocol_test.cpp test/sdo_test.cpp test/cia402_drive_test.cpp test/pdo_test.cpp test/nmt_emcy_test.cpp test/master_test.cpp test/boot_test.cpp
     LIBS softgrasp::canopen)
 endif()
+
+if(SOFTGRASP_BUILD_BENCHMARKS)
+  add_executable(canopen_bench bench/canopen_bench.cpp)
+  target_link_libraries(canopen_bench PRIVATE softgrasp::canopen benchmark::benchmark_main softgrasp_warnings)
+endif()
