@@ -104,6 +104,7 @@ void Master::process(const can::CanFrame& frame) noexcept {
       switch (heartbeats_.on_frame(frame)) {
         case HeartbeatEvent::kReset:
           node.events.node |= node_event::kReset;
+          node.drive.request(DriveRequest::kDisable);
           break;
         case HeartbeatEvent::kRecovered:
           node.events.node |= node_event::kHeartbeatRecovered;
@@ -129,7 +130,10 @@ std::span<const can::CanFrame> Master::write_cycle(std::span<const std::int32_t>
   for (std::size_t i = 0; i < count_; ++i) {
     Node& node = nodes_[i];
     NodeStatus& status = node.status;
-    if (lost.test(status.node)) node.events.node |= node_event::kHeartbeatLost;
+    if (lost.test(status.node)) {
+      node.events.node |= node_event::kHeartbeatLost;
+      node.drive.request(DriveRequest::kDisable);
+    }
     status.missed_cycles = node.fresh ? 0 : status.missed_cycles + 1;
     node.fresh = false;
     const std::int32_t commanded = i < targets.size() ? targets[i] : status.feedback.position_actual;

@@ -95,21 +95,28 @@ void SdoSession::run(const char* what) {
   throw core::SystemError(subject + ": transfer ended " + std::string(to_string(client_.status())));
 }
 
+void SdoSession::abandon_unfinished() noexcept {
+  // Only after an exception left a transfer open (a throwing frame handler):
+  // tell the node, best effort, so both ends start over.
+  if (!client_.busy()) return;
+  client_.abort(SdoAbort::kGeneralError);
+  can::CanFrame frame;
+  if (client_.take_request(frame)) (void)channel_.send(frame);
+}
+
 std::span<const std::uint8_t> SdoSession::upload(std::uint16_t index, std::uint8_t sub) {
-  if (!client_.start_upload(index, sub, clock_())) {
-    throw core::SystemError("CANopen node " + std::to_string(client_.node()) + ": SDO upload of " +
-                            object_name(index, sub) + ": a transfer is under way");
-  }
+  abandon_unfinished();
+  client_.start_upload(index, sub, clock_());
   run("upload of");
   return client_.data();
 }
 
 void SdoSession::download(std::uint16_t index, std::uint8_t sub, std::span<const std::uint8_t> bytes) {
+  abandon_unfinished();
   if (!client_.start_download(index, sub, bytes, clock_())) {
     throw core::InputError("CANopen node " + std::to_string(client_.node()) + ": SDO download to " +
                            object_name(index, sub) + ": " + std::to_string(bytes.size()) +
-                           " bytes (expected 1.." + std::to_string(SdoClient::kMaxBytes) +
-                           ", no transfer under way)");
+                           " bytes, expected 1.." + std::to_string(SdoClient::kMaxBytes));
   }
   run("download to");
 }

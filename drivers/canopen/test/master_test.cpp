@@ -79,6 +79,8 @@ TEST(Master, DispatchesEmcyHeartbeatAndVelocity) {
   hb.data[0] = 0x00;
   master.process(hb);
   EXPECT_EQ(master.take_events(1).node, node_event::kReset);
+  EXPECT_EQ(master.drive(1).requested(), DriveRequest::kDisable)
+      << "a reset node does not re-enable by itself";
   master.process(make_frame(0x585, {0x60, 0, 0, 0, 0, 0, 0, 0}));  // not ours
   master.process(make_frame(0x080, {}));                           // a SYNC
   master.process(make_frame(0x183, {0x37}));                       // too short
@@ -91,11 +93,14 @@ TEST(Master, HeartbeatLossIsANodeEvent) {
   nodes[0].heartbeat_period_ns = 10 * kCycle;
   nodes[1].heartbeat_period_ns = 0;
   Master master(nodes, 0);
+  master.request_all(DriveRequest::kEnable);
   for (int i = 1; i <= 15; ++i) (void)master.write_cycle({}, i * kCycle);
   EXPECT_EQ(master.take_events(0).node, 0);
   (void)master.write_cycle({}, 16 * kCycle);
   EXPECT_EQ(master.take_events(0).node, node_event::kHeartbeatLost);
   EXPECT_EQ(master.heartbeat(0).liveness, NodeLiveness::kLost);
+  EXPECT_EQ(master.drive(0).requested(), DriveRequest::kDisable);
+  EXPECT_EQ(master.drive(1).requested(), DriveRequest::kEnable);
   EXPECT_EQ(master.heartbeat(1).liveness, NodeLiveness::kUnwatched);
 }
 

@@ -283,6 +283,26 @@ TEST(SdoSession, SilentNodeTimesOutAndIsSentAnAbort) {
   EXPECT_TRUE(b.node.finished());
 }
 
+TEST(SdoSession, ATransferLeftOpenByAThrowingHandlerIsAbortedBeforeTheNext) {
+  Bus b;
+  b.node.expect(to_server({0x40, 0x41, 0x60, 0x00, 0, 0, 0, 0}), {make_frame(0x703, {0x05})});
+  b.node.expect(to_server({0x80, 0x41, 0x60, 0x00, 0x00, 0x00, 0x00, 0x08}));
+  b.node.expect(to_server({0x40, 0x41, 0x60, 0x00, 0, 0, 0, 0}),
+                {from_server({0x4B, 0x41, 0x60, 0x00, 0x40, 0x02, 0, 0})});
+  SdoSession session(*b.channel, kNode, kTimeout, &ticking_clock);
+  bool thrown = false;
+  session.set_other_frame_handler([&](const CanFrame&) {
+    if (!thrown) {
+      thrown = true;
+      throw std::runtime_error("handler");
+    }
+  });
+  EXPECT_THROW((void)session.read_u16(0x6041, 0), std::runtime_error);
+  EXPECT_EQ(session.read_u16(0x6041, 0), 0x0240);
+  EXPECT_TRUE(b.node.finished());
+  EXPECT_TRUE(b.node.mismatches().empty()) << b.node.mismatches().front();
+}
+
 TEST(SdoSession, WrongLengthIsReported) {
   Bus b;
   b.node.expect(to_server({0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0}),

@@ -21,7 +21,10 @@
 // What the master decides and what it leaves to its owner: drive faults,
 // fault resets and the enable path are the Cia402Drive's; a lost heartbeat,
 // a node reset and EMCYs are reported as node events (take_events) and the
-// owner decides (quick stop the arm, re-run the node's boot). A node whose
+// owner decides (quick stop the arm, re-run the node's boot). A lost or
+// reset node's request falls back to kDisable, so it never re-enables by
+// itself when it comes back (a reset drive has lost its PDO mapping, too):
+// the owner requests kEnable again once it has dealt with the event. A node whose
 // TPDO1 did not arrive since the last cycle keeps its last feedback;
 // status().missed_cycles counts the consecutive cycles without it.
 //

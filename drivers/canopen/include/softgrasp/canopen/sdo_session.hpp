@@ -57,6 +57,7 @@ class SdoSession {
 
  private:
   void run(const char* what);
+  void abandon_unfinished() noexcept;
   std::uint32_t read_unsigned(std::uint16_t index, std::uint8_t sub, std::size_t size);
   void write_unsigned(std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::size_t size);
 
