@@ -24,6 +24,7 @@ set(SOFTGRASP_LAYERS
   "ipc:core"
   "can:core"
   "canopen:core,can"
+  "canopen_sim:core,can,canopen"
   "messages:core,ipc"
   "config:core,ipc,messages,qp,planner"
   "rt:core,ipc,messages,config"

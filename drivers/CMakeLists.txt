@@ -2,3 +2,4 @@
 add_subdirectory(ipc)
 add_subdirectory(can)
 add_subdirectory(canopen)
+add_subdirectory(canopen_sim)
