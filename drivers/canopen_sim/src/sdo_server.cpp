@@ -155,9 +155,9 @@ bool SdoServer::download_segment(const can::CanFrame& request, std::int64_t now_
   toggle_ ^= sdo::kToggle;
   last_ns_ = now_ns;
   if ((command & sdo::kLastSegment) != 0) {
-    if ((size_indicated_ && done_ != size_) || (!entry_->variable() && done_ < entry_->size)) {
+    if (size_indicated_ && done_ != size_) return abort(index_, sub_, SdoAbort::kLengthMismatch, response);
+    if (!entry_->variable() && done_ < entry_->size)
       return abort(index_, sub_, SdoAbort::kLengthTooLow, response);
-    }
     phase_ = Phase::kIdle;
     if (const auto refused = access_.write(*entry_, std::span(buffer_.data(), done_))) {
       return abort(index_, sub_, *refused, response);
