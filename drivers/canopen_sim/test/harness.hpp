@@ -97,6 +97,60 @@ class Master {
                                       answer.data[7] << 24);
   }
 
+  /// The cyclic PDO set of the arm driver: RPDO1 = controlword + target
+  /// position, TPDO1 = statusword + position actual, TPDO2 = velocity actual +
+  /// current actual + error code, all synchronous (type 1); the CiA 301
+  /// remapping procedure on each.
+  void configure_cyclic_pdos(canopen::NodeId node) {
+    const auto map = [&](std::uint16_t comm, std::uint16_t mapping, std::uint32_t cob,
+                         std::initializer_list<std::uint32_t> entries) {
+      write_ok(node, comm, 1, cob | 0x80000000U, 4);
+      write_ok(node, mapping, 0, 0, 1);
+      std::uint8_t sub = 1;
+      for (const std::uint32_t e : entries) write_ok(node, mapping, sub++, e, 4);
+      write_ok(node, mapping, 0, static_cast<std::uint32_t>(entries.size()), 1);
+      write_ok(node, comm, 2, 1, 1);
+      write_ok(node, comm, 1, cob, 4);
+    };
+    map(0x1400, 0x1600, 0x200U + node, {0x60400010, 0x607A0020});
+    map(0x1800, 0x1A00, 0x180U + node, {0x60410010, 0x60640020});
+    map(0x1801, 0x1A01, 0x280U + node, {0x606C0020, 0x60780010, 0x603F0010});
+  }
+  /// RPDO1 of configure_cyclic_pdos.
+  void rpdo1(canopen::NodeId node, std::uint16_t controlword, std::int32_t target) {
+    const auto t = static_cast<std::uint32_t>(target);
+    send(0x200U + node,
+         {lo(controlword), hi(controlword), static_cast<std::uint8_t>(t), static_cast<std::uint8_t>(t >> 8),
+          static_cast<std::uint8_t>(t >> 16), static_cast<std::uint8_t>(t >> 24)});
+  }
+  /// TPDO1 of configure_cyclic_pdos, decoded.
+  struct Feedback {
+    bool valid = false;
+    std::uint16_t statusword = 0;
+    std::int32_t position = 0;
+  };
+  static Feedback decode_tpdo1(const std::vector<can::CanFrame>& frames, canopen::NodeId node) {
+    for (const auto& f : frames) {
+      if (f.id == 0x180U + node && f.dlc == 6) {
+        return {true, static_cast<std::uint16_t>(f.data[0] | f.data[1] << 8),
+                static_cast<std::int32_t>(static_cast<std::uint32_t>(f.data[2] | f.data[3] << 8 |
+                                                                     f.data[4] << 16 | f.data[5] << 24))};
+      }
+    }
+    return {};
+  }
+  /// One bus cycle of `period_ms`: SYNC, the drive's TPDOs, then the
+  /// master's RPDO1, then time to the next SYNC. Returns TPDO1.
+  Feedback cycle(canopen::NodeId node, std::uint16_t controlword, std::int32_t target,
+                 double period_ms = 1.0) {
+    take();
+    sync();
+    const Feedback feedback = decode_tpdo1(take(), node);
+    rpdo1(node, controlword, target);
+    run(period_ms, period_ms);
+    return feedback;
+  }
+
   static std::uint32_t abort_code(const can::CanFrame& f) {
     if (f.data[0] != 0x80) return 0;
     return static_cast<std::uint32_t>(f.data[4] | f.data[5] << 8 | f.data[6] << 16 | f.data[7] << 24);
