@@ -39,9 +39,18 @@ class Master {
   void send(const can::CanFrame& frame) { ASSERT_EQ(channel_->send(frame), can::IoStatus::kOk); }
   void send(std::uint32_t id, std::initializer_list<std::uint8_t> bytes) { send(can::make_frame(id, bytes)); }
 
+  /// Empties the receive queue without keeping anything (allocates nothing).
+  std::size_t drain() {
+    std::size_t n = backlog_.size();
+    backlog_.clear();
+    can::CanFrame frame;
+    while (channel_->receive(frame) == can::IoStatus::kOk) ++n;
+    return n;
+  }
   /// Every frame received since the last call.
   std::vector<can::CanFrame> take() {
-    std::vector<can::CanFrame> frames;
+    std::vector<can::CanFrame> frames = std::move(backlog_);
+    backlog_.clear();
     can::CanFrame frame;
     while (channel_->receive(frame) == can::IoStatus::kOk) frames.push_back(frame);
     return frames;
@@ -62,11 +71,14 @@ class Master {
 
   /// One SDO request (8 bytes) and its single answer.
   can::CanFrame sdo(canopen::NodeId node, std::initializer_list<std::uint8_t> bytes) {
-    take();
     can::CanFrame request = can::make_frame(canopen::cob::sdo_request(node), bytes);
     request.dlc = 8;
     send(request);
-    const auto answers = take(canopen::cob::sdo_response(node));
+    // Other frames (EMCY, PDOs) stay for the next take().
+    std::vector<can::CanFrame> answers;
+    for (const auto& f : take()) {
+      (f.id == canopen::cob::sdo_response(node) ? answers : backlog_).push_back(f);
+    }
     EXPECT_EQ(answers.size(), 1U);
     return answers.empty() ? can::CanFrame{} : answers.front();
   }
@@ -166,6 +178,7 @@ class Master {
   }
   can::VirtualBus bus_;
   std::unique_ptr<can::CanChannel> channel_;
+  std::vector<can::CanFrame> backlog_;
 };
 
 /// The bytes of a frame, for exact comparisons with readable failures.
