@@ -5,14 +5,18 @@
 
 namespace softgrasp::canopen_sim {
 
-void Motor::follow(double reference, double dt, const MotorLimits& limits, const MotorStops& stops) noexcept {
+void Motor::follow(double reference, double reference_velocity, double dt, const MotorLimits& limits,
+                   const MotorStops& stops) noexcept {
   if (dt <= 0.0) return;
   const double error = reference - position_;
   const double magnitude = std::abs(error);
   // The lag's exact velocity over one step (stable for dt > lag).
   const double lag_speed = limits.lag > 0.0 ? magnitude * -std::expm1(-dt / limits.lag) / dt : magnitude / dt;
-  const double stop_speed = std::sqrt(2.0 * limits.max_acceleration * magnitude);
-  const double wanted = std::copysign(std::min({lag_speed, limits.max_velocity, stop_speed}), error);
+  const double closing_cap = std::sqrt(2.0 * limits.max_acceleration * magnitude);
+  const double feed = std::clamp(reference_velocity, -limits.max_velocity, limits.max_velocity);
+  double wanted = std::copysign(lag_speed, error);
+  wanted = error >= 0.0 ? std::min(wanted, feed + closing_cap) : std::max(wanted, feed - closing_cap);
+  wanted = std::clamp(wanted, -limits.max_velocity, limits.max_velocity);
   const double dv_max = limits.max_acceleration * dt;
   velocity_ += std::clamp(wanted - velocity_, -dv_max, dv_max);
   move(dt, reference, stops);

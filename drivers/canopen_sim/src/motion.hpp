@@ -23,12 +23,15 @@ struct MotorStops {
 
 /// The motor: follows a reference through a first-order lag, its velocity
 /// limited to ±max_velocity and changing by at most max_acceleration·dt per
-/// step, and slowed early enough to stop at the reference (so the limits do
-/// not make it overshoot).
+/// step, and slowed early enough to meet the reference (so the limits do
+/// not make it overshoot): the speed relative to the reference's own
+/// velocity stays below what the acceleration limit can take back over the
+/// remaining distance.
 class Motor {
  public:
-  /// One step of `dt` seconds towards `reference`.
-  void follow(double reference, double dt, const MotorLimits& limits, const MotorStops& stops) noexcept;
+  /// One step of `dt` seconds towards `reference`, which moves at `reference_velocity` [counts/s].
+  void follow(double reference, double reference_velocity, double dt, const MotorLimits& limits,
+              const MotorStops& stops) noexcept;
   /// One step of braking at `deceleration` (>0); true once at rest.
   bool brake(double deceleration, double dt, const MotorStops& stops) noexcept;
   /// No torque: the motor stays where it is.
@@ -74,6 +77,7 @@ class ProfileGenerator {
   void step(double dt, double velocity, double acceleration) noexcept;
 
   [[nodiscard]] double position() const noexcept { return position_; }
+  [[nodiscard]] double velocity() const noexcept { return velocity_; }
   [[nodiscard]] double target() const noexcept { return target_; }
   /// Still moving towards the target.
   [[nodiscard]] bool active() const noexcept { return active_; }

@@ -198,7 +198,11 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
   bool ramping_ = false;  ///< quick stop / fault reaction: braking to rest
   Motor motor_;
   ProfileGenerator profile_;
-  double demand_ = 0.0;  ///< position demand value [counts]
+  double demand_ = 0.0;           ///< position demand value [counts]
+  double demand_velocity_ = 0.0;  ///< how fast the demand moves [counts/s]
+  std::int64_t last_sync_ns_ = 0;
+  /// While an RPDO is written: the controlword acts after all of its objects (target first).
+  bool defer_controlword_ = false;
   bool setpoint_acknowledged_ = false;
   double following_error_time_ = 0.0;  ///< [s] the window has been exceeded for
 
@@ -335,6 +339,7 @@ void SimulatedDrive::Impl::reset_application() noexcept {
   following_error_time_ = 0.0;
   motor_.release();
   demand_ = motor_.position();
+  demand_velocity_ = 0.0;
   profile_.reset(demand_);
   refresh();
 }
@@ -539,8 +544,11 @@ void SimulatedDrive::Impl::handle_sync(can::Transmitter& tx) noexcept {
   // CSP: the set-point of this cycle is the last target received.
   if (state_ == DriveState::kOperationEnabled &&
       mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kCyclicSynchronousPosition)) {
+    const double period = static_cast<double>(now_ns_ - last_sync_ns_) * 1e-9;
+    demand_velocity_ = period > 0.0 ? (target_position_ - demand_) / period : 0.0;
     demand_ = target_position_;
   }
+  last_sync_ns_ = now_ns_;
   refresh();
 }
 
@@ -564,6 +572,8 @@ void SimulatedDrive::Impl::apply_rpdo(int n, const std::uint8_t* data, std::size
   // A PDO shorter than its mapping is not used (CiA 301 §7.3.3.4).
   if (length < needed) return;
   std::size_t offset = 0;
+  bool controlword_written = false;
+  defer_controlword_ = true;
   for (std::uint8_t k = 0; k < map.count; ++k) {
     const std::uint32_t word = map.entries[k];
     const std::size_t bytes = (word & 0xFFU) / 8U;
@@ -571,8 +581,11 @@ void SimulatedDrive::Impl::apply_rpdo(int n, const std::uint8_t* data, std::size
         od_.find(static_cast<std::uint16_t>(word >> 16), static_cast<std::uint8_t>((word >> 8) & 0xFFU));
     // A value the object refuses (a mode it does not offer) is dropped: a PDO has no answer.
     if (entry != nullptr) static_cast<void>(write(*entry, std::span(data + offset, bytes)));
+    controlword_written = controlword_written || (entry != nullptr && entry->index == od::kControlword);
     offset += bytes;
   }
+  defer_controlword_ = false;
+  if (controlword_written) apply_controlword(controlword_);
 }
 
 std::size_t SimulatedDrive::Impl::compose_tpdo(int n, std::uint8_t* data) noexcept {
@@ -655,7 +668,11 @@ std::optional<SdoAbort> SimulatedDrive::Impl::write(const ObjectEntry& entry,
       next_heartbeat_ns_ = now_ns_ + std::int64_t{heartbeat_ms_} * 1'000'000;
       return std::nullopt;
     case od::kControlword:
-      apply_controlword(static_cast<std::uint16_t>(value));
+      if (defer_controlword_) {
+        controlword_ = static_cast<std::uint16_t>(value);
+      } else {
+        apply_controlword(static_cast<std::uint16_t>(value));
+      }
       return std::nullopt;
     case od::kQuickStopOptionCode: {
       const auto option = static_cast<std::int16_t>(value);
@@ -672,6 +689,7 @@ std::optional<SdoAbort> SimulatedDrive::Impl::write(const ObjectEntry& entry,
       if (mode != mode_display_) {
         // A mode change starts from where the motor is (no jump to an old set-point).
         demand_ = motor_.position();
+        demand_velocity_ = 0.0;
         profile_.reset(demand_);
         setpoint_acknowledged_ = false;
       }
@@ -773,6 +791,7 @@ void SimulatedDrive::Impl::enter(DriveState state) noexcept {
   state_ = state;
   if (state == DriveState::kOperationEnabled && !energized_before) {
     demand_ = motor_.position();
+    demand_velocity_ = 0.0;
     profile_.reset(demand_);
     following_error_time_ = 0.0;
   }
@@ -780,6 +799,7 @@ void SimulatedDrive::Impl::enter(DriveState state) noexcept {
       state != DriveState::kFaultReactionActive) {
     motor_.release();  // no torque: the motor stays where it is
     demand_ = motor_.position();
+    demand_velocity_ = 0.0;
     ramping_ = false;
   }
   setpoint_acknowledged_ = false;
@@ -858,6 +878,7 @@ void SimulatedDrive::Impl::apply_controlword(std::uint16_t cw) noexcept {
         ramping_ = false;
         state_ = DriveState::kOperationEnabled;
         demand_ = motor_.position();
+        demand_velocity_ = 0.0;
         profile_.reset(demand_);
       }
       break;
@@ -920,8 +941,12 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
         profile_.step(dt, std::min<double>(profile_velocity_, limits_.max_velocity),
                       std::min<double>(profile_acceleration_, limits_.max_acceleration));
         demand_ = profile_.position();
+        demand_velocity_ = profile_.velocity();
+      } else if (mode_display_ !=
+                 static_cast<std::int8_t>(canopen::OperationMode::kCyclicSynchronousPosition)) {
+        demand_velocity_ = 0.0;
       }
-      motor_.follow(demand_, dt, limits_, where);
+      motor_.follow(demand_, demand_velocity_, dt, limits_, where);
       if (following_error_exceeded()) {
         following_error_time_ += dt;
         if (following_error_time_ * 1000.0 > following_error_timeout_) {
@@ -935,7 +960,7 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
     case DriveState::kQuickStopActive:
     case DriveState::kFaultReactionActive:
       if (!ramping_) {
-        motor_.follow(demand_, dt, limits_, where);  // quick stop active, at rest: holding
+        motor_.follow(demand_, 0.0, dt, limits_, where);  // quick stop active, at rest: holding
         break;
       }
       if (motor_.brake(state_ == DriveState::kQuickStopActive ? quick_stop_deceleration()
@@ -943,6 +968,7 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
                        dt, where)) {
         ramping_ = false;
         demand_ = motor_.position();
+        demand_velocity_ = 0.0;
         if (state_ == DriveState::kFaultReactionActive) {
           enter(DriveState::kFault);  // 14
         } else if (quick_stop_option_ <= 4) {
@@ -950,11 +976,13 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
         }
       } else {
         demand_ = motor_.position();
+        demand_velocity_ = 0.0;
       }
       break;
     default:
       motor_.release();
       demand_ = motor_.position();
+      demand_velocity_ = 0.0;
       break;
   }
 }
