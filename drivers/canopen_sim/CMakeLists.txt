@@ -8,6 +8,7 @@ softgrasp_add_library(canopen_sim
 
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME canopen_sim_tests LABELS canopen_sim arm
-    SOURCES test/nmt_test.cpp test/sdo_test.cpp test/pdo_test.cpp test/cia402_test.cpp test/motion_test.cpp
+    SOURCES test/nmt_test.cpp test/sdo_test.cpp test/pdo_test.cpp test/cia402_test.cpp test/motion_test.cpp test/fault_injection_test.cpp
+            test/gripper_test.cpp
     LIBS softgrasp::canopen_sim)
 endif()

@@ -1041,7 +1041,7 @@ void SimulatedDrive::Impl::refresh() noexcept {
   if (motor_.pressing()) {
     current_actual_ = static_cast<std::int16_t>(demand_ < motor_.position() ? -config_.contact_current
                                                                             : config_.contact_current);
-  } else if (motor_.velocity() != 0.0) {
+  } else if (std::abs(motor_.velocity()) >= 1.0) {  // the lag's creep below a count per second is rest
     current_actual_ =
         static_cast<std::int16_t>(motor_.velocity() < 0 ? -config_.moving_current : config_.moving_current);
   } else {
