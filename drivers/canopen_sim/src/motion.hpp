@@ -4,6 +4,7 @@
 // bus time; nothing here allocates or reads a clock.
 
 #include <cstdint>
+#include <limits>
 
 namespace softgrasp::canopen_sim {
 
@@ -16,8 +17,8 @@ struct MotorLimits {
 /// Where the motor cannot go: hard stops (an object between gripper jaws
 /// is a lower stop) or a blocked joint. [counts]
 struct MotorStops {
-  double lower = -1e300;
-  double upper = 1e300;
+  double lower = -std::numeric_limits<double>::infinity();
+  double upper = std::numeric_limits<double>::infinity();
   bool blocked = false;
 };
 

@@ -127,8 +127,8 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
 
   DriveConfig config_;
   MotorLimits limits_;
-  double hard_lower_ = -1e300;
-  double hard_upper_ = 1e300;
+  double hard_lower_ = 0.0;  ///< [counts]
+  double hard_upper_ = 0.0;
   ObjectDictionary od_;
   SdoServer sdo_;
 
@@ -231,12 +231,11 @@ SimulatedDrive::Impl::Impl(const DriveConfig& config)
   require(config.device_name.size() <= ObjectDictionary::kMaxValueBytes, "device_name", "at most 64 bytes");
   limits_ = MotorLimits{config.max_velocity * config.counts_per_unit,
                         config.max_acceleration * config.counts_per_unit, config.lag_time_constant};
-  if (config.lower_stop <= config.upper_stop) {
-    hard_lower_ = config.lower_stop * config.counts_per_unit;
-    hard_upper_ = config.upper_stop * config.counts_per_unit;
-    require(config.initial_position >= config.lower_stop && config.initial_position <= config.upper_stop,
-            "initial_position", "between lower_stop and upper_stop");
-  }
+  require(config.lower_stop < config.upper_stop, "lower_stop, upper_stop", "lower_stop < upper_stop");
+  require(config.initial_position >= config.lower_stop && config.initial_position <= config.upper_stop,
+          "initial_position", "between lower_stop and upper_stop");
+  hard_lower_ = config.lower_stop * config.counts_per_unit;
+  hard_upper_ = config.upper_stop * config.counts_per_unit;
   std::copy(config.device_name.begin(), config.device_name.end(), device_name_.begin());
   device_name_length_ = config.device_name.size();
   motor_.place(config.initial_position * config.counts_per_unit);

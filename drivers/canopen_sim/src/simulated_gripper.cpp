@@ -19,7 +19,14 @@ DriveConfig with_stops(const GripperConfig& config) {
 
 }  // namespace
 
-SimulatedGripper::SimulatedGripper(const GripperConfig& config) : SimulatedDrive(with_stops(config)) {}
+SimulatedGripper::SimulatedGripper(const GripperConfig& config) : SimulatedDrive(with_stops(config)) {
+  if (config.object_width) {
+    if (!(*config.object_width >= 0.0 && *config.object_width <= config.max_opening)) {
+      throw core::InputError("simulated gripper config: object_width: expected 0 .. max_opening m");
+    }
+    place_object(*config.object_width);
+  }
+}
 
 void SimulatedGripper::place_object(double width) noexcept { set_lower_obstacle(width * counts_per_unit()); }
 

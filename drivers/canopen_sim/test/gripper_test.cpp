@@ -2,6 +2,7 @@
 
 #include "harness.hpp"
 #include "softgrasp/canopen_sim/simulated_gripper.hpp"
+#include "softgrasp/core/error.hpp"
 
 namespace softgrasp::canopen_sim {
 namespace {
@@ -109,6 +110,43 @@ TEST_F(Gripper, AJamBlocksTheJawsAtAnyOpening) {
   move_to(60000);
   m_.run(1000);
   EXPECT_EQ(gripper_->snapshot().position, 60000);
+}
+
+TEST(GripperConfig, AnObjectFromTheConfigAndBadConfigs) {
+  test::g_now_ns = 0;
+  Master m;
+  GripperConfig c;
+  c.object_width = 0.03;
+  SimulatedGripper gripper(c);
+  m.bus().attach(gripper);
+  m.run(1);
+  m.write_ok(kNode, 0x6060, 0, 8, 1);
+  for (const std::uint16_t cw : {0x06, 0x07, 0x0F}) m.write_ok(kNode, 0x6040, 0, cw, 2);
+  m.nmt(canopen::NmtCommand::kStart, kNode);
+  m.write_ok(kNode, 0x607A, 0, 0, 4);
+  for (int k = 0; k < 300; ++k) {
+    m.sync();
+    m.run(1);
+  }
+  EXPECT_NEAR(gripper.opening(), 0.03, 1e-6);
+  m.bus().detach(gripper);
+
+  c.object_width = 0.1;
+  EXPECT_THROW(SimulatedGripper{c}, core::InputError);
+  c.object_width.reset();
+  c.max_opening = 0.0;
+  EXPECT_THROW(SimulatedGripper{c}, core::InputError);
+  DriveConfig d;
+  d.node_id = 0;
+  EXPECT_THROW(SimulatedDrive{d}, core::InputError);
+  d.node_id = 128;
+  EXPECT_THROW(SimulatedDrive{d}, core::InputError);
+  d.node_id = 1;
+  d.max_velocity = 0.0;
+  EXPECT_THROW(SimulatedDrive{d}, core::InputError);
+  d.max_velocity = 1.0;
+  d.device_name = std::string(65, 'x');
+  EXPECT_THROW(SimulatedDrive{d}, core::InputError);
 }
 
 }  // namespace

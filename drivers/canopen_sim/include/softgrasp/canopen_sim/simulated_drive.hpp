@@ -20,6 +20,7 @@
 // that drives the bus.
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -75,9 +76,9 @@ struct DriveConfig {
   std::int16_t contact_current = 800;
   /// 0x6078 while the motor moves freely. [per mille of rated current]
   std::int16_t moving_current = 50;
-  /// Hard stops of the axis (motor positions it cannot pass); lower > upper = none. [rad | m]
-  double lower_stop = 1.0;
-  double upper_stop = -1.0;
+  /// Hard stops of the axis (motor positions it cannot pass); infinite = none. [rad | m]
+  double lower_stop = -std::numeric_limits<double>::infinity();
+  double upper_stop = std::numeric_limits<double>::infinity();
   /// The motion model's integration step (bus time is integrated in steps of at most this). [s]
   double integration_step = 0.0002;
   /// A segmented SDO transfer with no frame for this long is aborted (0x05040000). [s]

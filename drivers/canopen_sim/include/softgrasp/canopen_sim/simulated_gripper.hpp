@@ -11,6 +11,8 @@
 // Same real-time and threading contract as SimulatedDrive: place_object,
 // remove_object and set_jammed are safe from any thread.
 
+#include <optional>
+
 #include "softgrasp/canopen_sim/simulated_drive.hpp"
 
 namespace softgrasp::canopen_sim {
@@ -22,6 +24,9 @@ struct GripperConfig {
   DriveConfig drive = default_drive();
   /// The widest opening (the open end stop). [m]
   double max_opening = 0.08;
+  /// An object between the jaws from the start (place_object); none if empty.
+  /// (A jam from the start: drive.faults.blocked.) [m]
+  std::optional<double> object_width;
 
   static DriveConfig default_drive() {
     DriveConfig d;
