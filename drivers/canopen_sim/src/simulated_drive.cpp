@@ -987,33 +987,20 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
 }
 
 std::uint16_t SimulatedDrive::Impl::statusword() const noexcept {
-  std::uint16_t word = 0;
-  switch (state_) {
-    case DriveState::kNotReadyToSwitchOn:
-      word = 0x0000;
-      break;
-    case DriveState::kSwitchOnDisabled:
-      word = sw::kSwitchOnDisabled;
-      break;
-    case DriveState::kReadyToSwitchOn:
-      word = sw::kQuickStop | sw::kReadyToSwitchOn;
-      break;
-    case DriveState::kSwitchedOn:
-      word = sw::kQuickStop | sw::kReadyToSwitchOn | sw::kSwitchedOn;
-      break;
-    case DriveState::kOperationEnabled:
-      word = sw::kQuickStop | sw::kReadyToSwitchOn | sw::kSwitchedOn | sw::kOperationEnabled;
-      break;
-    case DriveState::kQuickStopActive:
-      word = sw::kReadyToSwitchOn | sw::kSwitchedOn | sw::kOperationEnabled;
-      break;
-    case DriveState::kFaultReactionActive:
-      word = sw::kReadyToSwitchOn | sw::kSwitchedOn | sw::kOperationEnabled | sw::kFault;
-      break;
-    case DriveState::kFault:
-      word = sw::kFault;
-      break;
-  }
+  // Table 31's state bits, in the order of DriveState.
+  constexpr std::uint16_t kReady = sw::kReadyToSwitchOn | sw::kSwitchedOn | sw::kOperationEnabled;
+  constexpr std::array<std::uint16_t, 8> kStateBits = {
+      0x0000,                                                   // not ready to switch on
+      sw::kSwitchOnDisabled,                                    // switch on disabled
+      sw::kQuickStop | sw::kReadyToSwitchOn,                    // ready to switch on
+      sw::kQuickStop | sw::kReadyToSwitchOn | sw::kSwitchedOn,  // switched on
+      sw::kQuickStop | kReady,                                  // operation enabled
+      kReady,                                                   // quick stop active
+      static_cast<std::uint16_t>(kReady | sw::kFault),          // fault reaction active
+      sw::kFault,                                               // fault
+  };
+  static_assert(static_cast<int>(DriveState::kFault) == 7);
+  auto word = kStateBits[static_cast<std::size_t>(state_)];
   // The supply is always on, and the drive always takes the controlword from the bus.
   word |= sw::kVoltageEnabled | sw::kRemote;
   const double position = motor_.position();

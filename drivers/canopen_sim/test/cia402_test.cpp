@@ -20,19 +20,14 @@ constexpr std::uint16_t kOperationEnabled = 0x0237;  // no mode selected: no mod
 constexpr std::uint16_t kQuickStopAtRest = 0x0617;   // + target reached
 constexpr std::uint16_t kFault = 0x0218;
 
-class Cia402 : public ::testing::Test {
+class Cia402 : public test::BusTest<> {
  protected:
   void SetUp() override {
-    test::g_now_ns = 0;
     DriveConfig c;
     c.node_id = kNode;
     c.heartbeat_ms = 0;
-    drive_ = std::make_unique<SimulatedDrive>(c);
-    m_.bus().attach(*drive_);
-    m_.run(1);
-    m_.take();
+    boot(c);
   }
-  void TearDown() override { m_.bus().detach(*drive_); }
 
   /// Writes the controlword by SDO (acts at once) and returns the statusword read back by SDO.
   std::uint16_t command(std::uint16_t controlword) {
@@ -45,9 +40,6 @@ class Cia402 : public ::testing::Test {
     command(0x07);
     ASSERT_EQ(command(0x0F) & 0x6F, kOperationEnabled & 0x6F);
   }
-
-  Master m_;
-  std::unique_ptr<SimulatedDrive> drive_;
 };
 
 TEST_F(Cia402, Transitions0And1EndInSwitchOnDisabled) {

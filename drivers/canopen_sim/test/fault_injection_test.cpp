@@ -26,18 +26,14 @@ std::size_t count(const std::vector<can::CanFrame>& frames, std::uint32_t id) {
       std::count_if(frames.begin(), frames.end(), [&](const auto& f) { return f.id == id; }));
 }
 
-class Faults : public ::testing::Test {
+class Faults : public test::BusTest<> {
  protected:
+  /// Attaches and boots the drive, keeping the boot-up frame for the test.
   void start(const DriveConfig& c) {
-    test::g_now_ns = 0;
     drive_ = std::make_unique<SimulatedDrive>(c);
     m_.bus().attach(*drive_);
     m_.run(1);
   }
-  void TearDown() override { m_.bus().detach(*drive_); }
-
-  Master m_;
-  std::unique_ptr<SimulatedDrive> drive_;
 };
 
 TEST_F(Faults, HeartbeatsStopAndResumeWhileTheNodeKeepsItsState) {

@@ -12,6 +12,7 @@
 
 #include "softgrasp/can/virtual_bus.hpp"
 #include "softgrasp/canopen/protocol.hpp"
+#include "softgrasp/canopen_sim/simulated_drive.hpp"
 
 namespace softgrasp::canopen_sim::test {
 
@@ -172,6 +173,7 @@ class Master {
 
  private:
   static can::VirtualBusOptions options() {
+    g_now_ns = 0;  // every bus starts its clock at 0 (the bus reads it on construction)
     can::VirtualBusOptions o;
     o.clock = &manual_clock;
     return o;
@@ -179,6 +181,26 @@ class Master {
   can::VirtualBus bus_;
   std::unique_ptr<can::CanChannel> channel_;
   std::vector<can::CanFrame> backlog_;
+};
+
+/// A master and one drive (or gripper) on a fresh bus at time 0.
+template <typename Drive = SimulatedDrive>
+class BusTest : public ::testing::Test {
+ protected:
+  /// Attaches the drive and lets it boot; the boot-up frame is taken.
+  template <typename Config>
+  void boot(const Config& config) {
+    drive_ = std::make_unique<Drive>(config);
+    m_.bus().attach(*drive_);
+    m_.run(1);
+    m_.take();
+  }
+  void TearDown() override {
+    if (drive_) m_.bus().detach(*drive_);
+  }
+
+  Master m_;
+  std::unique_ptr<Drive> drive_;
 };
 
 /// The bytes of a frame, for exact comparisons with readable failures.

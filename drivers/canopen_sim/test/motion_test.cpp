@@ -28,10 +28,9 @@ struct Sample {
   std::vector<std::uint8_t> emcy_bytes;
 };
 
-class Motion : public ::testing::Test {
+class Motion : public test::BusTest<> {
  protected:
   void SetUp() override {
-    test::g_now_ns = 0;
     DriveConfig c;
     c.node_id = kNode;
     c.heartbeat_ms = 0;
@@ -39,14 +38,11 @@ class Motion : public ::testing::Test {
     c.max_velocity = 2.0;
     c.max_acceleration = 20.0;
     c.lag_time_constant = 0.005;
-    drive_ = std::make_unique<SimulatedDrive>(c);
-    m_.bus().attach(*drive_);
-    m_.run(1);
+    boot(c);
     m_.configure_cyclic_pdos(kNode);
     m_.nmt(canopen::NmtCommand::kStart, kNode);
     m_.take();
   }
-  void TearDown() override { m_.bus().detach(*drive_); }
 
   /// One 1 ms cycle: SYNC, read TPDO1/TPDO2 (and any EMCY), send RPDO1.
   Sample cycle(std::uint16_t controlword, std::int32_t target) {
@@ -83,9 +79,6 @@ class Motion : public ::testing::Test {
     for (const std::uint16_t cw : {0x06, 0x07, 0x0F, 0x0F, 0x0F}) cycle(cw, 0);
     ASSERT_EQ(drive_->snapshot().drive, DriveState::kOperationEnabled);
   }
-
-  Master m_;
-  std::unique_ptr<SimulatedDrive> drive_;
 };
 
 TEST_F(Motion, CspFollowsAStepWithinTheVelocityAndAccelerationLimits) {

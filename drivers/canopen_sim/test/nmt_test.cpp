@@ -20,7 +20,6 @@ DriveConfig config(canopen::NodeId id = 3) {
 }
 
 TEST(Nmt, BootsIntoPreOperationalWithABootUpFrame) {
-  test::g_now_ns = 0;
   Master m;
   SimulatedDrive drive(config());
   m.bus().attach(drive);
@@ -35,7 +34,6 @@ TEST(Nmt, BootsIntoPreOperationalWithABootUpFrame) {
 }
 
 TEST(Nmt, HeartbeatsEveryPeriodFromBootUpWithTheState) {
-  test::g_now_ns = 0;
   Master m;
   SimulatedDrive drive(config());
   m.bus().attach(drive);
@@ -63,7 +61,6 @@ TEST(Nmt, HeartbeatsEveryPeriodFromBootUpWithTheState) {
 }
 
 TEST(Nmt, StartStopPreOperationalAndResets) {
-  test::g_now_ns = 0;
   Master m;
   SimulatedDrive drive(config());
   m.bus().attach(drive);

@@ -11,26 +11,18 @@ using test::Master;
 using Bytes = std::vector<std::uint8_t>;
 constexpr canopen::NodeId kNode = 2;
 
-class Pdo : public ::testing::Test {
+class Pdo : public test::BusTest<> {
  protected:
   void SetUp() override {
-    test::g_now_ns = 0;
     DriveConfig c;
     c.node_id = kNode;
     c.heartbeat_ms = 0;
     c.initial_position = 0.1;  // 1000 counts
-    drive_ = std::make_unique<SimulatedDrive>(c);
-    m_.bus().attach(*drive_);
-    m_.run(1);
-    m_.take();
+    boot(c);
   }
-  void TearDown() override { m_.bus().detach(*drive_); }
   std::uint32_t abort(std::uint16_t index, std::uint8_t sub, std::uint32_t value, int size) {
     return Master::abort_code(m_.write(kNode, index, sub, value, size));
   }
-
-  Master m_;
-  std::unique_ptr<SimulatedDrive> drive_;
 };
 
 TEST_F(Pdo, DefaultMappingIsCiA402sPredefinedSet) {

@@ -13,19 +13,13 @@ using test::Master;
 using Bytes = std::vector<std::uint8_t>;
 constexpr canopen::NodeId kNode = 5;
 
-class Sdo : public ::testing::Test {
+class Sdo : public test::BusTest<> {
  protected:
   void SetUp() override {
-    test::g_now_ns = 0;
     DriveConfig c;
     c.node_id = kNode;
-    c.device_name = "softgrasp simulated CiA 402 servo";
-    drive_ = std::make_unique<SimulatedDrive>(c);
-    m_.bus().attach(*drive_);
-    m_.run(1);
-    m_.take();
+    boot(c);
   }
-  void TearDown() override { m_.bus().detach(*drive_); }
 
   /// Segmented upload of `index`/`sub`: the bytes, checking each frame's toggle and flags.
   std::string upload_segmented(std::uint16_t index, std::uint8_t sub) {
@@ -46,9 +40,6 @@ class Sdo : public ::testing::Test {
     EXPECT_EQ(out.size(), size);
     return out;
   }
-
-  Master m_;
-  std::unique_ptr<SimulatedDrive> drive_;
 };
 
 TEST_F(Sdo, ExpeditedUploadsCarryTheSizeInTheCommandByte) {
