@@ -32,12 +32,27 @@ SdoServer::SdoServer(const ObjectDictionary& od, SdoObjectAccess& access, canope
                      double timeout_s) noexcept
     : od_(od), access_(access), node_(node), timeout_ns_(static_cast<std::int64_t>(timeout_s * 1e9)) {}
 
-can::CanFrame SdoServer::reply(std::uint8_t command) const noexcept {
+can::CanFrame SdoServer::reply(std::uint8_t command, std::uint16_t index, std::uint8_t sub) const noexcept {
   can::CanFrame f;
   f.id = canopen::cob::sdo_response(node_);
   f.dlc = 8;
   f.data[0] = command;
+  put_le(&f.data[1], index, 2);
+  f.data[3] = sub;
   return f;
+}
+
+void SdoServer::begin(Phase phase, const ObjectEntry* entry, std::uint16_t index, std::uint8_t sub,
+                      std::size_t size, bool size_indicated, std::int64_t now_ns) noexcept {
+  phase_ = phase;
+  entry_ = entry;
+  index_ = index;
+  sub_ = sub;
+  toggle_ = 0;
+  size_ = size;
+  size_indicated_ = size_indicated;
+  done_ = 0;
+  last_ns_ = now_ns;
 }
 
 bool SdoServer::abort(std::uint16_t index, std::uint8_t sub, SdoAbort code,
@@ -112,9 +127,7 @@ bool SdoServer::initiate_download(const can::CanFrame& request, std::int64_t now
     if (const auto refused = access_.write(*entry, std::span(&request.data[4], n))) {
       return abort(index, sub, *refused, response);
     }
-    response = reply(sdo::kServerInitiateDownload);
-    put_le(&response.data[1], index, 2);
-    response.data[3] = sub;
+    response = reply(sdo::kServerInitiateDownload, index, sub);
     return true;
   }
 
@@ -124,18 +137,8 @@ bool SdoServer::initiate_download(const can::CanFrame& request, std::int64_t now
     if (size > limit) return abort(index, sub, SdoAbort::kLengthTooHigh, response);
     if (!entry->variable() && size < entry->size) return abort(index, sub, SdoAbort::kLengthTooLow, response);
   }
-  phase_ = Phase::kDownload;
-  entry_ = entry;
-  index_ = index;
-  sub_ = sub;
-  toggle_ = 0;
-  size_ = size;
-  size_indicated_ = size_indicated;
-  done_ = 0;
-  last_ns_ = now_ns;
-  response = reply(sdo::kServerInitiateDownload);
-  put_le(&response.data[1], index, 2);
-  response.data[3] = sub;
+  begin(Phase::kDownload, entry, index, sub, size, size_indicated, now_ns);
+  response = reply(sdo::kServerInitiateDownload, index, sub);
   return true;
 }
 
@@ -163,7 +166,7 @@ bool SdoServer::download_segment(const can::CanFrame& request, std::int64_t now_
       return abort(index_, sub_, *refused, response);
     }
   }
-  response = reply(static_cast<std::uint8_t>(sdo::kServerDownloadSegment | toggle));
+  response = reply(static_cast<std::uint8_t>(sdo::kServerDownloadSegment | toggle), 0, 0);
   return true;
 }
 
@@ -179,23 +182,13 @@ bool SdoServer::initiate_upload(const can::CanFrame& request, std::int64_t now_n
   const std::size_t n = ObjectDictionary::read(*entry, buffer_);
   if (n > 0 && n <= 4) {
     response = reply(static_cast<std::uint8_t>(sdo::kServerInitiateUpload | ((4U - n) << 2) |
-                                               sdo::kExpedited | sdo::kSizeIndicated));
-    put_le(&response.data[1], index, 2);
-    response.data[3] = sub;
+                                               sdo::kExpedited | sdo::kSizeIndicated),
+                     index, sub);
     std::memcpy(&response.data[4], buffer_.data(), n);
     return true;
   }
-  phase_ = Phase::kUpload;
-  entry_ = entry;
-  index_ = index;
-  sub_ = sub;
-  toggle_ = 0;
-  size_ = n;
-  done_ = 0;
-  last_ns_ = now_ns;
-  response = reply(sdo::kServerInitiateUpload | sdo::kSizeIndicated);
-  put_le(&response.data[1], index, 2);
-  response.data[3] = sub;
+  begin(Phase::kUpload, entry, index, sub, n, true, now_ns);
+  response = reply(sdo::kServerInitiateUpload | sdo::kSizeIndicated, index, sub);
   put_le(&response.data[4], n, 4);
   return true;
 }
@@ -208,7 +201,8 @@ bool SdoServer::upload_segment(const can::CanFrame& request, std::int64_t now_ns
   const std::size_t n = std::min<std::size_t>(7, size_ - done_);
   const bool last = done_ + n == size_;
   response = reply(static_cast<std::uint8_t>(sdo::kServerUploadSegment | toggle | ((7U - n) << 1) |
-                                             (last ? sdo::kLastSegment : 0U)));
+                                             (last ? sdo::kLastSegment : 0U)),
+                   0, 0);
   std::memcpy(&response.data[1], &buffer_[done_], n);
   done_ += n;
   toggle_ ^= sdo::kToggle;

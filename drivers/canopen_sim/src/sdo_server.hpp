@@ -55,7 +55,11 @@ class SdoServer {
   const ObjectEntry* resolve(std::uint16_t index, std::uint8_t sub, bool write,
                              canopen::SdoAbort& refusal) const noexcept;
   bool abort(std::uint16_t index, std::uint8_t sub, canopen::SdoAbort code, can::CanFrame& response) noexcept;
-  [[nodiscard]] can::CanFrame reply(std::uint8_t command) const noexcept;
+  /// A response: the command byte, then the multiplexer (0 for segments, whose bytes 1..7 are data).
+  [[nodiscard]] can::CanFrame reply(std::uint8_t command, std::uint16_t index,
+                                    std::uint8_t sub) const noexcept;
+  void begin(Phase phase, const ObjectEntry* entry, std::uint16_t index, std::uint8_t sub, std::size_t size,
+             bool size_indicated, std::int64_t now_ns) noexcept;
 
   const ObjectDictionary& od_;
   SdoObjectAccess& access_;
