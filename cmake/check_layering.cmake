@@ -28,6 +28,7 @@ set(_folders
   libsim=sim
   libvalidation=validation
   drivers/ipc=ipc
+  drivers/canopen_sim=canopen_sim
   daemon/messages=messages
   daemon/config=config
   daemon/rt=rt
