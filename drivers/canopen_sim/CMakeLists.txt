@@ -12,3 +12,8 @@ if(SOFTGRASP_BUILD_TESTS)
             test/gripper_test.cpp
     LIBS softgrasp::canopen_sim)
 endif()
+
+if(SOFTGRASP_BUILD_BENCHMARKS)
+  add_executable(canopen_sim_bench bench/canopen_sim_bench.cpp)
+  target_link_libraries(canopen_sim_bench PRIVATE softgrasp::canopen_sim benchmark::benchmark_main softgrasp_warnings)
+endif()
