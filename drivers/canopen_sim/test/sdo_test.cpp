@@ -96,6 +96,15 @@ TEST_F(Sdo, SegmentedDownloadIntoTheTestDomainAndBack) {
   EXPECT_EQ(upload_segmented(0x2000, 0), text);
 }
 
+TEST_F(Sdo, AVariableLengthObjectEmptyAndExpedited) {
+  // Empty: a segmented upload of 0 bytes, one last segment holding none.
+  EXPECT_EQ(bytes(m_.read(kNode, 0x2000, 0)), (Bytes{0x41, 0x00, 0x20, 0x00, 0, 0, 0, 0}));
+  EXPECT_EQ(bytes(m_.sdo(kNode, {0x60, 0, 0, 0, 0, 0, 0, 0})), (Bytes{0x0F, 0, 0, 0, 0, 0, 0, 0}));
+  // Three bytes by expedited download come back by expedited upload.
+  EXPECT_EQ(m_.sdo(kNode, {0x27, 0x00, 0x20, 0x00, 'a', 'b', 'c', 'x'}).data[0], 0x60);
+  EXPECT_EQ(bytes(m_.read(kNode, 0x2000, 0)), (Bytes{0x47, 0x00, 0x20, 0x00, 'a', 'b', 'c', 0}));
+}
+
 TEST_F(Sdo, SegmentedDownloadErrors) {
   // More than the object holds.
   EXPECT_EQ(Master::abort_code(m_.sdo(kNode, {0x21, 0x00, 0x20, 0x00, 100, 0, 0, 0})), 0x06070012U);
