@@ -28,7 +28,11 @@ set(_folders
   libsim=sim
   libvalidation=validation
   drivers/ipc=ipc
+  drivers/can=can
+  drivers/canopen=canopen
+  drivers/canopen_sim=canopen_sim
   drivers/kinematics=kinematics
+  drivers/arm=arm
   daemon/messages=messages
   daemon/config=config
   daemon/rt=rt

@@ -3,5 +3,6 @@
 add_subdirectory(ipc)
 add_subdirectory(can)
 add_subdirectory(canopen)
+add_subdirectory(canopen_sim)
 add_subdirectory(kinematics)
 add_subdirectory(arm)
