@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libnanoflann-dev
   cyclonedds-dev cyclonedds-tools libsystemd-dev systemd
+  # the arm's CAN bus: libsocketcan (netlink link control: state, error counters, restart after bus-off); can-utils (candump, cansend: traces and checks on can0 / vcan0)
+  libsocketcan-dev can-utils
   gmsh calculix-ccx
   # the fuzz pass (ctest -L fuzz, tests/fuzz): clang 16 (not 14: libstdc++ 12's std::expected and std::source_location need 16), libFuzzer and sanitizer runtimes
   clang-16 libclang-rt-16-dev
