@@ -85,6 +85,7 @@ struct SocketCanChannel::Impl {
   SocketApi& api;
   std::string name;
   int fd = -1;
+  bool send_error_frames = false;
 
   std::atomic<BusState> state{BusState::kUnknown};
   std::atomic<std::uint64_t> frames_sent{0};
@@ -161,6 +162,7 @@ std::unique_ptr<SocketCanChannel> SocketCanChannel::open(std::string_view interf
   detail::check_interface_name(interface);
   check_options(interface, options);
   auto impl = std::make_unique<Impl>(api, std::string(interface));
+  impl->send_error_frames = options.send_error_frames;
   const std::string& name = impl->name;
 
   impl->fd = api.socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
@@ -226,7 +228,7 @@ SocketCanChannel::~SocketCanChannel() = default;
 
 IoStatus SocketCanChannel::send(const CanFrame& frame) noexcept {
   Impl& m = *impl_;
-  if (!is_well_formed(frame)) {
+  if (!is_well_formed(frame) || (frame.kind == FrameKind::kError && !m.send_error_frames)) {
     Impl::bump(m.send_failures);
     return m.failed(EINVAL, IoStatus::kError);
   }
@@ -269,7 +271,10 @@ IoStatus SocketCanChannel::receive(CanFrame& frame) noexcept {
       if (error == EAGAIN || error == EWOULDBLOCK) return IoStatus::kEmpty;
       return m.failed(error, Impl::status_for(error));
     }
-    if (n != static_cast<ssize_t>(CAN_MTU)) return m.failed(EMSGSIZE, IoStatus::kError);
+    // Not a classic frame (CAN FD is not enabled, so this is not expected): cut to CAN_MTU or short.
+    if (n != static_cast<ssize_t>(CAN_MTU) || (message.msg_flags & MSG_TRUNC) != 0) {
+      return m.failed(EMSGSIZE, IoStatus::kError);
+    }
     const std::optional<CanFrame> got = from_can_frame(m.rx);
     if (!got) return m.failed(EPROTO, IoStatus::kError);
 

@@ -1,11 +1,11 @@
 #include "softgrasp/can/virtual_bus.hpp"
 
-#include <linux/can/error.h>
 #include <time.h>
 
 #include <algorithm>
 #include <utility>
 
+#include "softgrasp/can/error_frame.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::can {
@@ -241,10 +241,7 @@ void VirtualBus::set_bus_off(bool bus_off) noexcept {
   std::lock_guard lock(mutex_);
   if (bus_off_ == bus_off) return;
   bus_off_ = bus_off;
-  CanFrame error;
-  error.kind = FrameKind::kError;
-  error.id = bus_off ? CAN_ERR_BUSOFF : CAN_ERR_RESTARTED;
-  error.dlc = CAN_ERR_DLC;
+  CanFrame error = make_error_frame(bus_off ? error_class::kBusOff : error_class::kRestarted);
   error.time_ns = last_time_ns_;
   // The controller reports its own state to its host only: channels, not nodes.
   for (Channel* channel : channels_) channel->enqueue_locked(error);

@@ -159,6 +159,8 @@ class FakeSocketApi final : public SocketApi {
     if (in.error != 0) return fail_if(in.error, 0);
     if (message->msg_iovlen < 1 || message->msg_iov[0].iov_len < sizeof(can_frame)) return fail_if(EFAULT, 0);
     std::memcpy(message->msg_iov[0].iov_base, &in.frame, sizeof in.frame);
+    // A datagram longer than the buffer is cut to it and flagged, as raw_recvmsg does.
+    const bool truncated = in.size > static_cast<ssize_t>(message->msg_iov[0].iov_len);
     // The control messages, laid out as the kernel's put_cmsg does.
     auto* base = static_cast<unsigned char*>(message->msg_control);
     const std::size_t capacity = message->msg_controllen;
@@ -179,6 +181,10 @@ class FakeSocketApi final : public SocketApi {
     if (in.stamp) add(SCM_TIMESTAMPNS, &*in.stamp, sizeof(timespec));
     if (in.dropped) add(SO_RXQ_OVFL, &*in.dropped, sizeof(std::uint32_t));
     message->msg_controllen = used;
+    if (truncated) {
+      message->msg_flags |= MSG_TRUNC;
+      return static_cast<ssize_t>(message->msg_iov[0].iov_len);
+    }
     return in.size;
   }
   int ppoll(pollfd* fds, nfds_t count, const timespec* timeout, const sigset_t*) noexcept override {

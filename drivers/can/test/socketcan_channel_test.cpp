@@ -248,12 +248,23 @@ TEST_F(SocketCanChannelTest, MalformedFramesAreRefusedBeforeTheKernel) {
   CanFrame wide_ext = make_frame(0x1, {});
   wide_ext.id = 0x20000000;
   wide_ext.extended = true;
-  for (const CanFrame& f : {too_long, wide_id, wide_ext}) {
+  const CanFrame error = make_error_frame(error_class::kBusOff);
+  for (const CanFrame& f : {too_long, wide_id, wide_ext, error}) {
     EXPECT_EQ(channel->send(f), IoStatus::kError);
     EXPECT_EQ(channel->last_errno(), EINVAL);
   }
   EXPECT_EQ(api_.writes, 0);
-  EXPECT_EQ(channel->counters().send_failures, 3U);
+  EXPECT_EQ(channel->counters().send_failures, 4U);
+}
+
+TEST_F(SocketCanChannelTest, ErrorFramesAreWrittenOnlyWhenAskedFor) {
+  SocketCanOptions options;
+  options.send_error_frames = true;
+  auto channel = open(options);
+  ASSERT_EQ(channel->send(make_error_frame(error_class::kBusOff)), IoStatus::kOk);
+  ASSERT_EQ(api_.written.size(), 1U);
+  EXPECT_EQ(api_.written[0].can_id, CAN_ERR_FLAG | CAN_ERR_BUSOFF);
+  EXPECT_EQ(api_.written[0].len, CAN_ERR_DLC);
 }
 
 TEST_F(SocketCanChannelTest, AnInterfaceThatCameBackLeavesTheDownState) {

@@ -100,7 +100,9 @@ int run_socketcan_check(const std::string& interface, const CheckOptions& option
   const std::int64_t tolerance = options.deadline_tolerance_ns;
   SocketCanOptions filtered;
   filtered.filters = check_filters();
-  auto open = SocketCanChannel::open(interface, {}, *options.api);
+  SocketCanOptions injector;  // the open channel injects error frames (vcan passes them on)
+  injector.send_error_frames = true;
+  auto open = SocketCanChannel::open(interface, injector, *options.api);
   auto filter = SocketCanChannel::open(interface, filtered, *options.api);
   std::fprintf(out, "opened two channels on %s (time stamp offset uncertainty %lld ns)\n", interface.c_str(),
                static_cast<long long>(open->clock_offset_uncertainty_ns()));

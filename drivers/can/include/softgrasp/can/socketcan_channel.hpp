@@ -79,6 +79,11 @@ struct SocketCanOptions {
   bool receive_own_messages = false;
   /// Socket receive buffer [bytes] (SO_RCVBUF); 0: the kernel's default.
   std::size_t receive_buffer_bytes = 0;
+  /// Let send() write error frames (FrameKind::kError). vcan hands them to
+  /// the other sockets as error frames, which is how a test injects bus-off;
+  /// a real controller's driver would transmit their class bits as an
+  /// identifier, so they are refused (kError, EINVAL) unless this is set.
+  bool send_error_frames = false;
 };
 
 /// CAN_RAW_FILTER_MAX.
@@ -96,7 +101,8 @@ class SocketCanChannel final : public CanChannel {
 
   /// kOk; kTxQueueFull (EAGAIN, ENOBUFS: the interface queue is full, retry
   /// later); kBusOff (known bus-off, nothing written); kDown (ENETDOWN,
-  /// ENXIO, ENODEV); kError (a malformed frame: last_errno EINVAL; any other errno).
+  /// ENXIO, ENODEV); kError (a malformed frame, or an error frame without
+  /// send_error_frames: last_errno EINVAL; any other errno).
   IoStatus send(const CanFrame& frame) noexcept override;
   /// kOk (data, remote or error frame, time_ns the kernel's stamp on
   /// CLOCK_MONOTONIC, or 0 without one); kEmpty; kDown; kError.
