@@ -271,13 +271,6 @@ IoStatus SocketCanChannel::receive(CanFrame& frame) noexcept {
       if (error == EAGAIN || error == EWOULDBLOCK) return IoStatus::kEmpty;
       return m.failed(error, Impl::status_for(error));
     }
-    // Not a classic frame (CAN FD is not enabled, so this is not expected): cut to CAN_MTU or short.
-    if (n != static_cast<ssize_t>(CAN_MTU) || (message.msg_flags & MSG_TRUNC) != 0) {
-      return m.failed(EMSGSIZE, IoStatus::kError);
-    }
-    const std::optional<CanFrame> got = from_can_frame(m.rx);
-    if (!got) return m.failed(EPROTO, IoStatus::kError);
-
     const timespec* stamp = nullptr;
     timespec stamp_value{};
     for (cmsghdr* c = CMSG_FIRSTHDR(&message); c != nullptr; c = CMSG_NXTHDR(&message, c)) {
@@ -292,6 +285,12 @@ IoStatus SocketCanChannel::receive(CanFrame& frame) noexcept {
         m.receive_overruns.store(dropped, std::memory_order_relaxed);
       }
     }
+    // Not a classic frame (CAN FD is not enabled, so this is not expected): cut to CAN_MTU or short.
+    if (n != static_cast<ssize_t>(CAN_MTU) || (message.msg_flags & MSG_TRUNC) != 0) {
+      return m.failed(EMSGSIZE, IoStatus::kError);
+    }
+    const std::optional<CanFrame> got = from_can_frame(m.rx);
+    if (!got) return m.failed(EPROTO, IoStatus::kError);
     frame = *got;
     frame.time_ns = stamp != nullptr ? m.to_monotonic(*stamp) : 0;
     Impl::bump(m.frames_received);
