@@ -20,8 +20,8 @@ packages=(
   # cpack -G DEB: dpkg-shlibdeps (dpkg-dev) derives Depends, on the ELF files `file` finds
   dpkg-dev file
   # the vcan tests (ctest -L vcan, tests/vcan, docs/vcan.md): a QEMU guest with
-  # a real Linux CAN stack; busybox is its userland, can-utils its CAN tools
-  qemu-system-x86 busybox-static can-utils xz-utils
+  # a real Linux CAN stack; busybox is its userland, can-utils (above) its CAN tools
+  qemu-system-x86 busybox-static xz-utils
 )
 
 if [[ $(id -u) -ne 0 ]]; then
