@@ -1,9 +1,9 @@
 #include "softgrasp/kinematics/arm_model.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
+#include "number_text.hpp"
 #include "softgrasp/core/error.hpp"
 
 namespace softgrasp::kinematics {
@@ -12,19 +12,14 @@ namespace {
 // Rotation parts further than this from orthonormal are not rigid transforms.
 constexpr double kRotationTolerance = 1e-9;
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", v);
-  return text;
-}
-
 std::string where(std::string_view prefix, std::string_view field) {
   return std::string(prefix) + "." + std::string(field) + ": ";
 }
 
 [[noreturn]] void fail(std::string_view prefix, std::string_view field, std::string_view expected,
                        double got) {
-  throw core::InputError(where(prefix, field) + "expected " + std::string(expected) + ", got " + number(got));
+  throw core::InputError(where(prefix, field) + "expected " + std::string(expected) + ", got " +
+                         number_text(got));
 }
 
 void check_finite(std::string_view prefix, const std::string& field, double value) {
@@ -46,7 +41,7 @@ void check_rigid(std::string_view prefix, std::string_view field, const Eigen::I
   if (off > kRotationTolerance || r.determinant() < 0.0) {
     throw core::InputError(where(prefix, field) +
                            "expected a rotation part that is orthonormal with determinant +1, off by " +
-                           number(off));
+                           number_text(off));
   }
   if (m.row(3) != Eigen::RowVector4d(0.0, 0.0, 0.0, 1.0)) {
     throw core::InputError(where(prefix, field) + "expected a last row of 0 0 0 1");
@@ -61,7 +56,7 @@ void check_joint(std::string_view prefix, std::size_t i, const JointParameters& 
   check_finite(prefix, at + "dh.theta_offset_rad", j.dh.theta_offset_rad);
   check_finite(prefix, at + "upper_rad", j.upper_rad);
   if (!std::isfinite(j.lower_rad) || !(j.lower_rad < j.upper_rad)) {
-    fail(prefix, at + "lower_rad", "a finite value below upper_rad (" + number(j.upper_rad) + ")",
+    fail(prefix, at + "lower_rad", "a finite value below upper_rad (" + number_text(j.upper_rad) + ")",
          j.lower_rad);
   }
   check_positive(prefix, at + "max_speed_rad_s", j.max_speed_rad_s, "rad/s");

@@ -1,25 +1,19 @@
 #include "softgrasp/kinematics/ik_solver.hpp"
 
 #include <cmath>
-#include <cstdio>
 #include <string>
 
+#include "number_text.hpp"
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/kinematics/forward_kinematics.hpp"
 
 namespace softgrasp::kinematics {
 namespace {
 
-std::string number(double v) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", v);
-  return text;
-}
-
 void require(bool ok, std::string_view field, std::string_view expected, double got) {
   if (!ok) {
     throw core::InputError("ik." + std::string(field) + ": expected " + std::string(expected) + ", got " +
-                           number(got));
+                           number_text(got));
   }
 }
 

@@ -13,6 +13,9 @@
 namespace softgrasp::kinematics {
 namespace {
 
+using testing::joints;
+using testing::ur5e;
+
 constexpr double kPi = std::numbers::pi;
 // UR5e's DH lengths [m], for the hand-worked poses.
 constexpr double kD1 = 0.1625, kA2 = -0.425, kA3 = -0.3922, kD4 = 0.1333, kD5 = 0.0997, kD6 = 0.0996;
@@ -24,17 +27,6 @@ void expect_pose(const Eigen::Isometry3d& got, const Eigen::Vector3d& position,
                  const Eigen::Matrix3d& rotation) {
   EXPECT_LT((got.translation() - position).norm(), 1e-12) << got.translation().transpose();
   EXPECT_LT((got.linear() - rotation).cwiseAbs().maxCoeff(), 1e-12) << got.linear();
-}
-
-JointVector joints(double q1, double q2, double q3, double q4, double q5, double q6) {
-  JointVector q;
-  q << q1, q2, q3, q4, q5, q6;
-  return q;
-}
-
-const ArmModel& ur5e() {
-  static const ArmModel model(ur5e_parameters());
-  return model;
 }
 
 // q = 0: every link rotation is Rot_x(α), whose product is Rot_x(π/2); the

@@ -16,12 +16,10 @@
 namespace softgrasp::kinematics {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
+using testing::joints;
+using testing::ur5e;
 
-const ArmModel& ur5e() {
-  static const ArmModel model(ur5e_parameters());
-  return model;
-}
+constexpr double kPi = std::numbers::pi;
 
 IkResult solve_for(IkSolver& ik, const JointVector& q_target, const JointVector& seed) {
   const Eigen::Isometry3d t = forward(ik.model(), q_target);
@@ -40,12 +38,6 @@ double min_singular_value(const ArmModel& model, const JointVector& q, const IkS
   Eigen::Matrix<double, 6, 1> w;
   w << Eigen::Vector3d::Constant(s.position_weight), Eigen::Vector3d::Constant(s.orientation_weight);
   return Eigen::JacobiSVD<Jacobian>(w.asDiagonal() * jacobian(model, q)).singularValues()[5];
-}
-
-JointVector joints(double q1, double q2, double q3, double q4, double q5, double q6) {
-  JointVector q;
-  q << q1, q2, q3, q4, q5, q6;
-  return q;
 }
 
 // 2000 random configurations 0.3 rad inside the limits, seeds up to 0.3 rad

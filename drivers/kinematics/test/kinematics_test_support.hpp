@@ -1,6 +1,6 @@
 #pragma once
-// Shared by the kinematics tests: random joint positions inside the limits
-// and the angle between two rotations.
+// Shared by the kinematics tests: the UR5e model, joint vectors, random
+// joint positions inside the limits and the angle between two rotations.
 
 #include <Eigen/Geometry>
 #include <random>
@@ -8,6 +8,18 @@
 #include "softgrasp/kinematics/arm_model.hpp"
 
 namespace softgrasp::kinematics::testing {
+
+/// The example arm, built once.
+inline const ArmModel& ur5e() {
+  static const ArmModel model(ur5e_parameters());
+  return model;
+}
+
+inline JointVector joints(double q1, double q2, double q3, double q4, double q5, double q6) {
+  JointVector q;
+  q << q1, q2, q3, q4, q5, q6;
+  return q;
+}
 
 /// Uniform in [lower + margin, upper − margin] per joint [rad].
 inline JointVector random_joints(const ArmModel& model, std::mt19937& rng, double margin = 0.0) {
