@@ -72,18 +72,8 @@ Eigen::Isometry3d composed(const ArmParameters& p, const JointVector& q) {
   return t * p.tool;
 }
 
-ArmParameters with_base_and_tool() {
-  ArmParameters p = ur5e_parameters();
-  p.base =
-      Eigen::Translation3d(0.4, -0.2, 0.75) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized());
-  p.tool =
-      Eigen::Translation3d(0.01, 0.0, 0.15) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d(0, 1, 1).normalized());
-  p.joints[1].dh.theta_offset_rad = 0.2;  // exercise the offset too
-  return p;
-}
-
 TEST(ForwardKinematics, MatchesComposedLinksWithBaseToolAndOffset) {
-  const ArmParameters p = with_base_and_tool();
+  const ArmParameters p = testing::ur5e_with_base_and_tool();
   const ArmModel model(p);
   std::mt19937 rng(7);
   for (int n = 0; n < 200; ++n) {
@@ -95,7 +85,7 @@ TEST(ForwardKinematics, MatchesComposedLinksWithBaseToolAndOffset) {
 }
 
 TEST(ForwardKinematics, BaseAndToolComposeOutside) {
-  const ArmParameters p = with_base_and_tool();
+  const ArmParameters p = testing::ur5e_with_base_and_tool();
   ArmParameters bare = p;
   bare.base.setIdentity();
   bare.tool.setIdentity();
@@ -122,7 +112,7 @@ Jacobian finite_difference_jacobian(const ArmModel& model, const JointVector& q)
 }
 
 TEST(Jacobian, MatchesFiniteDifferences) {
-  for (const ArmParameters& p : {ur5e_parameters(), with_base_and_tool()}) {
+  for (const ArmParameters& p : {ur5e_parameters(), testing::ur5e_with_base_and_tool()}) {
     const ArmModel model(p);
     std::mt19937 rng(11);
     for (int n = 0; n < 200; ++n) {
@@ -134,7 +124,7 @@ TEST(Jacobian, MatchesFiniteDifferences) {
 }
 
 TEST(Jacobian, ForwardWithJacobianAgreesWithBoth) {
-  const ArmModel model(with_base_and_tool());
+  const ArmModel model(testing::ur5e_with_base_and_tool());
   const JointVector q = joints(-0.5, -1.0, 1.4, 0.3, -0.9, 0.6);
   Jacobian j;
   const Eigen::Isometry3d t = forward_with_jacobian(model, q, j);

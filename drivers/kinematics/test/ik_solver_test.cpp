@@ -79,6 +79,22 @@ TEST(IkSolver, RoundTripFromPerturbedSeeds) {
   EXPECT_LE(max_iterations, 15);
 }
 
+// The same with a base pose, a tool and a θ offset: the IK works in the cell frame at the TCP.
+TEST(IkSolver, RoundTripWithBaseAndTool) {
+  IkSolver ik{ArmModel(testing::ur5e_with_base_and_tool())};
+  std::mt19937 rng(99);
+  int checked = 0;
+  for (int n = 0; n < 300; ++n) {
+    const JointVector q = testing::random_joints(ik.model(), rng, 0.3);
+    if (min_singular_value(ik.model(), q, ik.settings()) < ik.settings().singular_threshold) continue;
+    const IkResult r = solve_for(ik, q, testing::perturbed(q, rng, 0.2));
+    ASSERT_EQ(r.status, IkStatus::kConverged) << q.transpose();
+    expect_reaches(ik, q, r);
+    ++checked;
+  }
+  EXPECT_GE(checked, 200);
+}
+
 // A per-cycle move (seed 0.01 rad away), anywhere inside the limits,
 // singular band included: converged in a few iterations.
 TEST(IkSolver, IncrementalMoveTakesFewIterations) {

@@ -15,6 +15,17 @@ inline const ArmModel& ur5e() {
   return model;
 }
 
+/// The UR5e mounted off the cell origin, with a tool and a θ offset on joint 1.
+inline ArmParameters ur5e_with_base_and_tool() {
+  ArmParameters p = ur5e_parameters();
+  p.base =
+      Eigen::Translation3d(0.4, -0.2, 0.75) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized());
+  p.tool =
+      Eigen::Translation3d(0.01, 0.0, 0.15) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d(0, 1, 1).normalized());
+  p.joints[1].dh.theta_offset_rad = 0.2;
+  return p;
+}
+
 inline JointVector joints(double q1, double q2, double q3, double q4, double q5, double q6) {
   JointVector q;
   q << q1, q2, q3, q4, q5, q6;

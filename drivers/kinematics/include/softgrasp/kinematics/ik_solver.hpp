@@ -19,16 +19,19 @@
 // λ²/(σ_min² + λ²) per iteration, and a reachable pose near a singularity
 // would end kNotConverged at the cap. A step whose largest joint move
 // exceeds max_step_rad is scaled down as a whole (its direction kept).
+// The step is computed as J_wᵀ (J_w J_wᵀ + λ² I)⁻¹ e (the same Δq): a
+// Cholesky solve when a bound shows σ_min ≥ ε, the eigen-decomposition of
+// J_w J_wᵀ otherwise (README.md, "Cost").
 //
 // Joint limits are checked, never enforced: a converged solution with a
 // joint outside its limits is refused as kJointLimit naming the joint, not
 // clipped (the driver refuses such a command). The iterate is not wrapped
 // by 2π either: that would be a different motion.
 //
-// Real-time contract (the Model/Workspace split): the constructor copies
-// the model and settings and throws core::InputError for bad settings;
-// solve() never allocates and never throws (fixed-size Eigen only, the
-// factorisations are members).
+// Real-time contract (the Model/Workspace split: an immutable ArmModel, and
+// the solver's own workspace): the constructor copies the model and settings and throws core::InputError for
+// bad settings; solve() never allocates and never throws (fixed-size Eigen only, the factorisations are
+// members).
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
