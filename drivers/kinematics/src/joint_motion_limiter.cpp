@@ -68,12 +68,18 @@ LimitedStep JointMotionLimiter::step(const JointSetpoint& previous, const JointV
     const double a = max_acceleration_rad_s2_[i];
     const double delta = target_rad[i] - p;
     const double landing = delta / dt_s;  // the speed that reaches the target in this period
-    const double brake = braking_speed(std::abs(delta), a, dt_s);
+    // The discrete stopping distance from v_max is at most
+    // v_max²/(2a) + v_max dt/2 + a dt²/8; beyond that the braking speed
+    // exceeds v_max anyway, and the cap keeps braking_speed() finite for any
+    // finite target.
+    const double vmax = max_speed_rad_s_[i];
+    const double reach = vmax * vmax / (2.0 * a) + vmax * dt_s + a * dt_s * dt_s;
+    const double brake = braking_speed(std::min(std::abs(delta), reach), a, dt_s);
     // Within one period of braking (|Δ| ≤ a dt²) the braking speed is the
     // landing speed; decided on the distance so that rounding in
     // braking_speed() cannot keep the joint a few ulps short forever.
-    const bool lands = std::abs(delta) <= a * dt_s * dt_s && std::abs(landing) <= max_speed_rad_s_[i];
-    const double wanted = lands ? landing : std::copysign(std::min(brake, max_speed_rad_s_[i]), delta);
+    const bool lands = std::abs(delta) <= a * dt_s * dt_s && std::abs(landing) <= vmax;
+    const double wanted = lands ? landing : std::copysign(std::min(brake, vmax), delta);
     // On the braking curve each speed is exactly the last one less a dt;
     // rounding may ask for a few ulps more, which the braking side allows
     // (else the joint runs ahead of the curve and overshoots).

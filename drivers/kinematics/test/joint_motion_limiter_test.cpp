@@ -111,6 +111,15 @@ TEST(JointMotionLimiter, TargetBehindAMovingJointBrakesAtTheLimit) {
   EXPECT_TRUE(s.velocity_rad_s.isZero());
 }
 
+TEST(JointMotionLimiter, FarTargetsStayFinite) {
+  const Limits l = some_limits();
+  const JointMotionLimiter limiter(l.speed, l.acceleration);
+  const LimitedStep step = limiter.step(JointSetpoint{}, JointVector::Constant(1e300), kDt);
+  EXPECT_EQ(step.status, LimiterStatus::kOk);
+  EXPECT_LT((step.next.velocity_rad_s - l.acceleration * kDt).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(step.limited, 0x3f);
+}
+
 TEST(JointMotionLimiter, ReportsWhichJointsItShaped) {
   const Limits l = some_limits();
   const JointMotionLimiter limiter(l.speed, l.acceleration);
