@@ -13,6 +13,9 @@
 namespace softgrasp::kinematics {
 namespace {
 
+using testing::joints;
+using testing::ur5e;
+
 constexpr double kPi = std::numbers::pi;
 // UR5e's DH lengths [m], for the hand-worked poses.
 constexpr double kD1 = 0.1625, kA2 = -0.425, kA3 = -0.3922, kD4 = 0.1333, kD5 = 0.0997, kD6 = 0.0996;
@@ -24,17 +27,6 @@ void expect_pose(const Eigen::Isometry3d& got, const Eigen::Vector3d& position,
                  const Eigen::Matrix3d& rotation) {
   EXPECT_LT((got.translation() - position).norm(), 1e-12) << got.translation().transpose();
   EXPECT_LT((got.linear() - rotation).cwiseAbs().maxCoeff(), 1e-12) << got.linear();
-}
-
-JointVector joints(double q1, double q2, double q3, double q4, double q5, double q6) {
-  JointVector q;
-  q << q1, q2, q3, q4, q5, q6;
-  return q;
-}
-
-const ArmModel& ur5e() {
-  static const ArmModel model(ur5e_parameters());
-  return model;
 }
 
 // q = 0: every link rotation is Rot_x(α), whose product is Rot_x(π/2); the
@@ -80,18 +72,8 @@ Eigen::Isometry3d composed(const ArmParameters& p, const JointVector& q) {
   return t * p.tool;
 }
 
-ArmParameters with_base_and_tool() {
-  ArmParameters p = ur5e_parameters();
-  p.base =
-      Eigen::Translation3d(0.4, -0.2, 0.75) * Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized());
-  p.tool =
-      Eigen::Translation3d(0.01, 0.0, 0.15) * Eigen::AngleAxisd(-0.7, Eigen::Vector3d(0, 1, 1).normalized());
-  p.joints[1].dh.theta_offset_rad = 0.2;  // exercise the offset too
-  return p;
-}
-
 TEST(ForwardKinematics, MatchesComposedLinksWithBaseToolAndOffset) {
-  const ArmParameters p = with_base_and_tool();
+  const ArmParameters p = testing::ur5e_with_base_and_tool();
   const ArmModel model(p);
   std::mt19937 rng(7);
   for (int n = 0; n < 200; ++n) {
@@ -103,7 +85,7 @@ TEST(ForwardKinematics, MatchesComposedLinksWithBaseToolAndOffset) {
 }
 
 TEST(ForwardKinematics, BaseAndToolComposeOutside) {
-  const ArmParameters p = with_base_and_tool();
+  const ArmParameters p = testing::ur5e_with_base_and_tool();
   ArmParameters bare = p;
   bare.base.setIdentity();
   bare.tool.setIdentity();
@@ -130,7 +112,7 @@ Jacobian finite_difference_jacobian(const ArmModel& model, const JointVector& q)
 }
 
 TEST(Jacobian, MatchesFiniteDifferences) {
-  for (const ArmParameters& p : {ur5e_parameters(), with_base_and_tool()}) {
+  for (const ArmParameters& p : {ur5e_parameters(), testing::ur5e_with_base_and_tool()}) {
     const ArmModel model(p);
     std::mt19937 rng(11);
     for (int n = 0; n < 200; ++n) {
@@ -142,7 +124,7 @@ TEST(Jacobian, MatchesFiniteDifferences) {
 }
 
 TEST(Jacobian, ForwardWithJacobianAgreesWithBoth) {
-  const ArmModel model(with_base_and_tool());
+  const ArmModel model(testing::ur5e_with_base_and_tool());
   const JointVector q = joints(-0.5, -1.0, 1.4, 0.3, -0.9, 0.6);
   Jacobian j;
   const Eigen::Isometry3d t = forward_with_jacobian(model, q, j);
