@@ -19,7 +19,7 @@ namespace {
 using core::YamlReader;
 namespace fs = std::filesystem;
 
-constexpr std::array<std::string_view, 2> kBackendNames{"socketcan", "virtual"};
+constexpr std::array<std::string_view, 2> kBackendNames{"socketcan", "mock"};
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kMaxCoordinate_m = 10.0;  ///< |x|, |y|, |z| of a position in the cell frame
 /// Drive positions are INTEGER32 (0x607A, 0x6064).
@@ -230,26 +230,26 @@ void read_channels(const YamlReader& r, const YAML::Node& n, ChannelSettings& c)
   }
 }
 
-void read_virtual(const YamlReader& r, const YAML::Node& n, const ArmConfig& c, VirtualArmSettings& v) {
-  const auto e = r.entries(n, "virtual", {"lag_s", "initial_joints_rad", "object_width_m"});
+void read_virtual(const YamlReader& r, const YAML::Node& n, const ArmConfig& c, MockArmSettings& v) {
+  const auto e = r.entries(n, "mock", {"lag_s", "initial_joints_rad", "object_width_m"});
   if (auto it = e.find("lag_s"); it != e.end())
-    v.lag_s = r.number_in(it->second, "virtual.lag_s", 0.0, 1.0, "s");
+    v.lag_s = r.number_in(it->second, "mock.lag_s", 0.0, 1.0, "s");
   if (auto it = e.find("initial_joints_rad"); it != e.end()) {
     if (!it->second.IsSequence() || it->second.size() != kJointCount) {
-      r.fail("virtual.initial_joints_rad", it->second,
+      r.fail("mock.initial_joints_rad", it->second,
              fmt::format("expected a list of {} joint positions [rad], got {}", kJointCount,
                          YamlReader::describe(it->second)));
     }
     for (std::size_t i = 0; i < kJointCount; ++i) {
       const kinematics::JointParameters& j = c.kinematics.joints[i];
       v.initial_joints_rad[i] =
-          r.number_in(it->second[i], fmt::format("virtual.initial_joints_rad[{}]", i), j.lower_rad,
-                      j.upper_rad, fmt::format("rad (joints[{}].limits)", i));
+          r.number_in(it->second[i], fmt::format("mock.initial_joints_rad[{}]", i), j.lower_rad, j.upper_rad,
+                      fmt::format("rad (joints[{}].limits)", i));
     }
   }
   if (auto it = e.find("object_width_m"); it != e.end())
     v.object_width_m =
-        r.number_in(it->second, "virtual.object_width_m", 0.0, c.gripper.open_m, "m (below gripper.open_m)");
+        r.number_in(it->second, "mock.object_width_m", 0.0, c.gripper.open_m, "m (below gripper.open_m)");
 }
 
 ArmConfig parse(std::string_view text, const fs::path& path) {
@@ -257,7 +257,7 @@ ArmConfig parse(std::string_view text, const fs::path& path) {
   const YAML::Node root = r.parse(text);
   const auto e = r.entries(root, "",
                            {"name", "can", "joints", "gripper", "base", "tool", "workspace",
-                            "command_timeout_s", "channels", "realtime", "virtual"});
+                            "command_timeout_s", "channels", "realtime", "mock"});
   ArmConfig c;
   c.source_file = path.string();
   c.name = path.stem().string();
@@ -327,7 +327,7 @@ ArmConfig parse(std::string_view text, const fs::path& path) {
     }
   }
   if (auto it = e.find("realtime"); it != e.end()) read_realtime(r, it->second, c.realtime);
-  if (auto it = e.find("virtual"); it != e.end()) read_virtual(r, it->second, c, c.virtual_arm);
+  if (auto it = e.find("mock"); it != e.end()) read_virtual(r, it->second, c, c.mock);
   return c;
 }
 

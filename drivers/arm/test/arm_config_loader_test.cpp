@@ -19,7 +19,7 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-const std::string kShipped = SOFTGRASP_SOURCE_DIR "/config/arms/virtual_arm.yaml";
+const std::string kShipped = SOFTGRASP_SOURCE_DIR "/config/arms/mock_arm.yaml";
 
 std::string shipped_text() {
   std::ifstream in(kShipped);
@@ -46,10 +46,10 @@ std::string edited(const std::string& pattern, const std::string& replacement) {
   return std::regex_replace(text, re, replacement, std::regex_constants::format_first_only);
 }
 
-TEST(ArmConfig, ShippedVirtualArmLoads) {
+TEST(ArmConfig, ShippedMockArmLoads) {
   const ArmConfig c = load_arm_config(kShipped);
   EXPECT_EQ(c.name, "arm0");
-  EXPECT_EQ(c.can.backend, CanBackend::kVirtual);
+  EXPECT_EQ(c.can.backend, CanBackend::kMock);
   EXPECT_DOUBLE_EQ(c.can.sync_period_s, 0.001);
   EXPECT_EQ(c.drives[0].node_id, 1);
   EXPECT_EQ(c.drives[5].node_id, 6);
@@ -62,7 +62,7 @@ TEST(ArmConfig, ShippedVirtualArmLoads) {
   EXPECT_NO_THROW(kinematics::ArmModel(c.kinematics, "arm.yaml: joints"));
   EXPECT_EQ(c.channels.cell, "mock_liver");
   EXPECT_EQ(c.realtime.priority, 70);
-  EXPECT_DOUBLE_EQ(c.virtual_arm.object_width_m, 0.004);
+  EXPECT_DOUBLE_EQ(c.mock.object_width_m, 0.004);
 }
 
 TEST(ArmConfig, MistakesNameTheKeyAndWhatWasExpected) {
@@ -70,7 +70,7 @@ TEST(ArmConfig, MistakesNameTheKeyAndWhatWasExpected) {
     std::string pattern, replacement, expected;
   };
   const Case cases[] = {
-      {"backend: virtual", "backend: vritual", "can.backend: expected socketcan or virtual, got 'vritual'"},
+      {"backend: mock", "backend: mock2", "can.backend: expected socketcan or mock, got 'mock2'"},
       {"interface: can0 ", "interface: \"can 0\" ", "can.interface: expected an interface name"},
       {"interface: can0 ", "interface: averyveryverylongname ",
        "can.interface: expected an interface name of 1 to 15"},
@@ -98,7 +98,7 @@ TEST(ArmConfig, MistakesNameTheKeyAndWhatWasExpected) {
        "workspace.max_m[1]: expected more than workspace.min_m[1]"},
       {"priority: 70", "priority: 99", "realtime.priority: expected an integer in [1, 98], got 99"},
       {"lag_s: 0.002", "lag_s: 0.002\n  initial_joints_rad: [0, 0, 4, 0, 0, 0]",
-       "virtual.initial_joints_rad[2]: expected a number in [-3.1416, 3.1416] rad (joints[2].limits), got 4"},
+       "mock.initial_joints_rad[2]: expected a number in [-3.1416, 3.1416] rad (joints[2].limits), got 4"},
       {"command_timeout_s: 0.2", "comand_timeout_s: 0.2", "did you mean 'command_timeout_s'"},
   };
   for (const Case& c : cases) {
@@ -119,10 +119,10 @@ TEST(ArmConfig, AJointCountOtherThanSixIsRefused) {
 }
 
 TEST(ArmConfig, SocketCanNeedsItsInterface) {
-  EXPECT_THAT(error_of(edited("backend: virtual +# virtual \\| socketcan\n  interface: can0 ",
-                              "backend: socketcan\n ")),
-              HasSubstr("can.interface: expected the SocketCAN interface (can0) for backend socketcan"));
-  EXPECT_EQ(error_of(edited("backend: virtual", "backend: socketcan")), "");
+  EXPECT_THAT(
+      error_of(edited("backend: mock +# mock \\| socketcan\n  interface: can0 ", "backend: socketcan\n ")),
+      HasSubstr("can.interface: expected the SocketCAN interface (can0) for backend socketcan"));
+  EXPECT_EQ(error_of(edited("backend: mock", "backend: socketcan")), "");
 }
 
 TEST(ArmConfig, NotAFileIsNamedAsSuch) {

@@ -19,11 +19,11 @@ inline constexpr std::size_t kJointCount = kinematics::kNumJoints;
 
 enum class CanBackend : std::uint8_t {
   kSocketCan,  ///< a Linux CAN interface (can0, vcan0)
-  kVirtual,    ///< the in-process bus with simulated drives (docs/arm.md, "The virtual arm")
+  kMock,       ///< the in-process virtual CAN bus with simulated CiA 402 drives (docs/arm.md, "The mock arm")
 };
 
 struct CanSettings {
-  CanBackend backend = CanBackend::kVirtual;
+  CanBackend backend = CanBackend::kMock;
   /// SocketCAN interface name (backend socketcan).
   std::string interface = "can0";
   /// SYNC period: the driver's cycle. [s]
@@ -69,8 +69,8 @@ struct ChannelSettings {
   std::string gripper_command = "gripper_command";  ///< GripperCommand ring, read here
 };
 
-/// The simulated drives behind the virtual backend.
-struct VirtualArmSettings {
+/// The simulated drives behind the mock backend (the virtual CAN bus).
+struct MockArmSettings {
   double lag_s = 0.002;  ///< first-order lag of each drive's position loop [s]
   /// Initial joint positions [rad] (a pose inside the workspace).
   std::array<double, kJointCount> initial_joints_rad{0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0};
@@ -99,7 +99,7 @@ struct ArmConfig {
                                 .mlockall = true,
                                 .factorization_priority = 0,
                                 .spin_before_release_us = 0};
-  VirtualArmSettings virtual_arm;
+  MockArmSettings mock;
 };
 
 }  // namespace softgrasp::arm

@@ -1,11 +1,11 @@
 # softgrasp-arm: the arm of the mock cell (config/cells/mock_liver.yaml), on
-# the virtual CAN bus with simulated CiA 402 drives (docs/arm.md). A real
-# arm: `can: {backend: socketcan, interface: can0}` and the arm's own
-# kinematics, limits and node ids.
+# the mock backend: a virtual CAN bus in the process with simulated CiA 402
+# drives (docs/arm.md). A real arm: `can: {backend: socketcan, interface:
+# can0}` and the arm's own kinematics, limits and node ids.
 name: arm0
 
 can:
-  backend: virtual          # virtual | socketcan
+  backend: mock             # mock | socketcan
   interface: can0           # socketcan only
   sync_period_s: 0.001      # s: SYNC and the driver's cycle (1 kHz)
   heartbeat_period_s: 0.05  # s: written to each drive's 0x1017 (whole ms)
@@ -49,6 +49,6 @@ channels:
 
 realtime: {policy: best_effort, priority: 70}   # below softgraspd's loop (80)
 
-virtual:                    # the simulated drives (backend virtual)
+mock:                       # the simulated drives (backend mock)
   lag_s: 0.002
   object_width_m: 0.004     # tissue between the jaws when they close
