@@ -204,6 +204,9 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
   /// While an RPDO is written: the controlword acts after all of its objects (target first).
   bool defer_controlword_ = false;
   bool setpoint_acknowledged_ = false;
+  /// PP: a set-point taken while a move runs without "change set immediately" (one deep).
+  bool buffered_ = false;
+  double buffered_target_ = 0.0;       ///< [counts]
   double following_error_time_ = 0.0;  ///< [s] the window has been exceeded for
 
   // --- Fault injection (written from any thread).
@@ -335,6 +338,7 @@ void SimulatedDrive::Impl::reset_application() noexcept {
   state_ = DriveState::kNotReadyToSwitchOn;
   ramping_ = false;
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   following_error_time_ = 0.0;
   motor_.release();
   demand_ = motor_.position();
@@ -691,6 +695,7 @@ std::optional<SdoAbort> SimulatedDrive::Impl::write(const ObjectEntry& entry,
         demand_velocity_ = 0.0;
         profile_.reset(demand_);
         setpoint_acknowledged_ = false;
+        buffered_ = false;
       }
       mode_ = mode;
       mode_display_ = mode;
@@ -802,6 +807,7 @@ void SimulatedDrive::Impl::enter(DriveState state) noexcept {
     ramping_ = false;
   }
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   refresh();
 }
 
@@ -886,13 +892,24 @@ void SimulatedDrive::Impl::apply_controlword(std::uint16_t cw) noexcept {
   const bool profile_position =
       mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition);
   if (state_ == DriveState::kOperationEnabled && profile_position) {
-    if (setpoint_edge) {
+    // Bit 5 set, or no move running: the set-point replaces the current one
+    // at once. Otherwise it waits until the running move has reached its
+    // target (one set-point deep; with the buffer full an edge is not taken).
+    if (setpoint_edge && (!buffered_ || !profile_.active())) {
       const bool relative = (cw & 0x0040U) != 0;
-      const double base = relative ? profile_.target() : 0.0;
-      profile_.start(base + static_cast<double>(target_position_));
+      const bool immediately = (cw & canopen::cw::kChangeSetImmediately) != 0;
+      const double target = (relative ? profile_.target() : 0.0) + static_cast<double>(target_position_);
+      if (immediately || !profile_.active()) {
+        profile_.start(target);
+        buffered_ = false;
+      } else {
+        buffered_target_ = target;
+        buffered_ = true;
+      }
       setpoint_acknowledged_ = true;
     }
-    if ((cw & canopen::cw::kNewSetPoint) == 0) setpoint_acknowledged_ = false;
+    // Bit 12 falls with bit 4 unless a buffered set-point still fills the buffer.
+    if ((cw & canopen::cw::kNewSetPoint) == 0) setpoint_acknowledged_ = buffered_;
   }
   refresh();
 }
@@ -905,6 +922,7 @@ void SimulatedDrive::Impl::enter_fault(std::uint16_t code, std::uint8_t error_re
       static_cast<std::uint8_t>(error_register_ | error_register | canopen::error_register::kGeneric);
   state_ = DriveState::kFaultReactionActive;  // 13
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   if (tx_ != nullptr) emcy(code, *tx_);
   // Fault reaction: a moving, energized motor brakes on the quick stop ramp first.
   ramping_ = energized && motor_.velocity() != 0.0;
@@ -937,6 +955,11 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
   switch (state_) {
     case DriveState::kOperationEnabled: {
       if (mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition)) {
+        if (buffered_ && !profile_.active()) {
+          profile_.start(buffered_target_);
+          buffered_ = false;
+          setpoint_acknowledged_ = (controlword_ & canopen::cw::kNewSetPoint) != 0;
+        }
         profile_.step(dt, std::min<double>(profile_velocity_, limits_.max_velocity),
                       std::min<double>(profile_acceleration_, limits_.max_acceleration));
         demand_ = profile_.position();

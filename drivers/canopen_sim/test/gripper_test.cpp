@@ -24,8 +24,9 @@ class Gripper : public test::BusTest<SimulatedGripper> {
 
   void move_to(std::int32_t counts) {
     m_.write_ok(kNode, 0x607A, 0, static_cast<std::uint32_t>(counts), 4);
-    m_.write_ok(kNode, 0x6040, 0, 0x1F, 2);
-    m_.write_ok(kNode, 0x6040, 0, 0x0F, 2);
+    // Change set immediately (bit 5): a new opening replaces the running move.
+    m_.write_ok(kNode, 0x6040, 0, 0x3F, 2);
+    m_.write_ok(kNode, 0x6040, 0, 0x2F, 2);
   }
   std::int16_t current() { return static_cast<std::int16_t>(m_.read_value(kNode, 0x6078, 0)); }
   std::int32_t following_error() { return static_cast<std::int32_t>(m_.read_value(kNode, 0x60F4, 0)); }

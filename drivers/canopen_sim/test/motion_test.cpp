@@ -152,6 +152,40 @@ TEST_F(Motion, ProfilePositionMovesATrapezoid) {
   EXPECT_EQ(s.statusword, 0x0637);
 }
 
+TEST_F(Motion, ProfilePositionBuffersASetPointUnlessToldToChangeAtOnce) {
+  m_.write_ok(kNode, 0x6081, 0, 5000, 4);
+  m_.write_ok(kNode, 0x6083, 0, 50000, 4);
+  enable(1);
+  // The slowest speed seen while passing near `via`.
+  const auto slowest_near = [&](const std::vector<Sample>& samples, std::int32_t via) {
+    double slowest = 1e9;
+    for (const auto& s : samples) {
+      if (std::abs(s.position - via) <= 50) slowest = std::min<double>(slowest, std::abs(s.velocity));
+    }
+    return slowest;
+  };
+  std::vector<Sample> samples;
+  cycle(0x1F, 1000);
+  for (int k = 0; k < 100; ++k) samples.push_back(cycle(0x0F, 1000));
+  // Bit 5 low while moving: the second set-point waits for the first target.
+  cycle(0x1F, 3000);
+  cycle(0x0F, 3000);
+  Sample s = cycle(0x0F, 3000);
+  EXPECT_EQ(s.statusword & 0x1000, 0x1000);  // the buffer is full: bit 12 stays up with bit 4 low
+  for (int k = 0; k < 1000; ++k) samples.push_back(s = cycle(0x0F, 3000));
+  EXPECT_LT(slowest_near(samples, 1000), 500.0);  // it stopped at 1000 first
+  EXPECT_NEAR(s.position, 3000, 1);
+  EXPECT_EQ(s.statusword & 0x1000, 0);
+  // Bit 5 high: the new set-point replaces the running one.
+  samples.clear();
+  cycle(0x1F, 4000);
+  for (int k = 0; k < 100; ++k) samples.push_back(cycle(0x0F, 4000));
+  cycle(0x3F, 6000);
+  for (int k = 0; k < 1000; ++k) samples.push_back(s = cycle(0x2F, 6000));
+  EXPECT_GT(slowest_near(samples, 4000), 4000.0);  // through 4000 at speed
+  EXPECT_NEAR(s.position, 6000, 1);
+}
+
 TEST_F(Motion, QuickStopDeceleratesWithItsDeceleration) {
   m_.write_ok(kNode, 0x6085, 0, 100000, 4);
   enable(8);
