@@ -50,12 +50,14 @@ void Motor::move(double dt, double reference, const MotorStops& stops) noexcept 
   position_ = next;
 }
 
-void ProfileGenerator::step(double dt, double velocity, double acceleration) noexcept {
+void ProfileGenerator::step(double dt, double velocity, double acceleration, bool halt) noexcept {
   if (!active_ || dt <= 0.0) return;
   if (velocity <= 0.0 || acceleration <= 0.0) return;  // a zero profile holds the demand
   const double remaining = target_ - position_;
   const double wanted =
-      std::copysign(std::min(velocity, std::sqrt(2.0 * acceleration * std::abs(remaining))), remaining);
+      halt
+          ? 0.0
+          : std::copysign(std::min(velocity, std::sqrt(2.0 * acceleration * std::abs(remaining))), remaining);
   const double dv_max = acceleration * dt;
   velocity_ += std::clamp(wanted - velocity_, -dv_max, dv_max);
   const double step = velocity_ * dt;

@@ -75,7 +75,9 @@ class ProfileGenerator {
     target_ = target;
     active_ = true;
   }
-  void step(double dt, double velocity, double acceleration) noexcept;
+  /// One step of `dt` [s] with the profile velocity [counts/s] and acceleration [counts/s²];
+  /// `halt`: brake to rest with the acceleration and wait there (the move stays active).
+  void step(double dt, double velocity, double acceleration, bool halt = false) noexcept;
 
   [[nodiscard]] double position() const noexcept { return position_; }
   [[nodiscard]] double velocity() const noexcept { return velocity_; }

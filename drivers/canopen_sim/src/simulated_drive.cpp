@@ -124,6 +124,8 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
   [[nodiscard]] MotorStops stops() const noexcept;
   [[nodiscard]] bool following_error_exceeded() const noexcept;
   [[nodiscard]] double quick_stop_deceleration() const noexcept;
+  /// Controlword bit 8 (halt).
+  [[nodiscard]] bool halted() const noexcept { return (controlword_ & 0x0100U) != 0; }
 
   DriveConfig config_;
   MotorLimits limits_;
@@ -186,6 +188,7 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
     bool valid = false;
     std::uint8_t length = 0;
     std::array<std::uint8_t, 8> data{};
+    std::int64_t time_ns = 0;
   };
   std::array<TpdoSent, kPdoCount> tpdo_last_{};
 
@@ -611,7 +614,7 @@ void SimulatedDrive::Impl::send_tpdo(int n, can::Transmitter& tx) noexcept {
   can::CanFrame frame;
   frame.id = tpdo_comm_[n].cob_id & can::CanFrame::kStandardIdMask;
   frame.dlc = static_cast<std::uint8_t>(compose_tpdo(n, frame.data.data()));
-  tpdo_last_[n] = TpdoSent{true, frame.dlc, frame.data};
+  tpdo_last_[n] = TpdoSent{true, frame.dlc, frame.data, now_ns_};
   if (drop_tpdos_.load(std::memory_order_relaxed)) return;
   send(tx, frame);
 }
@@ -622,8 +625,15 @@ void SimulatedDrive::Impl::send_event_tpdos(can::Transmitter& tx) noexcept {
     if (!comm.valid() || comm.transmission_type < 254) continue;
     std::array<std::uint8_t, 8> data{};
     const std::size_t length = compose_tpdo(n, data.data());
-    if (!tpdo_last_[n].valid || length != tpdo_last_[n].length || data != tpdo_last_[n].data)
-      send_tpdo(n, tx);
+    const TpdoSent& last = tpdo_last_[n];
+    const bool changed = !last.valid || length != last.length || data != last.data;
+    const std::int64_t since = now_ns_ - last.time_ns;
+    // The event timer [ms] sends unchanged data too; the inhibit time [100 us]
+    // holds back a change that follows the last PDO too closely.
+    const bool timer_due = comm.event_timer > 0 && since >= std::int64_t{comm.event_timer} * 1'000'000;
+    const bool inhibited =
+        last.valid && comm.inhibit_time > 0 && since < std::int64_t{comm.inhibit_time} * 100'000;
+    if ((changed || timer_due) && !inhibited) send_tpdo(n, tx);
   }
 }
 
@@ -961,7 +971,7 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
           setpoint_acknowledged_ = (controlword_ & canopen::cw::kNewSetPoint) != 0;
         }
         profile_.step(dt, std::min<double>(profile_velocity_, limits_.max_velocity),
-                      std::min<double>(profile_acceleration_, limits_.max_acceleration));
+                      std::min<double>(profile_acceleration_, limits_.max_acceleration), halted());
         demand_ = profile_.position();
         demand_velocity_ = profile_.velocity();
       } else if (mode_display_ !=
@@ -1032,10 +1042,13 @@ std::uint16_t SimulatedDrive::Impl::statusword() const noexcept {
         mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kCyclicSynchronousPosition);
     const bool pp = mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition);
     const double window = config_.position_window;
-    if (pp && !profile_.active() && std::abs(profile_.target() - position) <= window)
+    // PP: at the target, or halted (bit 8) and at rest.
+    if (pp && ((!profile_.active() && std::abs(profile_.target() - position) <= window) ||
+               (halted() && profile_.velocity() == 0.0))) {
       word |= sw::kTargetReached;
+    }
     if (csp && std::abs(demand_ - position) <= window) word |= sw::kTargetReached;
-    if ((csp) || (pp && setpoint_acknowledged_)) word |= sw::kOperationModeSpecific12;
+    if (csp || (pp && setpoint_acknowledged_)) word |= sw::kOperationModeSpecific12;
     if (following_error_exceeded()) word |= sw::kFollowingError;
   } else if (state_ == DriveState::kQuickStopActive && !ramping_) {
     word |= sw::kTargetReached;

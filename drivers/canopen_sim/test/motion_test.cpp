@@ -186,6 +186,22 @@ TEST_F(Motion, ProfilePositionBuffersASetPointUnlessToldToChangeAtOnce) {
   EXPECT_NEAR(s.position, 6000, 1);
 }
 
+TEST_F(Motion, HaltStopsAProfileMoveAndReleasingItResumes) {
+  m_.write_ok(kNode, 0x6081, 0, 5000, 4);
+  m_.write_ok(kNode, 0x6083, 0, 50000, 4);
+  enable(1);
+  cycle(0x1F, 3000);
+  Sample s;
+  for (int k = 0; k < 200; ++k) s = cycle(0x0F, 3000);
+  ASSERT_GT(s.velocity, 4900);
+  for (int k = 0; k < 200; ++k) s = cycle(0x010F, 3000);  // halt: 0.1 s to rest at 50000 counts/s²
+  EXPECT_EQ(s.velocity, 0);
+  EXPECT_LT(s.position, 2000);
+  EXPECT_EQ(s.statusword & 0x0400, 0x0400);  // halted at rest shows target reached
+  for (int k = 0; k < 1000; ++k) s = cycle(0x0F, 3000);
+  EXPECT_NEAR(s.position, 3000, 1);
+}
+
 TEST_F(Motion, QuickStopDeceleratesWithItsDeceleration) {
   m_.write_ok(kNode, 0x6085, 0, 100000, 4);
   enable(8);

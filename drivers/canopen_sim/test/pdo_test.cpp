@@ -49,6 +49,38 @@ TEST_F(Pdo, DefaultMappingIsCiA402sPredefinedSet) {
   EXPECT_EQ(bytes(changed[0]), (Bytes{0x31, 0x02}));
 }
 
+TEST_F(Pdo, EventTimerAndInhibitTimeOfEventDrivenTpdos) {
+  // TPDO1 (statusword, type 255): an event timer of 20 ms sends it unchanged.
+  m_.write_ok(kNode, 0x1800, 5, 20, 2);
+  m_.write_ok(kNode, 0x1801, 1, 0x80000282, 4);
+  m_.nmt(canopen::NmtCommand::kStart, kNode);
+  std::vector<std::int64_t> times;
+  for (int k = 0; k < 100; ++k) {
+    m_.run(1);
+    for (const auto& f : m_.take(0x182)) times.push_back(f.time_ns);
+  }
+  ASSERT_EQ(times.size(), 6U);  // the one on entering operational, then every 20 ms
+  for (std::size_t k = 1; k < times.size(); ++k) EXPECT_EQ(times[k] - times[k - 1], 20 * Master::kMs);
+  // An inhibit time of 5 ms (50 × 100 us) holds a change back until it has passed.
+  m_.write_ok(kNode, 0x1800, 1, 0x80000182, 4);
+  m_.write_ok(kNode, 0x1800, 3, 50, 2);
+  m_.write_ok(kNode, 0x1800, 5, 0, 2);
+  m_.write_ok(kNode, 0x1800, 1, 0x182, 4);
+  m_.run(10);  // well past the last PDO's inhibit time
+  m_.take();
+  m_.send(0x202, {0x06, 0x00});  // RPDO1: shutdown → statusword changes
+  m_.send(0x202, {0x07, 0x00});  // switch on → changes again at once
+  auto frames = m_.take(0x182);
+  ASSERT_EQ(frames.size(), 1U);
+  EXPECT_EQ(bytes(frames[0]), (Bytes{0x31, 0x02}));
+  m_.run(4);
+  EXPECT_TRUE(m_.take(0x182).empty());
+  m_.run(1);
+  frames = m_.take(0x182);
+  ASSERT_EQ(frames.size(), 1U);
+  EXPECT_EQ(bytes(frames[0]), (Bytes{0x33, 0x02}));
+}
+
 TEST_F(Pdo, MappingChangesOnlyByTheProcedureOfCiA301) {
   // The PDO is valid: its mapping is fixed.
   EXPECT_EQ(abort(0x1A00, 0, 0, 1), 0x06010000U);
