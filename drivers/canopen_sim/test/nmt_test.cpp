@@ -108,5 +108,62 @@ TEST(Nmt, StartStopPreOperationalAndResets) {
   EXPECT_EQ(drive.snapshot().nmt, NmtState::kPreOperational);
 }
 
+/// A transmitter that is not the virtual bus (as the SocketCAN pump of the test guest is).
+class RecordingTransmitter final : public can::Transmitter {
+ public:
+  can::IoStatus send(const can::CanFrame& frame) noexcept override {
+    if (sent.size() < sent.capacity()) sent.push_back(frame);
+    return can::IoStatus::kOk;
+  }
+  [[nodiscard]] std::int64_t now_ns() const noexcept override { return now; }
+  std::vector<can::CanFrame> sent;
+  std::int64_t now = 0;
+};
+
+TEST(Nmt, TheNodeNeedsNothingButFramesTimeAndATransmitter) {
+  SimulatedDrive drive(config(3));
+  RecordingTransmitter tx;
+  tx.sent.reserve(64);
+  tx.now = 5'000'000'000;  // any clock: CLOCK_MONOTONIC in the guest
+  drive.on_time(tx);
+  ASSERT_EQ(tx.sent.size(), 1U);
+  EXPECT_EQ(tx.sent[0].id, 0x703U);
+  EXPECT_EQ(bytes(tx.sent[0]), Bytes{0x00});
+  tx.sent.clear();
+  can::CanFrame request = can::make_frame(0x603, {0x40, 0x00, 0x10, 0x00, 0, 0, 0, 0});
+  request.time_ns = tx.now;
+  drive.on_frame(request, tx);
+  ASSERT_EQ(tx.sent.size(), 1U);
+  EXPECT_EQ(bytes(tx.sent[0]), (Bytes{0x43, 0x00, 0x10, 0x00, 0x92, 0x01, 0x02, 0x00}));
+  tx.sent.clear();
+  tx.now += 100'000'000;
+  drive.on_time(tx);
+  ASSERT_EQ(tx.sent.size(), 1U);
+  EXPECT_EQ(bytes(tx.sent[0]), Bytes{0x7F});
+}
+
+TEST(Nmt, DrivesOnOneBusAnswerOnlyForThemselves) {
+  Master m;
+  DriveConfig a = config(1);
+  DriveConfig b = config(2);
+  SimulatedDrive one(a);
+  SimulatedDrive two(b);
+  m.bus().attach(one);
+  m.bus().attach(two);
+  m.run(1);
+  const auto boot = m.take();
+  ASSERT_EQ(boot.size(), 2U);
+  EXPECT_EQ(boot[0].id, 0x701U);
+  EXPECT_EQ(boot[1].id, 0x702U);
+  EXPECT_EQ(m.read_value(2, 0x1017, 0), 100U);  // one answer, from node 2
+  m.nmt(NmtCommand::kStart, 1);
+  EXPECT_EQ(one.snapshot().nmt, NmtState::kOperational);
+  EXPECT_EQ(two.snapshot().nmt, NmtState::kPreOperational);
+  m.nmt(NmtCommand::kStart, 0);
+  EXPECT_EQ(two.snapshot().nmt, NmtState::kOperational);
+  m.bus().detach(one);
+  m.bus().detach(two);
+}
+
 }  // namespace
 }  // namespace softgrasp::canopen_sim
