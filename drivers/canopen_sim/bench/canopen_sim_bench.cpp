@@ -55,21 +55,19 @@ void BM_SevenDriveCycle(benchmark::State& state) {
   bus.advance();
   for (auto& d : drives) {
     const canopen::NodeId n = d->node_id();
-    // RPDO1: controlword + target; TPDO1: statusword + position; all synchronous.
-    sdo_write(*master, n, 0x1400, 1, 0x80000200U + n, 4);
-    sdo_write(*master, n, 0x1600, 0, 0, 1);
-    sdo_write(*master, n, 0x1600, 1, 0x60400010, 4);
-    sdo_write(*master, n, 0x1600, 2, 0x607A0020, 4);
-    sdo_write(*master, n, 0x1600, 0, 2, 1);
-    sdo_write(*master, n, 0x1400, 2, 1, 1);
-    sdo_write(*master, n, 0x1400, 1, 0x200U + n, 4);
-    sdo_write(*master, n, 0x1800, 1, 0x80000180U + n, 4);
-    sdo_write(*master, n, 0x1A00, 0, 0, 1);
-    sdo_write(*master, n, 0x1A00, 1, 0x60410010, 4);
-    sdo_write(*master, n, 0x1A00, 2, 0x60640020, 4);
-    sdo_write(*master, n, 0x1A00, 0, 2, 1);
-    sdo_write(*master, n, 0x1800, 2, 1, 1);
-    sdo_write(*master, n, 0x1800, 1, 0x180U + n, 4);
+    // CiA 301's remapping procedure: invalid, sub 0 = 0, entries, sub 0, synchronous, valid.
+    const auto map = [&](std::uint16_t comm, std::uint32_t cob, std::uint32_t first, std::uint32_t second) {
+      const auto mapping = static_cast<std::uint16_t>(comm + 0x200);
+      sdo_write(*master, n, comm, 1, cob | 0x80000000U, 4);
+      sdo_write(*master, n, mapping, 0, 0, 1);
+      sdo_write(*master, n, mapping, 1, first, 4);
+      sdo_write(*master, n, mapping, 2, second, 4);
+      sdo_write(*master, n, mapping, 0, 2, 1);
+      sdo_write(*master, n, comm, 2, 1, 1);
+      sdo_write(*master, n, comm, 1, cob, 4);
+    };
+    map(0x1400, 0x200U + n, 0x60400010, 0x607A0020);  // RPDO1: controlword + target
+    map(0x1800, 0x180U + n, 0x60410010, 0x60640020);  // TPDO1: statusword + position
     sdo_write(*master, n, 0x1801, 2, 1, 1);
     sdo_write(*master, n, 0x6060, 0, 8, 1);
     for (const std::uint16_t cw : {0x06, 0x07, 0x0F}) sdo_write(*master, n, 0x6040, 0, cw, 2);
