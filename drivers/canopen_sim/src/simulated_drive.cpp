@@ -124,6 +124,8 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
   [[nodiscard]] MotorStops stops() const noexcept;
   [[nodiscard]] bool following_error_exceeded() const noexcept;
   [[nodiscard]] double quick_stop_deceleration() const noexcept;
+  /// Controlword bit 8 (halt).
+  [[nodiscard]] bool halted() const noexcept { return (controlword_ & 0x0100U) != 0; }
 
   DriveConfig config_;
   MotorLimits limits_;
@@ -186,6 +188,7 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
     bool valid = false;
     std::uint8_t length = 0;
     std::array<std::uint8_t, 8> data{};
+    std::int64_t time_ns = 0;
   };
   std::array<TpdoSent, kPdoCount> tpdo_last_{};
 
@@ -204,6 +207,9 @@ struct SimulatedDrive::Impl final : SdoObjectAccess {
   /// While an RPDO is written: the controlword acts after all of its objects (target first).
   bool defer_controlword_ = false;
   bool setpoint_acknowledged_ = false;
+  /// PP: a set-point taken while a move runs without "change set immediately" (one deep).
+  bool buffered_ = false;
+  double buffered_target_ = 0.0;       ///< [counts]
   double following_error_time_ = 0.0;  ///< [s] the window has been exceeded for
 
   // --- Fault injection (written from any thread).
@@ -335,6 +341,7 @@ void SimulatedDrive::Impl::reset_application() noexcept {
   state_ = DriveState::kNotReadyToSwitchOn;
   ramping_ = false;
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   following_error_time_ = 0.0;
   motor_.release();
   demand_ = motor_.position();
@@ -607,7 +614,7 @@ void SimulatedDrive::Impl::send_tpdo(int n, can::Transmitter& tx) noexcept {
   can::CanFrame frame;
   frame.id = tpdo_comm_[n].cob_id & can::CanFrame::kStandardIdMask;
   frame.dlc = static_cast<std::uint8_t>(compose_tpdo(n, frame.data.data()));
-  tpdo_last_[n] = TpdoSent{true, frame.dlc, frame.data};
+  tpdo_last_[n] = TpdoSent{true, frame.dlc, frame.data, now_ns_};
   if (drop_tpdos_.load(std::memory_order_relaxed)) return;
   send(tx, frame);
 }
@@ -618,8 +625,15 @@ void SimulatedDrive::Impl::send_event_tpdos(can::Transmitter& tx) noexcept {
     if (!comm.valid() || comm.transmission_type < 254) continue;
     std::array<std::uint8_t, 8> data{};
     const std::size_t length = compose_tpdo(n, data.data());
-    if (!tpdo_last_[n].valid || length != tpdo_last_[n].length || data != tpdo_last_[n].data)
-      send_tpdo(n, tx);
+    const TpdoSent& last = tpdo_last_[n];
+    const bool changed = !last.valid || length != last.length || data != last.data;
+    const std::int64_t since = now_ns_ - last.time_ns;
+    // The event timer [ms] sends unchanged data too; the inhibit time [100 us]
+    // holds back a change that follows the last PDO too closely.
+    const bool timer_due = comm.event_timer > 0 && since >= std::int64_t{comm.event_timer} * 1'000'000;
+    const bool inhibited =
+        last.valid && comm.inhibit_time > 0 && since < std::int64_t{comm.inhibit_time} * 100'000;
+    if ((changed || timer_due) && !inhibited) send_tpdo(n, tx);
   }
 }
 
@@ -691,6 +705,7 @@ std::optional<SdoAbort> SimulatedDrive::Impl::write(const ObjectEntry& entry,
         demand_velocity_ = 0.0;
         profile_.reset(demand_);
         setpoint_acknowledged_ = false;
+        buffered_ = false;
       }
       mode_ = mode;
       mode_display_ = mode;
@@ -802,6 +817,7 @@ void SimulatedDrive::Impl::enter(DriveState state) noexcept {
     ramping_ = false;
   }
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   refresh();
 }
 
@@ -886,13 +902,24 @@ void SimulatedDrive::Impl::apply_controlword(std::uint16_t cw) noexcept {
   const bool profile_position =
       mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition);
   if (state_ == DriveState::kOperationEnabled && profile_position) {
-    if (setpoint_edge) {
+    // Bit 5 set, or no move running: the set-point replaces the current one
+    // at once. Otherwise it waits until the running move has reached its
+    // target (one set-point deep; with the buffer full an edge is not taken).
+    if (setpoint_edge && (!buffered_ || !profile_.active())) {
       const bool relative = (cw & 0x0040U) != 0;
-      const double base = relative ? profile_.target() : 0.0;
-      profile_.start(base + static_cast<double>(target_position_));
+      const bool immediately = (cw & canopen::cw::kChangeSetImmediately) != 0;
+      const double target = (relative ? profile_.target() : 0.0) + static_cast<double>(target_position_);
+      if (immediately || !profile_.active()) {
+        profile_.start(target);
+        buffered_ = false;
+      } else {
+        buffered_target_ = target;
+        buffered_ = true;
+      }
       setpoint_acknowledged_ = true;
     }
-    if ((cw & canopen::cw::kNewSetPoint) == 0) setpoint_acknowledged_ = false;
+    // Bit 12 falls with bit 4 unless a buffered set-point still fills the buffer.
+    if ((cw & canopen::cw::kNewSetPoint) == 0) setpoint_acknowledged_ = buffered_;
   }
   refresh();
 }
@@ -905,6 +932,7 @@ void SimulatedDrive::Impl::enter_fault(std::uint16_t code, std::uint8_t error_re
       static_cast<std::uint8_t>(error_register_ | error_register | canopen::error_register::kGeneric);
   state_ = DriveState::kFaultReactionActive;  // 13
   setpoint_acknowledged_ = false;
+  buffered_ = false;
   if (tx_ != nullptr) emcy(code, *tx_);
   // Fault reaction: a moving, energized motor brakes on the quick stop ramp first.
   ramping_ = energized && motor_.velocity() != 0.0;
@@ -937,8 +965,13 @@ void SimulatedDrive::Impl::integrate(double dt) noexcept {
   switch (state_) {
     case DriveState::kOperationEnabled: {
       if (mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition)) {
+        if (buffered_ && !profile_.active()) {
+          profile_.start(buffered_target_);
+          buffered_ = false;
+          setpoint_acknowledged_ = (controlword_ & canopen::cw::kNewSetPoint) != 0;
+        }
         profile_.step(dt, std::min<double>(profile_velocity_, limits_.max_velocity),
-                      std::min<double>(profile_acceleration_, limits_.max_acceleration));
+                      std::min<double>(profile_acceleration_, limits_.max_acceleration), halted());
         demand_ = profile_.position();
         demand_velocity_ = profile_.velocity();
       } else if (mode_display_ !=
@@ -1009,10 +1042,13 @@ std::uint16_t SimulatedDrive::Impl::statusword() const noexcept {
         mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kCyclicSynchronousPosition);
     const bool pp = mode_display_ == static_cast<std::int8_t>(canopen::OperationMode::kProfilePosition);
     const double window = config_.position_window;
-    if (pp && !profile_.active() && std::abs(profile_.target() - position) <= window)
+    // PP: at the target, or halted (bit 8) and at rest.
+    if (pp && ((!profile_.active() && std::abs(profile_.target() - position) <= window) ||
+               (halted() && profile_.velocity() == 0.0))) {
       word |= sw::kTargetReached;
+    }
     if (csp && std::abs(demand_ - position) <= window) word |= sw::kTargetReached;
-    if ((csp) || (pp && setpoint_acknowledged_)) word |= sw::kOperationModeSpecific12;
+    if (csp || (pp && setpoint_acknowledged_)) word |= sw::kOperationModeSpecific12;
     if (following_error_exceeded()) word |= sw::kFollowingError;
   } else if (state_ == DriveState::kQuickStopActive && !ramping_) {
     word |= sw::kTargetReached;
