@@ -51,4 +51,7 @@ realtime: {policy: best_effort, priority: 70}   # below softgraspd's loop (80)
 
 mock:                       # the simulated drives (backend mock)
   lag_s: 0.002
+  # The jaws at (0, 0, 0.07) m in the cell, pointing down, above the liver
+  # (IK of that pose from the UR5e's "home"; the daemon's start position).
+  initial_joints_rad: [-1.910545, -1.761495, 2.182254, -1.991556, -1.570796, -1.910545]
   object_width_m: 0.004     # tissue between the jaws when they close

@@ -1,11 +1,11 @@
 # drivers/arm: softgrasp-arm, the CAN-bus arm and gripper driver (docs/arm.md).
 softgrasp_add_library(arm
-  SOURCES src/arm_config_loader.cpp src/command_gate.cpp src/gripper_logic.cpp
-  PUBLIC softgrasp::core softgrasp::rt softgrasp::ipc softgrasp::kinematics Eigen3::Eigen
+  SOURCES src/arm_bus.cpp src/arm_config_loader.cpp src/arm_cycle.cpp src/command_gate.cpp src/gripper_logic.cpp
+  PUBLIC softgrasp::core softgrasp::rt softgrasp::ipc softgrasp::can softgrasp::canopen softgrasp::canopen_sim softgrasp::kinematics Eigen3::Eigen
   PRIVATE fmt::fmt)
 
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME arm_tests LABELS arm
-    SOURCES test/arm_config_loader_test.cpp test/command_gate_test.cpp test/gripper_logic_test.cpp
+    SOURCES test/arm_config_loader_test.cpp test/arm_cycle_test.cpp test/command_gate_test.cpp test/gripper_logic_test.cpp
     LIBS softgrasp::arm)
 endif()
