@@ -35,7 +35,7 @@ set(SOFTGRASP_LAYERS
   "softgraspd:daemon,core,config,rt,loop,dds,ipc,fem"
   "cli:core,fem,qp,cloud,planner,control,sim,validation,ipc,messages,config,dds,idl"
   "arm:core,ipc,messages,rt,can,canopen,canopen_sim,kinematics"
-  "softgrasp_arm:arm,core,ipc,rt,can,canopen,canopen_sim,kinematics"
+  "softgrasp_arm:arm,core,ipc,messages,rt,can,canopen,canopen_sim,kinematics"
   CACHE INTERNAL "softgrasp library layers")
 
 function(_softgrasp_allowed out name)

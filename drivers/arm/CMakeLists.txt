@@ -9,3 +9,11 @@ if(SOFTGRASP_BUILD_TESTS)
     SOURCES test/arm_config_loader_test.cpp test/arm_cycle_test.cpp test/command_gate_test.cpp test/gripper_logic_test.cpp
     LIBS softgrasp::arm)
 endif()
+
+# The program: the process around the cycle (bus, channels, loop thread,
+# signals, sd_notify) and the command line.
+add_executable(softgrasp-arm src/arm_driver.cpp src/main.cpp)
+target_link_libraries(softgrasp-arm PRIVATE softgrasp::arm softgrasp::messages CLI11::CLI11 fmt::fmt spdlog::spdlog
+                                            Threads::Threads softgrasp_warnings)
+softgrasp_layer(softgrasp-arm softgrasp_arm)
+install(TARGETS softgrasp-arm RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
