@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -29,6 +30,8 @@
 #include "softgrasp/dds/participant.hpp"
 #include "softgrasp/dds/sample_text.hpp"
 #include "softgrasp/dds/topic_traits.hpp"
+#include "softgrasp/ipc/latest_value_channel.hpp"
+#include "softgrasp/ipc/payloads.hpp"
 #include "softgrasp/ipc/segment_name.hpp"
 #include "softgrasp/messages/goal_cloud.hpp"
 #include "softgrasp/messages/samples.hpp"
@@ -226,35 +229,73 @@ std::unique_ptr<messages::Goal> liver_cloud_goal(std::uint64_t id) {
 
 struct Processes {
   std::unique_ptr<ChildProcess> daemon;
+  /// The peer playing both sides, or the camera when the arm is `arm`.
   std::unique_ptr<ChildProcess> peer;
+  /// The arm peer when the two sides are separate processes.
+  std::unique_ptr<ChildProcess> arm;
   ~Processes() {
+    if (arm) arm->terminate();
     if (peer) peer->terminate();
     if (daemon) daemon->terminate();
     if (daemon) (void)daemon->wait_exit(10s);
     if (peer) (void)peer->wait_exit(5s);
+    if (arm) (void)arm->wait_exit(5s);
   }
 };
+
+/// Waits for `child` to exit (its code, or -1 if killed) and forgets it,
+/// so that ~Processes does not wait for it again: ChildProcess::wait_exit
+/// on a child already reaped waits out its whole timeout.
+int reap(std::unique_ptr<ChildProcess>& child, std::chrono::milliseconds timeout) {
+  const int code = child->wait_exit(timeout);
+  child.reset();
+  return code;
+}
 
 /// What the peer's camera reports: the key-point CSV's feature nodes, or
 /// (for a point-cloud goal) the scene's feature nodes.
 enum class Observed { kCsvFeatures, kSceneFeatures };
 
-void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra,
-           Observed observed = Observed::kCsvFeatures) {
+void start_daemon(Processes& p, const TestCell& cell) {
   p.daemon = std::make_unique<ChildProcess>(
       std::vector<std::string>{SOFTGRASPD_PATH, "--config", cell.config.string()}, cell.log().string());
-  std::vector<std::string> peer{
-      CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene", kSource + "/config/scenes/liver.yaml",
-      "--duration",       "110"};
-  if (observed == Observed::kCsvFeatures) {
-    peer.insert(peer.end(), {"--keypoints", kKeyPoints});
-  } else {
-    peer.emplace_back("--scene-features");
-  }
-  peer.insert(peer.end(), peer_extra.begin(), peer_extra.end());
-  p.peer = std::make_unique<ChildProcess>(peer);
   ASSERT_TRUE(p.daemon->started());
-  ASSERT_TRUE(p.peer->started());
+}
+
+/// cell_sim_peer in `role` (both, camera or arm) for `cell`, then `extra`.
+std::unique_ptr<ChildProcess> start_peer(const TestCell& cell, const std::string& role, Observed observed,
+                                         const std::vector<std::string>& extra,
+                                         const std::string& stderr_file = {}) {
+  std::vector<std::string> argv{
+      CELL_SIM_PEER_PATH, "--cell", cell.name, "--scene", kSource + "/config/scenes/liver.yaml",
+      "--duration",       "110",    "--role",  role};
+  if (role != "arm") {
+    if (observed == Observed::kCsvFeatures) {
+      argv.insert(argv.end(), {"--keypoints", kKeyPoints});
+    } else {
+      argv.emplace_back("--scene-features");
+    }
+  }
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  auto peer = std::make_unique<ChildProcess>(argv, stderr_file);
+  EXPECT_TRUE(peer->started()) << role;
+  return peer;
+}
+
+/// softgraspd and one peer playing camera and arm.
+void start(Processes& p, const TestCell& cell, const std::vector<std::string>& peer_extra,
+           Observed observed = Observed::kCsvFeatures) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(p, cell));
+  p.peer = start_peer(cell, "both", observed, peer_extra);
+}
+
+/// softgraspd and two peers, `--role arm` and `--role camera`, as with a
+/// real arm driver beside the camera; the camera's log goes to
+/// `camera_log` if given.
+void start_split(Processes& p, const TestCell& cell, const std::string& camera_log = {}) {
+  ASSERT_NO_FATAL_FAILURE(start_daemon(p, cell));
+  p.arm = start_peer(cell, "arm", Observed::kCsvFeatures, {});
+  p.peer = start_peer(cell, "camera", Observed::kCsvFeatures, {}, camera_log);
 }
 
 /// Sends `goal` (default: the key-point goal, request id 1), then `plan` (id 2).
@@ -339,11 +380,10 @@ bool has_transition(const Operator& op, messages::Mode from, messages::Mode to, 
   return false;
 }
 
-TEST(CellE2E, GoalPlanManipulateConverges) {
-  TestCell cell(200.0);
-  Operator op(cell.prefix);
-  Processes p;
-  start(p, cell, {});
+/// The key-point goal from idle to the end of the task, then SIGTERM to
+/// the daemon: plan, manipulating, e_f falls (expect_error_falls_to_the_end),
+/// loop statistics and every component healthy on the way.
+void goal_plan_manipulate_converges(Operator& op, Processes& p) {
   const auto plan = goal_and_plan(op);
   ASSERT_NE(plan, nullptr);
   EXPECT_EQ(op.last_state.grasp_nodes[0], plan->chosen_nodes[0]) << "planned: the plan's grasp";
@@ -364,7 +404,30 @@ TEST(CellE2E, GoalPlanManipulateConverges) {
   EXPECT_TRUE(healthy.contains("softgraspd") && healthy.contains("camera") && healthy.contains("arm0"))
       << "healthy components seen: " << healthy.size();
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
+}
+
+TEST(CellE2E, GoalPlanManipulateConverges) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start(p, cell, {});
+  ASSERT_NO_FATAL_FAILURE(goal_plan_manipulate_converges(op, p));
+}
+
+// The same task with the camera and the arm as two processes (as beside a
+// real arm driver): the camera learns the grasp and the gripper's motion
+// from the ArmState channel alone, read beside the daemon.
+TEST(CellE2E, SplitPeersGoalPlanManipulateConverges) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  start_split(p, cell);
+  ASSERT_NO_FATAL_FAILURE(goal_plan_manipulate_converges(op, p));
+  p.peer->terminate();
+  EXPECT_EQ(reap(p.peer, 5s), 0) << "camera peer";
+  p.arm->terminate();
+  EXPECT_EQ(reap(p.arm, 5s), 0) << "arm peer";
 }
 
 // A point-cloud goal (the shipped lifted-liver cloud, thinned as the CLI
@@ -389,7 +452,7 @@ TEST(CellE2E, CloudGoalPlanManipulateConverges) {
   EXPECT_EQ(op.last_state.feature_count, 75u);
   ASSERT_NO_FATAL_FAILURE(expect_error_falls_to_the_end(op, "e2e cloud", 40s));
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
 }
 
 // The camera stops 1 s into manipulating: the loop holds (an event, not a
@@ -441,7 +504,7 @@ TEST(CellE2E, StaleObservationHolds) {
   EXPECT_FALSE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, ""))
       << "a stale observation never faults";
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
 }
 
 TEST(CellE2E, ArmFaultFaults) {
@@ -454,7 +517,87 @@ TEST(CellE2E, ArmFaultFaults) {
   EXPECT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kFault); }, 20s));
   EXPECT_TRUE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, "fault"));
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
+}
+
+// The arm process dies (SIGKILL) while manipulating, the camera process
+// lives on. The daemon does what it does for any arm state that stops
+// coming: after arm_state_timeout_s (0.3 s) the state is stale (or too
+// old) and an engaged cell faults and holds. The camera, its gripper now
+// unknown, says so once and keeps publishing the last world: fresh frames,
+// the grasped tissue as it was, not released to rest.
+TEST(CellE2E, CameraHoldsTheWorldWhenTheArmIsGone) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  const fs::path camera_log = cell.dir / "camera.log";
+  const auto camera_said = [&] {
+    std::ifstream in(camera_log);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  start_split(p, cell, camera_log.string());
+  ASSERT_NE(goal_and_plan(op), nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  std::this_thread::sleep_for(1s);  // the tissue is moved away from rest
+  ASSERT_NE(camera_said().find("camera: grasp seen at node"), std::string::npos) << camera_said();
+
+  ASSERT_EQ(::kill(p.arm->pid(), SIGKILL), 0);
+  EXPECT_EQ(reap(p.arm, 5s), -1);
+  EXPECT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kFault); }, 10s))
+      << "mode " << static_cast<int>(op.last_state.mode);
+  EXPECT_TRUE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, "arm 0 state"))
+      << "a missing arm state faults (arm_state_timeout_s)";
+  const std::string unknown = "gripper unknown, keeping the last world";
+  const auto until = Clock::now() + 5s;
+  while (camera_said().find(unknown) == std::string::npos && Clock::now() < until) {
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_NE(camera_said().find(unknown), std::string::npos) << camera_said();
+
+  // The observation keeps coming, and it is the held world: the same
+  // positions every frame, away from where the key points rest.
+  ipc::ReaderOptions ro(ipc::segment_name(cell.name, "keypoints"));
+  ro.stale_after_ns = 300'000'000;
+  ipc::LatestValueReader<ipc::KeyPointObservation> observed(ro);
+  ASSERT_TRUE(op.wait_until([&] { return observed.read().status == ipc::Status::kFresh; }, 2s));
+  const ipc::KeyPointObservation held = observed.value();
+  const messages::Goal goal = liver_goal(1);
+  ASSERT_EQ(held.count, goal.key_point_count);
+  double moved = 0.0;
+  for (std::uint32_t i = 0; i < held.count; ++i) {
+    const auto& a = held.key_points[i].position_m;
+    const auto& r = goal.key_point_current_m[i];
+    moved = std::max(moved, std::hypot(a.x - r.x, a.y - r.y, a.z - r.z));
+  }
+  EXPECT_GT(moved, 1e-3) << "the held world is the grasped one, not the tissue at rest";
+  int frames = 0;
+  const auto watch_until = Clock::now() + 1s;
+  while (Clock::now() < watch_until) {
+    const ipc::ReadInfo info = observed.read();
+    EXPECT_NE(info.status, ipc::Status::kStale) << "the camera stopped";
+    if (info.updated && observed.value().frame_id != held.frame_id) {
+      ++frames;
+      for (std::uint32_t i = 0; i < held.count; ++i) {
+        const auto& a = observed.value().key_points[i].position_m;
+        const auto& b = held.key_points[i].position_m;
+        EXPECT_LT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 1e-9) << "key point " << i << " moved";
+      }
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_GE(frames, 10) << "frames in 1 s of a 30 Hz camera";
+  const std::string log = camera_said();
+  EXPECT_EQ(log.find(unknown), log.rfind(unknown)) << "told once:\n" << log;
+  EXPECT_EQ(log.find("released"), std::string::npos) << log;
+
+  // A killed producer leaves its segment behind (readers see it stale).
+  EXPECT_TRUE(ipc::unlink_segment(ipc::segment_name(cell.name, "arm_state")));
+  p.daemon->terminate();
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
+  p.peer->terminate();
+  EXPECT_EQ(reap(p.peer, 5s), 0) << "camera peer";
 }
 
 TEST(CellE2E, BadGoalIsRejected) {
@@ -488,7 +631,7 @@ TEST(CellE2E, BadGoalIsRejected) {
   ASSERT_TRUE(r3.has_value());
   EXPECT_FALSE(r3->accepted);
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
 }
 
 // Every goal is answered at once, whatever the mode, and nothing is
@@ -559,7 +702,7 @@ TEST(CellE2E, GoalsInEveryModeAreAnsweredAtOnce) {
   EXPECT_TRUE(answers[61].accepted) << text(answers[61].reason);
 
   p.daemon->terminate();
-  EXPECT_EQ(p.daemon->wait_exit(15s), 0);
+  EXPECT_EQ(reap(p.daemon, 15s), 0);
   const std::string log = cell.log_text();
   EXPECT_NE(log.find("mode idle -> planned: "), std::string::npos) << log;
   EXPECT_NE(log.find("mode planned -> approaching: operator start (request 3)"), std::string::npos) << log;
