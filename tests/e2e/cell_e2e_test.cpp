@@ -547,7 +547,10 @@ TEST(CellE2E, CameraHoldsTheWorldWhenTheArmIsGone) {
   EXPECT_EQ(reap(p.arm, 5s), -1);
   EXPECT_TRUE(op.wait_until([&] { return op.mode_is(messages::Mode::kFault); }, 10s))
       << "mode " << static_cast<int>(op.last_state.mode);
-  EXPECT_TRUE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, "arm 0 state"))
+  // From manipulating, or converged if a loaded machine got there first
+  // (engaged too).
+  EXPECT_TRUE(has_transition(op, messages::Mode::kManipulating, messages::Mode::kFault, "arm 0 state") ||
+              has_transition(op, messages::Mode::kConverged, messages::Mode::kFault, "arm 0 state"))
       << "a missing arm state faults (arm_state_timeout_s)";
   const std::string unknown = "gripper unknown, keeping the last world";
   const auto until = Clock::now() + 5s;
@@ -587,6 +590,7 @@ TEST(CellE2E, CameraHoldsTheWorldWhenTheArmIsGone) {
     }
     std::this_thread::sleep_for(10ms);
   }
+  std::fprintf(stderr, "[held] %d frames in 1 s, key points up to %.2f mm from rest\n", frames, 1e3 * moved);
   EXPECT_GE(frames, 10) << "frames in 1 s of a 30 Hz camera";
   const std::string log = camera_said();
   EXPECT_EQ(log.find(unknown), log.rfind(unknown)) << "told once:\n" << log;
