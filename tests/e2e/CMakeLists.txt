@@ -1,6 +1,6 @@
 # End-to-end tests of softgraspd: the daemon, cell_sim_peer playing camera
-# and arm on shm (a Neo-Hookean world), and the test as the DDS operator on
-# loopback. docs/daemon.md, "End-to-end tests".
+# and arm on shm (a Neo-Hookean world; one process, or two with --role),
+# and the test as the DDS operator on loopback. docs/daemon.md, "End-to-end tests".
 add_executable(cell_sim_peer cell_sim_peer.cpp)
 target_link_libraries(cell_sim_peer PRIVATE softgrasp::sim softgrasp::ipc fmt::fmt Threads::Threads softgrasp_warnings)
 

@@ -1,6 +1,7 @@
 // End to end: softgraspd + cell_sim_peer
-// (camera and arm on shm, a Neo-Hookean world) + this process as the DDS
-// operator/subscriber on loopback. Each test writes its own cell config
+// (camera and arm on shm, a Neo-Hookean world: one peer process playing
+// both, or `--role arm` and `--role camera` as two) + this process as the
+// DDS operator/subscriber on loopback. Each test writes its own cell config
 // (unique cell name → unique shm segments; unique DDS topic prefix) into a
 // temp dir. Every wait is bounded; ChildProcess kills a child left running.
 
@@ -229,7 +230,7 @@ std::unique_ptr<messages::Goal> liver_cloud_goal(std::uint64_t id) {
 
 struct Processes {
   std::unique_ptr<ChildProcess> daemon;
-  /// The peer playing both sides, or the camera when the arm is `arm`.
+  /// The peer playing both sides, or only the camera when `arm` is set.
   std::unique_ptr<ChildProcess> peer;
   /// The arm peer when the two sides are separate processes.
   std::unique_ptr<ChildProcess> arm;
