@@ -577,12 +577,14 @@ TEST(CellE2E, CameraHoldsTheWorldWhenTheArmIsGone) {
   }
   EXPECT_GT(moved, 1e-3) << "the held world is the grasped one, not the tissue at rest";
   int frames = 0;
+  std::uint64_t last_frame = held.frame_id;
   const auto watch_until = Clock::now() + 1s;
   while (Clock::now() < watch_until) {
-    const ipc::ReadInfo info = observed.read();
+    const ipc::ReadInfo info = observed.read_if_new();
     EXPECT_NE(info.status, ipc::Status::kStale) << "the camera stopped";
-    if (info.updated && observed.value().frame_id != held.frame_id) {
+    if (info.updated && observed.value().frame_id != last_frame) {
       ++frames;
+      last_frame = observed.value().frame_id;
       for (std::uint32_t i = 0; i < held.count; ++i) {
         const auto& a = observed.value().key_points[i].position_m;
         const auto& b = held.key_points[i].position_m;
