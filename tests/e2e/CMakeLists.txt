@@ -9,5 +9,6 @@ softgrasp_add_tests(NAME cell_e2e_tests LABELS daemon e2e TIMEOUT 120 RUN_SERIAL
   LIBS softgrasp::dds softgrasp::planner softgrasp::ipc)
 target_include_directories(cell_e2e_tests PRIVATE ${PROJECT_SOURCE_DIR}/daemon/dds/test)
 target_compile_definitions(cell_e2e_tests PRIVATE SOFTGRASPD_PATH="$<TARGET_FILE:softgraspd>"
-                                                  CELL_SIM_PEER_PATH="$<TARGET_FILE:cell_sim_peer>")
-add_dependencies(cell_e2e_tests softgraspd cell_sim_peer)
+                                                  CELL_SIM_PEER_PATH="$<TARGET_FILE:cell_sim_peer>"
+                                                  SOFTGRASP_ARM_PATH="$<TARGET_FILE:softgrasp-arm>")
+add_dependencies(cell_e2e_tests softgraspd cell_sim_peer softgrasp-arm)

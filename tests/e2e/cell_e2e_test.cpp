@@ -431,6 +431,95 @@ TEST(CellE2E, SplitPeersGoalPlanManipulateConverges) {
   EXPECT_EQ(reap(p.arm, 5s), 0) << "arm peer";
 }
 
+/// softgrasp-arm on the mock backend (simulated CiA 402 drives on its
+/// virtual CAN bus) for `cell`: the shipped mock arm with the cell's name,
+/// and a command timeout for loaded CI machines.
+std::unique_ptr<ChildProcess> start_arm_driver(const TestCell& cell, const std::string& log) {
+  std::ifstream in(kSource + "/config/arms/mock_arm.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string y = replace_line(ss.str(), "cell", cell.name);
+  y = replace_line(y, "command_timeout_s", "0.5");
+  const fs::path config = cell.dir / "arm.yaml";
+  std::ofstream(config) << y;
+  auto arm = std::make_unique<ChildProcess>(
+      std::vector<std::string>{SOFTGRASP_ARM_PATH, "--config", config.string()}, log);
+  EXPECT_TRUE(arm->started());
+  return arm;
+}
+
+/// The arm driver's ArmState, read beside the daemon.
+ipc::ArmState read_arm_state(const TestCell& cell) {
+  ipc::LatestValueReader<ipc::ArmState> reader(ipc::ReaderOptions(ipc::segment_name(cell.name, "arm_state")));
+  (void)reader.read();
+  return reader.value();
+}
+
+// The task with the real arm driver: softgrasp-arm boots its simulated
+// drives over CANopen, and the daemon's commands become RPDOs, SYNCs and
+// joint motion through IK; the camera peer learns the gripper from the
+// driver's ArmState.
+TEST(CellE2E, ArmDriverGoalPlanManipulateConverges) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  ASSERT_NO_FATAL_FAILURE(start_daemon(p, cell));
+  p.arm = start_arm_driver(cell, (cell.dir / "arm.log").string());
+  p.peer = start_peer(cell, "camera", Observed::kCsvFeatures, {});
+  goal_plan_manipulate_converges(op, p);
+  if (HasFailure()) {
+    std::ifstream log(cell.dir / "arm.log");
+    std::stringstream text;
+    text << log.rdbuf();
+    ADD_FAILURE() << "arm driver log:\n" << text.str();
+    return;
+  }
+  p.peer->terminate();
+  EXPECT_EQ(reap(p.peer, 5s), 0) << "camera peer";
+  p.arm->terminate();
+  EXPECT_EQ(reap(p.arm, 5s), 0) << "arm driver";
+  std::ifstream log(cell.dir / "arm.log");
+  std::stringstream text;
+  text << log.rdbuf();
+  EXPECT_THAT(text.str(), ::testing::HasSubstr("drives disabled")) << text.str();
+}
+
+// The daemon dies mid-task: the arm driver quick-stops on its command
+// timeout; the arm does not keep moving on a dead daemon.
+TEST(CellE2E, ArmDriverQuickStopsWhenTheDaemonDies) {
+  TestCell cell(200.0);
+  Operator op(cell.prefix);
+  Processes p;
+  ASSERT_NO_FATAL_FAILURE(start_daemon(p, cell));
+  p.arm = start_arm_driver(cell, (cell.dir / "arm.log").string());
+  p.peer = start_peer(cell, "camera", Observed::kCsvFeatures, {});
+  ASSERT_NE(goal_and_plan(op), nullptr);
+  ASSERT_TRUE(reached_manipulating(op, p));
+  ASSERT_EQ(read_arm_state(cell).driver_state, ipc::DriverState::kMoving);
+  ASSERT_EQ(::kill(p.daemon->pid(), SIGKILL), 0);
+  EXPECT_EQ(reap(p.daemon, 5s), -1);
+  const auto killed = Clock::now();
+  ipc::ArmState s;
+  while (Clock::now() - killed < 5s) {
+    s = read_arm_state(cell);
+    if (s.driver_state == ipc::DriverState::kQuickStopped) break;
+    std::this_thread::sleep_for(5ms);
+  }
+  const double after_s = std::chrono::duration<double>(Clock::now() - killed).count();
+  ASSERT_EQ(s.driver_state, ipc::DriverState::kQuickStopped);
+  EXPECT_EQ(s.fault_bits & ipc::ArmFault::kCommandTimeout, ipc::ArmFault::kCommandTimeout);
+  // The command timeout (0.5 s) plus the polling; a loaded machine may add a little.
+  EXPECT_LT(after_s, 1.5);
+  // Stopped: the gripper stays where the quick stop left it.
+  std::this_thread::sleep_for(300ms);
+  const ipc::ArmState a = read_arm_state(cell);
+  std::this_thread::sleep_for(300ms);
+  const ipc::ArmState b = read_arm_state(cell);
+  EXPECT_NEAR(a.gripper_position_m.x, b.gripper_position_m.x, 1e-6);
+  EXPECT_NEAR(a.gripper_position_m.y, b.gripper_position_m.y, 1e-6);
+  EXPECT_NEAR(a.gripper_position_m.z, b.gripper_position_m.z, 1e-6);
+}
+
 // A point-cloud goal (the shipped lifted-liver cloud, thinned as the CLI
 // sends it): the daemon registers the model onto it and plans on the
 // scene's 75 features, which the peer's camera reports as key points.

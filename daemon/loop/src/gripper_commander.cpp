@@ -18,7 +18,7 @@ std::uint32_t GripperCommander::write(std::int64_t now_ns, const Eigen::VectorXd
     ipc::GripperCommand& c = out.commands[k];
     c = ipc::GripperCommand{};
     c.time_ns = now_ns;
-    c.sequence = ++sequence_;
+    // c.sequence is the ring's: LoopIo::write stamps it (cycles are swapped, rings stay).
     c.reference = ipc::PoseReference::kAbsolute;
     c.gripper = jaws_;
     if (quick_stop_pending_) {

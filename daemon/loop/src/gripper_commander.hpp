@@ -43,7 +43,6 @@ class GripperCommander {
   bool move_ = false;
   ipc::GripperAction jaws_ = ipc::GripperAction::kKeep;
   bool quick_stop_pending_ = false;
-  std::uint64_t sequence_ = 0;
   std::array<ipc::Quaternion, kMaxArms> orientation_{};
 };
 

@@ -75,10 +75,12 @@ void LoopIo::read(std::int64_t now_ns, std::uint32_t consecutive_overruns, Cycle
   in.plan_sequence = plan_seq_;
 }
 
-void LoopIo::write(const CycleOutputs& out) noexcept {
+void LoopIo::write(CycleOutputs& out) noexcept {
   for (std::uint32_t a = 0; a < out.command_count && a < kMaxArms; ++a) {
     auto* ring = ch_.gripper_commands[a];
-    if (ring != nullptr && !ring->push(out.commands[a])) ++counters_.commands_dropped;
+    if (ring == nullptr) continue;
+    out.commands[a].sequence = ++command_sequence_[a];
+    if (!ring->push(out.commands[a])) ++counters_.commands_dropped;
   }
   if (ch_.states != nullptr && !ch_.states->try_push(out.state, out.state.time_ns))
     ++counters_.states_dropped;

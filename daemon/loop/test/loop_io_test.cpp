@@ -104,7 +104,6 @@ TEST(LoopIo, ReadsChannelsAndSlotsWritesRingAndQueues) {
 
   CycleOutputs out{};
   out.command_count = 1;
-  out.commands[0].sequence = 1;
   out.transition_count = 1;
   out.has_reply = true;
   {
@@ -139,6 +138,43 @@ TEST(LoopIo, ReadsChannelsAndSlotsWritesRingAndQueues) {
   EXPECT_TRUE(transitions.try_pop(t));
   messages::CommandReply r;
   EXPECT_TRUE(replies.try_pop(r));
+}
+
+}  // namespace
+}  // namespace softgrasp::loop
+
+namespace softgrasp::loop {
+namespace {
+
+// The ring's sequence is LoopIo's, not the cycle's: softgraspd swaps in a
+// new ControlCycle with each plan, and a driver ignores any sequence it has
+// already applied in the ring's generation (GripperCommand::sequence).
+TEST(LoopIo, CommandSequencesIncreaseAcrossCycles) {
+  const std::string cell = cell_name() + "seq";
+  ipc::WriterOptions cw(ipc::segment_name(cell, "gripper_command"));
+  cw.clock = &fake_now;
+  cw.unlink_on_close = true;
+  ipc::RingWriter<ipc::GripperCommand> commands(cw);
+  ipc::ReaderOptions cr(ipc::segment_name(cell, "gripper_command"));
+  cr.clock = &fake_now;
+  cr.reattach_interval_ns = 0;
+  ipc::RingReader<ipc::GripperCommand> driver(cr);
+  ipc::GripperCommand c;
+  (void)driver.pop(c);  // attach (the backlog before attaching is dropped)
+  LoopChannels ch;
+  ch.gripper_commands[0] = &commands;
+  LoopIo io(ch);
+  for (int cycle = 0; cycle < 3; ++cycle) {
+    CycleOutputs out{};  // each cycle's own numbering starts again
+    out.command_count = 1;
+    out.commands[0].sequence = 1;
+    io.write(out);
+    EXPECT_EQ(out.commands[0].sequence, static_cast<std::uint64_t>(cycle + 1));
+  }
+  for (std::uint64_t expected = 1; expected <= 3; ++expected) {
+    ASSERT_TRUE(driver.pop(c).updated);
+    EXPECT_EQ(c.sequence, expected);
+  }
 }
 
 }  // namespace

@@ -246,7 +246,7 @@ void ArmCycle::step(const CycleInputs& in, CycleOutputs& out) noexcept {
         start_running(in.now_ns);
         if (state_ == ipc::DriverState::kInitialising) {
           state_ = ipc::DriverState::kReady;
-          set_reason("ready: every drive in Operation enabled");
+          set_reason("every drive in Operation enabled");
         }
       } else if (since_s > config_.can.boot_timeout_s) {
         fault(ipc::ArmFault::kInternal, in.now_ns, "the drives did not reach Operation enabled within %.3g s",

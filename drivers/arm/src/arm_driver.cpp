@@ -64,11 +64,18 @@ struct ArmDriver::Impl {
       : config(c),
         options(o),
         bus(c),
-        state_out(ipc::WriterOptions(ipc::segment_name(c.channels.cell, c.channels.arm_state))),
+        state_out(make_writer(c)),
         commands(make_reader(c)),
         clock(),
         runner(clock, rt::LoopRunnerOptions{.period_ns = period_ns(c)}) {}
 
+  static ipc::WriterOptions make_writer(const ArmConfig& c) {
+    ipc::WriterOptions w(ipc::segment_name(c.channels.cell, c.channels.arm_state));
+    // A clean stop removes the segment (the daemon sees the arm absent); a
+    // crash leaves it, and its heartbeat ages: the daemon sees it stale.
+    w.unlink_on_close = true;
+    return w;
+  }
   static ipc::ReaderOptions make_reader(const ArmConfig& c) {
     ipc::ReaderOptions r(ipc::segment_name(c.channels.cell, c.channels.gripper_command));
     r.stale_after_ns = static_cast<std::int64_t>(c.command_timeout_s * 1e9);

@@ -119,7 +119,7 @@ TEST(ArmCycle, BootsEnablesAndReportsTheMeasuredPose) {
   EXPECT_NEAR(arm.position().z(), 0.07, 1e-4);
   EXPECT_EQ(arm.last_.grasp_state, ipc::GraspState::kOpen);
   EXPECT_NEAR(arm.last_.gripper_opening_m, 0.02, 1e-5);
-  EXPECT_THAT(arm.reason_, HasSubstr("ready"));
+  EXPECT_THAT(arm.reason_, HasSubstr("every drive in Operation enabled"));
 }
 
 TEST(ArmCycle, AnAbsoluteMoveIsReachedWithinTheJointLimits) {

@@ -61,7 +61,12 @@ class LoopIo {
   LoopIo& operator=(const LoopIo&) = delete;
 
   void read(std::int64_t now_ns, std::uint32_t consecutive_overruns, CycleInputs& in) noexcept;
-  void write(const CycleOutputs& out) noexcept;
+  /// Pushes the commands, states, transitions and the reply. Each command
+  /// is first stamped with its ring's next sequence (GripperCommand::sequence:
+  /// strictly increasing from 1 for the life of the ring, so across the
+  /// cycles the planning thread swaps in, which count from 1 each), and
+  /// `out` keeps the stamped value.
+  void write(CycleOutputs& out) noexcept;
 
   [[nodiscard]] const LoopIoCounters& counters() const noexcept { return counters_; }
 
@@ -74,6 +79,7 @@ class LoopIo {
   std::unique_ptr<messages::GraspPlan> plan_;
   std::uint64_t command_seq_ = 0, goal_seq_ = 0, plan_seq_ = 0;
   LoopIoCounters counters_;
+  std::array<std::uint64_t, kMaxArms> command_sequence_{};
 };
 
 }  // namespace softgrasp::loop
