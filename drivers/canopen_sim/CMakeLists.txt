@@ -6,6 +6,8 @@ softgrasp_add_library(canopen_sim
           src/simulated_gripper.cpp
   PUBLIC softgrasp::core softgrasp::can softgrasp::canopen)
 
+add_subdirectory(tools)
+
 if(SOFTGRASP_BUILD_TESTS)
   softgrasp_add_tests(NAME canopen_sim_tests LABELS canopen_sim arm
     SOURCES test/nmt_test.cpp test/sdo_test.cpp test/pdo_test.cpp test/cia402_test.cpp test/motion_test.cpp test/fault_injection_test.cpp

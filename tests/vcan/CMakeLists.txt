@@ -18,3 +18,8 @@ softgrasp_add_vcan_test(NAME vcan_raw_probe SCRIPT raw_probe_guest.sh PROGRAMS v
 add_test(NAME vcan_harness_failures COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/expect_failures.sh ${SOFTGRASP_VCAN_WORK})
 math(EXPR _vcan_failures_timeout "120 * ${SOFTGRASP_TEST_TIMEOUT_FACTOR}")
 set_tests_properties(vcan_harness_failures PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_vcan_failures_timeout})
+
+# The SocketCAN backend (drivers/can) on the kernel's CAN_RAW and vcan:
+# can_socketcan_check on vcan0 with candump -L -e recording beside it, then
+# the recording decoded by the check's own expectations (socketcan_guest.sh).
+softgrasp_add_vcan_test(NAME can_socketcan_vcan SCRIPT socketcan_guest.sh PROGRAMS can_socketcan_check TIMEOUT 120)

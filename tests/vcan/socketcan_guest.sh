@@ -1,0 +1,32 @@
+#!/bin/sh
+# can_socketcan_check on the guest's vcan0, with candump -L recording the
+# bus beside it (every data frame, and error frames by the ',#FFFFFFFF'
+# error mask: candump's -e is a display option that -L refuses); then the
+# check decodes that recording (--trace), and the error frames it injected
+# must be in it as error frames.
+set -eu
+log=$VCAN_OUT/socketcan_check.log
+
+timeout 60 candump -L vcan0,0:0,#FFFFFFFF >"$log" &
+dump=$!
+tries=0
+until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
+  tries=$((tries + 1))
+  [ $tries -le 200 ] || { echo "candump never bound to vcan0"; exit 1; }
+  sleep 0.05
+done
+
+status=0
+can_socketcan_check vcan0 || status=$?
+kill -INT $dump
+wait $dump || true
+[ $status -eq 0 ] || exit $status
+
+can_socketcan_check --trace "$log"
+# candump -e shows what the other sockets received: the bus-off
+# (CAN_ERR_BUSOFF 0x40) and restarted (CAN_ERR_RESTARTED 0x100) error
+# frames the check wrote, as error frames (CAN_ERR_FLAG 0x20000000).
+for class in 20000040 20000100; do
+  grep -q " vcan0 $class#" "$log" || { echo "FAIL no error frame $class# in the candump log"; exit 1; }
+done
+echo "ok   candump saw the injected error frames as error frames"
