@@ -23,3 +23,28 @@ set_tests_properties(vcan_harness_failures PROPERTIES LABELS vcan RUN_SERIAL TRU
 # can_socketcan_check on vcan0 with candump -L -e recording beside it, then
 # the recording decoded by the check's own expectations (socketcan_guest.sh).
 softgrasp_add_vcan_test(NAME can_socketcan_vcan SCRIPT socketcan_guest.sh PROGRAMS can_socketcan_check TIMEOUT 120)
+
+# The arm's CANopen traffic on both backends (canopen_scenario.hpp): in the
+# guest, canopen_vcan_master boots and cycles the simulated drives of
+# canopen_sim_responder over vcan0 with candump recording, and the host
+# checks the recording frame by frame (canopen_vcan_guest.sh,
+# canopen_vcan_master --check-trace); on the host, the same master and drives on the
+# VirtualBus pass the same check (canopen_trace_test.cpp).
+add_library(canopen_vcan_scenario STATIC canopen_scenario.cpp)
+target_include_directories(canopen_vcan_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(canopen_vcan_scenario PUBLIC softgrasp::canopen softgrasp::can PRIVATE softgrasp_warnings)
+
+add_executable(canopen_vcan_master canopen_vcan_master.cpp)
+target_link_libraries(canopen_vcan_master PRIVATE canopen_vcan_scenario softgrasp_warnings)
+
+softgrasp_add_tests(NAME canopen_vcan_trace_tests LABELS canopen_sim arm
+  SOURCES canopen_trace_test.cpp
+  LIBS canopen_vcan_scenario softgrasp::canopen_sim)
+
+# The host's check of the guest's recording: the host-built master's --check-trace.
+set(SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US 20000)
+file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
+  CONTENT "#!/bin/sh\nexec '$<TARGET_FILE:canopen_vcan_master>' --check-trace \"$1/canopen_vcan.log\" --max-sync-gap-us ${SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US}\n"
+  FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
+softgrasp_add_vcan_test(NAME canopen_vcan SCRIPT canopen_vcan_guest.sh CHECK ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
+                        PROGRAMS canopen_sim_responder canopen_vcan_master TIMEOUT 120)

@@ -1,0 +1,35 @@
+#!/bin/sh
+# The CANopen master against the simulated drives over the kernel's vcan0:
+# candump records the bus, canopen_sim_responder runs the six joints and the
+# gripper, canopen_vcan_master boots and cycles them and checks the
+# feedback. The host then checks the recording (canopen_vcan_check.sh).
+set -eu
+log=$VCAN_OUT/canopen_vcan.log
+
+timeout 60 candump -L vcan0 >"$log" &
+dump=$!
+tries=0
+until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
+  tries=$((tries + 1))
+  [ $tries -le 200 ] || { echo "candump never bound to vcan0"; exit 1; }
+  sleep 0.05
+done
+
+canopen_sim_responder --interface vcan0 --ready /tmp/responder.ready --duration 50 >/tmp/responder.out 2>&1 &
+responder=$!
+tries=0
+until [ -e /tmp/responder.ready ]; do
+  tries=$((tries + 1))
+  [ $tries -le 200 ] || { cat /tmp/responder.out; echo "canopen_sim_responder never came up"; exit 1; }
+  sleep 0.05
+done
+
+status=0
+canopen_vcan_master --interface vcan0 || status=$?
+kill -TERM $responder
+wait $responder || { echo "canopen_sim_responder failed"; status=1; }
+cat /tmp/responder.out
+kill -INT $dump
+wait $dump || true
+echo "candump recorded $(wc -l <"$log") frames"
+exit $status
