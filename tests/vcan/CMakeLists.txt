@@ -41,10 +41,11 @@ softgrasp_add_tests(NAME canopen_vcan_trace_tests LABELS canopen_sim arm
   SOURCES canopen_trace_test.cpp
   LIBS canopen_vcan_scenario softgrasp::canopen_sim)
 
-# The host's check of the guest's recording: the host-built master's --check-trace.
+# The host's check of the guest's recording: the host-built master's
+# --check-trace, at the period the guest ran (it leaves it in period_us).
 set(SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US 20000)
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
-  CONTENT "#!/bin/sh\nexec '$<TARGET_FILE:canopen_vcan_master>' --check-trace \"$1/canopen_vcan.log\" --max-sync-gap-us ${SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US}\n"
+  CONTENT "#!/bin/sh\nset -eu\nexec '$<TARGET_FILE:canopen_vcan_master>' --check-trace \"$1/canopen_vcan.log\" --period-us \"$(cat \"$1/period_us\")\" --max-sync-gap-us ${SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US}\n"
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 softgrasp_add_vcan_test(NAME canopen_vcan SCRIPT canopen_vcan_guest.sh CHECK ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
                         PROGRAMS canopen_sim_responder canopen_vcan_master TIMEOUT 120)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include "softgrasp/can/trace.hpp"
@@ -22,6 +23,12 @@ std::array<canopen::NodeId, kNodeCount> all_nodes() {
   std::copy(kJoints.begin(), kJoints.end(), nodes.begin());
   nodes[kJoints.size()] = kGripper;
   return nodes;
+}
+
+std::int64_t process_cpu_ns() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return std::int64_t{ts.tv_sec} * 1'000'000'000 + ts.tv_nsec;
 }
 
 std::string node_text(canopen::NodeId node) { return "node " + std::to_string(node); }
@@ -175,14 +182,16 @@ class TraceChecker {
     report_.mean_sync_gap_us = static_cast<double>(sum) / static_cast<double>(gaps.size()) / 1e3;
     report_.p99_sync_gap_us = static_cast<double>(sorted[sorted.size() * 99 / 100]) / 1e3;
     report_.max_sync_gap_us = static_cast<double>(sorted.back()) / 1e3;
-    const double period_us = static_cast<double>(kCyclePeriodNs) / 1e3;
+    const double period_us = static_cast<double>(limits_.period_ns) / 1e3;
     if (std::abs(report_.mean_sync_gap_us - period_us) > limits_.mean_sync_tolerance * period_us) {
       fail("mean SYNC spacing " + std::to_string(report_.mean_sync_gap_us) + " us, expected " +
            std::to_string(period_us) + " us");
     }
-    if (sorted.back() > limits_.max_sync_gap_ns) {
+    const std::int64_t max_gap =
+        limits_.max_sync_gap_ns > 0 ? limits_.max_sync_gap_ns : limits_.period_ns * 11 / 10;
+    if (sorted.back() > max_gap) {
       fail("largest SYNC gap " + std::to_string(report_.max_sync_gap_us) + " us, limit " +
-           std::to_string(limits_.max_sync_gap_ns / 1000) + " us");
+           std::to_string(max_gap / 1000) + " us");
     }
     if (sorted.front() <= 0) fail("two SYNCs with no time between them");
   }
@@ -368,6 +377,7 @@ ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& 
     (void)canopen::boot_node(channel, settings, timing.clock);
   }
   const std::int64_t cycle_start = timing.clock();
+  const std::int64_t cpu_start = process_cpu_ns();
   report.boot_seconds = static_cast<double>(cycle_start - boot_start) * 1e-9;
   if (log != nullptr) std::fprintf(log, "booted %zu nodes in %.3f s\n", kNodeCount, report.boot_seconds);
 
@@ -386,12 +396,13 @@ ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& 
   enum class Phase { kEnable, kRamp, kHold, kStop, kDone };
   Phase phase = Phase::kEnable;
   int in_phase = 0;
-  std::int64_t next = cycle_start + kCyclePeriodNs;
+  const std::int64_t period = timing.period_ns;
+  std::int64_t next = cycle_start + period;
   while (phase != Phase::kDone) {
     serve_until(channel, master, timing, next);
     const std::int64_t now = timing.clock();
     report.max_cycle_late_ns = std::max(report.max_cycle_late_ns, now - next);
-    if (now - next > kCyclePeriodNs / 2) ++report.late_cycles;
+    if (now - next > period / 2) ++report.late_cycles;
 
     for (std::size_t i = 0; i < kNodeCount; ++i) {
       const canopen::NodeEvents events = master.take_events(i);
@@ -418,6 +429,7 @@ ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& 
           in_phase = 0;
           master.request_all(canopen::DriveRequest::kQuickStop);
         } else {
+          ++in_phase;
           for (std::size_t j = 0; j < kJoints.size(); ++j)
             targets[j] = master.status(j).feedback.position_actual;
         }
@@ -456,11 +468,20 @@ ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& 
       }
     }
     ++report.cycles;
-    next += kCyclePeriodNs;
+    // A cycle that starts a whole period late is skipped, not caught up with
+    // a burst of SYNCs (as a real-time loop does: a SYNC's spacing is what
+    // the drives' velocity estimate reads).
+    next += period;
+    const std::int64_t after = timing.clock();
+    if (after >= next + period) {
+      report.skipped_cycles += static_cast<int>((after - next) / period);
+      next += (after - next) / period * period;
+    }
   }
   // The last cycle's TPDOs.
-  serve_until(channel, master, timing, next + 5 * kCyclePeriodNs);
+  serve_until(channel, master, timing, next + 5 * period);
   report.cycle_seconds = static_cast<double>(timing.clock() - cycle_start) * 1e-9;
+  report.cycle_cpu_seconds = static_cast<double>(process_cpu_ns() - cpu_start) * 1e-9;
 
   // What the feedback says.
   const std::int32_t end_target = report.joint1_start + kRampCounts;

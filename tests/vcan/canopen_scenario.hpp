@@ -5,7 +5,7 @@
 // (the same simulated drives attached, VirtualBus::record_to recording).
 //
 // run_arm_scenario: boots the six CSP joints and the profile-position gripper
-// with canopen::boot_node, then runs the Master's cycle every kCyclePeriodNs:
+// with canopen::boot_node, then runs the Master's cycle every period (1 ms):
 // enable all; joint 1 follows a ramp of kRampCycles steps of kRampStepCounts;
 // hold; quick stop all. It checks from the Master's feedback that the drives
 // followed.
@@ -36,8 +36,8 @@ namespace softgrasp::canopen_vcan {
 inline constexpr std::array<canopen::NodeId, 6> kJoints{1, 2, 3, 4, 5, 6};
 inline constexpr canopen::NodeId kGripper = 7;
 inline constexpr std::size_t kNodeCount = kJoints.size() + 1;
-/// The SYNC period. [ns]
-inline constexpr std::int64_t kCyclePeriodNs = 1'000'000;
+/// The SYNC period of the arm. [ns]
+inline constexpr std::int64_t kArmCyclePeriodNs = 1'000'000;
 /// Cycles allowed for every drive to reach operation enabled and follow.
 inline constexpr int kEnableCyclesMax = 300;
 /// Joint 1's ramp: this many cycles, each moving its target by kRampStepCounts. [counts]
@@ -56,6 +56,8 @@ struct ScenarioTiming {
   can::ClockFn clock = &can::monotonic_now_ns;
   /// Returns at `deadline_ns` at the latest, earlier when a frame may be waiting.
   void (*wait)(can::CanChannel& channel, std::int64_t deadline_ns) = nullptr;
+  /// The SYNC period (the test guest runs a longer one: docs/vcan.md). [ns]
+  std::int64_t period_ns = kArmCyclePeriodNs;
 };
 
 struct ScenarioReport {
@@ -65,20 +67,24 @@ struct ScenarioReport {
   std::uint64_t missed_feedback = 0;   ///< node-cycles without a fresh TPDO1
   std::int64_t max_cycle_late_ns = 0;  ///< latest a cycle started after its time
   int late_cycles = 0;                 ///< cycles that started over half a period late
+  int skipped_cycles = 0;              ///< periods without a cycle (a cycle a whole period late)
   std::int32_t joint1_start = 0;       ///< [counts]
   std::int32_t joint1_actual_end = 0;  ///< after the hold [counts]
   std::int32_t joint1_max_lag = 0;     ///< |target − actual| during the ramp and hold [counts]
   double boot_seconds = 0.0;
   double cycle_seconds = 0.0;
+  double cycle_cpu_seconds = 0.0;  ///< this process's CPU time over the cycle
 };
 
 /// Boots the nodes and runs the cycle on `channel`; progress lines go to `log` (may be null).
 ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& timing, std::FILE* log);
 
 struct TraceLimits {
-  /// Largest gap between two SYNCs while the cycle runs. [ns]
-  std::int64_t max_sync_gap_ns = 1'100'000;
-  /// The mean SYNC spacing may differ from kCyclePeriodNs by this fraction.
+  /// The SYNC period the run used. [ns]
+  std::int64_t period_ns = kArmCyclePeriodNs;
+  /// Largest gap between two SYNCs while the cycle runs; 0: 1.1 periods. [ns]
+  std::int64_t max_sync_gap_ns = 0;
+  /// The mean SYNC spacing may differ from period_ns by this fraction.
   double mean_sync_tolerance = 0.05;
 };
 

@@ -85,6 +85,8 @@ TEST(ArmScenarioVirtualBus, TheDrivesFollowTheMaster) {
   EXPECT_EQ(r.joint1_actual_end, r.joint1_start + kRampCounts);
   EXPECT_EQ(r.missed_feedback, 0U);
   EXPECT_EQ(r.late_cycles, 0);
+  EXPECT_GT(r.enable_cycles, 2);  // 0x06, 0x07, 0x0F: one cycle each at least
+  EXPECT_LT(r.enable_cycles, 10);
 }
 
 TEST(ArmScenarioVirtualBus, TheRecordingPassesTheGuestsTraceCheck) {

@@ -5,6 +5,13 @@
 # feedback. The host then checks the recording (canopen_vcan_check.sh).
 set -eu
 log=$VCAN_OUT/canopen_vcan.log
+# The SYNC period here. One TCG vCPU cannot hold the arm's 1 ms: a cycle of
+# seven drives costs the master ~0.57 ms and the responder ~0.7 ms of guest
+# CPU (docs/vcan.md, "canopen_vcan"). The host's check reads it from the file.
+period_us=${CANOPEN_VCAN_PERIOD_US:-4000}
+echo "$period_us" >"$VCAN_OUT/period_us"
+# Room for a few hundred ms of frames in each socket (SO_RCVBUF is capped here).
+echo 4194304 >/proc/sys/net/core/rmem_max
 
 timeout 60 candump -L vcan0 >"$log" &
 dump=$!
@@ -25,7 +32,7 @@ until [ -e /tmp/responder.ready ]; do
 done
 
 status=0
-canopen_vcan_master --interface vcan0 || status=$?
+canopen_vcan_master --interface vcan0 --period-us "$period_us" || status=$?
 kill -TERM $responder
 wait $responder || { echo "canopen_sim_responder failed"; status=1; }
 cat /tmp/responder.out

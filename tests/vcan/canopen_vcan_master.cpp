@@ -2,15 +2,17 @@
 // SocketCAN interface (the test guest's vcan0), and the check of a candump
 // recording of that run (canopen_scenario.hpp says what each checks).
 //
-//   canopen_vcan_master [--interface vcan0]
-//   canopen_vcan_master --check-trace <candump -L log> [--max-sync-gap-us N]
+//   canopen_vcan_master [--interface vcan0] [--period-us 1000]
+//   canopen_vcan_master --check-trace <candump -L log> [--period-us 1000] [--max-sync-gap-us N]
 //
 // Exit status: 0 every check passed, 1 a check failed (each printed as
 // "FAIL ..."), 2 bad input (usage, no such interface, an unreadable log),
 // 3 the system refused (a node did not boot, a socket call failed).
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <string_view>
 
@@ -26,8 +28,9 @@ using softgrasp::canopen_vcan::run_arm_scenario;
 
 int usage() {
   std::fprintf(stderr,
-               "usage: canopen_vcan_master [--interface vcan0]\n"
-               "       canopen_vcan_master --check-trace <candump -L log> [--max-sync-gap-us N]\n");
+               "usage: canopen_vcan_master [--interface vcan0] [--period-us 1000]\n"
+               "       canopen_vcan_master --check-trace <candump -L log> [--period-us 1000] "
+               "[--max-sync-gap-us N]\n");
   return 2;
 }
 
@@ -36,22 +39,30 @@ int print_failures(const std::vector<std::string>& failures) {
   return failures.empty() ? 0 : 1;
 }
 
-void wait_on_socket(softgrasp::can::CanChannel& channel, std::int64_t deadline_ns) {
-  (void)channel.wait_readable(deadline_ns);
+/// The cycle sleeps to its start and then reads every frame that came (one
+/// wake per cycle, as a real-time loop does), rather than waking for each frame.
+void sleep_until(softgrasp::can::CanChannel& /*channel*/, std::int64_t deadline_ns) {
+  const timespec ts{.tv_sec = deadline_ns / 1'000'000'000, .tv_nsec = deadline_ns % 1'000'000'000};
+  while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
+  }
 }
 
-int run_master(const std::string& interface) {
-  auto channel = softgrasp::can::SocketCanChannel::open(interface);
+int run_master(const std::string& interface, std::int64_t period_ns) {
+  softgrasp::can::SocketCanOptions options;
+  options.receive_buffer_bytes = 1 << 20;  // the kernel caps it at net.core.rmem_max
+  auto channel = softgrasp::can::SocketCanChannel::open(interface, options);
   softgrasp::canopen_vcan::ScenarioTiming timing;
   timing.clock = &softgrasp::can::monotonic_now_ns;
-  timing.wait = &wait_on_socket;
+  timing.wait = &sleep_until;
+  timing.period_ns = period_ns;
   const auto r = run_arm_scenario(*channel, timing, stdout);
   const auto c = channel->counters();
   std::printf(
-      "cycle: %d cycles in %.3f s (enabled after %d), latest cycle start %.1f us late, %d over half a "
-      "period late; %llu node-cycles without a fresh TPDO1\n",
-      r.cycles, r.cycle_seconds, r.enable_cycles, static_cast<double>(r.max_cycle_late_ns) / 1e3,
-      r.late_cycles, static_cast<unsigned long long>(r.missed_feedback));
+      "cycle: %d cycles in %.3f s (%.3f s CPU; enabled after %d), latest cycle start %.1f us late, %d "
+      "over half a period late, %d periods skipped; %llu node-cycles without a fresh TPDO1\n",
+      r.cycles, r.cycle_seconds, r.cycle_cpu_seconds, r.enable_cycles,
+      static_cast<double>(r.max_cycle_late_ns) / 1e3, r.late_cycles, r.skipped_cycles,
+      static_cast<unsigned long long>(r.missed_feedback));
   std::printf("joint 1: from %d to %d counts (ramp %d), lag up to %d counts\n", r.joint1_start,
               r.joint1_actual_end, softgrasp::canopen_vcan::kRampCounts, r.joint1_max_lag);
   std::printf(
@@ -89,17 +100,18 @@ int main(int argc, char** argv) {
       interface = value;
     } else if (arg == "--check-trace") {
       trace = value;
-    } else if (arg == "--max-sync-gap-us") {
+    } else if (arg == "--max-sync-gap-us" || arg == "--period-us") {
       char* end = nullptr;
       const long us = std::strtol(value.c_str(), &end, 10);
       if (*end != '\0' || us <= 0) return usage();
-      limits.max_sync_gap_ns = static_cast<std::int64_t>(us) * 1000;
+      (arg == "--period-us" ? limits.period_ns : limits.max_sync_gap_ns) =
+          static_cast<std::int64_t>(us) * 1000;
     } else {
       return usage();
     }
   }
   try {
-    return trace.empty() ? run_master(interface) : check_trace(trace, limits);
+    return trace.empty() ? run_master(interface, limits.period_ns) : check_trace(trace, limits);
   } catch (const softgrasp::core::InputError& e) {
     std::fprintf(stderr, "canopen_vcan_master: %s\n", e.what());
     return 2;

@@ -4,7 +4,7 @@
 //
 //   canopen_sim_responder [--interface vcan0] [--joints 1,2,3,4,5,6] [--gripper 7]
 //                         [--duration S] [--heartbeat-ms N] [--max-velocity RAD/S]
-//                         [--lag S] [--wait-us N] [--ready FILE]
+//                         [--lag S] [--wait-us N] [--rcvbuf BYTES] [--ready FILE]
 //
 // The nodes are the same objects the in-process VirtualBus carries; a pump
 // stands in for the bus: every frame the socket receives goes to each node's
@@ -24,6 +24,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -57,6 +58,7 @@ struct Options {
   double lag_s = 0.0;         // <=0: the drives' default [s]
   std::int64_t wait_ns = 500'000;
   std::string ready_file;
+  std::size_t receive_buffer_bytes = 1 << 20;  // capped by the kernel at net.core.rmem_max
 };
 
 double parse_number(std::string_view option, const std::string& text, double low, double high) {
@@ -108,12 +110,14 @@ Options parse_options(int argc, char** argv) {
       o.lag_s = parse_number(arg, value, 1e-6, 10);
     } else if (arg == "--wait-us") {
       o.wait_ns = static_cast<std::int64_t>(parse_number(arg, value, 10, 1e6) * 1000.0);
+    } else if (arg == "--rcvbuf") {
+      o.receive_buffer_bytes = static_cast<std::size_t>(parse_number(arg, value, 0, 1 << 30));
     } else if (arg == "--ready") {
       o.ready_file = value;
     } else {
       throw InputError("canopen_sim_responder: unknown option '" + std::string(arg) +
                        "' (--interface, --joints, --gripper, --duration, --heartbeat-ms, --max-velocity, "
-                       "--lag, --wait-us, --ready)");
+                       "--lag, --wait-us, --rcvbuf, --ready)");
     }
   }
   for (const int id : o.joints) {
@@ -148,7 +152,9 @@ class SocketTransmitter final : public softgrasp::can::Transmitter {
 };
 
 int run(const Options& o) {
-  auto channel = softgrasp::can::SocketCanChannel::open(o.interface);
+  softgrasp::can::SocketCanOptions channel_options;
+  channel_options.receive_buffer_bytes = o.receive_buffer_bytes;
+  auto channel = softgrasp::can::SocketCanChannel::open(o.interface, channel_options);
 
   std::vector<std::unique_ptr<softgrasp::canopen_sim::SimulatedDrive>> nodes;
   auto tune = [&o](softgrasp::canopen_sim::DriveConfig& d, bool rotary) {
@@ -211,8 +217,11 @@ int run(const Options& o) {
   }
 
   const auto c = channel->counters();
+  timespec cpu{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu);
+  std::printf("canopen_sim_responder: %.3f s CPU, ", static_cast<double>(cpu.tv_sec) + cpu.tv_nsec * 1e-9);
   std::printf(
-      "canopen_sim_responder: %.3f s, %llu frames received, %llu sent, %llu send failures, %llu "
+      "%.3f s, %llu frames received, %llu sent, %llu send failures, %llu "
       "overruns\n",
       static_cast<double>(softgrasp::can::monotonic_now_ns() - start) * 1e-9,
       static_cast<unsigned long long>(frames), static_cast<unsigned long long>(c.frames_sent),
