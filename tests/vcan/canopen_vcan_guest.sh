@@ -13,7 +13,9 @@ echo "$period_us" >"$VCAN_OUT/period_us"
 # Room for a few hundred ms of frames in each socket (SO_RCVBUF is capped here).
 echo 4194304 >/proc/sys/net/core/rmem_max
 
-timeout 60 candump -L vcan0 >"$log" &
+# -r: candump's socket holds ~4 MB of frames, not the default ~200 (a guest
+# stall of some 20 ms lost frames from the recording at a 2 ms period).
+timeout 60 candump -L -r 4194304 vcan0 >"$log" &
 dump=$!
 tries=0
 until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do

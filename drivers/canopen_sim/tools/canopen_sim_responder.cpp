@@ -10,9 +10,9 @@
 // stands in for the bus: every frame the socket receives goes to each node's
 // on_frame, the nodes' Transmitter writes to the socket, and on_time runs
 // from CLOCK_MONOTONIC every time the loop wakes (a frame, or --wait-us
-// without one). The nodes do not see each other's frames (the socket does
-// not loop its own frames back), which they never need: a drive answers
-// the master only.
+// without one) and, while frames keep coming, at least every --wait-us. The nodes do not see each other's
+// frames (the socket does not loop its own frames back), which they never need: a drive answers the master
+// only.
 //
 // Runs until SIGTERM / SIGINT or --duration; --ready FILE is created once the
 // socket is bound, so a script can start the master after it. Exit status:
@@ -188,10 +188,19 @@ int run(const Options& o) {
   std::uint64_t frames = 0;
   int status = 0;
   CanFrame frame;
-  while (!g_stop.load(std::memory_order_relaxed)) {
+  // on_time at least every wait_ns, also while frames keep coming: a pump
+  // that only drained the socket would starve the heartbeats whenever it
+  // falls behind the bus (as on the virtual bus, time passes before a frame).
+  std::int64_t last_tick = INT64_MIN;
+  auto tick = [&](bool always) {
     tx.set_now(softgrasp::can::monotonic_now_ns());
-    if (tx.now_ns() >= end) break;
+    if (!always && tx.now_ns() - last_tick < o.wait_ns) return;
+    last_tick = tx.now_ns();
     for (auto& n : nodes) n->on_time(tx);
+  };
+  while (!g_stop.load(std::memory_order_relaxed)) {
+    tick(true);
+    if (tx.now_ns() >= end) break;
     const IoStatus waited = channel->wait_readable(tx.now_ns() + o.wait_ns);
     if (waited != IoStatus::kOk && waited != IoStatus::kEmpty) {
       std::fprintf(stderr, "canopen_sim_responder: wait_readable on %s: %s (errno %d)\n", o.interface.c_str(),
@@ -199,7 +208,6 @@ int run(const Options& o) {
       status = 1;
       break;
     }
-    tx.set_now(softgrasp::can::monotonic_now_ns());
     for (;;) {
       const IoStatus r = channel->receive(frame);
       if (r == IoStatus::kEmpty) break;
@@ -211,6 +219,7 @@ int run(const Options& o) {
       }
       ++frames;
       if (frame.kind == softgrasp::can::FrameKind::kError) continue;
+      tick(false);
       for (auto& n : nodes) n->on_frame(frame, tx);
     }
     if (status != 0) break;
