@@ -30,7 +30,7 @@ void jump_to(can::CanChannel& /*channel*/, std::int64_t deadline_ns) {
 
 /// One recorded run of the scenario on a virtual bus with the drives the responder runs.
 struct VirtualRun {
-  VirtualRun() : bus(options()) {
+  explicit VirtualRun(std::int64_t period_ns = kArmCyclePeriodNs) : bus(options()) {
     for (const canopen::NodeId id : kJoints) {
       canopen_sim::DriveConfig d;
       d.node_id = id;
@@ -45,6 +45,7 @@ struct VirtualRun {
     ScenarioTiming timing;
     timing.clock = &ticking_clock;
     timing.wait = &jump_to;
+    timing.period_ns = period_ns;
     report = run_arm_scenario(*channel, timing, nullptr);
   }
   ~VirtualRun() {
@@ -107,6 +108,20 @@ TEST(ArmScenarioVirtualBus, TheRecordingPassesAsACandumpLog) {
   ASSERT_EQ(parsed.size(), run().trace.size());
   const TraceReport t = check_arm_trace(parsed, TraceLimits{});
   EXPECT_TRUE(t.failures.empty()) << joined(t.failures);
+}
+
+TEST(ArmScenarioVirtualBus, AtTheGuestsPeriodToo) {
+  // The guest runs the cycle every 4 ms (docs/vcan.md); the same run here passes the same check.
+  constexpr std::int64_t kGuestPeriodNs = 4'000'000;
+  const VirtualRun slow(kGuestPeriodNs);
+  EXPECT_TRUE(slow.report.failures.empty()) << joined(slow.report.failures);
+  TraceLimits limits;
+  limits.period_ns = kGuestPeriodNs;
+  const TraceReport t = check_arm_trace(slow.trace, limits);
+  EXPECT_TRUE(t.failures.empty()) << joined(t.failures);
+  EXPECT_NEAR(t.mean_sync_gap_us, 4000.0, 5.0);
+  // At 1 ms expected, the same trace fails: the check reads the period.
+  EXPECT_FALSE(check_arm_trace(slow.trace, TraceLimits{}).failures.empty());
 }
 
 // The check finds what it claims to: each of these edits of a good trace fails it.
