@@ -20,9 +20,14 @@ math(EXPR _vcan_failures_timeout "120 * ${SOFTGRASP_TEST_TIMEOUT_FACTOR}")
 set_tests_properties(vcan_harness_failures PROPERTIES LABELS vcan RUN_SERIAL TRUE TIMEOUT ${_vcan_failures_timeout})
 
 # The SocketCAN backend (drivers/can) on the kernel's CAN_RAW and vcan:
-# can_socketcan_check on vcan0 with candump -L -e recording beside it, then
-# the recording decoded by the check's own expectations (socketcan_guest.sh).
-softgrasp_add_vcan_test(NAME can_socketcan_vcan SCRIPT socketcan_guest.sh PROGRAMS can_socketcan_check TIMEOUT 120)
+# can_socketcan_check on vcan0 with candump -L recording beside it, then
+# the recording decoded by the check's own expectations; then, in the same
+# boot, socketcan_link_probe: libsocketcan on vcan0, the interface set down
+# and deleted under an open channel (socketcan_guest.sh).
+add_executable(socketcan_link_probe socketcan_link_probe.cpp)
+target_link_libraries(socketcan_link_probe PRIVATE softgrasp::can softgrasp_warnings)
+softgrasp_add_vcan_test(NAME can_socketcan_vcan SCRIPT socketcan_guest.sh
+                        PROGRAMS can_socketcan_check socketcan_link_probe TIMEOUT 120)
 
 # The arm's CANopen traffic on both backends (canopen_scenario.hpp): in the
 # guest, canopen_vcan_master boots and cycles the simulated drives of

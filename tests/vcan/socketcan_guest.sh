@@ -3,7 +3,7 @@
 # bus beside it (every data frame, and error frames by the ',#FFFFFFFF'
 # error mask: candump's -e is a display option that -L refuses); then the
 # check decodes that recording (--trace), and the error frames it injected
-# must be in it as error frames.
+# must be in it as error frames. Then socketcan_link_probe (it removes vcan0).
 set -eu
 log=$VCAN_OUT/socketcan_check.log
 
@@ -30,3 +30,6 @@ for class in 20000040 20000100; do
   grep -q " vcan0 $class#" "$log" || { echo "FAIL no error frame $class# in the candump log"; exit 1; }
 done
 echo "ok   candump saw the injected error frames as error frames"
+
+# Last, as it deletes vcan0: libsocketcan on vcan0, the link down and gone.
+socketcan_link_probe
