@@ -17,7 +17,9 @@ until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
 done
 
 status=0
-can_socketcan_check vcan0 || status=$?
+# Timers fire late in the guest (docs/vcan.md: 10 ms waits returned up to
+# 6.4 ms late under TCG); returning early is still held to 2 ms.
+can_socketcan_check --late-tolerance-us 20000 vcan0 || status=$?
 kill -INT $dump
 wait $dump || true
 [ $status -eq 0 ] || exit $status

@@ -73,7 +73,7 @@ void expect_frame(Report& report, SocketCanChannel& channel, const CanFrame& exp
 
 /// Checks that nothing arrives on `channel` within 10 ms and that wait_readable returns at its deadline.
 void expect_nothing(Report& report, SocketCanChannel& channel, const std::string& what,
-                    std::int64_t tolerance_ns) {
+                    std::int64_t tolerance_ns, std::int64_t late_tolerance_ns) {
   const std::int64_t deadline = monotonic_now_ns() + 10 * kMs;
   const IoStatus waited = channel.wait_readable(deadline);
   const std::int64_t returned = monotonic_now_ns();
@@ -87,10 +87,11 @@ void expect_nothing(Report& report, SocketCanChannel& channel, const std::string
   }
   report.check(waited == IoStatus::kEmpty, what, "wait_readable: " + status_text(waited) + errno_of(channel));
   const std::int64_t late = returned - deadline;
-  report.check(late >= -tolerance_ns && late <= tolerance_ns,
+  report.check(late >= -tolerance_ns && late <= late_tolerance_ns,
                std::string(channel.name()) + ": wait_readable returns at its deadline",
                "returned " + std::to_string(late / 1000) + " us after it (tolerance " +
-                   std::to_string(tolerance_ns / 1000) + " us)");
+                   std::to_string(tolerance_ns / 1000) + " us early, " +
+                   std::to_string(late_tolerance_ns / 1000) + " us late)");
 }
 
 }  // namespace
@@ -98,6 +99,7 @@ void expect_nothing(Report& report, SocketCanChannel& channel, const std::string
 int run_socketcan_check(const std::string& interface, const CheckOptions& options, std::FILE* out) {
   Report report(out);
   const std::int64_t tolerance = options.deadline_tolerance_ns;
+  const std::int64_t late_tolerance = options.late_tolerance_ns > 0 ? options.late_tolerance_ns : tolerance;
   SocketCanOptions filtered;
   filtered.filters = check_filters();
   SocketCanOptions injector;  // the open channel injects error frames (vcan passes them on)
@@ -114,7 +116,8 @@ int run_socketcan_check(const std::string& interface, const CheckOptions& option
                  status_text(s) + errno_of(*filter));
     if (s == IoStatus::kOk) expect_frame(report, *open, f);
   }
-  expect_nothing(report, *filter, "the filtered channel does not receive its own frames", tolerance);
+  expect_nothing(report, *filter, "the filtered channel does not receive its own frames", tolerance,
+                 late_tolerance);
   report.section("frames of every kind cross from the filtered to the open channel");
 
   std::size_t passed = 0;
@@ -126,10 +129,11 @@ int run_socketcan_check(const std::string& interface, const CheckOptions& option
       ++passed;
       expect_frame(report, *filter, f);
     } else {
-      expect_nothing(report, *filter, "the filter holds back " + frame_text(f), tolerance);
+      expect_nothing(report, *filter, "the filter holds back " + frame_text(f), tolerance, late_tolerance);
     }
   }
-  expect_nothing(report, *open, "the open channel does not receive its own frames", tolerance);
+  expect_nothing(report, *open, "the open channel does not receive its own frames", tolerance,
+                 late_tolerance);
   report.section("the receive filter passes and holds back what it should");
 
   {

@@ -32,6 +32,9 @@ struct CheckOptions {
   SocketApi* api = &system_socket_api();
   /// How far from its deadline wait_readable may return [ns].
   std::int64_t deadline_tolerance_ns = 2'000'000;
+  /// How late after its deadline it may return; 0: deadline_tolerance_ns. An
+  /// emulated machine's timers fire late (the test guest: docs/vcan.md). [ns]
+  std::int64_t late_tolerance_ns = 0;
 };
 
 /// 0 if every check passed, 1 if one failed. Throws what SocketCanChannel::open throws.
