@@ -1,10 +1,12 @@
 # Tests against a real Linux CAN stack in a QEMU guest (docs/vcan.md): the
 # hosts here have no AF_CAN, the guest's Debian 12 kernel has, with vcan0.
 include(SoftgraspVcan.cmake)
+# Sourced by the guest scripts that record with candump (wait_for, candump_bound).
+set(guest_lib ${CMAKE_CURRENT_SOURCE_DIR}/guest_lib.sh=/vcan/guest_lib.sh)
 
 # candump logs what cansend and cangen send; the host checks the log's
 # frames and format (candump -L, the format the project decodes).
-softgrasp_add_vcan_test(NAME vcan_smoke SCRIPT smoke_guest.sh CHECK smoke_check.sh TIMEOUT 120)
+softgrasp_add_vcan_test(NAME vcan_smoke SCRIPT smoke_guest.sh CHECK smoke_check.sh FILES ${guest_lib} TIMEOUT 120)
 
 # A program of this build, carried into the guest with its libraries: the
 # raw socket features a SocketCAN backend uses (vcan_raw_probe.cpp).
@@ -27,7 +29,7 @@ set_tests_properties(vcan_harness_failures PROPERTIES LABELS vcan RUN_SERIAL TRU
 add_executable(socketcan_link_probe socketcan_link_probe.cpp)
 target_link_libraries(socketcan_link_probe PRIVATE softgrasp::can softgrasp_warnings)
 softgrasp_add_vcan_test(NAME can_socketcan_vcan SCRIPT socketcan_guest.sh
-                        PROGRAMS can_socketcan_check socketcan_link_probe TIMEOUT 120)
+                        PROGRAMS can_socketcan_check socketcan_link_probe FILES ${guest_lib} TIMEOUT 120)
 
 # The arm's CANopen traffic on both backends (canopen_scenario.hpp): in the
 # guest, canopen_vcan_master boots and cycles the simulated drives of
@@ -55,4 +57,4 @@ file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
   CONTENT "#!/bin/sh\nset -eu\nexec '$<TARGET_FILE:canopen_vcan_master>' --check-trace \"$1/canopen_vcan.log\" --period-us \"$(cat \"$1/period_us\")\" --max-sync-gap-us ${SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US}\n"
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 softgrasp_add_vcan_test(NAME canopen_vcan SCRIPT canopen_vcan_guest.sh CHECK ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
-                        PROGRAMS canopen_sim_responder canopen_vcan_master TIMEOUT 120)
+                        PROGRAMS canopen_sim_responder canopen_vcan_master FILES ${guest_lib} TIMEOUT 120)

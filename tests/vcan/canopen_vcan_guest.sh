@@ -4,6 +4,7 @@
 # gripper, canopen_vcan_master boots and cycles them and checks the
 # feedback. The host then checks the recording (canopen_vcan_check.sh).
 set -eu
+. /vcan/guest_lib.sh
 log=$VCAN_OUT/canopen_vcan.log
 # The SYNC period here. One TCG vCPU cannot hold the arm's 1 ms: a cycle of
 # seven drives costs the master ~0.57 ms and the responder ~0.7 ms of guest
@@ -17,21 +18,11 @@ echo 4194304 >/proc/sys/net/core/rmem_max
 # stall of some 20 ms lost frames from the recording at a 2 ms period).
 timeout 60 candump -L -r 4194304 vcan0 >"$log" &
 dump=$!
-tries=0
-until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
-  tries=$((tries + 1))
-  [ $tries -le 200 ] || { echo "candump never bound to vcan0"; exit 1; }
-  sleep 0.05
-done
+wait_for "candump bound to vcan0" candump_bound
 
 canopen_sim_responder --interface vcan0 --ready /tmp/responder.ready --duration 50 >/tmp/responder.out 2>&1 &
 responder=$!
-tries=0
-until [ -e /tmp/responder.ready ]; do
-  tries=$((tries + 1))
-  [ $tries -le 200 ] || { cat /tmp/responder.out; echo "canopen_sim_responder never came up"; exit 1; }
-  sleep 0.05
-done
+wait_for "canopen_sim_responder ready" test -e /tmp/responder.ready
 
 status=0
 canopen_vcan_master --interface vcan0 --period-us "$period_us" || status=$?

@@ -2,6 +2,7 @@
 # The vcan smoke test, guest side: candump logs what cansend and cangen put
 # on vcan0; smoke_check.sh checks the log on the host.
 set -eu
+. /vcan/guest_lib.sh
 frames=16
 log=$VCAN_OUT/candump.log
 
@@ -10,14 +11,8 @@ log=$VCAN_OUT/candump.log
 timeout 20 candump -L -n $((frames + 1)) vcan0 >"$log" &
 dump=$!
 
-# Send only once candump's socket is bound: its receiver (no filter, so in
-# the rx_all list) shows in procfs.
-tries=0
-until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
-  tries=$((tries + 1))
-  [ $tries -le 200 ] || { echo "candump never bound to vcan0"; exit 1; }
-  sleep 0.05
-done
+# Send only once candump's socket is bound (guest_lib.sh).
+wait_for "candump bound to vcan0" candump_bound
 
 cansend vcan0 123#DEADBEEF
 # Fixed ID and length, incrementing payload: frame i carries i as a

@@ -5,16 +5,12 @@
 # check decodes that recording (--trace), and the error frames it injected
 # must be in it as error frames. Then socketcan_link_probe (it removes vcan0).
 set -eu
+. /vcan/guest_lib.sh
 log=$VCAN_OUT/socketcan_check.log
 
 timeout 60 candump -L vcan0,0:0,#FFFFFFFF >"$log" &
 dump=$!
-tries=0
-until grep -q '^ *vcan0 .* raw$' /proc/net/can/rcvlist_all; do
-  tries=$((tries + 1))
-  [ $tries -le 200 ] || { echo "candump never bound to vcan0"; exit 1; }
-  sleep 0.05
-done
+wait_for "candump bound to vcan0" candump_bound
 
 status=0
 # Timers fire late in the guest (docs/vcan.md: 10 ms waits returned up to
