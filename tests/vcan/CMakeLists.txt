@@ -58,3 +58,10 @@ file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
   FILE_PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE GROUP_READ GROUP_EXECUTE WORLD_READ WORLD_EXECUTE)
 softgrasp_add_vcan_test(NAME canopen_vcan SCRIPT canopen_vcan_guest.sh CHECK ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
                         PROGRAMS canopen_sim_responder canopen_vcan_master FILES ${guest_lib} TIMEOUT 120)
+
+# A candump recording of can_socketcan_check in the guest (Linux 6.1, vcan0),
+# decoded on the host by the check's expectations: the real kernel's log,
+# next to the generated one in drivers/can/test/data.
+add_test(NAME can_socketcan_guest_recording
+         COMMAND can_socketcan_check --trace ${CMAKE_CURRENT_SOURCE_DIR}/data/socketcan_check_guest.log)
+set_tests_properties(can_socketcan_guest_recording PROPERTIES LABELS can TIMEOUT 60)
