@@ -51,7 +51,7 @@ softgrasp_add_tests(NAME canopen_vcan_trace_tests LABELS canopen_sim arm
 # The host's check of the guest's recording: the host-built master's
 # --check-trace, at the period the guest ran (it leaves it in period_us).
 # QEMU at nice 19 on a loaded host loses its CPU for tens of ms at times
-# (largest SYNC gaps measured: 6.9, 9.2, 9.6, 17.9 ms at the 4 ms period).
+# (largest SYNC gaps measured: 6.7 to 17.9 ms in eight runs at the 4 ms period).
 set(SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US 50000)
 file(GENERATE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/canopen_vcan_check.sh
   CONTENT "#!/bin/sh\nset -eu\nexec '$<TARGET_FILE:canopen_vcan_master>' --check-trace \"$1/canopen_vcan.log\" --period-us \"$(cat \"$1/period_us\")\" --max-sync-gap-us ${SOFTGRASP_CANOPEN_VCAN_MAX_SYNC_GAP_US}\n"

@@ -33,6 +33,12 @@ std::int64_t process_cpu_ns() {
 
 std::string node_text(canopen::NodeId node) { return "node " + std::to_string(node); }
 
+std::string hex(unsigned value) {
+  std::array<char, 16> text{};
+  std::snprintf(text.data(), text.size(), "0x%04X", value);
+  return text.data();
+}
+
 /// Receives and processes every waiting frame, then waits, until `deadline_ns`.
 void serve_until(can::CanChannel& channel, canopen::Master& master, const ScenarioTiming& timing,
                  std::int64_t deadline_ns) {
@@ -312,9 +318,7 @@ class TraceChecker {
           statusword = le16(frames_[i], 0);
       }
       if (shows_operation_enabled(statusword)) {
-        char text[8];
-        std::snprintf(text, sizeof text, "%04X", statusword);
-        fail(node_text(node) + ": last TPDO1 statusword 0x" + text +
+        fail(node_text(node) + ": last TPDO1 statusword " + hex(statusword) +
              " after the quick stop: operation enabled");
       }
     }
@@ -409,8 +413,8 @@ ScenarioReport run_arm_scenario(can::CanChannel& channel, const ScenarioTiming& 
       constexpr std::uint8_t kBad =
           canopen::node_event::kHeartbeatLost | canopen::node_event::kReset | canopen::node_event::kEmcy;
       if ((events.node & kBad) != 0) {
-        fail(node_text(nodes[i]) + ": node events 0x" + std::to_string(events.node) + " in cycle " +
-             std::to_string(report.cycles));
+        fail(node_text(nodes[i]) + ": node events " + hex(events.node) +
+             " (1 heartbeat lost, 4 reset, 8 EMCY) in cycle " + std::to_string(report.cycles));
       }
       if (report.cycles > 1 && master.status(i).missed_cycles > 0) ++report.missed_feedback;
     }
