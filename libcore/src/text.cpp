@@ -129,25 +129,46 @@ std::string bytes_text(std::uintmax_t bytes) {
   return out + buffer;
 }
 
-std::expected<std::string, std::string> try_read_file(const std::filesystem::path& path,
-                                                      std::string_view what, std::size_t max_bytes) {
+namespace {
+
+/// A read that failed: the message, and whether the system failed under a
+/// good path (out of file descriptors or memory, an I/O error) rather than
+/// the path being wrong: the first is core::SystemError, the second InputError.
+struct ReadFailure {
+  std::string message;
+  bool system = false;
+};
+
+bool is_system_errno(int error_number) {
+  return error_number == EMFILE || error_number == ENFILE || error_number == ENOMEM ||
+         error_number == ENOBUFS || error_number == EIO;
+}
+
+std::expected<std::string, ReadFailure> read_bounded(const std::filesystem::path& path, std::string_view what,
+                                                     std::size_t max_bytes) {
+  const auto fail = [](std::string text, bool system = false) {
+    return std::unexpected(ReadFailure{std::move(text), system});
+  };
   // Checked before opening: opening a FIFO would wait for a writer.
-  if (const auto problem = path_problem(path)) return std::unexpected(message(path, what, *problem));
+  if (const auto problem = path_problem(path)) return fail(message(path, what, *problem));
   const Descriptor fd(::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY));
-  if (fd.get() < 0) return std::unexpected(message(path, what, open_problem(path, errno)));
+  if (fd.get() < 0) {
+    const int error_number = errno;
+    return fail(message(path, what, open_problem(path, error_number)), is_system_errno(error_number));
+  }
   struct stat st {};
   if (::fstat(fd.get(), &st) != 0) {
-    return std::unexpected(path.string() + ": error while reading " + std::string(what) + ": " +
-                           std::strerror(errno));
+    const int error_number = errno;
+    return fail(
+        path.string() + ": error while reading " + std::string(what) + ": " + std::strerror(error_number),
+        is_system_errno(error_number));
   }
   // The path may have been replaced between the check and the open.
-  if (const auto problem = type_problem(path, st.st_mode))
-    return std::unexpected(message(path, what, *problem));
+  if (const auto problem = type_problem(path, st.st_mode)) return fail(message(path, what, *problem));
   const auto too_big = [&](std::uintmax_t size) {
-    return std::unexpected(
-        message(path, what,
-                {false, "it is " + bytes_text(size) + ", more than the " + bytes_text(max_bytes) + " a " +
-                            std::string(what) + " may have"}));
+    return fail(message(path, what,
+                        {false, "it is " + bytes_text(size) + ", more than the " + bytes_text(max_bytes) +
+                                    " a " + std::string(what) + " may have"}));
   };
   const auto size = static_cast<std::uintmax_t>(st.st_size);
   if (size > max_bytes) return too_big(size);
@@ -158,8 +179,10 @@ std::expected<std::string, std::string> try_read_file(const std::filesystem::pat
     const ssize_t n = ::read(fd.get(), buffer, sizeof(buffer));
     if (n < 0) {
       if (errno == EINTR) continue;
-      return std::unexpected(path.string() + ": error while reading " + std::string(what) + ": " +
-                             std::strerror(errno));
+      const int error_number = errno;
+      return fail(
+          path.string() + ": error while reading " + std::string(what) + ": " + std::strerror(error_number),
+          is_system_errno(error_number));
     }
     if (n == 0) break;
     if (text.size() + static_cast<std::size_t>(n) > max_bytes)
@@ -169,9 +192,21 @@ std::expected<std::string, std::string> try_read_file(const std::filesystem::pat
   return text;
 }
 
+}  // namespace
+
+std::expected<std::string, std::string> try_read_file(const std::filesystem::path& path,
+                                                      std::string_view what, std::size_t max_bytes) {
+  auto text = read_bounded(path, what, max_bytes);
+  if (!text) return std::unexpected(std::move(text.error().message));
+  return std::move(*text);
+}
+
 std::string read_file(const std::filesystem::path& path, std::string_view what, std::size_t max_bytes) {
-  auto text = try_read_file(path, what, max_bytes);
-  if (!text) throw InputError(text.error());
+  auto text = read_bounded(path, what, max_bytes);
+  if (!text) {
+    if (text.error().system) throw SystemError(text.error().message);
+    throw InputError(text.error().message);
+  }
   return std::move(*text);
 }
 

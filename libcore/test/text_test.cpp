@@ -2,15 +2,19 @@
 
 #include "softgrasp/core/text.hpp"
 
+#include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "softgrasp/core/error.hpp"
 #include "softgrasp/test_support/test_files.hpp"
@@ -97,6 +101,36 @@ TEST(Text, ReadFileRefusesAFileOverItsLimit) {
   const auto sparse = dir.path() / "sparse.node";
   std::filesystem::resize_file(dir.write("sparse.node", ""), std::uintmax_t{1} << 40);
   EXPECT_THAT(read_error(sparse, std::size_t{1} << 28), HasSubstr("more than the 268435456 bytes (256 MiB)"));
+}
+
+TEST(Text, ReadFileCallsRunningOutOfDescriptorsASystemFailure) {
+  // Out of file descriptors is the system failing under a good path: a
+  // restart can fix it, a corrected file cannot, so it is no InputError.
+  const test_support::TempDir dir;
+  const auto path = dir.write("scene.yaml", "x");
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+  rlimit low = saved;
+  low.rlim_cur = 64;
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  std::vector<int> taken;
+  for (int fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC); fd >= 0;
+       fd = ::open("/dev/null", O_RDONLY | O_CLOEXEC))
+    taken.push_back(fd);
+  bool system_error = false;
+  std::string what;
+  try {
+    (void)read_file(path, "scene file", 100);
+  } catch (const SystemError& e) {
+    system_error = true;
+    what = e.what();
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  for (const int fd : taken) ::close(fd);
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+  EXPECT_TRUE(system_error) << what;
+  EXPECT_THAT(what, AllOf(HasSubstr("scene.yaml"), HasSubstr("Too many open files")));
 }
 
 TEST(Text, IntegersAreWholeTokens) {

@@ -1,7 +1,9 @@
 #include "softgrasp/dds/participant.hpp"
 
 #include <fmt/format.h>
+#include <sys/resource.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <mutex>
 
 #include "softgrasp/core/error.hpp"
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/dds/errors.hpp"
 
 namespace softgrasp::dds {
@@ -32,16 +35,44 @@ std::map<std::uint32_t, DomainEntry>& domains() {
 }
 
 void require_readable(const std::filesystem::path& file, std::string_view origin) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
+  // A directory, a FIFO or a device is named as such: Cyclone would block on
+  // a FIFO or fail with a parse error that does not say why.
+  if (const auto why = core::not_a_regular_file(file)) {
     throw core::InputError(
-        fmt::format("{}: DDS config file not found ({}); expected a Cyclone DDS XML such as "
+        fmt::format("{}: cannot use it as the DDS config file: {} ({}); expected a Cyclone DDS XML such as "
                     "config/dds/loopback.xml",
-                    file.string(), origin));
+                    core::escaped(file.string()), core::escaped(*why), origin));
   }
   std::ifstream in(file);
-  if (!in)
-    throw core::InputError(fmt::format("{}: DDS config file not readable ({})", file.string(), origin));
+  if (!in) {
+    throw core::InputError(
+        fmt::format("{}: DDS config file not readable ({})", core::escaped(file.string()), origin));
+  }
+}
+
+// Cyclone DDS opens sockets, a wake-up pipe per thread and an event fd when a
+// domain starts; with too few descriptors left it fails as if the XML were
+// wrong, or (0.10.2, measured: RLIMIT_NOFILE 10) crashes in rtps_init. So the
+// headroom is checked first and a shortage is reported as what it is.
+constexpr std::uintmax_t kMinFreeDescriptors = 64;
+
+void require_descriptor_headroom(std::string_view subject) {
+  rlimit limit{};
+  if (::getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return;
+  std::error_code ec;
+  std::uintmax_t open = 0;
+  for (auto it = std::filesystem::directory_iterator("/proc/self/fd", ec);
+       !ec && it != std::filesystem::directory_iterator(); it.increment(ec)) {
+    ++open;
+  }
+  if (ec) return;  // no /proc: Cyclone's own error will have to do
+  const std::uintmax_t free = limit.rlim_cur > open ? limit.rlim_cur - open : 0;
+  if (free >= kMinFreeDescriptors) return;
+  throw core::SystemError(
+      fmt::format("DDS: cannot start {}: only {} file descriptors free (limit {}, {} open), Cyclone DDS "
+                  "needs at least {}; raise the limit (ulimit -n, or LimitNOFILE= in the unit)",
+                  subject, free, limit.rlim_cur, open, kMinFreeDescriptors),
+      EMFILE);
 }
 
 // The first element of a CYCLONEDDS_URI list if it names a file, else "".
@@ -78,6 +109,7 @@ Source configuration_source(const ParticipantSettings& settings) {
 void check_configuration(const ParticipantSettings& settings) {
   const Source source = configuration_source(settings);
   if (source.config.empty()) return;
+  require_descriptor_headroom(fmt::format("domain {}", settings.domain_id));
   const dds_entity_t domain = dds_create_domain(settings.domain_id, source.config.c_str());
   if (domain == DDS_RETCODE_PRECONDITION_NOT_MET) return;  // this process has it already: it parsed
   if (domain < 0) {
@@ -91,6 +123,7 @@ void check_configuration(const ParticipantSettings& settings) {
 
 Participant::Participant(const ParticipantSettings& settings) : domain_id_(settings.domain_id) {
   const auto subject = fmt::format("domain {}", domain_id_);
+  require_descriptor_headroom(subject);
   if (!settings.config_file.empty()) {
     const std::filesystem::path file = std::filesystem::absolute(settings.config_file);
     require_readable(file, "dds.config_file");

@@ -8,6 +8,7 @@
 #include <poll.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
@@ -36,6 +37,7 @@ extern char** environ;
 namespace {
 
 namespace fs = std::filesystem;
+using ::testing::AnyOf;
 using ::testing::HasSubstr;
 using namespace std::chrono_literals;
 
@@ -247,6 +249,25 @@ TEST(SoftgraspdCheckConfig, MissingConfigFileExitsTwo) {
   Daemon d(dir, {"--config", (dir.path() / "nope.yaml").string(), "--check-config"});
   EXPECT_EQ(d.wait(60s), 2);
   EXPECT_THAT(d.err(), HasSubstr("nope.yaml: cannot open cell config"));
+}
+
+TEST(SoftgraspdCheckConfig, TooFewFileDescriptorsIsASystemFailureNotABadConfig) {
+  // A good config under a tiny descriptor limit: exit 1 (restartable), not
+  // 2 ("fix the file"), and no crash inside Cyclone DDS.
+  TempDir dir;
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+  for (const rlim_t limit : {rlim_t{6}, rlim_t{10}, rlim_t{30}}) {
+    rlimit low = saved;
+    low.rlim_cur = limit;
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+    Daemon d(dir, {"--config", kMockCell, "--check-config"});  // the child inherits the limit
+    ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+    ASSERT_TRUE(d.started());
+    EXPECT_EQ(d.wait(60s), 1) << "limit " << limit << ": " << d.err();
+    EXPECT_THAT(d.err(), AnyOf(HasSubstr("Too many open files"), HasSubstr("file descriptors free")))
+        << "limit " << limit;
+  }
 }
 
 TEST(SoftgraspdCheckConfig, BadConfigStartsNothing) {

@@ -6,6 +6,8 @@
 #include <dds/dds.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -55,8 +57,62 @@ TEST(Participant, MissingConfigFileNamesTheFile) {
     FAIL() << "expected core::InputError";
   } catch (const core::InputError& e) {
     EXPECT_THAT(e.what(), HasSubstr("/nonexistent/dir/cyclone.xml"));
-    EXPECT_THAT(e.what(), HasSubstr("not found"));
+    EXPECT_THAT(e.what(), HasSubstr("no such file"));
   }
+}
+
+TEST(Participant, ADirectoryOrFifoAsConfigFileIsNamedAsSuch) {
+  const auto dir = std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_cyclone_dir.xml");
+  std::filesystem::create_directories(dir);
+  const auto fifo =
+      std::filesystem::temp_directory_path() / (std::to_string(::getpid()) + "_cyclone_fifo.xml");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const auto& [path, why] : {std::pair{dir, "it is a directory"}, std::pair{fifo, "it is a FIFO"}}) {
+    try {
+      Participant p({path.string(), 3});
+      ADD_FAILURE() << "expected core::InputError for " << path;
+    } catch (const core::InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(path.string()));
+      EXPECT_THAT(e.what(), HasSubstr(why));
+    }
+  }
+  std::filesystem::remove(dir);
+  std::filesystem::remove(fifo);
+}
+
+TEST(Participant, TooFewFileDescriptorsIsASystemFailureNotABadConfig) {
+  rlimit saved{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &saved), 0);
+  std::size_t open = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+    (void)entry;
+    ++open;
+  }
+  rlimit low = saved;
+  low.rlim_cur = open + 8;
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &low), 0);
+  bool system_error = false;
+  std::string what;
+  try {
+    Participant p({test::loopback_config(), 6});
+  } catch (const core::SystemError& e) {
+    system_error = true;
+    what = e.what();
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  bool check_system_error = false;
+  try {
+    check_configuration({test::loopback_config(), 6});
+  } catch (const core::SystemError& e) {
+    check_system_error = std::string_view(e.what()).find("file descriptors free") != std::string_view::npos;
+  } catch (const std::exception& e) {
+    what += std::string(" / check_configuration: ") + e.what();
+  }
+  ASSERT_EQ(::setrlimit(RLIMIT_NOFILE, &saved), 0);
+  EXPECT_TRUE(system_error) << what;
+  EXPECT_TRUE(check_system_error) << what;
+  EXPECT_THAT(what, HasSubstr("file descriptors free"));
 }
 
 TEST(Participant, InvalidConfigFileIsRejectedWithTheFileName) {

@@ -25,6 +25,7 @@
 #include <string>
 #include <string_view>
 
+#include "softgrasp/core/text.hpp"
 #include "softgrasp/ipc/clock.hpp"
 #include "softgrasp/ipc/latest_value_channel.hpp"
 #include "softgrasp/ipc/ring_channel.hpp"
@@ -57,6 +58,17 @@ struct Flags {
   std::exit(2);
 }
 
+/// A whole decimal integer, or usage() naming the flag.
+std::int64_t integer(std::string_view flag, const char* value) {
+  const auto parsed = softgrasp::core::parse_integer(value);
+  if (!parsed) {
+    std::fprintf(stderr, "ipc_test_peer: %.*s: expected an integer, got '%s'\n",
+                 static_cast<int>(flag.size()), flag.data(), softgrasp::core::escaped(value).c_str());
+    std::exit(2);
+  }
+  return *parsed;
+}
+
 Flags parse(int argc, char** argv) {
   if (argc < 2) usage("missing mode");
   Flags f;
@@ -72,19 +84,19 @@ Flags parse(int argc, char** argv) {
     else if (k == "--on-full")
       f.on_full = v;
     else if (k == "--duration-ms")
-      f.duration_ms = std::atoll(v);
+      f.duration_ms = integer(k, v);
     else if (k == "--max-updates")
-      f.max_updates = std::atoll(v);
+      f.max_updates = integer(k, v);
     else if (k == "--period-us")
-      f.period_us = std::atoll(v);
+      f.period_us = integer(k, v);
     else if (k == "--stall-after")
-      f.stall_after = std::atoll(v);
+      f.stall_after = integer(k, v);
     else if (k == "--stale-ms")
-      f.stale_ms = std::atoll(v);
+      f.stale_ms = integer(k, v);
     else if (k == "--count")
-      f.count = std::atoll(v);
+      f.count = integer(k, v);
     else if (k == "--capacity")
-      f.capacity = std::atoll(v);
+      f.capacity = integer(k, v);
     else
       usage("unknown flag");
   }
@@ -218,8 +230,8 @@ int read_ring(const Flags& f) {
 int main(int argc, char** argv) {
   prctl(PR_SET_PDEATHSIG, SIGKILL);
   if (getppid() == 1) return 4;  // parent already gone
-  const Flags f = parse(argc, argv);
   try {
+    const Flags f = parse(argc, argv);
     if (f.mode == "write-latest") {
       if (f.payload == "v1") return write_latest<StressPayload>(f);
       if (f.payload == "v2") return write_latest<StressPayloadV2>(f);

@@ -38,7 +38,9 @@ namespace softgrasp::core {
                                                                     std::string_view what,
                                                                     std::size_t max_bytes);
 
-/// try_read_file, throwing core::InputError with that message.
+/// try_read_file, throwing core::InputError with that message, or
+/// core::SystemError when the system failed under a good path (out of file
+/// descriptors or memory, an I/O error).
 [[nodiscard]] std::string read_file(const std::filesystem::path& path, std::string_view what,
                                     std::size_t max_bytes);
 
