@@ -5,8 +5,8 @@
 #
 #   release  `release` preset (build/release): build, then every test but
 #            the fuzz label
-#   asan     `asan` preset (build/asan): build, then every test under
-#            AddressSanitizer + UndefinedBehaviorSanitizer
+#   asan     `asan` preset (build/asan): build, then every test but the fuzz
+#            and vcan labels under AddressSanitizer + UndefinedBehaviorSanitizer
 #   tsan     `tsan` preset (build/tsan): the ipc, loop, dds and e2e tests
 #            and what they need, under ThreadSanitizer
 #   fuzz     the `fuzz` label of the release tree (libFuzzer harnesses),
@@ -121,7 +121,11 @@ run_pass() {
 for p in "${selected[@]}"; do
   case "$p" in
     release) run_pass release release -LE '^fuzz$' "${ctest_args[@]}" ;;
-    asan) run_pass asan asan -LE '^fuzz$' "${ctest_args[@]}" ;;
+    # The vcan guest tests run in the release pass only: they test the
+    # kernel boundary (a QEMU guest under TCG), which the sanitizers do not
+    # see into; their code is sanitized on the host through fakes and the
+    # virtual bus (docs/design.md, "CI budget").
+    asan) run_pass asan asan -LE '^(fuzz|vcan)$' "${ctest_args[@]}" ;;
     tsan) run_pass tsan tsan "${ctest_args[@]}" ;;
     fuzz)
       # A short pass for CI; docs/design.md ("Fuzzing") says how to run a
