@@ -106,6 +106,12 @@ TEST(Text, ReadFileRefusesAFileOverItsLimit) {
 TEST(Text, ReadFileCallsRunningOutOfDescriptorsASystemFailure) {
   // Out of file descriptors is the system failing under a good path: a
   // restart can fix it, a corrected file cannot, so it is no InputError.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  // The sanitizer runtimes need descriptors of their own to check the throw
+  // (UBSan's vptr check reports a false "invalid vptr" without one); the
+  // release pass runs this test.
+  GTEST_SKIP() << "needs a process whose every descriptor may be taken: not under a sanitizer";
+#endif
   const test_support::TempDir dir;
   const auto path = dir.write("scene.yaml", "x");
   rlimit saved{};
