@@ -84,7 +84,6 @@ TEST(ComplianceUpdater, ThreadPublishesSnapshotsTheCycleSwapsIn) {
   cell.tick();
   EXPECT_EQ(cell.out->state.compliance_age_s, -1.0);
   cell.to_manipulating({0.0, 0.0, 0.01});
-  const std::uint64_t serial = cell.cycle.snapshot_serial();
   // Tick (0.5 ms apart) until a snapshot was swapped in and 100 ticks ran;
   // a generous wall-clock cap for a loaded machine (no timing assert).
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
@@ -98,7 +97,11 @@ TEST(ComplianceUpdater, ThreadPublishesSnapshotsTheCycleSwapsIn) {
   EXPECT_TRUE(started);
   EXPECT_GT(updater.published(), 0u);
   EXPECT_EQ(updater.failures(), 0u);
-  EXPECT_GT(cell.cycle.snapshot_serial(), serial);
+  // A thread snapshot is in use: it was swapped in, and it has a
+  // configuration time (the one computed at rest has age -1, below). Its
+  // serial says nothing here: serials count per engine (ComplianceSnapshot),
+  // and the thread's first is 1 like the rest snapshot's, which failed this
+  // test under TSan when only one snapshot was published in the window.
   EXPECT_GT(cell.cycle.counters().compliance_swaps, 0u);
   EXPECT_EQ(cell.cycle.mode(), Mode::kManipulating);
   // The age is "now − the tick time of the configuration it was computed at".
