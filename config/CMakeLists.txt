@@ -18,12 +18,15 @@ install(FILES
 # /etc/softgrasp for the prefix /usr: resolved at install time.
 # Every cell of cells/ (the development cell and the production example).
 file(GLOB SOFTGRASP_CELL_CONFIGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cells/*.yaml)
+# Every arm of arms/ (softgrasp-arm's configs; the unit starts arm-<name>.yaml).
+file(GLOB SOFTGRASP_ARM_CONFIGS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/arms/*.yaml)
 set(SOFTGRASP_DDS_CONFIGS ${CMAKE_CURRENT_SOURCE_DIR}/dds/cell-production.xml
                           ${CMAKE_CURRENT_SOURCE_DIR}/dds/loopback.xml)
 install(CODE "
   include(\"${SOFTGRASP_INSTALL_SCRIPT}\")
   softgrasp_install_cells(\"${SOFTGRASP_CELL_CONFIGS}\")
   softgrasp_install_plain(CONFIG dds \"${SOFTGRASP_DDS_CONFIGS}\")
+  softgrasp_install_plain(CONFIG arms \"${SOFTGRASP_ARM_CONFIGS}\")
 ")
 
 # The .deb marks them as conffiles (cmake/SoftgraspPackaging.cmake).
@@ -35,5 +38,9 @@ endforeach()
 foreach(f IN LISTS SOFTGRASP_DDS_CONFIGS)
   cmake_path(GET f FILENAME name)
   list(APPEND SOFTGRASP_CONFFILES "dds/${name}")
+endforeach()
+foreach(f IN LISTS SOFTGRASP_ARM_CONFIGS)
+  cmake_path(GET f FILENAME name)
+  list(APPEND SOFTGRASP_CONFFILES "arms/${name}")
 endforeach()
 set(SOFTGRASP_CONFFILES "${SOFTGRASP_CONFFILES}" PARENT_SCOPE)

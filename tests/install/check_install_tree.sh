@@ -38,7 +38,7 @@ sysusers_dir=$(pkg-config --variable=sysusersdir systemd 2>/dev/null || echo /us
 # 1. The /usr layout.
 d=$work/destdir
 DESTDIR=$d cmake --install "$build" --prefix /usr --strip > "$work/install-destdir.log"
-need "$d/usr/bin/softgraspd" "$d/usr/bin/softgrasp" \
+need "$d/usr/bin/softgraspd" "$d/usr/bin/softgrasp" "$d/usr/bin/softgrasp-arm" \
   "$d/etc/softgrasp/cells/mock_liver.yaml" "$d/etc/softgrasp/dds/loopback.xml" \
   "$d/etc/softgrasp/dds/cell-production.xml" \
   "$d/usr/share/softgrasp/plot_planner_bench.py" \
@@ -59,7 +59,7 @@ stray=$(cd "$d" && find . -type f | sed 's|^\.||' |
 for dir in scenes targets; do
   for f in "$src/config/$dir"/*; do need "$d/usr/share/softgrasp/$dir/$(basename "$f")"; done
 done
-for dir in cells dds; do
+for dir in cells dds arms; do
   for f in "$src/config/$dir"/*; do need "$d/etc/softgrasp/$dir/$(basename "$f")"; done
 done
 
