@@ -97,7 +97,7 @@ TEST(ArmConfig, MistakesNameTheKeyAndWhatWasExpected) {
       {"max_m: \\[0.25, 0.25, 0.25\\]", "max_m: [0.25, -0.3, 0.25]",
        "workspace.max_m[1]: expected more than workspace.min_m[1]"},
       {"priority: 70", "priority: 99", "realtime.priority: expected an integer in [1, 98], got 99"},
-      {"lag_s: 0.002", "lag_s: 0.002\n  initial_joints_rad: [0, 0, 4, 0, 0, 0]",
+      {"initial_joints_rad: \\[[^\\]]*\\]", "initial_joints_rad: [0, 0, 4, 0, 0, 0]",
        "mock.initial_joints_rad[2]: expected a number in [-3.1416, 3.1416] rad (joints[2].limits), got 4"},
       {"command_timeout_s: 0.2", "comand_timeout_s: 0.2", "did you mean 'command_timeout_s'"},
   };
