@@ -71,7 +71,6 @@ ArmCycle::ArmCycle(const ArmConfig& config, std::int64_t now_ns)
       gate_(config),
       gripper_(config.gripper),
       dt_s_(config.can.sync_period_s),
-      started_ns_(now_ns),
       phase_since_ns_(now_ns) {
   master_.request_all(DriveRequest::kEnable);
   set_reason("enabling the drives");
@@ -92,9 +91,11 @@ void ArmCycle::fault(std::uint32_t bits, std::int64_t now_ns, const char* format
   std::vsnprintf(reason_.data(), reason_.size(), format, args);
   va_end(args);
   state_ = ipc::DriverState::kFault;
+  // Every drive still enabled stops now; a faulted one is in its own
+  // reaction. A shutdown in progress goes on (it ends in disable anyway).
+  if (phase_ == Phase::kStoppingForShutdown || phase_ == Phase::kDisabling) return;
   phase_ = Phase::kRunning;
   phase_since_ns_ = now_ns;
-  // Every drive still enabled stops now; a faulted one is in its own reaction.
   master_.request_all(DriveRequest::kQuickStop);
 }
 
@@ -228,7 +229,7 @@ void ArmCycle::begin_shutdown() noexcept {
   if (phase_ == Phase::kStoppingForShutdown || phase_ == Phase::kDisabling) return;
   master_.request_all(DriveRequest::kQuickStop);
   phase_ = Phase::kStoppingForShutdown;
-  phase_since_ns_ = started_ns_;  // set on the next step
+  phase_since_ns_ = -1;  // the next step's time (begin_shutdown has no clock)
   state_ = ipc::DriverState::kQuickStopped;
   set_reason("shutting down: quick stop, then disable");
 }
@@ -261,15 +262,21 @@ void ArmCycle::step(const CycleInputs& in, CycleOutputs& out) noexcept {
         set_reason("fault cleared: holding");
       }
       break;
-    case Phase::kStoppingForShutdown:
-      if (phase_since_ns_ == started_ns_) phase_since_ns_ = in.now_ns;
-      if (since_s > 0.5 || std::all_of(setpoint_.velocity_rad_s.begin(), setpoint_.velocity_rad_s.end(),
-                                       [](double v) { return v == 0.0; })) {
+    case Phase::kStoppingForShutdown: {
+      if (phase_since_ns_ < 0) phase_since_ns_ = in.now_ns;
+      // Disable once every drive has come to rest in its quick stop (or after
+      // 0.5 s: a drive that does not report rest is disabled anyway).
+      bool at_rest = true;
+      for (std::size_t i = 0; i < master_.size(); ++i)
+        at_rest = at_rest && master_.status(i).feedback.velocity_actual == 0;
+      const double stopping_s = static_cast<double>(in.now_ns - phase_since_ns_) * 1e-9;
+      if (stopping_s > 0.5 || (at_rest && stopping_s > 0.0)) {
         master_.request_all(DriveRequest::kDisable);
         phase_ = Phase::kDisabling;
         phase_since_ns_ = in.now_ns;
       }
       break;
+    }
     case Phase::kDisabling: {
       bool all_disabled = true;
       for (std::size_t i = 0; i < master_.size(); ++i) {

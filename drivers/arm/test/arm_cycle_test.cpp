@@ -146,7 +146,7 @@ TEST(ArmCycle, AnAbsoluteMoveIsReachedWithinTheJointLimits) {
   EXPECT_EQ(arm.last_.fault_bits, 0U);
 }
 
-TEST(ArmCycle, TargetsOutsideTheWorkspaceOrTheJointLimitsAreRefusedNotClipped) {
+TEST(ArmCycle, TargetsOutsideTheWorkspaceAreRefusedNotClipped) {
   MockArm arm;
   ASSERT_TRUE(arm.until_ready());
   const Eigen::Vector3d start = arm.position();
@@ -267,6 +267,18 @@ TEST(ArmCycle, ShutdownQuickStopsThenDisablesEveryDrive) {
     const auto state = canopen::decode_statusword(arm.cycle_->master().status(i).feedback.statusword);
     EXPECT_NE(state, canopen::DriveState::kOperationEnabled) << "node index " << i;
   }
+}
+
+TEST(ArmCycle, AFaultDuringShutdownDoesNotStopTheShutdown) {
+  MockArm arm;
+  ASSERT_TRUE(arm.until_ready());
+  arm.cycle_->begin_shutdown();
+  arm.bus_->mock_joint(1)->inject_fault(canopen::emcy_code::kDcLinkUnderVoltage,
+                                        canopen::error_register::kVoltage);
+  for (int i = 0; i < 2000 && !arm.cycle_->shutdown_complete(); ++i) arm.step();
+  EXPECT_TRUE(arm.cycle_->shutdown_complete());
+  EXPECT_EQ(arm.last_.driver_state, ipc::DriverState::kFault);  // and it says why
+  EXPECT_THAT(arm.reason_, HasSubstr("EMCY 0x3220"));
 }
 
 TEST(ArmCycle, StepAllocatesNothing) {

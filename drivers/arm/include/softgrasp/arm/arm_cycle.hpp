@@ -113,7 +113,6 @@ class ArmCycle {
   CommandGate gate_;
   GripperLogic gripper_;
   double dt_s_;
-  std::int64_t started_ns_;
 
   Phase phase_ = Phase::kEnabling;
   ipc::DriverState state_ = ipc::DriverState::kInitialising;
