@@ -495,7 +495,11 @@ TEST(CellE2E, ArmDriverQuickStopsWhenTheDaemonDies) {
   p.peer = start_peer(cell, "camera", Observed::kCsvFeatures, {});
   ASSERT_NE(goal_and_plan(op), nullptr);
   ASSERT_TRUE(reached_manipulating(op, p));
-  ASSERT_EQ(read_arm_state(cell).driver_state, ipc::DriverState::kMoving);
+  // Following the daemon's commands: moving, or holding while the daemon
+  // holds (under a sanitizer's slowdown its compliance snapshots age).
+  const ipc::DriverState following = read_arm_state(cell).driver_state;
+  ASSERT_TRUE(following == ipc::DriverState::kMoving || following == ipc::DriverState::kHolding)
+      << static_cast<int>(following);
   ASSERT_EQ(::kill(p.daemon->pid(), SIGKILL), 0);
   EXPECT_EQ(reap(p.daemon, 5s), -1);
   const auto killed = Clock::now();
