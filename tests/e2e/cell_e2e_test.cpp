@@ -52,6 +52,14 @@ const std::string kCloud = kSource + "/config/targets/liver_lift_cloud.ply";
 
 std::string text(const messages::BoundedText& t) { return std::string(dds::text_of(t)); }
 
+/// The whole text of a file ("" if it cannot be read).
+std::string file_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 /// Replaces the value of the first line whose key (after indentation) is `key`.
 std::string replace_line(std::string yaml, const std::string& key, const std::string& value) {
   std::size_t line = 0;
@@ -83,10 +91,7 @@ struct TestCell {
     std::string tmpl = (fs::temp_directory_path() / "softgrasp-e2e-XXXXXX").string();
     if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp");
     dir = tmpl;
-    std::ifstream in(kSource + "/config/cells/mock_liver.yaml");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    std::string y = ss.str();
+    std::string y = file_text(kSource + "/config/cells/mock_liver.yaml");
     y = replace_line(y, "name", name);
     y = replace_line(y, "scene", kSource + "/config/scenes/liver.yaml");
     y = replace_line(y, "loop_rate_hz", std::to_string(rate_hz));
@@ -123,12 +128,7 @@ struct TestCell {
   }
   /// The daemon's stderr (its log), written by start().
   [[nodiscard]] fs::path log() const { return dir / "softgraspd.log"; }
-  [[nodiscard]] std::string log_text() const {
-    std::ifstream in(log());
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  [[nodiscard]] std::string log_text() const { return file_text(log()); }
 };
 
 /// The operator side: goal/command writers, state/plan/reply readers.
@@ -435,10 +435,7 @@ TEST(CellE2E, SplitPeersGoalPlanManipulateConverges) {
 /// virtual CAN bus) for `cell`: the shipped mock arm with the cell's name,
 /// and a command timeout for loaded CI machines.
 std::unique_ptr<ChildProcess> start_arm_driver(const TestCell& cell, const std::string& log) {
-  std::ifstream in(kSource + "/config/arms/mock_arm.yaml");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string y = replace_line(ss.str(), "cell", cell.name);
+  std::string y = replace_line(file_text(kSource + "/config/arms/mock_arm.yaml"), "cell", cell.name);
   y = replace_line(y, "command_timeout_s", "0.5");
   const fs::path config = cell.dir / "arm.yaml";
   std::ofstream(config) << y;
@@ -468,20 +465,15 @@ TEST(CellE2E, ArmDriverGoalPlanManipulateConverges) {
   p.peer = start_peer(cell, "camera", Observed::kCsvFeatures, {});
   goal_plan_manipulate_converges(op, p);
   if (HasFailure()) {
-    std::ifstream log(cell.dir / "arm.log");
-    std::stringstream text;
-    text << log.rdbuf();
-    ADD_FAILURE() << "arm driver log:\n" << text.str();
+    ADD_FAILURE() << "arm driver log:\n" << file_text(cell.dir / "arm.log");
     return;
   }
   p.peer->terminate();
   EXPECT_EQ(reap(p.peer, 5s), 0) << "camera peer";
   p.arm->terminate();
   EXPECT_EQ(reap(p.arm, 5s), 0) << "arm driver";
-  std::ifstream log(cell.dir / "arm.log");
-  std::stringstream text;
-  text << log.rdbuf();
-  EXPECT_THAT(text.str(), ::testing::HasSubstr("drives disabled")) << text.str();
+  const std::string log = file_text(cell.dir / "arm.log");
+  EXPECT_THAT(log, ::testing::HasSubstr("drives disabled")) << log;
 }
 
 // The daemon dies mid-task: the arm driver quick-stops on its command

@@ -187,6 +187,7 @@ int ArmDriver::run(rt::ShutdownSignals& signals) {
   std::uint64_t last_ticks = 0;
   std::uint64_t logged_changes = 0;
   bool ready_sent = false;
+  bool shutdown_logged = false;
   auto last_pet = std::chrono::steady_clock::now();
   int exit_code = kExitOk;
   for (;;) {
@@ -221,7 +222,8 @@ int ArmDriver::run(rt::ShutdownSignals& signals) {
         notifier.ready();
         ready_sent = true;
       }
-      if (s.shutdown_complete) {
+      if (s.shutdown_complete && !shutdown_logged) {
+        shutdown_logged = true;
         spdlog::info("drives disabled; {} frames sent, {} send failures, {} commands", s.frames_sent,
                      s.send_failures, s.commands);
       }

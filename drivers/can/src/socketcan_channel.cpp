@@ -33,8 +33,7 @@ bool is_queue_full(int error) noexcept { return error == EAGAIN || error == EWOU
 bool is_down(int error) noexcept { return error == ENETDOWN || error == ENODEV || error == ENXIO; }
 
 std::string hint_for(int error) {
-  if (error == EAFNOSUPPORT)
-    return ": this kernel has no SocketCAN: modprobe can-raw, or use backend: virtual";
+  if (error == EAFNOSUPPORT) return ": this kernel has no SocketCAN: modprobe can-raw, or use backend: mock";
   if (error == EPROTONOSUPPORT) return ": this kernel has no CAN_RAW protocol: modprobe can-raw";
   return "";
 }

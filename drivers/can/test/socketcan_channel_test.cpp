@@ -115,8 +115,7 @@ TEST_F(SocketCanChannelTest, AKernelWithoutSocketCanSaysSo) {
     EXPECT_THAT(e.what(),
                 HasSubstr("SocketCAN interface 'vcan0': socket(PF_CAN, SOCK_RAW, CAN_RAW) failed: "));
     EXPECT_THAT(e.what(), HasSubstr(std::strerror(EAFNOSUPPORT)));
-    EXPECT_THAT(e.what(),
-                HasSubstr("this kernel has no SocketCAN: modprobe can-raw, or use backend: virtual"));
+    EXPECT_THAT(e.what(), HasSubstr("this kernel has no SocketCAN: modprobe can-raw, or use backend: mock"));
   }
   api_.socket_error = EPROTONOSUPPORT;
   EXPECT_THAT(open_error<core::SystemError>("vcan0"), HasSubstr("no CAN_RAW protocol: modprobe can-raw"));
